@@ -1,0 +1,332 @@
+#include "core/capture.hpp"
+
+#include <map>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "core/atomic_file.hpp"
+#include "core/config.hpp"
+#include "core/errors.hpp"
+
+namespace hcsl {
+
+namespace fs = std::filesystem;
+
+const PatternSet& Capture::pattern_set(const std::string& name) const {
+  for (const auto& set : pattern_sets)
+    if (set.name == name) return set;
+  throw ValueError("capture has no pattern set named '" + name + "'");
+}
+
+std::string code_to_string(const std::vector<std::uint8_t>& code) {
+  std::string out(code.size(), '0');
+  for (std::size_t i = 0; i < code.size(); ++i) out[i] = code[i] ? '1' : '0';
+  return out;
+}
+
+std::vector<std::uint8_t> code_from_string(const std::string& text) {
+  std::vector<std::uint8_t> out(text.size());
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] != '0' && text[i] != '1')
+      throw ValueError("stripe code has '" + std::string(1, text[i]) + "' at position " +
+                       std::to_string(i) + " (expected only 0 and 1)");
+    out[i] = text[i] == '1';
+  }
+  return out;
+}
+
+namespace {
+
+const std::vector<std::string> kAxes = {"x", "y", "z"};
+const std::vector<std::string> kDirections = {"+x", "-x", "+y", "-y", "+z", "-z"};
+
+int axis_index(const std::string& axis) { return axis[axis.size() - 1] - 'x'; }
+
+[[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& msg) {
+  throw ConfigError(source, 0, key, msg);
+}
+
+nlohmann::json to_json(const Capture& c) {
+  using nlohmann::json;
+  const auto& g = c.geometry;
+  json j;
+  j["format"] = kCaptureFormatName;
+  j["version"] = kCaptureFormatVersion;
+  j["geometry"] = {{"model", g.model},
+                   {"volume_voxels", {g.volume_voxels[0], g.volume_voxels[1], g.volume_voxels[2]}},
+                   {"voxel_size_mm", g.voxel_size_mm},
+                   {"light_direction", g.light_direction},
+                   {"view_direction", g.view_direction},
+                   {"stripe_axis", g.stripe_axis},
+                   {"frame_rows_axis", g.frame_rows_axis},
+                   {"frame_cols_axis", g.frame_cols_axis},
+                   {"binning", g.binning},
+                   {"frame_width_px", g.frame_width_px},
+                   {"frame_height_px", g.frame_height_px}};
+  const auto& cam = c.camera;
+  j["camera"] = {{"noise", cam.noise},
+                 {"bits", cam.bits},
+                 {"gain_dn_per_electron", cam.gain_dn_per_electron},
+                 {"quantum_efficiency", cam.quantum_efficiency},
+                 {"dark_offset_dn", cam.dark_offset_dn},
+                 {"read_noise_electrons", cam.read_noise_electrons},
+                 {"dark_current_electrons_per_s", cam.dark_current_electrons_per_s}};
+  j["pattern_sets"] = json::array();
+  for (const auto& s : c.pattern_sets) {
+    json codes = json::array();
+    for (const auto& code : s.codes) codes.push_back(code_to_string(code));
+    json band = (s.band_min_nm == 0.0 && s.band_max_nm == 0.0)
+                    ? json{{"type", "full"}}
+                    : json{{"type", "range"}, {"min_nm", s.band_min_nm}, {"max_nm", s.band_max_nm}};
+    j["pattern_sets"].push_back({{"name", s.name},
+                                 {"stripes", s.stripes},
+                                 {"band", band},
+                                 {"exposure_s", s.exposure_s},
+                                 {"dn_per_unit_scattering_depth", s.dn_per_unit_scattering_depth},
+                                 {"codes", codes}});
+  }
+  j["frames"] = json::array();
+  for (const auto& f : c.frames)
+    j["frames"].push_back({{"file", f.file}, {"set", f.set}, {"pattern", f.pattern}});
+  j["dark_frames"] = c.dark_frames;
+  j["flat_frames"] = c.flat_frames;
+  if (c.ground_truth)
+    j["ground_truth"] = {{"file", c.ground_truth->file}, {"grids", c.ground_truth->grids}};
+  if (c.provenance) {
+    const auto& p = *c.provenance;
+    j["provenance"] = {{"hcsl_version", p.hcsl_version}, {"scene_file", p.scene_file},
+                       {"scene_fnv1a64", p.scene_fnv1a64}, {"seed", p.seed},
+                       {"integrator", p.integrator}, {"attenuation", p.attenuation}};
+  }
+  return j;
+}
+
+std::string axis_of(const ConfigNode& node, const std::string& key) {
+  return node.choice(key, kAxes);
+}
+
+}  // namespace
+
+void validate_capture(const Capture& c, const std::string& source) {
+  const auto& g = c.geometry;
+  for (int a = 0; a < 3; ++a)
+    if (g.volume_voxels[a] < 1)
+      fail(source, "geometry.volume_voxels", "every entry must be a positive integer");
+  if (!(g.voxel_size_mm > 0.0)) fail(source, "geometry.voxel_size_mm", "must be positive");
+  if (g.binning < 1) fail(source, "geometry.binning", "must be a positive integer");
+  std::set<int> axes = {axis_index(g.light_direction), axis_index(g.view_direction)};
+  if (axes.size() != 2)
+    fail(source, "geometry.view_direction", "must be orthogonal to geometry.light_direction");
+  if (axis_index(g.stripe_axis) == axis_index(g.light_direction))
+    fail(source, "geometry.stripe_axis", "stripes cannot vary along the light direction");
+  if (axis_index(g.frame_rows_axis) == axis_index(g.frame_cols_axis) ||
+      axis_index(g.frame_rows_axis) == axis_index(g.view_direction) ||
+      axis_index(g.frame_cols_axis) == axis_index(g.view_direction))
+    fail(source, "geometry.frame_rows_axis",
+         "frame rows and columns must be the two axes orthogonal to the view direction");
+  int rows = g.volume_voxels[axis_index(g.frame_rows_axis)] * g.binning;
+  int cols = g.volume_voxels[axis_index(g.frame_cols_axis)] * g.binning;
+  if (g.frame_height_px != rows)
+    fail(source, "geometry.frame_height_px",
+         "expected " + std::to_string(rows) + " (voxels along " + g.frame_rows_axis +
+             " x binning), got " + std::to_string(g.frame_height_px));
+  if (g.frame_width_px != cols)
+    fail(source, "geometry.frame_width_px",
+         "expected " + std::to_string(cols) + " (voxels along " + g.frame_cols_axis +
+             " x binning), got " + std::to_string(g.frame_width_px));
+  if (c.camera.bits < 1 || c.camera.bits > 32) fail(source, "camera.bits", "expected 1..32");
+
+  std::map<std::string, std::vector<int>> seen;  // set -> frames per pattern
+  for (std::size_t s = 0; s < c.pattern_sets.size(); ++s) {
+    const auto& set = c.pattern_sets[s];
+    std::string key = "pattern_sets[" + std::to_string(s) + "]";
+    if (set.name.empty()) fail(source, key + ".name", "must not be empty");
+    if (seen.count(set.name)) fail(source, key + ".name", "duplicate set name '" + set.name + "'");
+    if (set.stripes < 1) fail(source, key + ".stripes", "must be a positive integer");
+    if (set.codes.empty()) fail(source, key + ".codes", "needs at least one code");
+    for (std::size_t m = 0; m < set.codes.size(); ++m)
+      if (static_cast<int>(set.codes[m].size()) != set.stripes)
+        fail(source, key + ".codes[" + std::to_string(m) + "]",
+             "expected " + std::to_string(set.stripes) + " entries (stripes), got " +
+                 std::to_string(set.codes[m].size()));
+    seen[set.name].assign(set.codes.size(), 0);
+  }
+  if (c.pattern_sets.empty()) fail(source, "pattern_sets", "needs at least one pattern set");
+  for (std::size_t f = 0; f < c.frames.size(); ++f) {
+    const auto& frame = c.frames[f];
+    std::string key = "frames[" + std::to_string(f) + "]";
+    auto it = seen.find(frame.set);
+    if (it == seen.end()) fail(source, key + ".set", "no pattern set named '" + frame.set + "'");
+    if (frame.pattern < 0 || frame.pattern >= static_cast<int>(it->second.size()))
+      fail(source, key + ".pattern",
+           "pattern index " + std::to_string(frame.pattern) + " is out of range: set '" +
+               frame.set + "' has " + std::to_string(it->second.size()) + " codes");
+    if (++it->second[frame.pattern] > 1)
+      fail(source, key, "pattern " + std::to_string(frame.pattern) + " of set '" + frame.set +
+                            "' has more than one frame");
+    if (frame.file.empty()) fail(source, key + ".file", "must not be empty");
+  }
+  for (const auto& [name, counts] : seen)
+    for (std::size_t m = 0; m < counts.size(); ++m)
+      if (counts[m] == 0)
+        fail(source, "frames",
+             "set '" + name + "' has " + std::to_string(counts.size()) + " codes but no frame for pattern " +
+                 std::to_string(m) + " (codes and frames must match one to one)");
+}
+
+void write_capture_json(const fs::path& directory, const Capture& capture) {
+  validate_capture(capture, (directory / "capture.json").string());
+  write_text_file(directory / "capture.json", to_json(capture).dump(2) + "\n");
+}
+
+Capture read_capture(const fs::path& directory) {
+  fs::path json_path = directory / "capture.json";
+  std::error_code ec;
+  if (!fs::is_directory(directory, ec))
+    throw IoError(directory.string(), "capture directory not found");
+  auto root = ConfigNode::load_file(json_path);
+  std::string name = json_path.string();
+  Capture c;
+  c.directory = directory;
+  if (root.string("format") != kCaptureFormatName)
+    root.fail_key("format", std::string("expected \"") + kCaptureFormatName + "\"");
+  auto version = root.integer("version");
+  if (version != kCaptureFormatVersion)
+    root.fail_key("version", "this hcsl reads capture format version " +
+                                 std::to_string(kCaptureFormatVersion) + ", got " +
+                                 std::to_string(version));
+
+  auto g = root.child("geometry");
+  c.geometry.model = g.choice("model", {"aligned-orthographic"});
+  auto voxels = g.child("volume_voxels").as_integers(3);
+  for (int a = 0; a < 3; ++a) {
+    if (voxels[a] < 1 || voxels[a] > 1 << 16)
+      g.fail_key("volume_voxels", "expected three integers in [1, 65536]");
+    c.geometry.volume_voxels[a] = static_cast<int>(voxels[a]);
+  }
+  c.geometry.voxel_size_mm = g.number_in("voxel_size_mm", 1e-9, 1e9);
+  c.geometry.light_direction = g.choice("light_direction", kDirections);
+  c.geometry.view_direction = g.choice("view_direction", kDirections);
+  c.geometry.stripe_axis = axis_of(g, "stripe_axis");
+  c.geometry.frame_rows_axis = axis_of(g, "frame_rows_axis");
+  c.geometry.frame_cols_axis = axis_of(g, "frame_cols_axis");
+  c.geometry.binning = static_cast<int>(g.integer_in("binning", 1, 4096));
+  c.geometry.frame_width_px = static_cast<int>(g.integer_in("frame_width_px", 1, 1 << 20));
+  c.geometry.frame_height_px = static_cast<int>(g.integer_in("frame_height_px", 1, 1 << 20));
+
+  auto cam = root.child("camera");
+  c.camera.noise = cam.boolean("noise");
+  c.camera.bits = static_cast<int>(cam.integer_in("bits", 1, 32));
+  c.camera.gain_dn_per_electron = cam.number_in("gain_dn_per_electron", 0.0, 1e9);
+  c.camera.quantum_efficiency = cam.number_in("quantum_efficiency", 0.0, 1.0, 1.0);
+  c.camera.dark_offset_dn = cam.number("dark_offset_dn", 0.0);
+  c.camera.read_noise_electrons = cam.number_in("read_noise_electrons", 0.0, 1e9, 0.0);
+  c.camera.dark_current_electrons_per_s =
+      cam.number_in("dark_current_electrons_per_s", 0.0, 1e12, 0.0);
+
+  auto sets = root.child("pattern_sets").elements();
+  for (const auto& s : sets) {
+    PatternSet set;
+    set.name = s.string("name");
+    set.stripes = static_cast<int>(s.integer_in("stripes", 1, 1 << 20));
+    auto band = s.child("band");
+    if (band.choice("type", {"full", "range"}) == "range") {
+      set.band_min_nm = band.number_in("min_nm", 0.0, 1e5);
+      set.band_max_nm = band.number_in("max_nm", set.band_min_nm, 1e5);
+    }
+    set.exposure_s = s.number_in("exposure_s", 0.0, 1e6);
+    set.dn_per_unit_scattering_depth = s.number("dn_per_unit_scattering_depth", 1.0);
+    auto codes = s.child("codes");
+    for (const auto& code : codes.elements()) {
+      try {
+        set.codes.push_back(code_from_string(code.as_string()));
+      } catch (const ValueError& e) {
+        code.fail(e.what());
+      }
+    }
+    c.pattern_sets.push_back(std::move(set));
+  }
+  for (const auto& f : root.child("frames").elements()) {
+    CaptureFrame frame;
+    frame.file = f.string("file");
+    frame.set = f.string("set");
+    frame.pattern = static_cast<int>(f.integer("pattern"));
+    c.frames.push_back(frame);
+  }
+  auto read_list = [&](const char* key) {
+    std::vector<std::string> out;
+    if (auto node = root.optional_child(key))
+      for (const auto& item : node->elements()) out.push_back(item.as_string());
+    return out;
+  };
+  c.dark_frames = read_list("dark_frames");
+  c.flat_frames = read_list("flat_frames");
+  if (auto t = root.optional_child("ground_truth")) {
+    CaptureGroundTruth truth;
+    truth.file = t->string("file");
+    for (const auto& item : t->child("grids").elements()) truth.grids.push_back(item.as_string());
+    c.ground_truth = truth;
+  }
+  if (auto p = root.optional_child("provenance")) {
+    CaptureProvenance prov;
+    prov.hcsl_version = p->string("hcsl_version", "");
+    prov.scene_file = p->string("scene_file", "");
+    prov.scene_fnv1a64 = p->string("scene_fnv1a64", "");
+    prov.seed = static_cast<std::uint64_t>(p->integer("seed", 0));
+    prov.integrator = p->string("integrator", "");
+    prov.attenuation = p->boolean("attenuation", true);
+    c.provenance = prov;
+  }
+  root.reject_unknown_keys();
+  validate_capture(c, name);
+
+  auto check_file = [&](const std::string& file, const std::string& key) {
+    if (!fs::exists(directory / file, ec))
+      throw ConfigError(name, 0, key, "file '" + (directory / file).string() + "' not found");
+  };
+  for (std::size_t f = 0; f < c.frames.size(); ++f)
+    check_file(c.frames[f].file, "frames[" + std::to_string(f) + "].file");
+  for (std::size_t f = 0; f < c.dark_frames.size(); ++f)
+    check_file(c.dark_frames[f], "dark_frames[" + std::to_string(f) + "]");
+  for (std::size_t f = 0; f < c.flat_frames.size(); ++f)
+    check_file(c.flat_frames[f], "flat_frames[" + std::to_string(f) + "]");
+  return c;
+}
+
+Image load_capture_image(const Capture& capture, const std::string& relative_file) {
+  fs::path path = capture.directory / relative_file;
+  Image image = read_frame(path);
+  const auto& g = capture.geometry;
+  if (image.width != g.frame_width_px || image.height != g.frame_height_px)
+    throw IoError(path.string(), "frame is " + std::to_string(image.width) + " x " +
+                                     std::to_string(image.height) + " px, capture.json expects " +
+                                     std::to_string(g.frame_width_px) + " x " +
+                                     std::to_string(g.frame_height_px) + " (width x height)");
+  return image;
+}
+
+Image load_capture_frame(const Capture& capture, std::size_t frame_index) {
+  if (frame_index >= capture.frames.size())
+    throw ValueError("frame index " + std::to_string(frame_index) + " out of range");
+  return load_capture_image(capture, capture.frames[frame_index].file);
+}
+
+Image bin_superpixels(const Image& frame, int binning) {
+  if (binning < 1 || frame.width % binning || frame.height % binning)
+    throw ValueError("cannot bin a " + std::to_string(frame.width) + " x " +
+                     std::to_string(frame.height) + " frame into " + std::to_string(binning) +
+                     " x " + std::to_string(binning) + " superpixels");
+  Image out(frame.width / binning, frame.height / binning);
+  double inv = 1.0 / (static_cast<double>(binning) * binning);
+  for (int r = 0; r < out.height; ++r)
+    for (int c = 0; c < out.width; ++c) {
+      double sum = 0.0;
+      for (int dr = 0; dr < binning; ++dr)
+        for (int dc = 0; dc < binning; ++dc) sum += frame.at(r * binning + dr, c * binning + dc);
+      out.at(r, c) = static_cast<float>(sum * inv);
+    }
+  return out;
+}
+
+}  // namespace hcsl

@@ -1,0 +1,117 @@
+// The capture format, version 1: the contract between the instrument, the digital twin and the
+// reconstruction (docs/capture-format.md documents every field). A capture is a directory with
+// capture.json and one image per pattern (float EXR from the twin, 16-bit PNG from a camera).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/image.hpp"
+
+namespace hcsl {
+
+inline constexpr const char* kCaptureFormatName = "hcsl-capture";
+inline constexpr int kCaptureFormatVersion = 1;
+
+// How the volume, the light and the camera are laid out. Axes are "x", "y", "z"; directions
+// carry a sign ("+z": light travels towards increasing z).
+struct CaptureGeometry {
+  std::string model = "aligned-orthographic";
+  std::array<int, 3> volume_voxels{0, 0, 0};  // nx, ny, nz
+  double voxel_size_mm = 1.0;
+  std::string light_direction = "+z";  // projector light travels along this direction
+  std::string view_direction = "+x";   // camera line of sight (from camera into the volume)
+  std::string stripe_axis = "x";       // stripes are numbered along this axis
+  std::string frame_rows_axis = "z";   // frame row index increases along this volume axis
+  std::string frame_cols_axis = "y";   // frame column index increases along this volume axis
+  int binning = 1;                     // camera pixels per superpixel side (b x b -> 1 voxel)
+  int frame_width_px = 0;              // = voxels along frame_cols_axis * binning
+  int frame_height_px = 0;             // = voxels along frame_rows_axis * binning
+};
+
+// What the camera did; lets a reconstruction subtract the offset and estimate the noise.
+struct CaptureCamera {
+  bool noise = false;                 // false: frames are ideal linear signal (no offset)
+  int bits = 16;                      // ADC bit depth (saturation at 2^bits - 1 DN)
+  double gain_dn_per_electron = 1.0;  // K of EMVA 1288
+  double quantum_efficiency = 1.0;    // eta
+  double dark_offset_dn = 0.0;        // mu_y.dark
+  double read_noise_electrons = 0.0;  // sigma_d
+  double dark_current_electrons_per_s = 0.0;
+};
+
+// One set of patterns sharing a spectral band (black-and-white captures have one set).
+struct PatternSet {
+  std::string name;
+  int stripes = 0;                            // N
+  std::vector<std::vector<std::uint8_t>> codes;  // M codes of N entries, 0 or 1
+  double band_min_nm = 0.0;                   // spectral band; 0 and 0 = full (white)
+  double band_max_nm = 0.0;
+  double exposure_s = 0.0;
+  // Ideal DN that one superpixel records when a fully lit stripe crosses a unit scattering
+  // depth (integral of sigma_s dx = 1) without attenuation: the forward model's scale.
+  double dn_per_unit_scattering_depth = 1.0;
+};
+
+struct CaptureFrame {
+  std::string file;  // relative to the capture directory
+  std::string set;   // pattern set name
+  int pattern = 0;   // index into the set's codes
+};
+
+struct CaptureGroundTruth {
+  std::string file;                // .vdb relative to the capture directory
+  std::vector<std::string> grids;  // one density grid per material
+};
+
+struct CaptureProvenance {
+  std::string hcsl_version;
+  std::string scene_file;
+  std::string scene_fnv1a64;
+  std::uint64_t seed = 0;
+  std::string integrator;  // e.g. "aligned"
+  bool attenuation = true;
+};
+
+struct Capture {
+  std::filesystem::path directory;  // where it was read from (not stored in the JSON)
+  CaptureGeometry geometry;
+  CaptureCamera camera;
+  std::vector<PatternSet> pattern_sets;
+  std::vector<CaptureFrame> frames;
+  std::vector<std::string> dark_frames;  // optional, averaged by consumers
+  std::vector<std::string> flat_frames;  // optional
+  std::optional<CaptureGroundTruth> ground_truth;
+  std::optional<CaptureProvenance> provenance;
+
+  const PatternSet& pattern_set(const std::string& name) const;  // throws ValueError
+};
+
+// Checks a capture's internal consistency (sizes, codes, one frame per pattern, axes).
+// Throws ConfigError naming `source_name` (capture.json's path) and the offending key.
+void validate_capture(const Capture& capture, const std::string& source_name);
+
+// Writes <directory>/capture.json atomically (validating first).
+void write_capture_json(const std::filesystem::path& directory, const Capture& capture);
+// Reads and validates <directory>/capture.json; checks that every referenced file exists.
+Capture read_capture(const std::filesystem::path& directory);
+
+// Loads frame i as stored (DN); throws IoError naming the file when its size differs from the
+// geometry's frame size.
+Image load_capture_frame(const Capture& capture, std::size_t frame_index);
+// Any image file of the capture (dark, flat), with the same size check.
+Image load_capture_image(const Capture& capture, const std::string& relative_file);
+
+// Mean over b x b pixel blocks: a (H x W) frame becomes (H/b x W/b) superpixels. H and W must
+// be multiples of b (ValueError otherwise).
+Image bin_superpixels(const Image& frame, int binning);
+
+// "0110..." <-> codes (ValueError naming the character on anything but 0/1).
+std::string code_to_string(const std::vector<std::uint8_t>& code);
+std::vector<std::uint8_t> code_from_string(const std::string& text);
+
+}  // namespace hcsl

@@ -1,0 +1,23 @@
+// Binary stripe codes: M patterns of N stripes, each entry 0 (stripe dark) or 1 (stripe lit).
+// Generated as i.i.d. Bernoulli(p) from a seed (Gu et al. 2008: p = 0.5), or read from a file so
+// that the codes a real acquisition used can be simulated and reconstructed.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+namespace hcsl::optics {
+
+using StripeCodes = std::vector<std::vector<std::uint8_t>>;  // [pattern][stripe]
+
+// Reproducible for a given seed on every platform (uses the raw 64-bit output of mt19937_64,
+// not a library distribution).
+StripeCodes bernoulli_codes(int patterns, int stripes, double probability, std::uint64_t seed);
+
+// A codes file is text: one pattern per line as a string of 0/1 characters (spaces ignored);
+// blank lines and lines starting with '#' are skipped. Every line must have `stripes` entries.
+// Throws ConfigError naming the file and line.
+StripeCodes read_codes_file(const std::filesystem::path& path, int stripes);
+
+}  // namespace hcsl::optics

@@ -1,0 +1,36 @@
+// The white stripe projector: N parallel stripes of equal width across the volume's stripe
+// axis, each either dark or lit with the same irradiance. It is the full-band special case of
+// the hyperspectral projector (one band, every mirror of a stripe on).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/config.hpp"
+#include "optics/stripe_codes.hpp"
+
+namespace hcsl::optics {
+
+struct PatternSetSpec {
+  std::string name = "white";
+  StripeCodes codes;  // M x N
+  double exposure_s = 0.01;
+};
+
+struct WhiteProjector {
+  int stripes = 0;  // N
+  // Irradiance of a lit stripe on a surface facing the projector, photons / (s mm^2)
+  // (the "stripe intensity scale").
+  double stripe_irradiance_photons_per_s_mm2 = 1e11;
+  std::vector<PatternSetSpec> pattern_sets;
+};
+
+// Reads the "projector" block of a scene file:
+//   { "stripes": 32, "stripe_irradiance_photons_per_s_mm2": 1e11,
+//     "pattern_sets": [ { "name": "white", "patterns": 24, "probability": 0.5, "seed": 1,
+//                         "exposure_s": 0.01 } | { "name": ..., "codes_file": "codes.txt" } ] }
+// codes_file paths are relative to `base_dir`. `default_seed` seeds sets without their own.
+WhiteProjector parse_white_projector(const ConfigNode& node, const std::string& base_dir,
+                                     std::uint64_t default_seed);
+
+}  // namespace hcsl::optics

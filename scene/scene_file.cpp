@@ -1,0 +1,132 @@
+#include "scene/scene_file.hpp"
+
+#include "core/atomic_file.hpp"
+#include "core/config.hpp"
+#include "core/errors.hpp"
+#include "core/hash.hpp"
+#include "scene/shapes.hpp"
+#include "scene/vdb_io.hpp"
+
+namespace hcsl::scene {
+
+namespace fs = std::filesystem;
+
+double estimate_simulation_bytes(const std::array<int, 3>& voxels, int materials, int stripes,
+                                 int binning) {
+  double v = static_cast<double>(voxels[0]) * voxels[1] * voxels[2];
+  double pixels = static_cast<double>(voxels[1]) * voxels[2] * binning * binning;
+  // Density grids (float) + extinction and scattering work arrays (float) + the sparse
+  // per-stripe basis (worst case dense: value + index, 12 B) + two frames in flight per thread.
+  return v * 4.0 * (materials + 2) + static_cast<double>(voxels[1]) * voxels[2] *
+                                         std::min<double>(stripes, voxels[0]) * 12.0 +
+         pixels * 4.0 * 4.0;
+}
+
+namespace {
+
+MaterialGrid load_material(const ConfigNode& node, const Volume& volume, const fs::path& base,
+                           int supersampling) {
+  MaterialGrid m;
+  m.material.name = node.string("name");
+  if (m.material.name.empty()) node.fail_key("name", "must not be empty");
+  m.material.scattering_per_mm = node.number_in("scattering_per_mm", 0.0, 1e9);
+  m.material.absorption_per_mm = node.number_in("absorption_per_mm", 0.0, 1e9, 0.0);
+  auto density = node.child("density");
+  if (!density.is_object()) density.fail("expected an object with \"shapes\" or \"vdb\"");
+  bool has_vdb = density.has("vdb"), has_shapes = density.has("shapes");
+  if (has_vdb == has_shapes)
+    density.fail("expected exactly one of \"shapes\" (procedural) or \"vdb\" (a grid file)");
+  if (has_vdb) {
+    fs::path file = base / density.string("vdb");
+    std::string grid = density.string("grid", m.material.name);
+    try {
+      m.density = read_vdb_grid(file, grid, volume.voxels, volume.voxel_size_mm);
+    } catch (const ValueError& e) {
+      density.fail_key("grid", e.what());
+    } catch (const IoError& e) {
+      density.fail_key("vdb", e.what());
+    }
+    for (float& v : m.density.values)
+      if (!(v >= 0.0f) || !std::isfinite(v))
+        density.fail_key("vdb", "grid has a negative or non-finite density");
+    return m;
+  }
+  m.density = DenseGrid(volume.voxels);
+  std::array<double, 3> size_mm{volume.voxels[0] * volume.voxel_size_mm,
+                                volume.voxels[1] * volume.voxel_size_mm,
+                                volume.voxels[2] * volume.voxel_size_mm};
+  for (const auto& shape : density.child("shapes").elements()) {
+    std::string type = shape.choice("type", {"plane", "box"});
+    if (type == "plane")
+      add_plane(m.density, volume.voxel_size_mm, parse_plane(shape, size_mm), supersampling);
+    else
+      add_box(m.density, volume.voxel_size_mm, parse_box(shape), supersampling);
+  }
+  return m;
+}
+
+}  // namespace
+
+Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
+  auto root = ConfigNode::load_file(path);
+  Scene scene;
+  scene.file = path;
+  scene.file_fnv1a64 = hex64(fnv1a64(read_text_file(path)));
+  auto version = root.integer("version");
+  if (version != kSceneFormatVersion)
+    root.fail_key("version", "this hcsl reads scene format version " +
+                                 std::to_string(kSceneFormatVersion) + ", got " +
+                                 std::to_string(version));
+  scene.name = root.string("name", path.stem().string());
+  scene.description = root.string("description", "");
+
+  auto sim = root.optional_child("simulation");
+  if (sim) {
+    scene.simulation.integrator = sim->choice("integrator", {"aligned"}, "aligned");
+    scene.simulation.attenuation = sim->boolean("attenuation", true);
+    scene.simulation.seed = static_cast<std::uint64_t>(sim->integer_in("seed", 0, INT64_MAX, 1));
+    scene.simulation.dark_frames = static_cast<int>(sim->integer_in("dark_frames", 0, 1000, 1));
+  }
+  if (overrides.attenuation) scene.simulation.attenuation = *overrides.attenuation;
+  if (overrides.seed) scene.simulation.seed = *overrides.seed;
+
+  auto vol = root.child("volume");
+  auto voxels = vol.child("voxels").as_integers(3);
+  for (int a = 0; a < 3; ++a) {
+    if (voxels[a] < 1 || voxels[a] > (1 << 20))
+      vol.fail_key("voxels", "expected three integers in [1, 1048576]");
+    scene.volume.voxels[a] = static_cast<int>(voxels[a]);
+  }
+  scene.volume.voxel_size_mm = vol.number_in("voxel_size_mm", 1e-9, 1e9);
+  int supersampling = static_cast<int>(vol.integer_in("supersampling", 1, 16, 4));
+  auto materials = vol.child("materials").elements();
+  if (materials.empty()) vol.fail_key("materials", "needs at least one material");
+
+  fs::path base = path.parent_path();
+  scene.projector = optics::parse_white_projector(root.child("projector"), base.string(),
+                                                  scene.simulation.seed);
+  scene.camera = root.has("camera") ? optics::parse_camera(root.child("camera"))
+                                    : optics::CameraModel{};
+  if (overrides.noise) scene.camera.noise = *overrides.noise;
+
+  // Refuse up front what cannot fit, before allocating anything.
+  double need = estimate_simulation_bytes(scene.volume.voxels, static_cast<int>(materials.size()),
+                                          scene.projector.stripes, scene.camera.binning);
+  double have = static_cast<double>(available_memory_bytes());
+  if (have > 0 && need > have)
+    vol.fail_key("voxels", "a " + std::to_string(voxels[0]) + " x " + std::to_string(voxels[1]) +
+                               " x " + std::to_string(voxels[2]) + " volume needs about " +
+                               format_bytes(need) + " of memory; this machine has " +
+                               format_bytes(have) + " available");
+
+  for (const auto& m : materials) {
+    scene.volume.materials.push_back(load_material(m, scene.volume, base, supersampling));
+    for (std::size_t a = 0; a + 1 < scene.volume.materials.size(); ++a)
+      if (scene.volume.materials[a].material.name == scene.volume.materials.back().material.name)
+        m.fail_key("name", "duplicate material name");
+  }
+  root.reject_unknown_keys();
+  return scene;
+}
+
+}  // namespace hcsl::scene

@@ -1,0 +1,54 @@
+// Scene files (JSON, version 1): the volume (materials and their density grids), the projector,
+// the camera and the simulation options. docs/scene-format.md documents every key; unknown keys
+// and wrong types are errors naming file:line and the key path.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "optics/camera.hpp"
+#include "optics/white_projector.hpp"
+#include "scene/volume.hpp"
+
+namespace hcsl::scene {
+
+inline constexpr int kSceneFormatVersion = 1;
+
+struct SimulationOptions {
+  std::string integrator = "aligned";
+  bool attenuation = true;  // false: dilute approximation (thesis eq. 8)
+  std::uint64_t seed = 1;
+  int dark_frames = 1;  // dark frames written when the camera is noisy
+};
+
+struct Scene {
+  std::string name;
+  std::string description;
+  std::filesystem::path file;
+  std::string file_fnv1a64;
+  Volume volume;
+  optics::WhiteProjector projector;
+  optics::CameraModel camera;
+  SimulationOptions simulation;
+};
+
+// Command-line overrides applied while loading (the seed also seeds the default stripe codes).
+struct SceneOverrides {
+  std::optional<bool> noise;
+  std::optional<bool> attenuation;
+  std::optional<std::uint64_t> seed;
+};
+
+// Loads and validates a scene, builds its density grids. Before allocating anything it
+// estimates the memory the simulation needs and refuses (ConfigError at volume.voxels) when it
+// exceeds what the machine has available.
+Scene load_scene(const std::filesystem::path& path, const SceneOverrides& overrides = {});
+
+// Bytes the aligned simulation of this size needs at its peak (grids, per-voxel work arrays,
+// per-stripe basis, frames), used for the up-front refusal.
+double estimate_simulation_bytes(const std::array<int, 3>& voxels, int materials, int stripes,
+                                 int binning);
+
+}  // namespace hcsl::scene

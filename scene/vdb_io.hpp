@@ -1,0 +1,33 @@
+// Reading and writing density grids as OpenVDB files (one float grid per material). The grid's
+// index space is the voxel index: VDB voxel (i, j, k) is voxel (i, j, k) of the volume; its
+// transform carries the voxel size in mm. OpenVDB is kept out of this header.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "scene/volume.hpp"
+
+namespace hcsl::scene {
+
+struct NamedGrid {
+  std::string name;
+  const DenseGrid* grid;
+};
+
+// Writes the grids (zero voxels inactive) atomically. Throws IoError.
+void write_vdb(const std::filesystem::path& path, const std::vector<NamedGrid>& grids,
+               double voxel_size_mm);
+
+// Reads the float grid `name` into a dense grid of `voxels`. Active voxels outside [0, n) are
+// ignored (a warning says how many). Throws IoError for a missing/unreadable file, and
+// ValueError naming the file, the grid and the grids it has when there is no such float grid,
+// or when its voxel size differs from voxel_size_mm by more than 1e-6 relative.
+DenseGrid read_vdb_grid(const std::filesystem::path& path, const std::string& name,
+                        std::array<int, 3> voxels, double voxel_size_mm);
+
+// Names of the grids in a file.
+std::vector<std::string> vdb_grid_names(const std::filesystem::path& path);
+
+}  // namespace hcsl::scene

@@ -1,0 +1,18 @@
+include(doctest)
+
+# One test executable per module, each with its own doctest main.
+function(hcsl_add_test_exe name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${PROJECT_SOURCE_DIR}/tests/doctest_main.cpp ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} doctest::doctest hcsl_warnings)
+  target_compile_definitions(${name} PRIVATE HCSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    HCSL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  doctest_discover_tests(${name})
+endfunction()
+
+hcsl_add_test_exe(test_core
+  SOURCES core/test_image.cpp core/test_atomic_file.cpp
+  LIBS hcsl_core PNG::PNG)
+hcsl_add_test_exe(test_scene
+  SOURCES scene/test_bitmap_font.cpp
+  LIBS hcsl_scene)

@@ -1,0 +1,79 @@
+// hcsl simulate SCENE -o CAPTURE_DIR: the digital twin.
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+#include "core/log.hpp"
+#include "core/progress.hpp"
+#include "scene/scene_file.hpp"
+#include "tools/commands.hpp"
+#include "twin/simulate.hpp"
+
+namespace hcsl::tools {
+
+namespace {
+
+struct SimulateArgs {
+  std::string scene;
+  std::string out;
+  bool no_noise = false;
+  bool no_attenuation = false;
+  std::int64_t seed = -1;
+  bool overwrite = false;
+};
+
+void run_simulate(const SimulateArgs& args, const GlobalOptions& global) {
+  Progress::set_enabled(!global.quiet);
+  set_verbose(global.verbose);
+  std::unique_ptr<tbb::global_control> threads;
+  if (global.threads > 0)
+    threads = std::make_unique<tbb::global_control>(
+        tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(global.threads));
+
+  auto start = std::chrono::steady_clock::now();
+  scene::SceneOverrides overrides;
+  if (args.no_noise) overrides.noise = false;
+  if (args.no_attenuation) overrides.attenuation = false;
+  if (args.seed >= 0) overrides.seed = static_cast<std::uint64_t>(args.seed);
+  scene::Scene scene = scene::load_scene(args.scene, overrides);
+  double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  twin::SimulatedFrames sim = twin::simulate_frames(scene);
+  start = std::chrono::steady_clock::now();
+  twin::write_simulated_capture(scene, sim, args.out, args.overwrite);
+  double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  const auto& v = scene.volume.voxels;
+  std::printf("%s: %d x %d x %d voxels, %zu frames (%s, %s) -> %s\n", scene.name.c_str(), v[0],
+              v[1], v[2], sim.frames.size(), scene.camera.noise ? "noisy camera" : "no noise",
+              scene.simulation.attenuation ? "attenuation" : "no attenuation", args.out.c_str());
+  log_info("scene " + std::to_string(load_s) + " s, basis " + std::to_string(sim.basis_seconds) +
+           " s (" + std::to_string(sim.basis_nonzeros) + " non-zeros), patterns " +
+           std::to_string(sim.patterns_seconds) + " s, writing " + std::to_string(write_s) + " s");
+}
+
+}  // namespace
+
+void add_simulate_command(CLI::App& app, const GlobalOptions& global) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "simulate",
+      "Simulate a capture of SCENE with the digital twin: writes CAPTURE_DIR with capture.json,\n"
+      "frames/*.exr (one per pattern, camera DN), truth.vdb (the ground-truth densities),\n"
+      "preview.png and truth_mip.png. Nothing is left at CAPTURE_DIR if it fails.");
+  cmd->add_option("scene", args->scene, "scene file (JSON), e.g. scenes/thesis/bw-two-planes-32.json")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("-o,--output", args->out, "capture directory to write")->required();
+  cmd->add_flag("--no-noise", args->no_noise, "ideal linear camera (overrides camera.noise)");
+  cmd->add_flag("--no-attenuation", args->no_attenuation,
+                "dilute approximation, thesis eq. 8 (overrides simulation.attenuation)");
+  cmd->add_option("--seed", args->seed, "random seed (overrides simulation.seed)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--overwrite", args->overwrite, "replace CAPTURE_DIR if it exists");
+  cmd->callback([args, &global] { run_simulate(*args, global); });
+}
+
+}  // namespace hcsl::tools

@@ -1,0 +1,16 @@
+// Registration of the hcsl subcommands (one cmd_*.cpp each).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace hcsl::tools {
+
+struct GlobalOptions {
+  bool quiet = false;
+  bool verbose = false;
+  int threads = 0;  // 0 = all cores
+};
+
+void add_simulate_command(CLI::App& app, const GlobalOptions& global);
+
+}  // namespace hcsl::tools

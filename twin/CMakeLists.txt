@@ -1,0 +1,5 @@
+add_library(hcsl_twin STATIC
+  stripe_basis.cpp
+  simulate.cpp
+)
+target_link_libraries(hcsl_twin PUBLIC hcsl_core hcsl_optics hcsl_scene TBB::tbb PRIVATE hcsl_warnings)

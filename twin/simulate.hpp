@@ -1,0 +1,42 @@
+// hcsl simulate: scene -> capture directory (frames + capture.json + ground truth .vdb), the
+// same directory layout a real acquisition writes (docs/capture-format.md).
+#pragma once
+
+#include <filesystem>
+#include <vector>
+
+#include "core/capture.hpp"
+#include "core/image.hpp"
+#include "scene/scene_file.hpp"
+#include "twin/stripe_basis.hpp"
+
+namespace hcsl::twin {
+
+struct SimulatedFrames {
+  Capture capture;                  // capture.json content (directory unset)
+  std::vector<Image> frames;        // one per capture.frames entry, in DN
+  std::vector<Image> dark_frames;   // noisy cameras only
+  double basis_seconds = 0.0;       // pattern-independent part
+  double patterns_seconds = 0.0;    // all patterns (combination + camera)
+  std::size_t basis_nonzeros = 0;
+};
+
+// Ideal DN per unit scattering depth for one pattern set: K eta E Omega A_px t / (4 pi).
+double dn_per_unit_scattering_depth(const scene::Scene& scene, double exposure_s);
+
+// Runs the aligned integrator and the camera for every pattern of every set. Deterministic
+// for a given scene and seed whatever the thread count.
+SimulatedFrames simulate_frames(const scene::Scene& scene);
+
+// Renders the frame of one pattern from a basis (superpixel values replicated to the camera's
+// b x b pixels), in mean photo-electrons per pixel.
+Image mean_electrons_image(const scene::Scene& scene, const StripeBasis& basis,
+                           const std::vector<std::uint8_t>& code, double exposure_s);
+
+// Writes the capture directory atomically: nothing is left at `out_dir` if anything fails.
+// Also writes preview.png (the first frames) and truth_mip.png (maximum of the scattering
+// coefficient along the line of sight, as the camera sees it).
+void write_simulated_capture(const scene::Scene& scene, const SimulatedFrames& simulated,
+                             const std::filesystem::path& out_dir, bool overwrite);
+
+}  // namespace hcsl::twin

@@ -1,0 +1,59 @@
+// The aligned integrator (Gu et al. 2008 geometry): orthographic projector and camera along
+// orthogonal volume axes. Light travels along +z from the z = 0 face, stripes are numbered along
+// x, the camera looks along +x from the x = 0 side; superpixel (row k, column j) sees the voxel
+// row (., j, k).
+//
+// Single scattering, thesis eq. 7, per superpixel averaged over its footprint:
+//   I(j,k) = (1/h) int_{kh}^{(k+1)h} dz int_0^{nx h} L(x) sigma_s(x,j,z) exp(-tau1 - tau2) dx
+// For piecewise-constant voxels both transmittances are exponentials inside a voxel, so the
+// integral is exact voxel by voxel: with a = sigma_t h and E(a) = (1 - exp(-a)) / a,
+//   w(i,j,k) = sigma_s h * T1(i,j,k) E(a) * T2(i,j,k) E(a),
+// T1 = exp(-sum_{k'<k} sigma_t h) (light entering the voxel), T2 = exp(-sum_{i'<i} sigma_t h)
+// (towards the camera). One E(a) is the exact path integral through the voxel along x, the other
+// the exact average of the light's decay over the footprint along z. Without attenuation
+// (eq. 8) w = sigma_s h. The phase function is isotropic and the scattering angle fixed
+// (pi/2), so p = 1/(4 pi) is a constant factor applied with the radiometry.
+//
+// The basis B(s, p) = sum_i f(s, i) w(i, p), f = fraction of voxel i covered by stripe s, holds
+// everything that does not depend on the pattern; a pattern's image is sum_s code_s B(s, p).
+// B is stored sparse per superpixel (rows of thesis scenes hold a few non-zeros), so a pattern
+// costs O(non-zeros), not O(N x pixels).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "scene/volume.hpp"
+
+namespace hcsl::twin {
+
+struct AlignedOptions {
+  bool attenuation = true;
+};
+
+class StripeBasis {
+ public:
+  int stripes = 0;
+  int width = 0;   // superpixel columns = ny
+  int height = 0;  // superpixel rows = nz
+  // CSR over superpixels p = row * width + col.
+  std::vector<std::uint32_t> row_start;  // size pixels + 1
+  std::vector<std::uint32_t> stripe;
+  std::vector<double> weight;  // scattering depth seen per unit stripe irradiance
+
+  std::size_t pixels() const { return static_cast<std::size_t>(width) * height; }
+  std::size_t nonzeros() const { return weight.size(); }
+  // out[p] = sum_s radiance[s] * B(s, p), for any per-stripe relative radiance (codes as 0/1).
+  void render(const std::vector<double>& stripe_radiance, std::vector<double>& out) const;
+};
+
+// Fraction of voxel i (of nx) that stripe s (of N) covers, as (stripe, fraction) pairs.
+std::vector<std::pair<int, double>> stripe_coverage(int voxel, int voxels, int stripes);
+
+StripeBasis build_stripe_basis(const scene::Volume& volume, int stripes,
+                               const AlignedOptions& options);
+
+// E(a) = (1 - exp(-a)) / a, stable for a -> 0 (E -> 1) and finite for any a >= 0.
+double decay_average(double a);
+
+}  // namespace hcsl::twin
