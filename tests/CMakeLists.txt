@@ -11,8 +11,20 @@ function(hcsl_add_test_exe name)
 endfunction()
 
 hcsl_add_test_exe(test_core
-  SOURCES core/test_image.cpp core/test_atomic_file.cpp
+  SOURCES core/test_image.cpp core/test_atomic_file.cpp core/test_config.cpp core/test_capture.cpp
   LIBS hcsl_core PNG::PNG)
+hcsl_add_test_exe(test_optics
+  SOURCES optics/test_camera.cpp optics/test_stripe_codes.cpp
+  LIBS hcsl_optics TBB::tbb)
 hcsl_add_test_exe(test_scene
-  SOURCES scene/test_bitmap_font.cpp
+  SOURCES scene/test_bitmap_font.cpp scene/test_shapes.cpp scene/test_scene_file.cpp
   LIBS hcsl_scene)
+hcsl_add_test_exe(test_twin
+  SOURCES twin/test_aligned.cpp
+  LIBS hcsl_twin TBB::tbb)
+
+# The command line, end to end: bad input gives one clear error and leaves nothing behind.
+add_test(NAME cli.errors
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_errors.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.simulate
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_simulate.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})

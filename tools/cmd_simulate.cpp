@@ -62,7 +62,7 @@ void add_simulate_command(CLI::App& app, const GlobalOptions& global) {
       "simulate",
       "Simulate a capture of SCENE with the digital twin: writes CAPTURE_DIR with capture.json,\n"
       "frames/*.exr (one per pattern, camera DN), truth.vdb (the ground-truth densities),\n"
-      "preview.png and truth_mip.png. Nothing is left at CAPTURE_DIR if it fails.");
+      "preview.png and truth_projection.png. Nothing is left at CAPTURE_DIR if it fails.");
   cmd->add_option("scene", args->scene, "scene file (JSON), e.g. scenes/thesis/bw-two-planes-32.json")
       ->required()
       ->check(CLI::ExistingFile);

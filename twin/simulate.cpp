@@ -133,19 +133,18 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
 
 namespace {
 
-Image truth_mip(const scene::Volume& volume) {
+// The camera's view of the truth with every stripe lit and no attenuation: the line integral
+// of sigma_s along x (dimensionless scattering depth), one value per superpixel.
+Image truth_projection(const scene::Volume& volume) {
   const auto& n = volume.voxels;
   Image mip(n[1], n[2]);
   for (int k = 0; k < n[2]; ++k)
     for (int j = 0; j < n[1]; ++j) {
-      double best = 0.0;
-      for (int i = 0; i < n[0]; ++i) {
-        double s = 0.0;
+      double sum = 0.0;
+      for (int i = 0; i < n[0]; ++i)
         for (const auto& m : volume.materials)
-          s += m.density.at(i, j, k) * m.material.scattering_per_mm;
-        best = std::max(best, s);
-      }
-      mip.at(k, j) = static_cast<float>(best);
+          sum += m.density.at(i, j, k) * m.material.scattering_per_mm * volume.voxel_size_mm;
+      mip.at(k, j) = static_cast<float>(sum);
     }
   return mip;
 }
@@ -188,8 +187,8 @@ void write_simulated_capture(const scene::Scene& scene, const SimulatedFrames& s
   scene::write_vdb(dir / sim.capture.ground_truth->file, grids, scene.volume.voxel_size_mm);
   Image preview = montage(sim.frames, 4);
   write_png_normalized(dir / "preview.png", preview, 0.0f, std::max(max_value(preview), 1e-30f));
-  Image mip = truth_mip(scene.volume);
-  write_png_normalized(dir / "truth_mip.png", mip, 0.0f, std::max(max_value(mip), 1e-30f));
+  Image mip = truth_projection(scene.volume);
+  write_png_normalized(dir / "truth_projection.png", mip, 0.0f, std::max(max_value(mip), 1e-30f));
   write_capture_json(dir, sim.capture);
   staged.commit();
 }

@@ -34,8 +34,8 @@ Image mean_electrons_image(const scene::Scene& scene, const StripeBasis& basis,
                            const std::vector<std::uint8_t>& code, double exposure_s);
 
 // Writes the capture directory atomically: nothing is left at `out_dir` if anything fails.
-// Also writes preview.png (the first frames) and truth_mip.png (maximum of the scattering
-// coefficient along the line of sight, as the camera sees it).
+// Also writes preview.png (the first frames side by side) and truth_projection.png (the line
+// integral of sigma_s along the line of sight: the image with every stripe lit, no attenuation).
 void write_simulated_capture(const scene::Scene& scene, const SimulatedFrames& simulated,
                              const std::filesystem::path& out_dir, bool overwrite);
 
