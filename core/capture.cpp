@@ -1,5 +1,6 @@
 #include "core/capture.hpp"
 
+#include <algorithm>
 #include <map>
 #include <set>
 
@@ -115,6 +116,20 @@ void validate_capture(const Capture& c, const std::string& source) {
       fail(source, "geometry.volume_voxels", "every entry must be a positive integer");
   if (!(g.voxel_size_mm > 0.0)) fail(source, "geometry.voxel_size_mm", "must be positive");
   if (g.binning < 1) fail(source, "geometry.binning", "must be a positive integer");
+  // Axis names index volume_voxels below: anything but the names read_capture accepts is an error.
+  auto check_name = [&](const char* key, const std::string& value,
+                        const std::vector<std::string>& allowed) {
+    if (std::find(allowed.begin(), allowed.end(), value) != allowed.end()) return;
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "'" : ", '") + a + "'";
+    fail(source, std::string("geometry.") + key,
+         "expected one of " + list + ", got '" + value + "'");
+  };
+  check_name("light_direction", g.light_direction, kDirections);
+  check_name("view_direction", g.view_direction, kDirections);
+  check_name("stripe_axis", g.stripe_axis, kAxes);
+  check_name("frame_rows_axis", g.frame_rows_axis, kAxes);
+  check_name("frame_cols_axis", g.frame_cols_axis, kAxes);
   std::set<int> axes = {axis_index(g.light_direction), axis_index(g.view_direction)};
   if (axes.size() != 2)
     fail(source, "geometry.view_direction", "must be orthogonal to geometry.light_direction");

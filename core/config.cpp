@@ -89,6 +89,17 @@ ConfigNode ConfigNode::parse(const std::string& text, const std::string& name) {
     std::string message = colon == std::string::npos ? what : what.substr(colon);
     throw ConfigError(name, line_of_offset(text, e.byte > 0 ? e.byte - 1 : 0), "",
                       "invalid JSON (" + message + ")");
+  } catch (const nlohmann::json::exception& e) {
+    // e.g. out_of_range.406 "number overflow parsing '1e400'": no position, so find the token.
+    std::string what = e.what();
+    auto bracket = what.find("] ");
+    std::string message = bracket == std::string::npos ? what : what.substr(bracket + 2);
+    auto open = message.find('\''), close = message.rfind('\'');
+    std::size_t at = open != std::string::npos && close > open
+                         ? text.find(message.substr(open + 1, close - open - 1))
+                         : std::string::npos;
+    throw ConfigError(name, at == std::string::npos ? 0 : line_of_offset(text, at), "",
+                      "invalid JSON (" + message + ")");
   }
   source->lines = index_json_lines(text);
   if (!source->lines.duplicate_key_path.empty())
@@ -137,9 +148,10 @@ const nlohmann::json& ConfigNode::member(const std::string& key) const {
 ConfigNode ConfigNode::member_node(const std::string& key) const {
   if (!has(key)) {
     std::string hint;
+    std::size_t best_distance = 4;
     for (const auto& item : m_value->items())
-      if (edit_distance(item.key(), key) <= 3)
-        hint = " (found '" + item.key() + "': a typo?)";
+      if (std::size_t d = edit_distance(item.key(), key); d < best_distance)
+        best_distance = d, hint = " (found '" + item.key() + "': a typo?)";
     fail("missing required key '" + key + "'" + hint);
   }
   return ConfigNode(m_source, &member(key), append_key(m_path, key));

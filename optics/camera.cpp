@@ -43,15 +43,20 @@ Image expose(const CameraModel& camera, const Image& mean_electrons, double expo
   const double max_dn = camera.saturation_dn();
   tbb::parallel_for(0, out.height, [&](int row) {
     std::mt19937_64 rng(mix_seed(seed, frame_id, static_cast<std::uint64_t>(row)));
-    std::normal_distribution<double> read_noise(0.0, camera.read_noise_electrons);
+    // std::normal_distribution requires stddev > 0 (and poisson_distribution mean > 0), so a
+    // zero read noise gets a placeholder stddev; it is then never sampled.
+    std::normal_distribution<double> read_noise(
+        0.0, camera.read_noise_electrons > 0.0 ? camera.read_noise_electrons : 1.0);
     for (int col = 0; col < out.width; ++col) {
       double mean = std::max(0.0, static_cast<double>(mean_electrons.at(row, col))) + dark;
       // Poisson of a huge mean is Normal to far better than the DN rounding; it also keeps
       // the sampler in its fast, exact regime for every mean we meet.
-      double electrons;
+      double electrons = 0.0;
       if (mean < 1e7) {
-        std::poisson_distribution<std::int64_t> shot(mean);
-        electrons = mean > 0.0 ? static_cast<double>(shot(rng)) : 0.0;
+        if (mean > 0.0) {
+          std::poisson_distribution<std::int64_t> shot(mean);
+          electrons = static_cast<double>(shot(rng));
+        }
       } else {
         electrons = mean + std::sqrt(mean) * std::normal_distribution<double>(0.0, 1.0)(rng);
       }

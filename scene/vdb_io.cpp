@@ -67,7 +67,8 @@ void write_vdb(const std::filesystem::path& path, const std::vector<NamedGrid>& 
 
 std::vector<std::string> vdb_grid_names(const std::filesystem::path& path) {
   std::vector<std::string> names;
-  for (const auto& grid : *read_all(path)) names.push_back(grid->getName());
+  auto grids = read_all(path);  // keep the pointer alive across the loop
+  for (const auto& grid : *grids) names.push_back(grid->getName());
   return names;
 }
 

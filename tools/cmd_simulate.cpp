@@ -64,8 +64,7 @@ void add_simulate_command(CLI::App& app, const GlobalOptions& global) {
       "frames/*.exr (one per pattern, camera DN), truth.vdb (the ground-truth densities),\n"
       "preview.png and truth_projection.png. Nothing is left at CAPTURE_DIR if it fails.");
   cmd->add_option("scene", args->scene, "scene file (JSON), e.g. scenes/thesis/bw-two-planes-32.json")
-      ->required()
-      ->check(CLI::ExistingFile);
+      ->required();
   cmd->add_option("-o,--output", args->out, "capture directory to write")->required();
   cmd->add_flag("--no-noise", args->no_noise, "ideal linear camera (overrides camera.noise)");
   cmd->add_flag("--no-attenuation", args->no_attenuation,

@@ -1,0 +1,91 @@
+#!/usr/bin/env bash
+# Bad input through the CLI: each case must exit non-zero with one clear error line naming the
+# problem, and leave no output directory (nor temporary siblings) behind.
+# Usage: test_cli_errors.sh HCSL_BINARY SOURCE_DIR
+set -u
+hcsl=$1
+src=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+
+good="$src/scenes/thesis/bw-two-planes-32.json"
+
+# expect_error NAME SCENE_FILE EXPECTED_REGEX [extra args]
+expect_error() {
+  local name=$1 scene=$2 pattern=$3
+  shift 3
+  local out="$work/out-$name"
+  local stderr
+  stderr=$("$hcsl" -q simulate "$scene" -o "$out" "$@" 2>&1 >/dev/null)
+  local rc=$?
+  local problems=""
+  [ $rc -ne 0 ] || problems+=" exit code 0;"
+  [ "$(printf '%s\n' "$stderr" | grep -c .)" -eq 1 ] || problems+=" not exactly one line;"
+  printf '%s' "$stderr" | grep -Eq -- "$pattern" || problems+=" message does not match /$pattern/;"
+  [ ! -e "$out" ] || problems+=" output directory left behind;"
+  if ls -a "$work" | grep -q '\.tmp-'; then problems+=" temporary files left behind;"; fi
+  if [ -n "$problems" ]; then
+    echo "FAIL $name:$problems"
+    echo "  stderr: $stderr"
+    failures=$((failures + 1))
+  else
+    echo "ok   $name: $stderr"
+  fi
+}
+
+# A scene derived from the good one by a sed expression.
+variant() {
+  local name=$1 expr=$2
+  sed -e "$expr" "$good" >"$work/$name.json"
+  echo "$work/$name.json"
+}
+
+expect_error typo_key "$(variant typo 's/"thickness_mm": 1.0/"thikness_mm": 1.0/')" \
+  'typo\.json:[0-9]+: volume\.materials\[0\]\.density\.shapes\[0\].*thickness_mm.*(typo|did you mean)'
+expect_error unknown_key "$(variant unknown 's/"supersampling": 4,/"supersampling": 4, "colour": 1,/')" \
+  'unknown\.json:[0-9]+: volume\.colour: unknown key'
+expect_error wrong_type "$(variant wrongtype 's/"voxel_size_mm": 1.0/"voxel_size_mm": "1.0"/')" \
+  'wrongtype\.json:[0-9]+: volume\.voxel_size_mm: expected a number, got a string'
+expect_error bad_version "$(variant version 's/"version": 1/"version": 7/')" \
+  'version\.json:[0-9]+: version: .*version 1, got 7'
+expect_error bad_json "$(variant badjson 's/"version": 1,/"version": 1/')" \
+  'badjson\.json:[0-9]+: invalid JSON'
+expect_error missing_vdb \
+  "$(variant missingvdb 's|"density": {|"density": { "vdb": "no-such-file.vdb" }, "unused": {|')" \
+  'missingvdb\.json:[0-9]+: .*density\.vdb: .*no-such-file\.vdb: file not found'
+expect_error too_large "$(variant large 's/"voxels": \[32, 32, 32\]/"voxels": [100000, 100000, 100000]/')" \
+  'large\.json:[0-9]+: volume\.voxels: a 100000 x 100000 x 100000 volume needs about .* of memory; this machine has .* available'
+expect_error bad_glyph "$(variant glyph 's/"text": "C", "height_mm": 20, "rotation_deg": -90/"text": "C#", "height_mm": 20, "rotation_deg": -90/')" \
+  'glyph\.json:[0-9]+: .*glyphs\[0\]\.text: the built-in font has no glyph'
+expect_error bad_choice "$(variant choice 's/"normal_axis": "x", "position_mm": 10.5/"normal_axis": "w", "position_mm": 10.5/')" \
+  "choice\.json:[0-9]+: .*normal_axis: expected one of 'x', 'y', 'z', got 'w'"
+expect_error missing_scene "$work/nope.json" 'nope\.json.*(not exist|not found)'
+
+# A grid name that does not exist in an existing .vdb: make one with the twin itself.
+"$hcsl" -q simulate "$good" -o "$work/truth-source" --no-noise >/dev/null 2>&1 ||
+  { echo "FAIL could not simulate the good scene"; failures=$((failures + 1)); }
+cp "$work/truth-source/truth.vdb" "$work/truth.vdb"
+rm -rf "$work/truth-source"
+expect_error missing_grid \
+  "$(variant missinggrid 's|"density": {|"density": { "vdb": "truth.vdb", "grid": "smoke" }, "unused": {|')" \
+  "missinggrid\.json:[0-9]+: .*density\.grid: .*truth\.vdb: no float grid named 'smoke' \(the file has 'paper'"
+
+# An existing non-empty output directory is not overwritten without --overwrite.
+mkdir -p "$work/existing" && echo keep >"$work/existing/file"
+stderr=$("$hcsl" -q simulate "$good" -o "$work/existing" 2>&1 >/dev/null)
+if [ $? -eq 0 ] || [ "$(cat "$work/existing/file")" != keep ]; then
+  echo "FAIL existing: output directory was touched"; failures=$((failures + 1))
+else
+  echo "ok   existing: $stderr"
+fi
+
+# A typo'd subcommand or option is a usage error (CLI11), non-zero.
+if "$hcsl" simulat "$good" -o "$work/x" >/dev/null 2>&1; then
+  echo "FAIL typo'd subcommand accepted"; failures=$((failures + 1))
+else
+  echo "ok   typo'd subcommand rejected"
+fi
+
+[ $failures -eq 0 ] && echo "all CLI error cases passed" || echo "$failures CLI error case(s) failed"
+exit $failures
