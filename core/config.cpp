@@ -180,12 +180,13 @@ double ConfigNode::as_number() const {
 }
 
 std::int64_t ConfigNode::as_integer() const {
-  if (m_value->is_number_integer()) return m_value->get<std::int64_t>();
+  // Unsigned first: nlohmann's is_number_integer() is true for unsigned values too.
   if (m_value->is_number_unsigned()) {
     auto u = m_value->get<std::uint64_t>();
     if (u > static_cast<std::uint64_t>(INT64_MAX)) fail("integer is too large");
     return static_cast<std::int64_t>(u);
   }
+  if (m_value->is_number_integer()) return m_value->get<std::int64_t>();
   if (m_value->is_number_float()) {
     double v = m_value->get<double>();
     if (std::isfinite(v) && v == std::floor(v) && std::fabs(v) < 9.0e15)

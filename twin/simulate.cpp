@@ -25,20 +25,29 @@ double dn_per_unit_scattering_depth(const scene::Scene& scene, double exposure_s
   return cam.gain_dn_per_electron * cam.quantum_efficiency * photons;
 }
 
-Image mean_electrons_image(const scene::Scene& scene, const StripeBasis& basis,
-                           const std::vector<std::uint8_t>& code, double exposure_s) {
+std::vector<Image> mean_electrons_images(const scene::Scene& scene, const StripeBasis& basis,
+                                         const optics::StripeCodes& codes, double exposure_s) {
   const int b = scene.camera.binning;
-  std::vector<double> radiance(code.begin(), code.end());
-  std::vector<double> depth;
-  basis.render(radiance, depth);
   double electrons_per_depth = dn_per_unit_scattering_depth(scene, exposure_s) /
                                scene.camera.gain_dn_per_electron;
-  Image image(basis.width * b, basis.height * b);
-  for (int r = 0; r < image.height; ++r)
-    for (int c = 0; c < image.width; ++c)
-      image.at(r, c) = static_cast<float>(
-          electrons_per_depth * depth[static_cast<std::size_t>(r / b) * basis.width + c / b]);
-  return image;
+  std::vector<std::vector<float>> superpixels;
+  basis.render_patterns(codes, electrons_per_depth, superpixels);
+  std::vector<Image> images(codes.size());
+  tbb::parallel_for(std::size_t{0}, codes.size(), [&](std::size_t m) {
+    if (b == 1) {
+      images[m].width = basis.width;
+      images[m].height = basis.height;
+      images[m].data = std::move(superpixels[m]);
+      return;
+    }
+    // Each superpixel's mean spread over its b x b camera pixels.
+    Image& image = images[m];
+    image = Image(basis.width * b, basis.height * b);
+    for (int r = 0; r < image.height; ++r)
+      for (int c = 0; c < image.width; ++c)
+        image.at(r, c) = superpixels[m][static_cast<std::size_t>(r / b) * basis.width + c / b];
+  });
+  return images;
 }
 
 namespace {
@@ -106,15 +115,18 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
   start = std::chrono::steady_clock::now();
   out.frames.resize(out.capture.frames.size());
   Progress progress("simulating frames", static_cast<std::int64_t>(out.frames.size()));
-  // Frames are independent: one task each; noise streams are seeded by the frame index.
-  tbb::parallel_for(std::size_t{0}, out.frames.size(), [&](std::size_t f) {
-    const auto& entry = out.capture.frames[f];
-    const auto& set = out.capture.pattern_set(entry.set);
-    Image electrons = mean_electrons_image(scene, basis, set.codes[entry.pattern], set.exposure_s);
-    out.frames[f] = optics::expose(scene.camera, electrons, set.exposure_s,
-                                   scene.simulation.seed, static_cast<std::uint64_t>(f));
-    progress.step();
-  });
+  std::size_t first = 0;  // frames are listed set by set, pattern by pattern
+  for (const auto& set : out.capture.pattern_sets) {
+    std::vector<Image> electrons = mean_electrons_images(scene, basis, set.codes, set.exposure_s);
+    // Noise streams are seeded by the frame's index in the capture.
+    tbb::parallel_for(std::size_t{0}, electrons.size(), [&](std::size_t m) {
+      std::size_t f = first + m;
+      out.frames[f] = optics::expose(scene.camera, electrons[m], set.exposure_s,
+                                     scene.simulation.seed, static_cast<std::uint64_t>(f));
+      progress.step();
+    });
+    first += electrons.size();
+  }
   if (scene.camera.noise) {
     const double exposure = scene.projector.pattern_sets.front().exposure_s;
     for (int d = 0; d < scene.simulation.dark_frames; ++d) {

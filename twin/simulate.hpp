@@ -28,10 +28,10 @@ double dn_per_unit_scattering_depth(const scene::Scene& scene, double exposure_s
 // for a given scene and seed whatever the thread count.
 SimulatedFrames simulate_frames(const scene::Scene& scene);
 
-// Renders the frame of one pattern from a basis (superpixel values replicated to the camera's
-// b x b pixels), in mean photo-electrons per pixel.
-Image mean_electrons_image(const scene::Scene& scene, const StripeBasis& basis,
-                           const std::vector<std::uint8_t>& code, double exposure_s);
+// Renders the frames of a set of patterns from a basis, in mean photo-electrons per camera pixel
+// (each superpixel's value spread over its b x b pixels).
+std::vector<Image> mean_electrons_images(const scene::Scene& scene, const StripeBasis& basis,
+                                         const optics::StripeCodes& codes, double exposure_s);
 
 // Writes the capture directory atomically: nothing is left at `out_dir` if anything fails.
 // Also writes preview.png (the first frames side by side) and truth_projection.png (the line

@@ -40,6 +40,39 @@ void StripeBasis::render(const std::vector<double>& stripe_radiance,
   }
 }
 
+void StripeBasis::render_patterns(const std::vector<std::vector<std::uint8_t>>& codes,
+                                  double scale, std::vector<std::vector<float>>& out) const {
+  const std::size_t patterns = codes.size();
+  // Codes transposed to stripe-major doubles, so one basis entry updates all patterns in a run.
+  std::vector<float> by_stripe(static_cast<std::size_t>(stripes) * patterns);
+  for (std::size_t m = 0; m < patterns; ++m) {
+    if (static_cast<int>(codes[m].size()) != stripes)
+      throw ValueError("pattern " + std::to_string(m) + " has " + std::to_string(codes[m].size()) +
+                       " stripes, the basis " + std::to_string(stripes));
+    for (int s = 0; s < stripes; ++s) by_stripe[s * patterns + m] = codes[m][s];
+  }
+  out.assign(patterns, std::vector<float>(pixels()));
+  constexpr std::size_t kBlock = 1024;
+  const std::size_t blocks = (pixels() + kBlock - 1) / kBlock;
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t block) {
+    // Single-precision sums: a superpixel adds a handful of positive terms (relative error
+    // ~1e-7, below the frames' own float precision) at twice the SIMD width.
+    std::vector<float> sum_storage(patterns);
+    float* __restrict sum = sum_storage.data();
+    const std::size_t end = std::min(pixels(), (block + 1) * kBlock);
+    for (std::size_t p = block * kBlock; p < end; ++p) {
+      std::fill(sum, sum + patterns, 0.0f);
+      for (std::uint32_t e = row_start[p]; e < row_start[p + 1]; ++e) {
+        const float w = static_cast<float>(weight[e]);
+        const float* __restrict code = &by_stripe[static_cast<std::size_t>(stripe[e]) * patterns];
+        for (std::size_t m = 0; m < patterns; ++m) sum[m] += code[m] * w;
+      }
+      for (std::size_t m = 0; m < patterns; ++m)
+        out[m][p] = static_cast<float>(scale * static_cast<double>(sum[m]));
+    }
+  });
+}
+
 StripeBasis build_stripe_basis(const scene::Volume& volume, int stripes,
                                const AlignedOptions& options) {
   const int nx = volume.voxels[0], ny = volume.voxels[1], nz = volume.voxels[2];
@@ -53,52 +86,86 @@ StripeBasis build_stripe_basis(const scene::Volume& volume, int stripes,
   basis.stripes = stripes;
   basis.width = ny;
   basis.height = nz;
-  // Per-superpixel entries, filled by independent tasks over y (columns): each task walks its
-  // slice down the light direction, so T1 accumulates in order; results do not depend on the
-  // thread count.
-  std::vector<std::vector<std::pair<std::uint32_t, double>>> entries(basis.pixels());
+  // Independent tasks over y (frame columns): each walks its slice down the light direction so
+  // that T1 accumulates in order, and keeps its superpixels' entries locally (k-major); they are
+  // then laid out in superpixel order. Results do not depend on the thread count.
+  struct Column {
+    std::vector<std::uint32_t> count;  // entries per superpixel row k
+    std::vector<std::uint32_t> stripe;
+    std::vector<double> weight;
+  };
+  std::vector<Column> columns(ny);
+  const std::size_t materials = volume.materials.size();
+  std::vector<const float*> density(materials);
+  std::vector<double> scattering(materials), extinction(materials);
+  for (std::size_t m = 0; m < materials; ++m) {
+    density[m] = volume.materials[m].density.values.data();
+    scattering[m] = volume.materials[m].material.scattering_per_mm;
+    extinction[m] = volume.materials[m].material.extinction_per_mm();
+  }
   tbb::parallel_for(0, ny, [&](int j) {
-    std::vector<double> t1(nx, 1.0);       // transmittance from the light to the voxel's face
-    std::vector<double> sigma_s(nx), sigma_t(nx);
+    Column& column = columns[j];
+    column.count.assign(nz, 0);
+    std::vector<double> t1(nx, 1.0);  // transmittance from the light to the voxel's face
     std::vector<double> per_stripe(stripes, 0.0);
     std::vector<int> touched;
+    double last_a = 0.0, last_e = 1.0, last_q = 1.0;
     for (int k = 0; k < nz; ++k) {
-      bool any = false;
+      const std::size_t row = static_cast<std::size_t>(nx) * (j + static_cast<std::size_t>(ny) * k);
+      double t2 = 1.0;  // transmittance from the voxel's face to the camera
       for (int i = 0; i < nx; ++i) {
-        double s = 0.0, t = 0.0;
-        for (const auto& m : volume.materials) {
-          double rho = m.density.at(i, j, k);
-          s += rho * m.material.scattering_per_mm;
-          t += rho * m.material.extinction_per_mm();
+        // Skip runs of empty voxels 16 at a time (a vectorisable test): most of a thesis
+        // volume is empty space.
+        if ((i & 15) == 0 && i + 16 <= nx) {
+          bool any = false;
+          for (std::size_t m = 0; m < materials; ++m) {
+            const float* block = density[m] + row + i;
+            int nonzero = 0;
+            for (int b = 0; b < 16; ++b) nonzero |= block[b] != 0.0f;
+            any |= nonzero != 0;
+          }
+          if (!any) {
+            i += 15;
+            continue;
+          }
         }
-        sigma_s[i] = s;
-        sigma_t[i] = t;
-        any |= (t > 0.0 || s > 0.0);
-      }
-      if (!any) continue;  // empty row: no light lost, nothing scattered
-      double t2 = 1.0;     // transmittance from the voxel's face to the camera
-      for (int i = 0; i < nx; ++i) {
-        double a = options.attenuation ? sigma_t[i] * h : 0.0;
-        double e = decay_average(a);
-        double w = sigma_s[i] * h * (options.attenuation ? t1[i] * e * t2 * e : 1.0);
+        double sigma_s = 0.0, sigma_t = 0.0;
+        for (std::size_t m = 0; m < materials; ++m) {
+          const double rho = density[m][row + i];
+          sigma_s += rho * scattering[m];
+          sigma_t += rho * extinction[m];
+        }
+        // Empty voxels neither scatter nor attenuate: they change neither T1, T2 nor B.
+        if (sigma_t == 0.0 && sigma_s == 0.0) continue;
+        const double a = options.attenuation ? sigma_t * h : 0.0;
+        // Neighbouring voxels mostly share a density: reuse exp() when a repeats (exact).
+        if (a != last_a) {
+          last_a = a;
+          last_e = decay_average(a);
+          last_q = std::exp(-a);
+        }
+        const double e = last_e;
+        const double w = sigma_s * h * (options.attenuation ? t1[i] * e * t2 * e : 1.0);
         if (w > 0.0)
           for (const auto& [s, f] : coverage[i]) {
             if (per_stripe[s] == 0.0) touched.push_back(s);
             per_stripe[s] += f * w;
           }
-        if (options.attenuation && a > 0.0) {
-          double q = std::exp(-a);
-          t2 *= q;
-          t1[i] *= q;
+        if (a > 0.0) {
+          t2 *= last_q;
+          t1[i] *= last_q;
           // Flush vanishing transmittances to zero: denormals are slow and carry no light.
           if (t2 < 1e-300) t2 = 0.0;
           if (t1[i] < 1e-300) t1[i] = 0.0;
         }
       }
       std::sort(touched.begin(), touched.end());
-      auto& list = entries[static_cast<std::size_t>(k) * ny + j];
       for (int s : touched) {
-        if (per_stripe[s] > 0.0) list.emplace_back(static_cast<std::uint32_t>(s), per_stripe[s]);
+        if (per_stripe[s] > 0.0) {
+          column.stripe.push_back(static_cast<std::uint32_t>(s));
+          column.weight.push_back(per_stripe[s]);
+          ++column.count[k];
+        }
         per_stripe[s] = 0.0;
       }
       touched.clear();
@@ -107,20 +174,25 @@ StripeBasis build_stripe_basis(const scene::Volume& volume, int stripes,
 
   basis.row_start.resize(basis.pixels() + 1);
   std::size_t total = 0;
-  for (std::size_t p = 0; p < basis.pixels(); ++p) {
-    basis.row_start[p] = static_cast<std::uint32_t>(total);
-    total += entries[p].size();
-  }
-  basis.row_start[basis.pixels()] = static_cast<std::uint32_t>(total);
-  basis.stripe.reserve(total);
-  basis.weight.reserve(total);
-  for (auto& list : entries) {
-    for (const auto& [s, w] : list) {
-      basis.stripe.push_back(s);
-      basis.weight.push_back(w);
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j) {
+      basis.row_start[static_cast<std::size_t>(k) * ny + j] = static_cast<std::uint32_t>(total);
+      total += columns[j].count[k];
     }
-    std::vector<std::pair<std::uint32_t, double>>().swap(list);
-  }
+  if (total > UINT32_MAX) throw ValueError("stripe basis too large (more than 2^32 entries)");
+  basis.row_start[basis.pixels()] = static_cast<std::uint32_t>(total);
+  basis.stripe.resize(total);
+  basis.weight.resize(total);
+  tbb::parallel_for(0, ny, [&](int j) {
+    std::size_t from = 0;
+    for (int k = 0; k < nz; ++k) {
+      std::size_t to = basis.row_start[static_cast<std::size_t>(k) * ny + j];
+      for (std::uint32_t e = 0; e < columns[j].count[k]; ++e, ++from) {
+        basis.stripe[to + e] = columns[j].stripe[from];
+        basis.weight[to + e] = columns[j].weight[from];
+      }
+    }
+  });
   return basis;
 }
 

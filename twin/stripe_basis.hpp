@@ -45,6 +45,10 @@ class StripeBasis {
   std::size_t nonzeros() const { return weight.size(); }
   // out[p] = sum_s radiance[s] * B(s, p), for any per-stripe relative radiance (codes as 0/1).
   void render(const std::vector<double>& stripe_radiance, std::vector<double>& out) const;
+  // Every pattern at once: out[m][p] = scale * sum_s codes[m][s] B(s, p). Vectorised across
+  // patterns, parallel over fixed blocks of superpixels (deterministic for any thread count).
+  void render_patterns(const std::vector<std::vector<std::uint8_t>>& codes, double scale,
+                       std::vector<std::vector<float>>& out) const;
 };
 
 // Fraction of voxel i (of nx) that stripe s (of N) covers, as (stripe, fraction) pairs.

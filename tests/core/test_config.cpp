@@ -310,6 +310,12 @@ TEST_CASE("config: integer() accepts integral numbers only") {
   CHECK(std::string(e2.what()) == "i.json:6: text: expected an integer, got a string");
   auto e3 = config_error_of([&] { (void)root.integer("too_big"); });
   CHECK(std::string(e3.what()) == "i.json:8: too_big: integer is too large");
+  // Just above INT64_MAX: refused too, never wrapped to a negative number.
+  auto e3b = config_error_of(
+      [&] { (void)ConfigNode::parse(R"({"seed": 9223372036854775808})", "s.json").integer("seed"); });
+  CHECK(e3b.message() == "integer is too large");
+  CHECK(ConfigNode::parse(R"({"v": -9223372036854775808})", "s.json").integer("v") ==
+        std::numeric_limits<std::int64_t>::min());
   CHECK(root.child("list").as_integers() == std::vector<std::int64_t>{1, 2, 3});
   CHECK(root.child("list").as_numbers(3) == std::vector<double>{1.0, 2.0, 3.0});
   auto e4 = config_error_of([&] { (void)root.child("mixed").as_integers(); });

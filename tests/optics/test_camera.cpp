@@ -197,10 +197,23 @@ TEST_CASE("camera: photon transfer curve is linear with slope K") {
   CHECK(slope_se < 0.01);  // the test is sharp enough to tell K = 0.75 from 1 or K^2
   CHECK(std::fabs(intercept - expected_intercept) < kSigmas * std::sqrt(intercept_var));
 
-  // Residuals from the line stay within the sampling error at every level (linearity).
+  // Residuals from the fitted line stay within their sampling error at every level (linearity).
+  // residual_i = sum_j (delta_ij - h_ij) y_j with the hat matrix
+  // h_ij = 1/n + (x_i - x_bar)(x_j - x_bar) / sxx.
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    double residual_var = 0.0;
+    for (std::size_t j = 0; j < x.size(); ++j) {
+      double h = 1.0 / n + (x[i] - x_bar) * (x[j] - x_bar) / sxx;
+      double w = (i == j ? 1.0 : 0.0) - h;
+      residual_var += w * w * y_se[j] * y_se[j];
+    }
+    CAPTURE(i);
+    CHECK(std::fabs(y[i] - (intercept + slope * x[i])) < kSigmas * std::sqrt(residual_var));
+  }
+  // And the measured variances lie on the model's own line K x + K^2 sigma_d^2 + 1/12.
   for (std::size_t i = 0; i < x.size(); ++i) {
     CAPTURE(i);
-    CHECK(std::fabs(y[i] - (intercept + slope * x[i])) < kSigmas * y_se[i]);
+    CHECK(std::fabs(y[i] - (expected_intercept + k * x[i])) < kSigmas * y_se[i]);
   }
 }
 
