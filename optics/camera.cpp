@@ -30,15 +30,14 @@ CameraModel parse_camera(const ConfigNode& node) {
   return c;
 }
 
-Image expose(const CameraModel& camera, const Image& mean_electrons, double exposure_s,
+Image expose(const CameraModel& camera, Image mean_electrons, double exposure_s,
              std::uint64_t seed, std::uint64_t frame_id) {
-  Image out(mean_electrons.width, mean_electrons.height);
   const double k = camera.gain_dn_per_electron;
   if (!camera.noise) {
-    for (std::size_t i = 0; i < out.data.size(); ++i)
-      out.data[i] = static_cast<float>(k * mean_electrons.data[i]);
-    return out;
+    for (float& v : mean_electrons.data) v = static_cast<float>(k * v);
+    return mean_electrons;
   }
+  Image out(mean_electrons.width, mean_electrons.height);
   const double dark = camera.dark_electrons(exposure_s);
   const double max_dn = camera.saturation_dn();
   tbb::parallel_for(0, out.height, [&](int row) {

@@ -41,7 +41,8 @@ CameraModel parse_camera(const ConfigNode& node);
 
 // Turns an image of mean photo-electrons per pixel (eta mu_p) into DN. Noise streams are
 // seeded per (seed, frame_id, row), so the result does not depend on the thread count.
-Image expose(const CameraModel& camera, const Image& mean_electrons, double exposure_s,
+// Takes the image by value: pass it with std::move to convert in place.
+Image expose(const CameraModel& camera, Image mean_electrons, double exposure_s,
              std::uint64_t seed, std::uint64_t frame_id);
 
 }  // namespace hcsl::optics

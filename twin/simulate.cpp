@@ -121,7 +121,7 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
     // Noise streams are seeded by the frame's index in the capture.
     tbb::parallel_for(std::size_t{0}, electrons.size(), [&](std::size_t m) {
       std::size_t f = first + m;
-      out.frames[f] = optics::expose(scene.camera, electrons[m], set.exposure_s,
+      out.frames[f] = optics::expose(scene.camera, std::move(electrons[m]), set.exposure_s,
                                      scene.simulation.seed, static_cast<std::uint64_t>(f));
       progress.step();
     });
