@@ -114,6 +114,12 @@ int main(int argc, char** argv) {
   double min_bytes = voxels * 4.0 * static_cast<double>(scene.volume.materials.size()) +
                      pixels * 4.0 * patterns;
   double estimate_s = min_bytes / bandwidth;
+  // A fresh process must also fault in the memory of its output frames (the kernel zeroes each
+  // page on first touch): measured here by allocating and writing M frames once.
+  double first_touch_s = median_seconds(repeats, [&] {
+    std::vector<std::vector<float>> frames(patterns);
+    for (auto& f : frames) f.assign(static_cast<std::size_t>(pixels), 1.0f);
+  });
 
   std::printf("  basis (pattern-independent)            %9.4f s   (%zu non-zeros, %.1f per row)\n",
               basis_s, basis.nonzeros(),
@@ -133,6 +139,9 @@ int main(int argc, char** argv) {
   std::printf("  minimum traffic (grids in, frames out) %9.2f MB -> bandwidth bound %.4f s\n",
               min_bytes / 1e6, estimate_s);
   std::printf("  simulate_frames (noise off) / bound    %9.2fx\n", whole_clean / estimate_s);
+  std::printf("  allocating + first touch of the frames %9.4f s\n", first_touch_s);
+  std::printf("  simulate_frames / (bound + first touch)%9.2fx\n",
+              whole_clean / (estimate_s + first_touch_s));
   std::printf("  floor: whole simulation < 2 s: %s (%.3f s incl. camera noise)\n",
               whole_noisy < 2.0 ? "yes" : "NO", whole_noisy);
   return 0;

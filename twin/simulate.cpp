@@ -26,10 +26,11 @@ double dn_per_unit_scattering_depth(const scene::Scene& scene, double exposure_s
 }
 
 std::vector<Image> mean_electrons_images(const scene::Scene& scene, const StripeBasis& basis,
-                                         const optics::StripeCodes& codes, double exposure_s) {
+                                         const optics::StripeCodes& codes, double exposure_s,
+                                         bool in_dn) {
   const int b = scene.camera.binning;
   double electrons_per_depth = dn_per_unit_scattering_depth(scene, exposure_s) /
-                               scene.camera.gain_dn_per_electron;
+                               (in_dn ? 1.0 : scene.camera.gain_dn_per_electron);
   std::vector<std::vector<float>> superpixels;
   basis.render_patterns(codes, electrons_per_depth, superpixels);
   std::vector<Image> images(codes.size());
@@ -117,14 +118,21 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
   Progress progress("simulating frames", static_cast<std::int64_t>(out.frames.size()));
   std::size_t first = 0;  // frames are listed set by set, pattern by pattern
   for (const auto& set : out.capture.pattern_sets) {
-    std::vector<Image> electrons = mean_electrons_images(scene, basis, set.codes, set.exposure_s);
-    // Noise streams are seeded by the frame's index in the capture.
-    tbb::parallel_for(std::size_t{0}, electrons.size(), [&](std::size_t m) {
-      std::size_t f = first + m;
-      out.frames[f] = optics::expose(scene.camera, std::move(electrons[m]), set.exposure_s,
-                                     scene.simulation.seed, static_cast<std::uint64_t>(f));
-      progress.step();
-    });
+    std::vector<Image> electrons = mean_electrons_images(scene, basis, set.codes, set.exposure_s,
+                                                         !scene.camera.noise);
+    if (!scene.camera.noise) {
+      // Ideal camera: the images are already in DN (K folded into the combination).
+      for (std::size_t m = 0; m < electrons.size(); ++m) out.frames[first + m] = std::move(electrons[m]);
+      progress.step(static_cast<std::int64_t>(electrons.size()));
+    } else {
+      // Noise streams are seeded by the frame's index in the capture.
+      tbb::parallel_for(std::size_t{0}, electrons.size(), [&](std::size_t m) {
+        std::size_t f = first + m;
+        out.frames[f] = optics::expose(scene.camera, std::move(electrons[m]), set.exposure_s,
+                                       scene.simulation.seed, static_cast<std::uint64_t>(f));
+        progress.step();
+      });
+    }
     first += electrons.size();
   }
   if (scene.camera.noise) {

@@ -29,9 +29,11 @@ double dn_per_unit_scattering_depth(const scene::Scene& scene, double exposure_s
 SimulatedFrames simulate_frames(const scene::Scene& scene);
 
 // Renders the frames of a set of patterns from a basis, in mean photo-electrons per camera pixel
-// (each superpixel's value spread over its b x b pixels).
+// (each superpixel's value spread over its b x b pixels); with in_dn, times the gain K: the
+// ideal camera's DN.
 std::vector<Image> mean_electrons_images(const scene::Scene& scene, const StripeBasis& basis,
-                                         const optics::StripeCodes& codes, double exposure_s);
+                                         const optics::StripeCodes& codes, double exposure_s,
+                                         bool in_dn = false);
 
 // Writes the capture directory atomically: nothing is left at `out_dir` if anything fails.
 // Also writes preview.png (the first frames side by side) and truth_projection.png (the line

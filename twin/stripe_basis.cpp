@@ -73,7 +73,7 @@ void StripeBasis::render_patterns(const std::vector<std::vector<std::uint8_t>>& 
     for (int s = 0; s < stripes; ++s) by_stripe[s * patterns + m] = codes[m][s];
   }
   out.assign(patterns, std::vector<float>(pixels()));
-  constexpr std::size_t kBlock = 256;
+  constexpr std::size_t kBlock = 64;  // the tile (64 x M floats) stays in L1 for the transpose
   const std::size_t blocks = (pixels() + kBlock - 1) / kBlock;
   tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t block) {
     // Pixel-major sums for the block (one basis entry updates all patterns in a contiguous
@@ -83,10 +83,10 @@ void StripeBasis::render_patterns(const std::vector<std::vector<std::uint8_t>>& 
     std::vector<float> tile((end - begin) * patterns, 0.0f);
     accumulate_block(&row_start[begin], end - begin, stripe.data(), weight.data(),
                      by_stripe.data(), patterns, tile.data());
+    const float scale_f = static_cast<float>(scale);
     for (std::size_t m = 0; m < patterns; ++m) {
       float* target = out[m].data() + begin;
-      for (std::size_t p = 0; p < end - begin; ++p)
-        target[p] = static_cast<float>(scale * static_cast<double>(tile[p * patterns + m]));
+      for (std::size_t p = 0; p < end - begin; ++p) target[p] = scale_f * tile[p * patterns + m];
     }
   });
 }
@@ -97,6 +97,7 @@ StripeBasis build_stripe_basis(const scene::Volume& volume, int stripes,
   const double h = volume.voxel_size_mm;
   if (stripes < 1) throw ValueError("the projector needs at least one stripe");
 
+  const bool one_stripe_per_voxel = stripes == nx;
   std::vector<std::vector<std::pair<int, double>>> coverage(nx);
   for (int i = 0; i < nx; ++i) coverage[i] = stripe_coverage(i, nx, stripes);
 
@@ -175,7 +176,12 @@ StripeBasis build_stripe_basis(const scene::Volume& volume, int stripes,
             }
             const double e = last_e;
             const double w = sigma_s * h * (options.attenuation ? t1[i] * e * t2 * e : 1.0);
-            if (w > 0.0)
+            if (w > 0.0 && one_stripe_per_voxel) {
+              // Stripe i is voxel column i: entries arrive in increasing stripe order already.
+              column.stripe.push_back(static_cast<std::uint32_t>(i));
+              column.weight.push_back(w);
+              ++column.count[k];
+            } else if (w > 0.0)
               for (const auto& [s, f] : coverage[i]) {
                 if (per_stripe[s] == 0.0) touched.push_back(s);
                 per_stripe[s] += f * w;
