@@ -1,6 +1,7 @@
 #include "core/capture.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <map>
 #include <set>
 
@@ -18,6 +19,14 @@ const PatternSet& Capture::pattern_set(const std::string& name) const {
   for (const auto& set : pattern_sets)
     if (set.name == name) return set;
   throw ValueError("capture has no pattern set named '" + name + "'");
+}
+
+bool is_valid_set_name(const std::string& name) {
+  if (name.empty() || name.size() > 64) return false;
+  for (char ch : name)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-' && ch != '.')
+      return false;
+  return name != "." && name != "..";
 }
 
 std::string code_to_string(const std::vector<std::uint8_t>& code) {
@@ -72,7 +81,8 @@ nlohmann::json to_json(const Capture& c) {
                  {"quantum_efficiency", cam.quantum_efficiency},
                  {"dark_offset_dn", cam.dark_offset_dn},
                  {"read_noise_electrons", cam.read_noise_electrons},
-                 {"dark_current_electrons_per_s", cam.dark_current_electrons_per_s}};
+                 {"dark_current_electrons_per_s", cam.dark_current_electrons_per_s},
+                 {"full_well_electrons", cam.full_well_electrons}};
   j["pattern_sets"] = json::array();
   for (const auto& s : c.pattern_sets) {
     json codes = json::array();
@@ -86,14 +96,20 @@ nlohmann::json to_json(const Capture& c) {
                                  {"exposure_s", s.exposure_s},
                                  {"dn_per_unit_scattering_depth", s.dn_per_unit_scattering_depth},
                                  {"codes", codes}});
+    if (!s.dark_frames.empty()) j["pattern_sets"].back()["dark_frames"] = s.dark_frames;
   }
   j["frames"] = json::array();
   for (const auto& f : c.frames)
     j["frames"].push_back({{"file", f.file}, {"set", f.set}, {"pattern", f.pattern}});
   j["dark_frames"] = c.dark_frames;
   j["flat_frames"] = c.flat_frames;
-  if (c.ground_truth)
+  if (c.ground_truth) {
     j["ground_truth"] = {{"file", c.ground_truth->file}, {"grids", c.ground_truth->grids}};
+    if (!c.ground_truth->scattering_per_mm.empty())
+      j["ground_truth"]["scattering_per_mm"] = c.ground_truth->scattering_per_mm;
+    if (!c.ground_truth->absorption_per_mm.empty())
+      j["ground_truth"]["absorption_per_mm"] = c.ground_truth->absorption_per_mm;
+  }
   if (c.provenance) {
     const auto& p = *c.provenance;
     j["provenance"] = {{"hcsl_version", p.hcsl_version}, {"scene_file", p.scene_file},
@@ -156,7 +172,9 @@ void validate_capture(const Capture& c, const std::string& source) {
   for (std::size_t s = 0; s < c.pattern_sets.size(); ++s) {
     const auto& set = c.pattern_sets[s];
     std::string key = "pattern_sets[" + std::to_string(s) + "]";
-    if (set.name.empty()) fail(source, key + ".name", "must not be empty");
+    if (!is_valid_set_name(set.name))
+      fail(source, key + ".name",
+           "'" + set.name + "' is not a valid set name (1-64 characters of A-Z a-z 0-9 _ - .)");
     if (seen.count(set.name)) fail(source, key + ".name", "duplicate set name '" + set.name + "'");
     if (set.stripes < 1) fail(source, key + ".stripes", "must be a positive integer");
     if (set.codes.empty()) fail(source, key + ".codes", "needs at least one code");
@@ -182,6 +200,11 @@ void validate_capture(const Capture& c, const std::string& source) {
                             "' has more than one frame");
     if (frame.file.empty()) fail(source, key + ".file", "must not be empty");
   }
+  std::set<std::string> files;
+  for (std::size_t f = 0; f < c.frames.size(); ++f)
+    if (!files.insert(c.frames[f].file).second)
+      fail(source, "frames[" + std::to_string(f) + "].file",
+           "'" + c.frames[f].file + "' is listed for more than one frame");
   for (const auto& [name, counts] : seen)
     for (std::size_t m = 0; m < counts.size(); ++m)
       if (counts[m] == 0)
@@ -239,6 +262,7 @@ Capture read_capture(const fs::path& directory) {
   c.camera.read_noise_electrons = cam.number_in("read_noise_electrons", 0.0, 1e9, 0.0);
   c.camera.dark_current_electrons_per_s =
       cam.number_in("dark_current_electrons_per_s", 0.0, 1e12, 0.0);
+  c.camera.full_well_electrons = cam.number_in("full_well_electrons", 0.0, 1e15, 0.0);
 
   auto sets = root.child("pattern_sets").elements();
   for (const auto& s : sets) {
@@ -252,6 +276,8 @@ Capture read_capture(const fs::path& directory) {
     }
     set.exposure_s = s.number_in("exposure_s", 0.0, 1e6);
     set.dn_per_unit_scattering_depth = s.number("dn_per_unit_scattering_depth", 1.0);
+    if (auto dark = s.optional_child("dark_frames"))
+      for (const auto& item : dark->elements()) set.dark_frames.push_back(item.as_string());
     auto codes = s.child("codes");
     for (const auto& code : codes.elements()) {
       try {
@@ -281,6 +307,14 @@ Capture read_capture(const fs::path& directory) {
     CaptureGroundTruth truth;
     truth.file = t->string("file");
     for (const auto& item : t->child("grids").elements()) truth.grids.push_back(item.as_string());
+    for (const char* key : {"scattering_per_mm", "absorption_per_mm"}) {
+      if (!t->has(key)) continue;
+      auto values = t->child(key).as_numbers();
+      if (values.size() != truth.grids.size())
+        t->fail_key(key, "expected one value per grid (" + std::to_string(truth.grids.size()) + ")");
+      (std::string(key) == "scattering_per_mm" ? truth.scattering_per_mm
+                                                : truth.absorption_per_mm) = values;
+    }
     c.ground_truth = truth;
   }
   if (auto p = root.optional_child("provenance")) {
@@ -306,6 +340,11 @@ Capture read_capture(const fs::path& directory) {
     check_file(c.dark_frames[f], "dark_frames[" + std::to_string(f) + "]");
   for (std::size_t f = 0; f < c.flat_frames.size(); ++f)
     check_file(c.flat_frames[f], "flat_frames[" + std::to_string(f) + "]");
+  for (std::size_t s = 0; s < c.pattern_sets.size(); ++s)
+    for (std::size_t f = 0; f < c.pattern_sets[s].dark_frames.size(); ++f)
+      check_file(c.pattern_sets[s].dark_frames[f],
+                 "pattern_sets[" + std::to_string(s) + "].dark_frames[" + std::to_string(f) + "]");
+  if (c.ground_truth) check_file(c.ground_truth->file, "ground_truth.file");
   return c;
 }
 

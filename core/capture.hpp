@@ -42,6 +42,7 @@ struct CaptureCamera {
   double dark_offset_dn = 0.0;        // mu_y.dark
   double read_noise_electrons = 0.0;  // sigma_d
   double dark_current_electrons_per_s = 0.0;
+  double full_well_electrons = 0.0;  // 0 = not stated
 };
 
 // One set of patterns sharing a spectral band (black-and-white captures have one set).
@@ -55,6 +56,9 @@ struct PatternSet {
   // Ideal DN that one superpixel records when a fully lit stripe crosses a unit scattering
   // depth (integral of sigma_s dx = 1) without attenuation: the forward model's scale.
   double dn_per_unit_scattering_depth = 1.0;
+  // Dark frames taken at this set's exposure (light off). The capture-level dark_frames apply
+  // to every set; these take precedence for their set.
+  std::vector<std::string> dark_frames;
 };
 
 struct CaptureFrame {
@@ -66,6 +70,10 @@ struct CaptureFrame {
 struct CaptureGroundTruth {
   std::string file;                // .vdb relative to the capture directory
   std::vector<std::string> grids;  // one density grid per material
+  // Per grid: sigma_s and sigma_a at unit density (1/mm), so that density converts to the
+  // per-voxel scattering depth a reconstruction estimates (sigma_s * density * voxel size).
+  std::vector<double> scattering_per_mm;
+  std::vector<double> absorption_per_mm;
 };
 
 struct CaptureProvenance {
@@ -109,6 +117,9 @@ Image load_capture_image(const Capture& capture, const std::string& relative_fil
 // Mean over b x b pixel blocks: a (H x W) frame becomes (H/b x W/b) superpixels. H and W must
 // be multiples of b (ValueError otherwise).
 Image bin_superpixels(const Image& frame, int binning);
+
+// Pattern set names become part of frame file names: 1-64 characters of A-Z a-z 0-9 _ - .
+bool is_valid_set_name(const std::string& name);
 
 // "0110..." <-> codes (ValueError naming the character on anything but 0/1).
 std::string code_to_string(const std::vector<std::uint8_t>& code);

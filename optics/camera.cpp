@@ -24,7 +24,6 @@ CameraModel parse_camera(const ConfigNode& node) {
   c.read_noise_electrons = node.number_in("read_noise_electrons", 0.0, 1e9, c.read_noise_electrons);
   c.dark_current_electrons_per_s =
       node.number_in("dark_current_electrons_per_s", 0.0, 1e12, c.dark_current_electrons_per_s);
-  c.exposure_s = node.number_in("exposure_s", 0.0, 1e6, c.exposure_s);
   c.collection_solid_angle_sr =
       node.number_in("collection_solid_angle_sr", 0.0, 4.0 * M_PI, c.collection_solid_angle_sr);
   return c;

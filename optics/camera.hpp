@@ -26,7 +26,6 @@ struct CameraModel {
   double dark_offset_dn = 16.0;      // mu_y.dark
   double read_noise_electrons = 12.0;  // sigma_d
   double dark_current_electrons_per_s = 50.0;
-  double exposure_s = 0.01;
   // Solid angle the lens collects from each scattering point (sr), for an orthographic
   // (telecentric) camera; sets the absolute signal level.
   double collection_solid_angle_sr = 1e-3;

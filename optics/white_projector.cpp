@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <set>
 
+#include "core/capture.hpp"
 #include "core/errors.hpp"
 
 namespace hcsl::optics {
@@ -19,6 +20,9 @@ WhiteProjector parse_white_projector(const ConfigNode& node, const std::string& 
   for (const auto& s : sets.elements()) {
     PatternSetSpec spec;
     spec.name = s.string("name", "white");
+    if (!is_valid_set_name(spec.name))
+      s.fail_key("name", "'" + spec.name +
+                             "' is not a valid set name (1-64 characters of A-Z a-z 0-9 _ - .)");
     if (!names.insert(spec.name).second) s.fail_key("name", "duplicate pattern set name");
     spec.exposure_s = s.number_in("exposure_s", 0.0, 1e6, 0.01);
     if (s.has("codes_file")) {

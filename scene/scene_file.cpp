@@ -12,14 +12,15 @@ namespace hcsl::scene {
 namespace fs = std::filesystem;
 
 double estimate_simulation_bytes(const std::array<int, 3>& voxels, int materials, int stripes,
-                                 int binning) {
+                                 int binning, int patterns) {
   double v = static_cast<double>(voxels[0]) * voxels[1] * voxels[2];
-  double pixels = static_cast<double>(voxels[1]) * voxels[2] * binning * binning;
-  // Density grids (float) + extinction and scattering work arrays (float) + the sparse
-  // per-stripe basis (worst case dense: value + index, 12 B) + two frames in flight per thread.
-  return v * 4.0 * (materials + 2) + static_cast<double>(voxels[1]) * voxels[2] *
-                                         std::min<double>(stripes, voxels[0]) * 12.0 +
-         pixels * 4.0 * 4.0;
+  double superpixels = static_cast<double>(voxels[1]) * voxels[2];
+  double pixels = superpixels * binning * binning;
+  // Density grids (float) + all frames held at once (float superpixels while combining, then
+  // the camera's pixels and the noisy copy) + per-thread row buffers (a few voxel rows and one
+  // per-stripe accumulator, negligible but counted).
+  return v * 4.0 * materials + superpixels * 4.0 * patterns + pixels * 4.0 * 2.0 * patterns +
+         16.0 * (voxels[0] + stripes) * 64.0;
 }
 
 namespace {
@@ -110,12 +111,15 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
   if (overrides.noise) scene.camera.noise = *overrides.noise;
 
   // Refuse up front what cannot fit, before allocating anything.
+  int patterns = 0;
+  for (const auto& set : scene.projector.pattern_sets) patterns += static_cast<int>(set.codes.size());
   double need = estimate_simulation_bytes(scene.volume.voxels, static_cast<int>(materials.size()),
-                                          scene.projector.stripes, scene.camera.binning);
+                                          scene.projector.stripes, scene.camera.binning, patterns);
   double have = static_cast<double>(available_memory_bytes());
   if (have > 0 && need > have)
     vol.fail_key("voxels", "a " + std::to_string(voxels[0]) + " x " + std::to_string(voxels[1]) +
-                               " x " + std::to_string(voxels[2]) + " volume needs about " +
+                               " x " + std::to_string(voxels[2]) + " volume with " +
+                               std::to_string(patterns) + " patterns needs about " +
                                format_bytes(need) + " of memory; this machine has " +
                                format_bytes(have) + " available");
 

@@ -49,6 +49,6 @@ Scene load_scene(const std::filesystem::path& path, const SceneOverrides& overri
 // Bytes the aligned simulation of this size needs at its peak (grids, per-voxel work arrays,
 // per-stripe basis, frames), used for the up-front refusal.
 double estimate_simulation_bytes(const std::array<int, 3>& voxels, int materials, int stripes,
-                                 int binning);
+                                 int binning, int patterns);
 
 }  // namespace hcsl::scene

@@ -41,7 +41,10 @@ void write_vdb(const std::filesystem::path& path, const std::vector<NamedGrid>& 
   for (const auto& named : grids) {
     auto grid = openvdb::FloatGrid::create(0.0f);
     grid->setName(named.name);
-    grid->setTransform(openvdb::math::Transform::createLinearTransform(voxel_size_mm));
+    // hcsl's voxel (i, j, k) covers [i h, (i+1) h]: its centre is at (i + 1/2) h in world mm.
+    auto transform = openvdb::math::Transform::createLinearTransform(voxel_size_mm);
+    transform->postTranslate(openvdb::Vec3d(voxel_size_mm / 2));
+    grid->setTransform(transform);
     grid->setGridClass(openvdb::GRID_FOG_VOLUME);
     grid->insertMeta("unit_of_length", openvdb::StringMetadata("mm"));
     auto accessor = grid->getAccessor();

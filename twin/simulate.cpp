@@ -25,30 +25,40 @@ double dn_per_unit_scattering_depth(const scene::Scene& scene, double exposure_s
   return cam.gain_dn_per_electron * cam.quantum_efficiency * photons;
 }
 
+namespace {
+
+// Superpixel images (row-major, width x height) to camera frames: each superpixel's value over
+// its b x b pixels.
+std::vector<Image> to_frames(std::vector<std::vector<float>>& superpixels, int width, int height,
+                             int b) {
+  std::vector<Image> images(superpixels.size());
+  tbb::parallel_for(std::size_t{0}, superpixels.size(), [&](std::size_t m) {
+    Image& image = images[m];
+    if (b == 1) {
+      image.width = width;
+      image.height = height;
+      image.data = std::move(superpixels[m]);
+      return;
+    }
+    image = Image(width * b, height * b);
+    for (int r = 0; r < image.height; ++r)
+      for (int c = 0; c < image.width; ++c)
+        image.at(r, c) = superpixels[m][static_cast<std::size_t>(r / b) * width + c / b];
+    std::vector<float>().swap(superpixels[m]);
+  });
+  return images;
+}
+
+}  // namespace
+
 std::vector<Image> mean_electrons_images(const scene::Scene& scene, const StripeBasis& basis,
                                          const optics::StripeCodes& codes, double exposure_s,
                                          bool in_dn) {
-  const int b = scene.camera.binning;
   double electrons_per_depth = dn_per_unit_scattering_depth(scene, exposure_s) /
                                (in_dn ? 1.0 : scene.camera.gain_dn_per_electron);
   std::vector<std::vector<float>> superpixels;
   basis.render_patterns(codes, electrons_per_depth, superpixels);
-  std::vector<Image> images(codes.size());
-  tbb::parallel_for(std::size_t{0}, codes.size(), [&](std::size_t m) {
-    if (b == 1) {
-      images[m].width = basis.width;
-      images[m].height = basis.height;
-      images[m].data = std::move(superpixels[m]);
-      return;
-    }
-    // Each superpixel's mean spread over its b x b camera pixels.
-    Image& image = images[m];
-    image = Image(basis.width * b, basis.height * b);
-    for (int r = 0; r < image.height; ++r)
-      for (int c = 0; c < image.width; ++c)
-        image.at(r, c) = superpixels[m][static_cast<std::size_t>(r / b) * basis.width + c / b];
-  });
-  return images;
+  return to_frames(superpixels, basis.width, basis.height, scene.camera.binning);
 }
 
 namespace {
@@ -73,6 +83,7 @@ Capture capture_header(const scene::Scene& scene) {
   c.camera.dark_offset_dn = cam.noise ? cam.dark_offset_dn : 0.0;
   c.camera.read_noise_electrons = cam.noise ? cam.read_noise_electrons : 0.0;
   c.camera.dark_current_electrons_per_s = cam.noise ? cam.dark_current_electrons_per_s : 0.0;
+  c.camera.full_well_electrons = cam.noise ? cam.full_well_electrons : 0.0;
   for (const auto& spec : scene.projector.pattern_sets) {
     PatternSet set;
     set.name = spec.name;
@@ -87,8 +98,13 @@ Capture capture_header(const scene::Scene& scene) {
     }
     c.pattern_sets.push_back(std::move(set));
   }
-  CaptureGroundTruth truth{"truth.vdb", {}};
-  for (const auto& m : scene.volume.materials) truth.grids.push_back(m.material.name);
+  CaptureGroundTruth truth;
+  truth.file = "truth.vdb";
+  for (const auto& m : scene.volume.materials) {
+    truth.grids.push_back(m.material.name);
+    truth.scattering_per_mm.push_back(m.material.scattering_per_mm);
+    truth.absorption_per_mm.push_back(m.material.absorption_per_mm);
+  }
   c.ground_truth = truth;
   CaptureProvenance prov;
   prov.hcsl_version = kVersion;
@@ -106,48 +122,52 @@ Capture capture_header(const scene::Scene& scene) {
 SimulatedFrames simulate_frames(const scene::Scene& scene) {
   SimulatedFrames out;
   out.capture = capture_header(scene);
+  const bool noise = scene.camera.noise;
+  // Every pattern of every set in one pass over the volume; each pattern carries its set's
+  // scale (electrons, or DN for the ideal camera, per unit scattering depth).
+  optics::StripeCodes codes;
+  std::vector<double> scale;
+  std::vector<double> exposure;
+  for (const auto& set : out.capture.pattern_sets)
+    for (const auto& code : set.codes) {
+      codes.push_back(code);
+      scale.push_back(dn_per_unit_scattering_depth(scene, set.exposure_s) /
+                      (noise ? scene.camera.gain_dn_per_electron : 1.0));
+      exposure.push_back(set.exposure_s);
+    }
   auto start = std::chrono::steady_clock::now();
-  AlignedOptions options;
-  options.attenuation = scene.simulation.attenuation;
-  StripeBasis basis = build_stripe_basis(scene.volume, scene.projector.stripes, options);
-  out.basis_seconds = seconds_since(start);
-  out.basis_nonzeros = basis.nonzeros();
+  std::vector<std::vector<float>> superpixels;
+  render_patterns_direct(scene.volume, scene.projector.stripes,
+                         AlignedOptions{scene.simulation.attenuation}, codes, scale, superpixels);
+  out.frames = to_frames(superpixels, scene.volume.voxels[1], scene.volume.voxels[2],
+                         scene.camera.binning);
+  out.integrator_seconds = seconds_since(start);
 
   start = std::chrono::steady_clock::now();
-  out.frames.resize(out.capture.frames.size());
-  Progress progress("simulating frames", static_cast<std::int64_t>(out.frames.size()));
-  std::size_t first = 0;  // frames are listed set by set, pattern by pattern
-  for (const auto& set : out.capture.pattern_sets) {
-    std::vector<Image> electrons = mean_electrons_images(scene, basis, set.codes, set.exposure_s,
-                                                         !scene.camera.noise);
-    if (!scene.camera.noise) {
-      // Ideal camera: the images are already in DN (K folded into the combination).
-      for (std::size_t m = 0; m < electrons.size(); ++m) out.frames[first + m] = std::move(electrons[m]);
-      progress.step(static_cast<std::int64_t>(electrons.size()));
-    } else {
-      // Noise streams are seeded by the frame's index in the capture.
-      tbb::parallel_for(std::size_t{0}, electrons.size(), [&](std::size_t m) {
-        std::size_t f = first + m;
-        out.frames[f] = optics::expose(scene.camera, std::move(electrons[m]), set.exposure_s,
-                                       scene.simulation.seed, static_cast<std::uint64_t>(f));
-        progress.step();
-      });
-    }
-    first += electrons.size();
+  if (noise) {
+    Progress progress("camera noise", static_cast<std::int64_t>(out.frames.size()));
+    // Noise streams are seeded by the frame's index in the capture (frames are listed set by
+    // set, pattern by pattern, as codes above).
+    tbb::parallel_for(std::size_t{0}, out.frames.size(), [&](std::size_t f) {
+      out.frames[f] = optics::expose(scene.camera, std::move(out.frames[f]), exposure[f],
+                                     scene.simulation.seed, static_cast<std::uint64_t>(f));
+      progress.step();
+    });
+    // Dark frames at each set's exposure.
+    std::uint64_t dark_id = 1000000000ull;
+    for (auto& set : out.capture.pattern_sets)
+      for (int d = 0; d < scene.simulation.dark_frames; ++d) {
+        Image zero(out.capture.geometry.frame_width_px, out.capture.geometry.frame_height_px);
+        out.dark_frames.push_back(
+            optics::expose(scene.camera, std::move(zero), set.exposure_s, scene.simulation.seed,
+                           dark_id++));
+        char name[128];
+        std::snprintf(name, sizeof name, "frames/dark_%s_%04d.exr", set.name.c_str(), d);
+        set.dark_frames.push_back(name);
+        out.dark_frame_files.push_back(name);
+      }
   }
-  if (scene.camera.noise) {
-    const double exposure = scene.projector.pattern_sets.front().exposure_s;
-    for (int d = 0; d < scene.simulation.dark_frames; ++d) {
-      Image zero(out.capture.geometry.frame_width_px, out.capture.geometry.frame_height_px);
-      out.dark_frames.push_back(optics::expose(scene.camera, zero, exposure,
-                                               scene.simulation.seed, 1000000000ull + d));
-      char name[64];
-      std::snprintf(name, sizeof name, "frames/dark_%04d.exr", d);
-      out.capture.dark_frames.push_back(name);
-    }
-  }
-  progress.finish();
-  out.patterns_seconds = seconds_since(start);
+  out.camera_seconds = seconds_since(start);
   return out;
 }
 
@@ -201,7 +221,7 @@ void write_simulated_capture(const scene::Scene& scene, const SimulatedFrames& s
   });
   progress.finish();
   for (std::size_t d = 0; d < sim.dark_frames.size(); ++d)
-    write_exr(dir / sim.capture.dark_frames[d], sim.dark_frames[d]);
+    write_exr(dir / sim.dark_frame_files[d], sim.dark_frames[d]);
   std::vector<scene::NamedGrid> grids;
   for (const auto& m : scene.volume.materials) grids.push_back({m.material.name, &m.density});
   scene::write_vdb(dir / sim.capture.ground_truth->file, grids, scene.volume.voxel_size_mm);

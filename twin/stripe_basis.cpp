@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "core/errors.hpp"
+#include "twin/aligned_rows.hpp"
 
 namespace hcsl::twin {
 
@@ -59,19 +60,26 @@ __attribute__((target_clones("avx2", "default"))) void accumulate_block(
   }
 }
 
+// Codes transposed to stripe-major floats, so one basis entry updates all patterns in a run.
+std::vector<float> codes_by_stripe(const std::vector<std::vector<std::uint8_t>>& codes,
+                                   int stripes) {
+  const std::size_t patterns = codes.size();
+  std::vector<float> by_stripe(static_cast<std::size_t>(stripes) * patterns);
+  for (std::size_t m = 0; m < patterns; ++m) {
+    if (static_cast<int>(codes[m].size()) != stripes)
+      throw ValueError("pattern " + std::to_string(m) + " has " + std::to_string(codes[m].size()) +
+                       " stripes, the projector " + std::to_string(stripes));
+    for (int s = 0; s < stripes; ++s) by_stripe[s * patterns + m] = codes[m][s];
+  }
+  return by_stripe;
+}
+
 }  // namespace
 
 void StripeBasis::render_patterns(const std::vector<std::vector<std::uint8_t>>& codes, double scale,
                                   std::vector<std::vector<float>>& out) const {
   const std::size_t patterns = codes.size();
-  // Codes transposed to stripe-major doubles, so one basis entry updates all patterns in a run.
-  std::vector<float> by_stripe(static_cast<std::size_t>(stripes) * patterns);
-  for (std::size_t m = 0; m < patterns; ++m) {
-    if (static_cast<int>(codes[m].size()) != stripes)
-      throw ValueError("pattern " + std::to_string(m) + " has " + std::to_string(codes[m].size()) +
-                       " stripes, the basis " + std::to_string(stripes));
-    for (int s = 0; s < stripes; ++s) by_stripe[s * patterns + m] = codes[m][s];
-  }
+  std::vector<float> by_stripe = codes_by_stripe(codes, stripes);
   out.assign(patterns, std::vector<float>(pixels()));
   constexpr std::size_t kBlock = 64;  // the tile (64 x M floats) stays in L1 for the transpose
   const std::size_t blocks = (pixels() + kBlock - 1) / kBlock;
@@ -91,121 +99,48 @@ void StripeBasis::render_patterns(const std::vector<std::vector<std::uint8_t>>& 
   });
 }
 
+AlignedRows::AlignedRows(const scene::Volume& volume, int stripes, const AlignedOptions& options)
+    : m_nx(volume.voxels[0]),
+      m_ny(volume.voxels[1]),
+      m_nz(volume.voxels[2]),
+      m_stripes(stripes),
+      m_h(volume.voxel_size_mm),
+      m_attenuation(options.attenuation),
+      m_one_stripe_per_voxel(stripes == volume.voxels[0]) {
+  if (stripes < 1) throw ValueError("the projector needs at least one stripe");
+  m_coverage.resize(m_nx);
+  for (int i = 0; i < m_nx; ++i) m_coverage[i] = stripe_coverage(i, m_nx, stripes);
+  for (const auto& m : volume.materials) {
+    m_density.push_back(m.density.values.data());
+    m_scattering.push_back(m.material.scattering_per_mm);
+    m_extinction.push_back(m.material.extinction_per_mm());
+  }
+}
+
 StripeBasis build_stripe_basis(const scene::Volume& volume, int stripes,
                                const AlignedOptions& options) {
-  const int nx = volume.voxels[0], ny = volume.voxels[1], nz = volume.voxels[2];
-  const double h = volume.voxel_size_mm;
-  if (stripes < 1) throw ValueError("the projector needs at least one stripe");
-
-  const bool one_stripe_per_voxel = stripes == nx;
-  std::vector<std::vector<std::pair<int, double>>> coverage(nx);
-  for (int i = 0; i < nx; ++i) coverage[i] = stripe_coverage(i, nx, stripes);
-
+  const AlignedRows rows(volume, stripes, options);
+  const int ny = rows.columns(), nz = rows.rows();
   StripeBasis basis;
   basis.stripes = stripes;
   basis.width = ny;
   basis.height = nz;
-  // Independent tasks over y (frame columns): each walks its slice down the light direction so
-  // that T1 accumulates in order, and keeps its superpixels' entries locally (k-major); they are
-  // then laid out in superpixel order. Results do not depend on the thread count.
+  // Each block keeps its superpixels' entries per column (k-major); they are then laid out in
+  // superpixel order. Results do not depend on the thread count.
   struct Column {
     std::vector<std::uint32_t> count;  // entries per superpixel row k
     std::vector<std::uint32_t> stripe;
     std::vector<double> weight;
   };
   std::vector<Column> columns(ny);
-  const std::size_t materials = volume.materials.size();
-  std::vector<const float*> density(materials);
-  std::vector<double> scattering(materials), extinction(materials);
-  for (std::size_t m = 0; m < materials; ++m) {
-    density[m] = volume.materials[m].density.values.data();
-    scattering[m] = volume.materials[m].material.scattering_per_mm;
-    extinction[m] = volume.materials[m].material.extinction_per_mm();
-  }
-  // Tasks take blocks of kColumns neighbouring y, and walk them plane by plane (k outer, j
-  // inner), so each task reads kColumns contiguous rows per plane instead of one row per page.
-  constexpr int kColumns = 16;
-  const int blocks = (ny + kColumns - 1) / kColumns;
-  tbb::parallel_for(0, blocks, [&](int block) {
-    const int j0 = block * kColumns, j1 = std::min(ny, j0 + kColumns);
-    // Transmittance from the light to each voxel's face, per column of the block.
-    std::vector<double> t1_block(static_cast<std::size_t>(nx) * (j1 - j0), 1.0);
-    std::vector<double> per_stripe(stripes, 0.0);
-    std::vector<int> touched;
-    double last_a = 0.0, last_e = 1.0, last_q = 1.0;
-    for (int j = j0; j < j1; ++j) columns[j].count.assign(nz, 0);
-    for (int k = 0; k < nz; ++k)
-      for (int j = j0; j < j1; ++j) {
-        Column& column = columns[j];
-        double* t1 = &t1_block[static_cast<std::size_t>(nx) * (j - j0)];
-        const std::size_t row =
-            static_cast<std::size_t>(nx) * (j + static_cast<std::size_t>(ny) * k);
-        double t2 = 1.0;  // transmittance from the voxel's face to the camera
-        // Blocks of 16 voxels: a bit mask of the non-empty ones (a cheap, branch-free test), then
-        // only those, in increasing x. Empty voxels neither scatter nor attenuate: they change
-        // neither T1, T2 nor B, and most of a thesis volume is empty space.
-        for (int i0 = 0; i0 < nx; i0 += 16) {
-          const int length = std::min(16, nx - i0);
-          // First a vectorisable OR of the raw bits (all-zero blocks are the common case).
-          std::uint32_t bits = 0;
-          for (std::size_t m = 0; m < materials; ++m) {
-            const float* voxels = density[m] + row + i0;
-            for (int b = 0; b < length; ++b) bits |= std::bit_cast<std::uint32_t>(voxels[b]);
-          }
-          if ((bits & 0x7fffffffu) == 0) continue;
-          unsigned mask = 0;
-          for (std::size_t m = 0; m < materials; ++m) {
-            const float* voxels = density[m] + row + i0;
-            for (int b = 0; b < length; ++b) mask |= static_cast<unsigned>(voxels[b] != 0.0f) << b;
-          }
-          while (mask) {
-            const int i = i0 + __builtin_ctz(mask);
-            mask &= mask - 1;
-            double sigma_s = 0.0, sigma_t = 0.0;
-            for (std::size_t m = 0; m < materials; ++m) {
-              const double rho = density[m][row + i];
-              sigma_s += rho * scattering[m];
-              sigma_t += rho * extinction[m];
-            }
-            const double a = options.attenuation ? sigma_t * h : 0.0;
-            // Neighbouring voxels mostly share a density: reuse exp() when a repeats (exact).
-            if (a != last_a) {
-              last_a = a;
-              last_e = decay_average(a);
-              last_q = std::exp(-a);
-            }
-            const double e = last_e;
-            const double w = sigma_s * h * (options.attenuation ? t1[i] * e * t2 * e : 1.0);
-            if (w > 0.0 && one_stripe_per_voxel) {
-              // Stripe i is voxel column i: entries arrive in increasing stripe order already.
-              column.stripe.push_back(static_cast<std::uint32_t>(i));
-              column.weight.push_back(w);
-              ++column.count[k];
-            } else if (w > 0.0)
-              for (const auto& [s, f] : coverage[i]) {
-                if (per_stripe[s] == 0.0) touched.push_back(s);
-                per_stripe[s] += f * w;
-              }
-            if (a > 0.0) {
-              t2 *= last_q;
-              t1[i] *= last_q;
-              // Flush vanishing transmittances to zero: denormals are slow and carry no light.
-              if (t2 < 1e-300) t2 = 0.0;
-              if (t1[i] < 1e-300) t1[i] = 0.0;
-            }
-          }
-        }
-        std::sort(touched.begin(), touched.end());
-        for (int s : touched) {
-          if (per_stripe[s] > 0.0) {
-            column.stripe.push_back(static_cast<std::uint32_t>(s));
-            column.weight.push_back(per_stripe[s]);
-            ++column.count[k];
-          }
-          per_stripe[s] = 0.0;
-        }
-        touched.clear();
-      }
+  for (auto& c : columns) c.count.assign(nz, 0);
+  tbb::parallel_for(0, rows.blocks(), [&](int block) {
+    rows.walk(block, [&](int j, int k, const std::uint32_t* ids, const double* w, std::size_t n) {
+      Column& column = columns[j];
+      column.stripe.insert(column.stripe.end(), ids, ids + n);
+      column.weight.insert(column.weight.end(), w, w + n);
+      column.count[k] = static_cast<std::uint32_t>(n);
+    });
   });
 
   basis.row_start.resize(basis.pixels() + 1);
@@ -230,6 +165,28 @@ StripeBasis build_stripe_basis(const scene::Volume& volume, int stripes,
     }
   });
   return basis;
+}
+
+void render_patterns_direct(const scene::Volume& volume, int stripes, const AlignedOptions& options,
+                            const std::vector<std::vector<std::uint8_t>>& codes,
+                            const std::vector<double>& scale, std::vector<std::vector<float>>& out) {
+  const AlignedRows rows(volume, stripes, options);
+  const std::size_t patterns = codes.size(), ny = rows.columns();
+  if (scale.size() != patterns) throw ValueError("one scale per pattern expected");
+  std::vector<float> by_stripe = codes_by_stripe(codes, stripes);
+  std::vector<float> scale_f(scale.begin(), scale.end());
+  out.assign(patterns, std::vector<float>(ny * static_cast<std::size_t>(rows.rows())));
+  tbb::parallel_for(0, rows.blocks(), [&](int block) {
+    std::vector<float> sum(patterns);
+    rows.walk(block, [&](int j, int k, const std::uint32_t* ids, const double* w, std::size_t n) {
+      const std::size_t p = static_cast<std::size_t>(k) * ny + j;
+      if (n == 0) return;  // frames start at zero
+      const std::uint32_t range[2] = {0, static_cast<std::uint32_t>(n)};
+      std::fill(sum.begin(), sum.end(), 0.0f);
+      accumulate_block(range, 1, ids, w, by_stripe.data(), patterns, sum.data());
+      for (std::size_t m = 0; m < patterns; ++m) out[m][p] = scale_f[m] * sum[m];
+    });
+  });
 }
 
 }  // namespace hcsl::twin

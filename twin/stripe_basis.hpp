@@ -57,6 +57,14 @@ std::vector<std::pair<int, double>> stripe_coverage(int voxel, int voxels, int s
 StripeBasis build_stripe_basis(const scene::Volume& volume, int stripes,
                                const AlignedOptions& options);
 
+// The same frames without storing the basis: each superpixel's weights are combined with all
+// patterns as soon as they are computed (one pass over the volume, nothing stored between).
+// out[m][p] = scale[m] * sum_s codes[m][s] B(s, p); equal to build_stripe_basis followed by
+// render_patterns up to float rounding of the scale.
+void render_patterns_direct(const scene::Volume& volume, int stripes, const AlignedOptions& options,
+                            const std::vector<std::vector<std::uint8_t>>& codes,
+                            const std::vector<double>& scale, std::vector<std::vector<float>>& out);
+
 // E(a) = (1 - exp(-a)) / a, stable for a -> 0 (E -> 1) and finite for any a >= 0.
 double decay_average(double a);
 

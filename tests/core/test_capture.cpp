@@ -134,7 +134,7 @@ Capture make_capture(const std::string& ext = ".exr") {
               {"frame_001" + ext, "white", 1}};
   c.dark_frames = {"dark_000" + ext, "dark_001" + ext};
   c.flat_frames = {"flat_000" + ext};
-  c.ground_truth = hcsl::CaptureGroundTruth{"truth.vdb", {"ink", "milk"}};
+  c.ground_truth = hcsl::CaptureGroundTruth{"truth.vdb", {"ink", "milk"}, {0.5, 0.25}, {0.1, 0.0}};
   hcsl::CaptureProvenance prov;
   prov.hcsl_version = "0.1.0";
   prov.scene_file = "scenes/x.json";
@@ -162,6 +162,8 @@ void write_images(const fs::path& dir, const Capture& c) {
     write_image(dir / c.dark_frames[i], frame_image(100 + static_cast<int>(i), w, h));
   for (std::size_t i = 0; i < c.flat_frames.size(); ++i)
     write_image(dir / c.flat_frames[i], frame_image(200 + static_cast<int>(i), w, h));
+  // read_capture checks that the ground truth file exists (its content is not read here).
+  if (c.ground_truth) std::ofstream(dir / c.ground_truth->file) << "placeholder";
 }
 
 void check_same(const Capture& a, const Capture& b) {
@@ -208,6 +210,8 @@ void check_same(const Capture& a, const Capture& b) {
   if (a.ground_truth) {
     CHECK(a.ground_truth->file == b.ground_truth->file);
     CHECK(a.ground_truth->grids == b.ground_truth->grids);
+    CHECK(a.ground_truth->scattering_per_mm == b.ground_truth->scattering_per_mm);
+    CHECK(a.ground_truth->absorption_per_mm == b.ground_truth->absorption_per_mm);
   }
   REQUIRE(a.provenance.has_value() == b.provenance.has_value());
   if (a.provenance) {
@@ -749,4 +753,13 @@ TEST_CASE("capture: code strings round trip") {
     REQUIRE(text == expected);
     REQUIRE(hcsl::code_from_string(text) == code);
   }
+}
+
+TEST_CASE("capture: set names, duplicate frame files and per-set dark frames") {
+  CHECK(hcsl::is_valid_set_name("white"));
+  CHECK(hcsl::is_valid_set_name("red_610-750.v2"));
+  CHECK_FALSE(hcsl::is_valid_set_name(""));
+  CHECK_FALSE(hcsl::is_valid_set_name("a/b"));
+  CHECK_FALSE(hcsl::is_valid_set_name(".."));
+  CHECK_FALSE(hcsl::is_valid_set_name(std::string(65, 'a')));
 }

@@ -143,8 +143,7 @@ TEST_CASE("camera: dark frame (no light) has mean offset + K mu_d and variance o
   CHECK(std::fabs(m.mean - mean) < kSigmas * std::sqrt(var / static_cast<double>(m.n)));
   CHECK(std::fabs(m.variance - var) < kSigmas * variance_standard_error(var, m.n));
 
-  // The dark current follows the exposure passed to expose(), not the model's own exposure_s.
-  c.exposure_s = 10.0;
+  // The same call again is bit-identical (seeded streams).
   Image dn2 = expose(c, scene, exposure, 99, 0);
   CHECK(bit_identical(dn, dn2));
 }
@@ -393,7 +392,6 @@ TEST_CASE("camera: parse_camera gives the defaults when keys are absent") {
   CHECK(c.dark_offset_dn == d.dark_offset_dn);
   CHECK(c.read_noise_electrons == d.read_noise_electrons);
   CHECK(c.dark_current_electrons_per_s == d.dark_current_electrons_per_s);
-  CHECK(c.exposure_s == d.exposure_s);
   CHECK(c.collection_solid_angle_sr == d.collection_solid_angle_sr);
   CHECK_NOTHROW(root.reject_unknown_keys());
 }
@@ -402,7 +400,7 @@ TEST_CASE("camera: parse_camera reads every key") {
   auto root = hcsl::ConfigNode::parse(R"({
     "binning": 4, "noise": false, "bits": 14, "quantum_efficiency": 0.8,
     "gain_dn_per_electron": 0.25, "full_well_electrons": 50000, "dark_offset_dn": 64,
-    "read_noise_electrons": 3.5, "dark_current_electrons_per_s": 10, "exposure_s": 0.02,
+    "read_noise_electrons": 3.5, "dark_current_electrons_per_s": 10,
     "collection_solid_angle_sr": 0.002
   })",
                                       "camera.json");
@@ -416,7 +414,6 @@ TEST_CASE("camera: parse_camera reads every key") {
   CHECK(c.dark_offset_dn == 64.0);
   CHECK(c.read_noise_electrons == 3.5);
   CHECK(c.dark_current_electrons_per_s == 10.0);
-  CHECK(c.exposure_s == 0.02);
   CHECK(c.collection_solid_angle_sr == 0.002);
   CHECK_NOTHROW(root.reject_unknown_keys());
 }
@@ -434,7 +431,6 @@ TEST_CASE("camera: parse_camera rejects out-of-range values naming the key") {
       R"({"dark_offset_dn": -1})",
       R"({"read_noise_electrons": -2})",
       R"({"dark_current_electrons_per_s": -1})",
-      R"({"exposure_s": -0.01})",
       R"({"collection_solid_angle_sr": 13})",
   };
   for (const auto& text : bad) {

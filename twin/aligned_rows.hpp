@@ -1,0 +1,132 @@
+// The aligned integrator's inner loop (internal to twin/): walks the voxel rows of a block of y
+// columns plane by plane and hands each superpixel's per-stripe weights B(s, p) to a callback.
+// The physics (exact per-voxel weights for piecewise-constant voxels) is documented in
+// stripe_basis.hpp and docs/twin.md.
+#pragma once
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "scene/volume.hpp"
+#include "twin/stripe_basis.hpp"
+
+namespace hcsl::twin {
+
+class AlignedRows {
+ public:
+  AlignedRows(const scene::Volume& volume, int stripes, const AlignedOptions& options);
+
+  int columns() const { return m_ny; }
+  int rows() const { return m_nz; }
+  // Tasks take blocks of kColumns neighbouring y columns and walk them plane by plane (k outer,
+  // j inner), so each task reads kColumns contiguous voxel rows per plane.
+  static constexpr int kColumns = 16;
+  int blocks() const { return (m_ny + kColumns - 1) / kColumns; }
+
+  // Calls emit(j, k, stripe_ids, weights, count) for every superpixel of the block, in order of
+  // increasing k then j; stripe_ids increase. Same operations in the same order for any
+  // partition of the blocks over threads.
+  template <typename Emit>
+  void walk(int block, Emit&& emit) const;
+
+ private:
+  int m_nx, m_ny, m_nz, m_stripes;
+  double m_h;
+  bool m_attenuation;
+  bool m_one_stripe_per_voxel;
+  std::vector<std::vector<std::pair<int, double>>> m_coverage;
+  std::vector<const float*> m_density;
+  std::vector<double> m_scattering, m_extinction;
+};
+
+template <typename Emit>
+void AlignedRows::walk(int block, Emit&& emit) const {
+  const int j0 = block * kColumns, j1 = std::min(m_ny, j0 + kColumns);
+  const std::size_t materials = m_density.size();
+  // Transmittance from the light to each voxel's face, per column of the block.
+  std::vector<double> t1_block(static_cast<std::size_t>(m_nx) * (j1 - j0), 1.0);
+  std::vector<double> per_stripe(m_stripes, 0.0);
+  std::vector<int> touched;
+  std::vector<std::uint32_t> ids;
+  std::vector<double> weights;
+  double last_a = 0.0, last_e = 1.0, last_q = 1.0;
+  for (int k = 0; k < m_nz; ++k)
+    for (int j = j0; j < j1; ++j) {
+      double* t1 = &t1_block[static_cast<std::size_t>(m_nx) * (j - j0)];
+      const std::size_t row =
+          static_cast<std::size_t>(m_nx) * (j + static_cast<std::size_t>(m_ny) * k);
+      double t2 = 1.0;  // transmittance from the voxel's face to the camera
+      ids.clear();
+      weights.clear();
+      // Blocks of 16 voxels: skip all-empty ones with a vectorisable OR of the raw bits, else
+      // visit the non-empty voxels in increasing x. Empty voxels neither scatter nor attenuate.
+      for (int i0 = 0; i0 < m_nx; i0 += 16) {
+        const int length = std::min(16, m_nx - i0);
+        std::uint32_t bits = 0;
+        for (std::size_t m = 0; m < materials; ++m) {
+          const float* voxels = m_density[m] + row + i0;
+          for (int b = 0; b < length; ++b) bits |= std::bit_cast<std::uint32_t>(voxels[b]);
+        }
+        if ((bits & 0x7fffffffu) == 0) continue;
+        unsigned mask = 0;
+        for (std::size_t m = 0; m < materials; ++m) {
+          const float* voxels = m_density[m] + row + i0;
+          for (int b = 0; b < length; ++b) mask |= static_cast<unsigned>(voxels[b] != 0.0f) << b;
+        }
+        while (mask) {
+          const int i = i0 + std::countr_zero(mask);
+          mask &= mask - 1;
+          double sigma_s = 0.0, sigma_t = 0.0;
+          for (std::size_t m = 0; m < materials; ++m) {
+            const double rho = m_density[m][row + i];
+            sigma_s += rho * m_scattering[m];
+            sigma_t += rho * m_extinction[m];
+          }
+          const double a = m_attenuation ? sigma_t * m_h : 0.0;
+          // Neighbouring voxels mostly share a density: reuse exp() when a repeats (exact).
+          if (a != last_a) {
+            last_a = a;
+            last_e = decay_average(a);
+            last_q = std::exp(-a);
+          }
+          const double e = last_e;
+          // Exact weight of a piecewise-constant voxel: sigma_s h T1 E(a) T2 E(a).
+          const double w = sigma_s * m_h * (m_attenuation ? t1[i] * e * t2 * e : 1.0);
+          if (w > 0.0 && m_one_stripe_per_voxel) {
+            ids.push_back(static_cast<std::uint32_t>(i));  // stripe i is voxel column i
+            weights.push_back(w);
+          } else if (w > 0.0) {
+            for (const auto& [s, f] : m_coverage[i]) {
+              if (per_stripe[s] == 0.0) touched.push_back(s);
+              per_stripe[s] += f * w;
+            }
+          }
+          if (a > 0.0) {
+            t2 *= last_q;
+            t1[i] *= last_q;
+            // Flush vanishing transmittances to zero: denormals are slow and carry no light.
+            if (t2 < 1e-300) t2 = 0.0;
+            if (t1[i] < 1e-300) t1[i] = 0.0;
+          }
+        }
+      }
+      if (!touched.empty()) {
+        std::sort(touched.begin(), touched.end());
+        for (int s : touched) {
+          if (per_stripe[s] > 0.0) {
+            ids.push_back(static_cast<std::uint32_t>(s));
+            weights.push_back(per_stripe[s]);
+          }
+          per_stripe[s] = 0.0;
+        }
+        touched.clear();
+      }
+      emit(j, k, ids.data(), weights.data(), ids.size());
+    }
+}
+
+}  // namespace hcsl::twin
