@@ -3,7 +3,8 @@
 //   - the pattern-independent part (the sparse per-stripe basis),
 //   - the per-pattern part (combination of basis rows), and the camera model,
 //   - a dense per-pattern baseline (sum over all N stripes of a dense basis), same run,
-//   - the whole simulate_frames, noise off and on, with 1 thread and all threads,
+//   - the whole simulate_frames (basis + all patterns + camera), noise off and on, with 1
+//     thread and all threads,
 // and a memory-bandwidth estimate: the bytes the simulation must at least move (read the density
 // grids once, write the frames once) over a memcpy bandwidth measured in the same run.
 // Usage: twin_bench [SCENE.json] [repeats]

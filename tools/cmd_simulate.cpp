@@ -49,8 +49,9 @@ void run_simulate(const SimulateArgs& args, const GlobalOptions& global) {
   std::printf("%s: %d x %d x %d voxels, %zu frames (%s, %s) -> %s\n", scene.name.c_str(), v[0],
               v[1], v[2], sim.frames.size(), scene.camera.noise ? "noisy camera" : "no noise",
               scene.simulation.attenuation ? "attenuation" : "no attenuation", args.out.c_str());
-  log_info("scene " + std::to_string(load_s) + " s, integrator " +
-           std::to_string(sim.integrator_seconds) + " s, camera " +
+  log_info("scene " + std::to_string(load_s) + " s, basis " + std::to_string(sim.basis_seconds) +
+           " s (" + std::to_string(sim.basis_nonzeros) + " non-zeros), patterns " +
+           std::to_string(sim.patterns_seconds) + " s, camera " +
            std::to_string(sim.camera_seconds) + " s, writing " + std::to_string(write_s) + " s");
 }
 

@@ -136,12 +136,17 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
       exposure.push_back(set.exposure_s);
     }
   auto start = std::chrono::steady_clock::now();
+  // The pattern-independent part once, then all patterns in one pass over the basis.
+  StripeBasis basis = build_stripe_basis(scene.volume, scene.projector.stripes,
+                                         AlignedOptions{scene.simulation.attenuation});
+  out.basis_seconds = seconds_since(start);
+  out.basis_nonzeros = basis.nonzeros();
   std::vector<std::vector<float>> superpixels;
-  render_patterns_direct(scene.volume, scene.projector.stripes,
-                         AlignedOptions{scene.simulation.attenuation}, codes, scale, superpixels);
+  basis.render_patterns(codes, scale, superpixels);
   out.frames = to_frames(superpixels, scene.volume.voxels[1], scene.volume.voxels[2],
                          scene.camera.binning);
   out.integrator_seconds = seconds_since(start);
+  out.patterns_seconds = out.integrator_seconds - out.basis_seconds;
 
   start = std::chrono::steady_clock::now();
   if (noise) {

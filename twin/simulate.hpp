@@ -17,16 +17,19 @@ struct SimulatedFrames {
   std::vector<Image> frames;        // one per capture.frames entry, in DN
   std::vector<Image> dark_frames;   // noisy cameras only, set by set
   std::vector<std::string> dark_frame_files;  // their files (also in capture.pattern_sets)
-  double integrator_seconds = 0.0;  // weights and all patterns (one pass over the volume)
+  double integrator_seconds = 0.0;  // basis + all patterns
+  double basis_seconds = 0.0;       // the pattern-independent part
+  double patterns_seconds = 0.0;    // combination of the basis with every pattern
+  std::size_t basis_nonzeros = 0;
   double camera_seconds = 0.0;      // noise model and dark frames
 };
 
 // Ideal DN per unit scattering depth for one pattern set: K eta E Omega A_px t / (4 pi).
 double dn_per_unit_scattering_depth(const scene::Scene& scene, double exposure_s);
 
-// Runs the aligned integrator and the camera for every pattern of every set: the per-voxel
-// weights are computed once and combined with all patterns as they are produced
-// (render_patterns_direct). Deterministic for a given scene and seed whatever the thread count.
+// Runs the aligned integrator and the camera for every pattern of every set: the per-stripe
+// basis once, then every pattern of every set in one pass over it. Deterministic for a given
+// scene and seed whatever the thread count.
 SimulatedFrames simulate_frames(const scene::Scene& scene);
 
 // Renders the frames of a set of patterns from a basis, in mean photo-electrons per camera pixel

@@ -78,6 +78,13 @@ std::vector<float> codes_by_stripe(const std::vector<std::vector<std::uint8_t>>&
 
 void StripeBasis::render_patterns(const std::vector<std::vector<std::uint8_t>>& codes, double scale,
                                   std::vector<std::vector<float>>& out) const {
+  render_patterns(codes, std::vector<double>(codes.size(), scale), out);
+}
+
+void StripeBasis::render_patterns(const std::vector<std::vector<std::uint8_t>>& codes,
+                                  const std::vector<double>& scale,
+                                  std::vector<std::vector<float>>& out) const {
+  if (scale.size() != codes.size()) throw ValueError("one scale per pattern expected");
   const std::size_t patterns = codes.size();
   std::vector<float> by_stripe = codes_by_stripe(codes, stripes);
   out.assign(patterns, std::vector<float>(pixels()));
@@ -91,8 +98,8 @@ void StripeBasis::render_patterns(const std::vector<std::vector<std::uint8_t>>& 
     std::vector<float> tile((end - begin) * patterns, 0.0f);
     accumulate_block(&row_start[begin], end - begin, stripe.data(), weight.data(),
                      by_stripe.data(), patterns, tile.data());
-    const float scale_f = static_cast<float>(scale);
     for (std::size_t m = 0; m < patterns; ++m) {
+      const float scale_f = static_cast<float>(scale[m]);
       float* target = out[m].data() + begin;
       for (std::size_t p = 0; p < end - begin; ++p) target[p] = scale_f * tile[p * patterns + m];
     }
@@ -165,28 +172,6 @@ StripeBasis build_stripe_basis(const scene::Volume& volume, int stripes,
     }
   });
   return basis;
-}
-
-void render_patterns_direct(const scene::Volume& volume, int stripes, const AlignedOptions& options,
-                            const std::vector<std::vector<std::uint8_t>>& codes,
-                            const std::vector<double>& scale, std::vector<std::vector<float>>& out) {
-  const AlignedRows rows(volume, stripes, options);
-  const std::size_t patterns = codes.size(), ny = rows.columns();
-  if (scale.size() != patterns) throw ValueError("one scale per pattern expected");
-  std::vector<float> by_stripe = codes_by_stripe(codes, stripes);
-  std::vector<float> scale_f(scale.begin(), scale.end());
-  out.assign(patterns, std::vector<float>(ny * static_cast<std::size_t>(rows.rows())));
-  tbb::parallel_for(0, rows.blocks(), [&](int block) {
-    std::vector<float> sum(patterns);
-    rows.walk(block, [&](int j, int k, const std::uint32_t* ids, const double* w, std::size_t n) {
-      const std::size_t p = static_cast<std::size_t>(k) * ny + j;
-      if (n == 0) return;  // frames start at zero
-      const std::uint32_t range[2] = {0, static_cast<std::uint32_t>(n)};
-      std::fill(sum.begin(), sum.end(), 0.0f);
-      accumulate_block(range, 1, ids, w, by_stripe.data(), patterns, sum.data());
-      for (std::size_t m = 0; m < patterns; ++m) out[m][p] = scale_f[m] * sum[m];
-    });
-  });
 }
 
 }  // namespace hcsl::twin

@@ -49,6 +49,9 @@ class StripeBasis {
   // patterns, parallel over fixed blocks of superpixels (deterministic for any thread count).
   void render_patterns(const std::vector<std::vector<std::uint8_t>>& codes, double scale,
                        std::vector<std::vector<float>>& out) const;
+  // The same with one scale per pattern (out[m] is multiplied by scale[m]).
+  void render_patterns(const std::vector<std::vector<std::uint8_t>>& codes,
+                       const std::vector<double>& scale, std::vector<std::vector<float>>& out) const;
 };
 
 // Fraction of voxel i (of nx) that stripe s (of N) covers, as (stripe, fraction) pairs.
@@ -56,14 +59,6 @@ std::vector<std::pair<int, double>> stripe_coverage(int voxel, int voxels, int s
 
 StripeBasis build_stripe_basis(const scene::Volume& volume, int stripes,
                                const AlignedOptions& options);
-
-// The same frames without storing the basis: each superpixel's weights are combined with all
-// patterns as soon as they are computed (one pass over the volume, nothing stored between).
-// out[m][p] = scale[m] * sum_s codes[m][s] B(s, p); equal to build_stripe_basis followed by
-// render_patterns up to float rounding of the scale.
-void render_patterns_direct(const scene::Volume& volume, int stripes, const AlignedOptions& options,
-                            const std::vector<std::vector<std::uint8_t>>& codes,
-                            const std::vector<double>& scale, std::vector<std::vector<float>>& out);
 
 // E(a) = (1 - exp(-a)) / a, stable for a -> 0 (E -> 1) and finite for any a >= 0.
 double decay_average(double a);

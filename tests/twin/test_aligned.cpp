@@ -312,7 +312,7 @@ TEST_CASE("aligned: decay_average is stable at the extremes") {
   CHECK(hcsl::twin::decay_average(1e300) > 0.0);
 }
 
-TEST_CASE("aligned: the one-pass renderer equals the stored basis times the codes") {
+TEST_CASE("aligned: all-pattern rendering equals pattern-by-pattern rendering") {
   std::mt19937 rng(21);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int stripes : {12, 5}) {  // one stripe per voxel, and stripes spanning several voxels
@@ -321,15 +321,15 @@ TEST_CASE("aligned: the one-pass renderer equals the stored basis times the code
       d = u(rng) < 0.4 ? 0.0f : static_cast<float>(u(rng));
     auto codes = hcsl::optics::bernoulli_codes(7, stripes, 0.5, 3);
     std::vector<double> scale = {1, 2, 3, 4, 5, 6, 7};
-    std::vector<std::vector<float>> direct;
-    hcsl::twin::render_patterns_direct(v, stripes, AlignedOptions{true}, codes, scale, direct);
     StripeBasis basis = build_stripe_basis(v, stripes, AlignedOptions{true});
-    REQUIRE(direct.size() == 7);
+    std::vector<std::vector<float>> all;
+    basis.render_patterns(codes, scale, all);
+    REQUIRE(all.size() == 7);
     for (std::size_t m = 0; m < 7; ++m) {
       std::vector<double> image;
       basis.render(std::vector<double>(codes[m].begin(), codes[m].end()), image);
       for (std::size_t p = 0; p < image.size(); ++p)
-        CHECK(direct[m][p] == doctest::Approx(scale[m] * image[p]).epsilon(1e-6));
+        CHECK(all[m][p] == doctest::Approx(scale[m] * image[p]).epsilon(1e-6));
     }
   }
 }
