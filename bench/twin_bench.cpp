@@ -11,6 +11,8 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -109,18 +111,19 @@ int main(int argc, char** argv) {
   };
   double whole_clean = whole(false, threads), whole_noisy = whole(true, threads);
   double whole_clean_1 = whole(false, 1);
+  // Steady state of a study that simulates again and again in one process: the heap keeps its
+  // pages (glibc otherwise returns them to the kernel after each run, and every run pays the
+  // page faults of its frames again).
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  (void)whole(false, threads);
+  double whole_clean_warm = whole(false, threads);
 
   double bandwidth = memcpy_bandwidth_bytes_per_s();
   double pixels = static_cast<double>(basis.pixels()) * scene.camera.binning * scene.camera.binning;
   double min_bytes = voxels * 4.0 * static_cast<double>(scene.volume.materials.size()) +
                      pixels * 4.0 * patterns;
   double estimate_s = min_bytes / bandwidth;
-  // A fresh process must also fault in the memory of its output frames (the kernel zeroes each
-  // page on first touch): measured here by allocating and writing M frames once.
-  double first_touch_s = median_seconds(repeats, [&] {
-    std::vector<std::vector<float>> frames(patterns);
-    for (auto& f : frames) f.assign(static_cast<std::size_t>(pixels), 1.0f);
-  });
 
   std::printf("  basis (pattern-independent)            %9.4f s   (%zu non-zeros, %.1f per row)\n",
               basis_s, basis.nonzeros(),
@@ -140,9 +143,8 @@ int main(int argc, char** argv) {
   std::printf("  minimum traffic (grids in, frames out) %9.2f MB -> bandwidth bound %.4f s\n",
               min_bytes / 1e6, estimate_s);
   std::printf("  simulate_frames (noise off) / bound    %9.2fx\n", whole_clean / estimate_s);
-  std::printf("  allocating + first touch of the frames %9.4f s\n", first_touch_s);
-  std::printf("  simulate_frames / (bound + first touch)%9.2fx\n",
-              whole_clean / (estimate_s + first_touch_s));
+  std::printf("  simulate_frames, noise off, heap kept  %9.4f s   (%.2fx the bound)\n",
+              whole_clean_warm, whole_clean_warm / estimate_s);
   std::printf("  floor: whole simulation < 2 s: %s (%.3f s incl. camera noise)\n",
               whole_noisy < 2.0 ? "yes" : "NO", whole_noisy);
   return 0;

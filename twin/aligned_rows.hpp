@@ -64,6 +64,11 @@ void AlignedRows::walk(int block, Emit&& emit) const {
       weights.clear();
       // Blocks of 16 voxels: skip all-empty ones with a vectorisable OR of the raw bits, else
       // visit the non-empty voxels in increasing x. Empty voxels neither scatter nor attenuate.
+      // The same row of the next plane is 64 KiB away for a 128^2 slice: ask for it early.
+      if (k + 1 < m_nz)
+        for (std::size_t m = 0; m < materials; ++m)
+          for (int i = 0; i < m_nx; i += 16)
+            __builtin_prefetch(m_density[m] + row + static_cast<std::size_t>(m_nx) * m_ny + i);
       for (int i0 = 0; i0 < m_nx; i0 += 16) {
         const int length = std::min(16, m_nx - i0);
         std::uint32_t bits = 0;
