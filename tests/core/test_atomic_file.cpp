@@ -10,31 +10,14 @@
 
 #include "core/atomic_file.hpp"
 #include "core/errors.hpp"
+#include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;
 
+using hcsl::test::TempDir;
+
 namespace {
 
-// A fresh directory under the system temp dir, removed at scope exit.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    static int counter = 0;
-    std::random_device rd;
-    path = fs::temp_directory_path() /
-           ("hcsl-test-atomic-" + std::to_string(rd()) + "-" + std::to_string(counter++));
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::vector<std::string> entries() const {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(path)) names.push_back(e.path().filename());
-    return names;
-  }
-};
 
 void touch(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);

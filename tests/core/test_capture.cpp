@@ -17,6 +17,7 @@
 #include "core/capture.hpp"
 #include "core/errors.hpp"
 #include "core/image.hpp"
+#include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;
 using hcsl::Capture;
@@ -24,35 +25,18 @@ using hcsl::ConfigError;
 using hcsl::Image;
 using hcsl::IoError;
 
+using hcsl::test::TempDir;
+using hcsl::test::write_text;
+using hcsl::test::config_error_of;
+
 namespace {
 
-// A fresh directory under the system temp dir, removed at scope exit.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path = fs::temp_directory_path() / ("hcsl-test-capture-" + std::to_string(::getpid()) + "-" +
-                                        std::to_string(counter++));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-};
 
 std::string read_text(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-void write_text(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
 
 // 1-based line of the first occurrence of `needle` in `text` (0 when absent).
 int line_of(const std::string& text, const std::string& needle) {
@@ -64,16 +48,6 @@ int line_of(const std::string& text, const std::string& needle) {
   return line;
 }
 
-template <typename F>
-ConfigError config_error_of(F&& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e;
-  }
-  FAIL("expected hcsl::ConfigError");
-  return ConfigError("", 0, "", "");
-}
 
 template <typename F>
 IoError io_error_of(F&& f) {

@@ -12,47 +12,20 @@
 
 #include "core/config.hpp"
 #include "core/errors.hpp"
+#include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;
 using hcsl::ConfigError;
 using hcsl::ConfigNode;
 
+using hcsl::test::TempDir;
+using hcsl::test::write_text;
+using hcsl::test::config_error_of;
+
 namespace {
 
-// A fresh directory under the system temp dir, removed at scope exit.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path = fs::temp_directory_path() / ("hcsl-test-config-" + std::to_string(::getpid()) + "-" +
-                                        std::to_string(counter++));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-};
 
-void write_text(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
 
-// Runs `f`, which must throw ConfigError, and returns a copy of it.
-template <typename F>
-ConfigError config_error_of(F&& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e;
-  }
-  FAIL("expected hcsl::ConfigError");
-  return ConfigError("", 0, "", "");
-}
 
 // Line 12 holds "thickness_mm": "2" inside volume.planes[1].
 const char* const kPlanes = R"({

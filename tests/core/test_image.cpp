@@ -15,32 +15,15 @@
 
 #include "core/errors.hpp"
 #include "core/image.hpp"
+#include "tests/test_support.hpp"
 
 namespace fs = std::filesystem;
 using hcsl::Image;
 
+using hcsl::test::TempDir;
+
 namespace {
 
-// A fresh directory under the system temp dir, removed at scope exit.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    static int counter = 0;
-    std::random_device rd;
-    path = fs::temp_directory_path() /
-           ("hcsl-test-image-" + std::to_string(rd()) + "-" + std::to_string(counter++));
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::vector<std::string> entries() const {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(path)) names.push_back(e.path().filename());
-    return names;
-  }
-};
 
 std::uint32_t bits_of(float v) {
   std::uint32_t b;
