@@ -45,6 +45,7 @@ add_subdirectory(core)
 add_subdirectory(optics)
 add_subdirectory(scene)
 add_subdirectory(twin)
+add_subdirectory(recon)
 add_subdirectory(tools)
 
 if(HCSL_BUILD_TESTS)

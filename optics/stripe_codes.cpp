@@ -1,5 +1,7 @@
 #include "optics/stripe_codes.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <random>
 #include <string>
@@ -53,6 +55,18 @@ StripeCodes read_codes_file(const std::filesystem::path& path, int stripes) {
   }
   if (codes.empty()) throw ConfigError(path.string(), 0, "", "no codes in file");
   return codes;
+}
+
+std::vector<std::pair<int, double>> stripe_coverage(int voxel, int voxels, int stripes) {
+  // Voxel `voxel` spans [voxel, voxel + 1] * (stripes / voxels) in stripe units.
+  std::vector<std::pair<int, double>> out;
+  const double scale = static_cast<double>(stripes) / voxels;
+  const double lo = voxel * scale, hi = (voxel + 1) * scale;
+  for (int s = static_cast<int>(std::floor(lo)); s < stripes && s < hi; ++s) {
+    double overlap = std::min(hi, s + 1.0) - std::max(lo, static_cast<double>(s));
+    if (overlap > 1e-12) out.emplace_back(s, overlap / scale);
+  }
+  return out;
 }
 
 }  // namespace hcsl::optics

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <utility>
 #include <vector>
 
 namespace hcsl::optics {
@@ -19,5 +20,10 @@ StripeCodes bernoulli_codes(int patterns, int stripes, double probability, std::
 // blank lines and lines starting with '#' are skipped. Every line must have `stripes` entries.
 // Throws ConfigError naming the file and line.
 StripeCodes read_codes_file(const std::filesystem::path& path, int stripes);
+
+// Stripe geometry: N equal stripes across the nx voxels of the stripe axis. Returns the
+// (stripe, fraction) pairs of voxel `voxel`: the fraction of the voxel that each stripe covers
+// (they sum to 1). Exact for any N, nx.
+std::vector<std::pair<int, double>> stripe_coverage(int voxel, int voxels, int stripes);
 
 }  // namespace hcsl::optics

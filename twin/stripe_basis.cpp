@@ -16,18 +16,6 @@ double decay_average(double a) {
   return -std::expm1(-a) / a;
 }
 
-std::vector<std::pair<int, double>> stripe_coverage(int voxel, int voxels, int stripes) {
-  // Voxel `voxel` spans [voxel, voxel + 1] * (stripes / voxels) in stripe units.
-  std::vector<std::pair<int, double>> out;
-  const double scale = static_cast<double>(stripes) / voxels;
-  const double lo = voxel * scale, hi = (voxel + 1) * scale;
-  for (int s = static_cast<int>(std::floor(lo)); s < stripes && s < hi; ++s) {
-    double overlap = std::min(hi, s + 1.0) - std::max(lo, static_cast<double>(s));
-    if (overlap > 1e-12) out.emplace_back(s, overlap / scale);
-  }
-  return out;
-}
-
 void StripeBasis::render(const std::vector<double>& stripe_radiance,
                          std::vector<double>& out) const {
   if (static_cast<int>(stripe_radiance.size()) != stripes)
@@ -116,7 +104,7 @@ AlignedRows::AlignedRows(const scene::Volume& volume, int stripes, const Aligned
       m_one_stripe_per_voxel(stripes == volume.voxels[0]) {
   if (stripes < 1) throw ValueError("the projector needs at least one stripe");
   m_coverage.resize(m_nx);
-  for (int i = 0; i < m_nx; ++i) m_coverage[i] = stripe_coverage(i, m_nx, stripes);
+  for (int i = 0; i < m_nx; ++i) m_coverage[i] = optics::stripe_coverage(i, m_nx, stripes);
   for (const auto& m : volume.materials) {
     m_density.push_back(m.density.values.data());
     m_scattering.push_back(m.material.scattering_per_mm);

@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "optics/stripe_codes.hpp"
 #include "scene/volume.hpp"
 
 namespace hcsl::twin {
@@ -54,8 +55,6 @@ class StripeBasis {
                        const std::vector<double>& scale, std::vector<std::vector<float>>& out) const;
 };
 
-// Fraction of voxel i (of nx) that stripe s (of N) covers, as (stripe, fraction) pairs.
-std::vector<std::pair<int, double>> stripe_coverage(int voxel, int voxels, int stripes);
 
 StripeBasis build_stripe_basis(const scene::Volume& volume, int stripes,
                                const AlignedOptions& options);

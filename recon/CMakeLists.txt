@@ -1,0 +1,18 @@
+# Reconstruction: reads capture directories only (never twin/).
+add_library(hcsl_recon STATIC
+  problem.cpp
+  least_squares.cpp
+  nnls.cpp
+  nonneg_l1.cpp
+  exact_lp.cpp
+  tv.cpp
+  attenuation.cpp
+  evaluate.cpp
+  figures.cpp
+  output.cpp
+)
+find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
+find_library(GLPK_LIBRARY glpk REQUIRED)
+target_include_directories(hcsl_recon PRIVATE ${GLPK_INCLUDE_DIR})
+target_link_libraries(hcsl_recon PUBLIC hcsl_core hcsl_optics hcsl_scene Eigen3::Eigen TBB::tbb
+  PRIVATE ${GLPK_LIBRARY} hcsl_warnings)

@@ -1,0 +1,153 @@
+#include "recon/problem.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "core/errors.hpp"
+#include "core/log.hpp"
+#include "optics/stripe_codes.hpp"
+
+namespace hcsl::recon {
+
+Matrix measurement_matrix(const std::vector<std::vector<std::uint8_t>>& codes, int nx) {
+  if (codes.empty()) throw ValueError("no stripe codes");
+  const int stripes = static_cast<int>(codes[0].size());
+  Matrix phi = Matrix::Zero(static_cast<Eigen::Index>(codes.size()), nx);
+  for (int i = 0; i < nx; ++i)
+    for (const auto& [s, f] : optics::stripe_coverage(i, nx, stripes))
+      for (std::size_t m = 0; m < codes.size(); ++m)
+        if (codes[m][s]) phi(static_cast<Eigen::Index>(m), i) += f;
+  return phi;
+}
+
+namespace {
+
+void require_canonical_geometry(const Capture& c) {
+  const auto& g = c.geometry;
+  if (g.light_direction != "+z" || g.view_direction != "+x" || g.stripe_axis != "x" ||
+      g.frame_rows_axis != "z" || g.frame_cols_axis != "y")
+    throw ConfigError((c.directory / "capture.json").string(), 0, "geometry",
+                      "this reconstruction supports the aligned geometry with light_direction "
+                      "+z, view_direction +x, stripe_axis x, frame_rows_axis z and "
+                      "frame_cols_axis y");
+}
+
+Image mean_of(const Capture& c, const std::vector<std::string>& files, int binning) {
+  Image sum;
+  for (const auto& file : files) {
+    Image binned = bin_superpixels(load_capture_image(c, file), binning);
+    if (sum.data.empty()) sum = Image(binned.width, binned.height, 0.0f);
+    for (std::size_t p = 0; p < sum.data.size(); ++p) sum.data[p] += binned.data[p];
+  }
+  for (float& v : sum.data) v /= static_cast<float>(files.size());
+  return sum;
+}
+
+void warn(AlignedProblem& problem, const std::string& message) {
+  problem.warnings.push_back(message);
+  log_warning(message);
+}
+
+}  // namespace
+
+AlignedProblem load_aligned_problem(const Capture& c, const std::string& set_name,
+                                    const PreprocessOptions& options) {
+  require_canonical_geometry(c);
+  const PatternSet& set = c.pattern_set(set_name);
+  const auto& g = c.geometry;
+  AlignedProblem problem;
+  problem.set_name = set_name;
+  problem.nx = g.volume_voxels[0];
+  problem.ny = g.volume_voxels[1];
+  problem.nz = g.volume_voxels[2];
+  problem.voxel_size_mm = g.voxel_size_mm;
+  problem.phi = measurement_matrix(set.codes, problem.nx);
+  const int patterns = static_cast<int>(set.codes.size());
+  const int rows = problem.ny * problem.nz;
+
+  std::vector<int> frame_of(patterns, -1);
+  for (std::size_t f = 0; f < c.frames.size(); ++f)
+    if (c.frames[f].set == set_name) frame_of[c.frames[f].pattern] = static_cast<int>(f);
+
+  // Dark level per superpixel: the set's dark frames, else the capture's, else the offset and
+  // the mean dark current of the camera model.
+  const auto& cam = c.camera;
+  const std::vector<std::string>& dark_files =
+      !set.dark_frames.empty() ? set.dark_frames : c.dark_frames;
+  Image dark;
+  double dark_count = 0.0;
+  if (options.subtract_dark && !dark_files.empty()) {
+    dark = mean_of(c, dark_files, g.binning);
+    dark_count = static_cast<double>(dark_files.size());
+  }
+  const double dark_level =
+      cam.dark_offset_dn +
+      cam.gain_dn_per_electron * cam.dark_current_electrons_per_s * set.exposure_s;
+  Image flat;
+  if (options.flat_field && !c.flat_frames.empty()) {
+    flat = mean_of(c, c.flat_frames, g.binning);
+    double mean = 0.0;
+    for (float v : flat.data) mean += v;
+    mean /= static_cast<double>(flat.data.size());
+    for (float& v : flat.data) v = mean > 0.0 && v > 0.0f ? static_cast<float>(v / mean) : 1.0f;
+  }
+
+  if (!(set.dn_per_unit_scattering_depth > 0.0))
+    throw ConfigError((c.directory / "capture.json").string(), 0,
+                      "pattern_sets[" + set_name + "].dn_per_unit_scattering_depth",
+                      "must be positive to convert DN to scattering depth");
+  const double to_depth = 1.0 / set.dn_per_unit_scattering_depth;
+  problem.y = Matrix::Zero(patterns, rows);
+  std::vector<char> all_zero(patterns, 0);
+  tbb::parallel_for(0, patterns, [&](int m) {
+    Image frame = bin_superpixels(load_capture_frame(c, frame_of[m]), g.binning);
+    bool zero = true;
+    for (int r = 0; r < rows; ++r) {
+      double v = frame.data[r];
+      zero &= v == 0.0f;
+      if (options.subtract_dark) v -= dark.data.empty() ? (cam.noise ? dark_level : 0.0) : dark.data[r];
+      if (!flat.data.empty()) v /= flat.data[r];
+      problem.y(m, r) = v * to_depth;
+    }
+    all_zero[m] = zero;
+  });
+
+  // Noise of one superpixel measurement (EMVA 1288 at the mean signal), in depth units.
+  if (cam.noise) {
+    const double k = cam.gain_dn_per_electron;
+    const double signal_dn = std::max(0.0, problem.y.mean() / to_depth);
+    const double dark_e = cam.dark_current_electrons_per_s * set.exposure_s;
+    double pixel_var = k * k * (cam.read_noise_electrons * cam.read_noise_electrons + dark_e) +
+                       1.0 / 12.0 + k * signal_dn;
+    double var = pixel_var / (static_cast<double>(g.binning) * g.binning);
+    if (dark_count > 0) var += (pixel_var - k * signal_dn) / (dark_count * g.binning * g.binning);
+    problem.noise_sigma = std::sqrt(var) * to_depth;
+  }
+
+  // Degenerate inputs: valid, but say so.
+  std::set<std::string> seen;
+  int duplicates = 0, zero_codes = 0, zero_frames = 0;
+  for (int m = 0; m < patterns; ++m) {
+    duplicates += !seen.insert(code_to_string(set.codes[m])).second;
+    zero_codes += std::all_of(set.codes[m].begin(), set.codes[m].end(), [](auto b) { return !b; });
+    zero_frames += all_zero[m];
+  }
+  if (patterns == 1) warn(problem, "set '" + set_name + "' has a single pattern (M = 1)");
+  if (duplicates)
+    warn(problem, "set '" + set_name + "' has " + std::to_string(duplicates) +
+                      " duplicate pattern(s): they add no information");
+  if (zero_codes)
+    warn(problem, "set '" + set_name + "' has " + std::to_string(zero_codes) +
+                      " all-zero pattern(s): they add no information");
+  if (zero_frames == patterns)
+    warn(problem, "every frame of set '" + set_name + "' is all zero: the volume is empty");
+  else if (zero_frames)
+    warn(problem, std::to_string(zero_frames) + " frame(s) of set '" + set_name + "' are all zero");
+  return problem;
+}
+
+}  // namespace hcsl::recon

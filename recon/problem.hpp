@@ -1,0 +1,53 @@
+// The reconstruction problem of a capture in the aligned geometry (Gu et al. 2008; thesis 3.2):
+// every superpixel row r sees the voxel row x_r (nx voxels along the line of sight) through the
+// same M x nx matrix Phi, so the whole capture is the matrix equation Y = Phi X with
+//   Y: M x R measurements, X: nx x R unknowns, R = ny * nz rows (r = k * ny + j, frame row k,
+//   column j: docs/capture-format.md).
+// Units: Y is in scattering depth (frames minus dark, divided by the set's
+// dn_per_unit_scattering_depth), so X is the per-voxel scattering depth sigma_s * h and needs no
+// other calibration. recon/ reads only the capture directory (never twin/).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "core/capture.hpp"
+
+namespace hcsl::recon {
+
+using Matrix = Eigen::MatrixXd;  // column-major: one column per row r
+using Vector = Eigen::VectorXd;
+
+struct PreprocessOptions {
+  bool subtract_dark = true;   // dark frames (the set's own, else the capture's), else the offset
+  bool flat_field = false;     // divide by the normalised mean flat frame, when the capture has one
+};
+
+struct AlignedProblem {
+  std::string set_name;
+  int nx = 0, ny = 0, nz = 0;
+  double voxel_size_mm = 1.0;
+  Matrix phi;  // M x nx: stripe codes times the stripe coverage of each voxel (0/1 for N = nx)
+  Matrix y;    // M x R, scattering-depth units
+  // Standard deviation of one measurement in scattering-depth units, from the camera model
+  // (shot + read + quantisation noise at the mean signal level); 0 for an ideal camera.
+  double noise_sigma = 0.0;
+  std::vector<std::string> warnings;  // e.g. duplicate or all-zero patterns, all-zero frames
+
+  int patterns() const { return static_cast<int>(phi.rows()); }
+  int rows() const { return ny * nz; }
+};
+
+// Builds Phi and Y for one pattern set. Loads and bins every frame of the set, subtracts the dark
+// level, optionally flat-fields, and divides by dn_per_unit_scattering_depth. Throws
+// ConfigError/IoError naming the file for a capture that cannot be read; adds warnings (and
+// logs them) for degenerate but valid inputs.
+AlignedProblem load_aligned_problem(const Capture& capture, const std::string& set_name,
+                                    const PreprocessOptions& options = {});
+
+// Phi from codes: Phi(m, i) = sum_s code_m[s] f(s, i), f = fraction of voxel i covered by stripe s.
+Matrix measurement_matrix(const std::vector<std::vector<std::uint8_t>>& codes, int nx);
+
+}  // namespace hcsl::recon
