@@ -10,6 +10,7 @@ add_library(hcsl_recon STATIC
   evaluate.cpp
   figures.cpp
   output.cpp
+  reconstruct.cpp
 )
 find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
 find_library(GLPK_LIBRARY glpk REQUIRED)

@@ -20,7 +20,11 @@ struct ActiveSetResult {
 // gradient component over the zero set is <= gradient_tolerance, or after 3 N outer steps.
 // Subproblems are solved by a complete orthogonal decomposition of Phi restricted to the
 // support, so dependent columns (duplicate stripes) do not break it.
-ActiveSetResult nnls_row(const Matrix& phi, const Vector& y, double gradient_tolerance);
+// `warm` (optional): a support to try first (e.g. the neighbouring row's); it is accepted only
+// when the least-squares solution on it is positive and satisfies the same KKT test, so the
+// result is the NNLS solution either way.
+ActiveSetResult nnls_row(const Matrix& phi, const Vector& y, double gradient_tolerance,
+                         const std::vector<int>* warm = nullptr);
 
 // Lagrange multipliers certifying x (support S, Phi x = y) as optimal for
 // min w^T x s.t. Phi x = y, x >= 0: lambda = min-norm solution of Phi_S^T lambda = w_S; returns

@@ -163,9 +163,8 @@ Metrics evaluate(const DenseGrid& volume, const DenseGrid& truth,
     intersection += (in_volume && in_truth) ? 1 : 0;
     union_count += (in_volume || in_truth) ? 1 : 0;
   }
-  metrics.iou = union_count > 0
-                    ? static_cast<double>(intersection) / static_cast<double>(union_count)
-                    : 1.0;
+  metrics.iou =
+      union_count > 0 ? static_cast<double>(intersection) / static_cast<double>(union_count) : 1.0;
 
   for (const Structure& structure : structures) {
     StructureRecovery r;
@@ -185,10 +184,9 @@ Metrics evaluate(const DenseGrid& volume, const DenseGrid& truth,
         if (v > thr) ++r.recovered_voxels;
       }
     }
-    r.fraction_recovered =
-        r.occupied_voxels > 0
-            ? static_cast<double>(r.recovered_voxels) / static_cast<double>(r.occupied_voxels)
-            : 1.0;
+    r.fraction_recovered = r.occupied_voxels > 0 ? static_cast<double>(r.recovered_voxels) /
+                                                       static_cast<double>(r.occupied_voxels)
+                                                 : 1.0;
     if (r.true_mass != 0.0) {
       r.mass_ratio = r.recovered_mass / r.true_mass;
     } else {
@@ -238,7 +236,8 @@ std::string metrics_table(const Metrics& metrics) {
   if (metrics.structures.empty()) return out;
 
   std::size_t name_width = 9;  // "structure"
-  for (const StructureRecovery& r : metrics.structures) name_width = std::max(name_width, r.name.size());
+  for (const StructureRecovery& r : metrics.structures)
+    name_width = std::max(name_width, r.name.size());
   auto pad = [](std::string text, std::size_t width) {
     if (text.size() < width) text.append(width - text.size(), ' ');
     return text;

@@ -15,17 +15,19 @@ using scene::DenseGrid;
 
 namespace {
 
-constexpr int kMargin = 6;           // canvas margin and gap between tiles, px
-constexpr int kTileTargetPx = 128;   // montage tiles
-constexpr int kMipTargetPx = 256;    // the single MIP picture
-constexpr int kStripPad = 3;         // label strip padding around the text, px
-constexpr int kViewPanel = 256;      // each 3-D view panel is kViewPanel x kViewPanel px
+constexpr int kMargin = 6;          // canvas margin and gap between tiles, px
+constexpr int kTileTargetPx = 128;  // montage tiles
+constexpr int kMipTargetPx = 256;   // the single MIP picture
+constexpr int kStripPad = 3;        // label strip padding around the text, px
+constexpr int kViewPanel = 256;     // each 3-D view panel is kViewPanel x kViewPanel px
 constexpr float kBoxOutline = 110.0f;
 constexpr float kAxisLabel = 200.0f;
 constexpr float kCaption = 180.0f;
-constexpr double kTriadPx = 16.0;    // length of an unforeshortened axis of the 3-D view's triad
+constexpr double kTriadPx = 16.0;  // length of an unforeshortened axis of the 3-D view's triad
 
-const char* axis_name(int axis) { return axis == 0 ? "X" : axis == 1 ? "Y" : "Z"; }
+const char* axis_name(int axis) {
+  return axis == 0 ? "X" : axis == 1 ? "Y" : "Z";
+}
 
 void check_axis(int axis, const char* where) {
   if (axis < 0 || axis > 2) {
@@ -84,9 +86,12 @@ std::string format_value(double value) {
 }
 
 int text_width(const std::string& text, int scale) {
-  return text.empty() ? 0 : (scene::kGlyphColumns + 1) * static_cast<int>(text.size()) * scale - scale;
+  return text.empty() ? 0
+                      : (scene::kGlyphColumns + 1) * static_cast<int>(text.size()) * scale - scale;
 }
-int text_height(int scale) { return scene::kGlyphRows * scale; }
+int text_height(int scale) {
+  return scene::kGlyphRows * scale;
+}
 
 // Draws text with its text box's top left at (row, col), each font dot scale x scale pixels.
 // Pixels outside the image are skipped.
@@ -105,7 +110,8 @@ void draw_text(Image& image, int row, int col, const std::string& text, int scal
 
 void fill_rect(Image& image, int row, int col, int height, int width, float value) {
   for (int r = std::max(row, 0); r < std::min(row + height, image.height); ++r) {
-    for (int c = std::max(col, 0); c < std::min(col + width, image.width); ++c) image.at(r, c) = value;
+    for (int c = std::max(col, 0); c < std::min(col + width, image.width); ++c)
+      image.at(r, c) = value;
   }
 }
 
@@ -116,7 +122,8 @@ float grey(float value, float max_value) {
 }
 
 // Draws a raw picture (values on the 0..max scale) upscaled by `scale` at (row, col).
-void blit_scaled(Image& canvas, const Image& picture, int row, int col, int scale, float max_value) {
+void blit_scaled(Image& canvas, const Image& picture, int row, int col, int scale,
+                 float max_value) {
   for (int r = 0; r < picture.height; ++r) {
     for (int c = 0; c < picture.width; ++c) {
       fill_rect(canvas, row + r * scale, col + c * scale, scale, scale,
@@ -161,7 +168,8 @@ Image max_projection(const DenseGrid& grid, int axis) {
   Image image(w, h, n > 0 ? -std::numeric_limits<float>::infinity() : 0.0f);
   for (int s = 0; s < n; ++s) {
     for (int r = 0; r < h; ++r) {
-      for (int c = 0; c < w; ++c) image.at(r, c) = std::max(image.at(r, c), slice_value(grid, axis, s, r, c));
+      for (int c = 0; c < w; ++c)
+        image.at(r, c) = std::max(image.at(r, c), slice_value(grid, axis, s, r, c));
     }
   }
   return image;
@@ -181,7 +189,8 @@ std::vector<int> montage_slices(int n, int max_slices) {
   }
   if (max_slices == 1) return {(n - 1) / 2};
   for (int t = 0; t < max_slices; ++t) {
-    slices.push_back(static_cast<int>(std::lround(static_cast<double>(t) * (n - 1) / (max_slices - 1))));
+    slices.push_back(
+        static_cast<int>(std::lround(static_cast<double>(t) * (n - 1) / (max_slices - 1))));
   }
   return slices;
 }
@@ -190,7 +199,8 @@ MontageLayout slice_montage_layout(const std::array<int, 3>& size, int axis, int
                                    float max_value) {
   check_axis(axis, "slice montage");
   if (max_slices < 1) {
-    throw ValueError("slice montage: max_slices must be at least 1, got " + std::to_string(max_slices));
+    throw ValueError("slice montage: max_slices must be at least 1, got " +
+                     std::to_string(max_slices));
   }
   MontageLayout layout;
   layout.axis = axis;
@@ -213,8 +223,9 @@ MontageLayout slice_montage_layout(const std::array<int, 3>& size, int axis, int
 
   int label_width = 0;
   for (const int s : slices) {
-    label_width = std::max(label_width, text_width(std::string(axis_name(axis)) + " = " + std::to_string(s),
-                                                   layout.label_scale));
+    label_width = std::max(
+        label_width,
+        text_width(std::string(axis_name(axis)) + " = " + std::to_string(s), layout.label_scale));
   }
   layout.cell_width = std::max(layout.image_width, label_width + 2 * kStripPad);
   const int cell_width = layout.cell_width;
@@ -246,13 +257,15 @@ MipLayout mip_layout(const std::array<int, 3>& size, int axis, float max_value) 
   layout.scale = upscale_factor(w, h, kMipTargetPx);
   layout.image_width = w * layout.scale;
   layout.image_height = h * layout.scale;
-  layout.title_lines = {"MIP ALONG " + std::string(axis_name(axis)) + " (" + view_description(axis) + ")",
-                        columns_rows(axis),
-                        "GREY 0 TO " + format_value(std::max(max_value, 0.0f))};
+  layout.title_lines = {
+      "MIP ALONG " + std::string(axis_name(axis)) + " (" + view_description(axis) + ")",
+      columns_rows(axis), "GREY 0 TO " + format_value(std::max(max_value, 0.0f))};
   int title_width = 0;
-  for (const std::string& line : layout.title_lines) title_width = std::max(title_width, text_width(line, 2));
+  for (const std::string& line : layout.title_lines)
+    title_width = std::max(title_width, text_width(line, 2));
   const int line_height = text_height(2) + 4;
-  layout.image_row = kMargin + static_cast<int>(layout.title_lines.size()) * line_height + kMargin - 4;
+  layout.image_row =
+      kMargin + static_cast<int>(layout.title_lines.size()) * line_height + kMargin - 4;
   layout.image_col = kMargin;
   layout.width = std::max(layout.image_width, title_width) + 2 * kMargin;
   layout.height = layout.image_row + layout.image_height + kMargin;
@@ -263,7 +276,8 @@ void write_slice_montage(const fs::path& path, const DenseGrid& grid, int axis, 
   const float max_value = checked_max(grid, "write_slice_montage");
   const MontageLayout layout = slice_montage_layout(grid.size, axis, max_slices, max_value);
   Image canvas(layout.width, layout.height, kFigureBackground);
-  draw_text(canvas, layout.title_row, layout.title_col, layout.title, layout.title_scale, kLabelText);
+  draw_text(canvas, layout.title_row, layout.title_col, layout.title, layout.title_scale,
+            kLabelText);
   for (const MontageTile& tile : layout.tiles) {
     fill_rect(canvas, tile.strip_row, tile.strip_col, layout.strip_height, layout.cell_width,
               kLabelStrip);
@@ -280,8 +294,8 @@ void write_mip(const fs::path& path, const DenseGrid& grid, int axis) {
   Image canvas(layout.width, layout.height, kFigureBackground);
   const int line_height = text_height(2) + 4;
   for (std::size_t n = 0; n < layout.title_lines.size(); ++n) {
-    draw_text(canvas, kMargin + static_cast<int>(n) * line_height, kMargin, layout.title_lines[n], 2,
-              kLabelText);
+    draw_text(canvas, kMargin + static_cast<int>(n) * line_height, kMargin, layout.title_lines[n],
+              2, kLabelText);
   }
   blit_scaled(canvas, max_projection(grid, axis), layout.image_row, layout.image_col, layout.scale,
               max_value);
@@ -293,7 +307,9 @@ namespace {
 struct Vec3 {
   double x, y, z;
 };
-double dot(const Vec3& a, const Vec3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+double dot(const Vec3& a, const Vec3& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 Vec3 cross(const Vec3& a, const Vec3& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
@@ -328,7 +344,9 @@ struct Panel {
   double centre_col, centre_row;
   View view;
 
-  double col_of(const Vec3& p) const { return centre_col + (dot(p, view.right) - centre_u) * scale; }
+  double col_of(const Vec3& p) const {
+    return centre_col + (dot(p, view.right) - centre_u) * scale;
+  }
   double row_of(const Vec3& p) const { return centre_row + (dot(p, view.down) - centre_v) * scale; }
   // Writes value at (row, col) when depth d is nearer than what is there (and inside the panel).
   void plot(int row, int col, double d, float value) const {
@@ -347,14 +365,15 @@ struct Panel {
 void write_3d_view(const fs::path& path, const DenseGrid& grid, double threshold) {
   const float max_value = checked_max(grid, "write_3d_view");
   if (std::isnan(threshold)) throw ValueError("write_3d_view: the threshold is NaN");
-  const double thr = threshold < 0.0 ? 0.5 * std::max(static_cast<double>(max_value), 0.0) : threshold;
+  const double thr =
+      threshold < 0.0 ? 0.5 * std::max(static_cast<double>(max_value), 0.0) : threshold;
   const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
   // Voxel coordinates centred on the volume's centre (voxel units).
   const Vec3 half{0.5 * nx, 0.5 * ny, 0.5 * nz};
   std::array<Vec3, 8> corners;
   for (int n = 0; n < 8; ++n) {
-    corners[static_cast<std::size_t>(n)] = {((n & 1) ? nx : 0) - half.x, ((n & 2) ? ny : 0) - half.y,
-                                            ((n & 4) ? nz : 0) - half.z};
+    corners[static_cast<std::size_t>(n)] = {
+        ((n & 1) ? nx : 0) - half.x, ((n & 2) ? ny : 0) - half.y, ((n & 4) ? nz : 0) - half.z};
   }
 
   const std::array<View, 2> views = {make_view(30.0, 20.0), make_view(-60.0, 20.0)};
@@ -375,7 +394,8 @@ void write_3d_view(const fs::path& path, const DenseGrid& grid, double threshold
       vmax = std::max(vmax, dot(c, views[v].down));
     }
     extents[v] = {umin, umax, vmin, vmax};
-    scale = std::min({scale, draw_w / std::max(umax - umin, 1e-9), draw_h / std::max(vmax - vmin, 1e-9)});
+    scale = std::min(
+        {scale, draw_w / std::max(umax - umin, 1e-9), draw_h / std::max(vmax - vmin, 1e-9)});
   }
 
   Image image(2 * kViewPanel, kViewPanel, 0.0f);
@@ -386,10 +406,15 @@ void write_3d_view(const fs::path& path, const DenseGrid& grid, double threshold
   std::size_t shown = 0;
 
   for (std::size_t v = 0; v < views.size(); ++v) {
-    Panel panel{&image, &depth, static_cast<int>(v) * kViewPanel, scale,
-                0.5 * (extents[v][0] + extents[v][1]), 0.5 * (extents[v][2] + extents[v][3]),
+    Panel panel{&image,
+                &depth,
+                static_cast<int>(v) * kViewPanel,
+                scale,
+                0.5 * (extents[v][0] + extents[v][1]),
+                0.5 * (extents[v][2] + extents[v][3]),
                 static_cast<int>(v) * kViewPanel + 0.5 * kViewPanel,
-                kCaptionTop + kSide + 0.5 * draw_h, views[v]};
+                kCaptionTop + kSide + 0.5 * draw_h,
+                views[v]};
     double dmin = 1e300, dmax = -1e300;
     for (const Vec3& c : corners) {
       dmin = std::min(dmin, dot(c, views[v].forward));
@@ -408,15 +433,17 @@ void write_3d_view(const fs::path& path, const DenseGrid& grid, double threshold
           ++count;
           const Vec3 p{i + 0.5 - half.x, j + 0.5 - half.y, k + 0.5 - half.z};
           const double d = dot(p, views[v].forward);
-          const double level = value_span > 0.0 ? 64.0 + 191.0 * std::clamp((value - thr) / value_span, 0.0, 1.0)
-                                                 : 255.0;
+          const double level = value_span > 0.0
+                                   ? 64.0 + 191.0 * std::clamp((value - thr) / value_span, 0.0, 1.0)
+                                   : 255.0;
           const float fill = static_cast<float>(level * shade(d));
           const float edge = static_cast<float>(0.7 * level * shade(d));
           const int c0 = static_cast<int>(std::lround(panel.col_of(p))) - splat_lo;
           const int r0 = static_cast<int>(std::lround(panel.row_of(p))) - splat_lo;
           for (int dr = 0; dr < splat; ++dr) {
             for (int dc = 0; dc < splat; ++dc) {
-              const bool border = splat >= 4 && (dr == 0 || dc == 0 || dr == splat - 1 || dc == splat - 1);
+              const bool border =
+                  splat >= 4 && (dr == 0 || dc == 0 || dr == splat - 1 || dc == splat - 1);
               panel.plot(r0 + dr, c0 + dc, d, border ? edge : fill);
             }
           }
@@ -433,7 +460,8 @@ void write_3d_view(const fs::path& path, const DenseGrid& grid, double threshold
         const Vec3& q = corners[static_cast<std::size_t>(a | bit)];
         const double c_p = panel.col_of(p), r_p = panel.row_of(p);
         const double c_q = panel.col_of(q), r_q = panel.row_of(q);
-        const int steps = std::max(1, static_cast<int>(std::ceil(std::max(std::abs(c_q - c_p), std::abs(r_q - r_p)))));
+        const int steps = std::max(
+            1, static_cast<int>(std::ceil(std::max(std::abs(c_q - c_p), std::abs(r_q - r_p)))));
         for (int s = 0; s <= steps; ++s) {
           const double t = static_cast<double>(s) / steps;
           const double d = (1 - t) * dot(p, views[v].forward) + t * dot(q, views[v].forward);
@@ -469,11 +497,13 @@ void write_3d_view(const fs::path& path, const DenseGrid& grid, double threshold
     draw_text(image, 4, panel.col0 + 4, caption, 1, kCaption);
   }
 
-  const std::string count_line =
-      shown > 0 ? std::to_string(shown) + " VOXELS ABOVE " + format_value(thr) + ", MAX " + format_value(max_value)
-                : "NO VOXEL ABOVE " + format_value(thr);
+  const std::string count_line = shown > 0
+                                     ? std::to_string(shown) + " VOXELS ABOVE " +
+                                           format_value(thr) + ", MAX " + format_value(max_value)
+                                     : "NO VOXEL ABOVE " + format_value(thr);
   draw_text(image, kViewPanel - 4 - 7, 4, count_line, 1, kCaption);
-  draw_text(image, kViewPanel - 4 - 7, kViewPanel + 4, "LIGHT ENTERS AT THE TOP (Z = 0)", 1, kCaption);
+  draw_text(image, kViewPanel - 4 - 7, kViewPanel + 4, "LIGHT ENTERS AT THE TOP (Z = 0)", 1,
+            kCaption);
   // A one-pixel divider between the two views.
   fill_rect(image, 0, kViewPanel - 1, kViewPanel, 1, kFigureBackground);
   write_png(path, image, 8);

@@ -46,25 +46,25 @@ std::vector<int> montage_slices(int n, int max_slices);
 // left). Exposed so tests and callers can find a slice's tile.
 struct MontageTile {
   int slice = 0;
-  std::string label;   // e.g. "X = 10"
-  int strip_row = 0;   // the dark label strip above the tile's image
+  std::string label;  // e.g. "X = 10"
+  int strip_row = 0;  // the dark label strip above the tile's image
   int strip_col = 0;
-  int label_row = 0;   // top left of the label's text box (drawn at label_scale)
+  int label_row = 0;  // top left of the label's text box (drawn at label_scale)
   int label_col = 0;
-  int image_row = 0;   // top left of the upscaled slice image
+  int image_row = 0;  // top left of the upscaled slice image
   int image_col = 0;
 };
 struct MontageLayout {
   int axis = 0;
-  int scale = 1;                     // upscaling factor of each slice image (~128 px tiles)
-  int image_width = 0;               // upscaled slice width, px
-  int image_height = 0;              // upscaled slice height, px
-  int strip_height = 0;              // label strip, px
-  int cell_width = 0;                // strip width: the image width, or the widest label's
-  int label_scale = 2;               // font dot size of tile labels, px
-  int columns = 0, rows = 0;         // tiles per row, rows of tiles
-  int width = 0, height = 0;         // the whole PNG
-  std::string title;                 // drawn at the top left, at title_row / title_col
+  int scale = 1;              // upscaling factor of each slice image (~128 px tiles)
+  int image_width = 0;        // upscaled slice width, px
+  int image_height = 0;       // upscaled slice height, px
+  int strip_height = 0;       // label strip, px
+  int cell_width = 0;         // strip width: the image width, or the widest label's
+  int label_scale = 2;        // font dot size of tile labels, px
+  int columns = 0, rows = 0;  // tiles per row, rows of tiles
+  int width = 0, height = 0;  // the whole PNG
+  std::string title;          // drawn at the top left, at title_row / title_col
   int title_row = 0, title_col = 0, title_scale = 2;
   std::vector<MontageTile> tiles;
 };

@@ -20,9 +20,31 @@ Matrix columns_of(const Matrix& phi, const std::vector<int>& columns) {
 
 }  // namespace
 
-ActiveSetResult nnls_row(const Matrix& phi, const Vector& y, double gradient_tolerance) {
+ActiveSetResult nnls_row(const Matrix& phi, const Vector& y, double gradient_tolerance,
+                         const std::vector<int>* warm) {
   const Eigen::Index n = phi.cols();
   ActiveSetResult out;
+  if (warm && !warm->empty()) {
+    Matrix sub = columns_of(phi, *warm);
+    Vector s = Eigen::CompleteOrthogonalDecomposition<Matrix>(sub).solve(y);
+    if (s.minCoeff() > 0.0) {
+      Vector x = Vector::Zero(n);
+      for (std::size_t c = 0; c < warm->size(); ++c) x[(*warm)[c]] = s[static_cast<Eigen::Index>(c)];
+      Vector gradient = phi.transpose() * (y - phi * x);
+      std::vector<char> in(n, 0);
+      for (int i : *warm) in[i] = 1;
+      bool kkt = true;
+      for (Eigen::Index i = 0; i < n && kkt; ++i) kkt = in[i] || gradient[i] <= gradient_tolerance;
+      if (kkt) {
+        out.x = x;
+        out.support = *warm;
+        out.residual = (phi * x - y).norm();
+        out.iterations = 1;
+        out.converged = true;
+        return out;
+      }
+    }
+  }
   out.x = Vector::Zero(n);
   std::vector<char> passive(n, 0);
   std::vector<char> excluded(n, 0);  // columns dependent on the support (no progress)

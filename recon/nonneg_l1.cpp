@@ -155,36 +155,48 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
   std::vector<std::vector<int>> supports(rows);
   std::atomic<int> max_steps{0};
   std::atomic<long> done{0};
-  tbb::parallel_for(Eigen::Index{0}, rows, [&](Eigen::Index r) {
-    Vector yr = y.col(r);
-    const double ynorm = yr.norm();
-    if (ynorm == 0.0) {
-      state[r] = 2;  // x = 0 is optimal for any w >= 0
-      return;
+  // Rows in fixed blocks (deterministic for any thread count); inside a block each row tries
+  // the previous row's support first (neighbouring rows of a volume share their structure).
+  constexpr Eigen::Index kBlock = 64;
+  const Eigen::Index blocks = (rows + kBlock - 1) / kBlock;
+  tbb::parallel_for(Eigen::Index{0}, blocks, [&](Eigen::Index block) {
+    std::vector<int> previous;
+    const Eigen::Index end = std::min(rows, (block + 1) * kBlock);
+    for (Eigen::Index r = block * kBlock; r < end; ++r) {
+      Vector yr = y.col(r);
+      const double ynorm = yr.norm();
+      if (ynorm == 0.0) {
+        state[r] = 2;  // x = 0 is optimal for any w >= 0
+        continue;
+      }
+      ActiveSetResult nnls = nnls_row(phi, yr, 1e-3 * tol * phi_norm * ynorm, &previous);
+      int steps = nnls.iterations, prev = max_steps.load();
+      while (steps > prev && !max_steps.compare_exchange_weak(prev, steps)) {}
+      x.col(r) = nnls.x;
+      previous = nnls.support;
+      if (!equality) continue;
+      // Prune float-rounding-level entries and re-solve on the support.
+      const double largest = nnls.x.maxCoeff();
+      std::vector<int> support;
+      for (int i : nnls.support)
+        if (nnls.x[i] > 1e-6 * largest) support.push_back(i);
+      if (support.size() != nnls.support.size()) {
+        Matrix sub(phi.rows(), static_cast<Eigen::Index>(support.size()));
+        for (std::size_t c = 0; c < support.size(); ++c)
+          sub.col(static_cast<Eigen::Index>(c)) = phi.col(support[c]);
+        Vector xs = Eigen::CompleteOrthogonalDecomposition<Matrix>(sub).solve(yr);
+        if (xs.size() == 0 || xs.minCoeff() <= 0.0) continue;
+        Vector polished = Vector::Zero(n);
+        for (std::size_t c = 0; c < support.size(); ++c)
+          polished[support[c]] = xs[static_cast<Eigen::Index>(c)];
+        x.col(r) = polished;
+      }
+      if ((phi * x.col(r) - yr).norm() > tol * ynorm) continue;
+      supports[r] = std::move(support);
+      previous = supports[r];
     }
-    ActiveSetResult nnls = nnls_row(phi, yr, 1e-3 * tol * phi_norm * ynorm);
-    int steps = nnls.iterations, prev = max_steps.load();
-    while (steps > prev && !max_steps.compare_exchange_weak(prev, steps)) {}
-    x.col(r) = nnls.x;
-    if (!equality) return;
-    // Prune float-rounding-level entries and re-solve on the support.
-    const double largest = nnls.x.maxCoeff();
-    std::vector<int> support;
-    for (int i : nnls.support)
-      if (nnls.x[i] > 1e-6 * largest) support.push_back(i);
-    Matrix sub(phi.rows(), static_cast<Eigen::Index>(support.size()));
-    for (std::size_t c = 0; c < support.size(); ++c)
-      sub.col(static_cast<Eigen::Index>(c)) = phi.col(support[c]);
-    Vector xs = Eigen::CompleteOrthogonalDecomposition<Matrix>(sub).solve(yr);
-    if (xs.size() == 0 || xs.minCoeff() <= 0.0 || (sub * xs - yr).norm() > tol * ynorm) return;
-    Vector polished = Vector::Zero(n);
-    for (std::size_t c = 0; c < support.size(); ++c)
-      polished[support[c]] = xs[static_cast<Eigen::Index>(c)];
-    x.col(r) = polished;
-    supports[r] = std::move(support);
-    long d = ++done;
-    if (options.progress && d % 2048 == 0)
-      options.progress(0.5 * static_cast<double>(d) / static_cast<double>(rows));
+    long d = done += end - block * kBlock;
+    if (options.progress) options.progress(0.5 * static_cast<double>(d) / static_cast<double>(rows));
   });
 
   // Uniqueness certificates, once per distinct support.

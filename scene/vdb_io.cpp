@@ -2,6 +2,7 @@
 
 #include <openvdb/openvdb.h>
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 
@@ -47,6 +48,8 @@ void write_vdb(const std::filesystem::path& path, const std::vector<NamedGrid>& 
     grid->setTransform(transform);
     grid->setGridClass(openvdb::GRID_FOG_VOLUME);
     grid->insertMeta("unit_of_length", openvdb::StringMetadata("mm"));
+    grid->insertMeta("hcsl_voxels", openvdb::Vec3IMetadata(openvdb::Vec3i(
+                                        named.grid->size[0], named.grid->size[1], named.grid->size[2])));
     auto accessor = grid->getAccessor();
     const DenseGrid& g = *named.grid;
     for (int k = 0; k < g.size[2]; ++k)
@@ -66,6 +69,26 @@ void write_vdb(const std::filesystem::path& path, const std::vector<NamedGrid>& 
       throw IoError(path.string(), std::string("cannot write OpenVDB file: ") + e.what());
     }
   });
+}
+
+VdbGridInfo vdb_grid_info(const std::filesystem::path& path, const std::string& name) {
+  auto grids = read_all(path);
+  for (const auto& grid : *grids) {
+    if (grid->getName() != name) continue;
+    auto fgrid = openvdb::gridPtrCast<openvdb::FloatGrid>(grid);
+    if (!fgrid) break;
+    VdbGridInfo info;
+    info.voxel_size_mm = fgrid->voxelSize()[0];
+    auto meta = fgrid->getMetadata<openvdb::Vec3IMetadata>("hcsl_voxels");
+    if (meta) {
+      info.voxels = {meta->value()[0], meta->value()[1], meta->value()[2]};
+    } else {
+      auto box = fgrid->evalActiveVoxelBoundingBox();
+      for (int a = 0; a < 3; ++a) info.voxels[a] = std::max(1, box.max()[a] + 1);
+    }
+    return info;
+  }
+  throw ValueError(path.string() + ": no float grid named '" + name + "'");
 }
 
 std::vector<std::string> vdb_grid_names(const std::filesystem::path& path) {

@@ -28,6 +28,13 @@ void write_vdb(const std::filesystem::path& path, const std::vector<NamedGrid>& 
 DenseGrid read_vdb_grid(const std::filesystem::path& path, const std::string& name,
                         std::array<int, 3> voxels, double voxel_size_mm);
 
+struct VdbGridInfo {
+  std::array<int, 3> voxels{0, 0, 0};  // the volume size written by hcsl, else bbox max + 1
+  double voxel_size_mm = 0.0;
+};
+// Size and voxel size of a grid (ValueError when there is no such float grid).
+VdbGridInfo vdb_grid_info(const std::filesystem::path& path, const std::string& name);
+
 // Names of the grids in a file.
 std::vector<std::string> vdb_grid_names(const std::filesystem::path& path);
 

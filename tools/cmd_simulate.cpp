@@ -9,6 +9,7 @@
 #include "core/progress.hpp"
 #include "scene/scene_file.hpp"
 #include "tools/commands.hpp"
+#include "tools/global_scope.hpp"
 #include "twin/simulate.hpp"
 
 namespace hcsl::tools {
@@ -25,12 +26,7 @@ struct SimulateArgs {
 };
 
 void run_simulate(const SimulateArgs& args, const GlobalOptions& global) {
-  Progress::set_enabled(!global.quiet);
-  set_verbose(global.verbose);
-  std::unique_ptr<tbb::global_control> threads;
-  if (global.threads > 0)
-    threads = std::make_unique<tbb::global_control>(
-        tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(global.threads));
+  GlobalScope scope(global);
 
   auto start = std::chrono::steady_clock::now();
   scene::SceneOverrides overrides;

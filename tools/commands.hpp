@@ -12,5 +12,8 @@ struct GlobalOptions {
 };
 
 void add_simulate_command(CLI::App& app, const GlobalOptions& global);
+void add_reconstruct_command(CLI::App& app, const GlobalOptions& global);
+void add_evaluate_command(CLI::App& app, const GlobalOptions& global);
+void add_demo_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace hcsl::tools

@@ -23,6 +23,9 @@ int main(int argc, char** argv) {
   app.add_option("--threads", global.threads, "worker threads (default: all cores)")
       ->check(CLI::PositiveNumber);
   hcsl::tools::add_simulate_command(app, global);
+  hcsl::tools::add_reconstruct_command(app, global);
+  hcsl::tools::add_evaluate_command(app, global);
+  hcsl::tools::add_demo_command(app, global);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -194,7 +194,8 @@ TEST_CASE("evaluate: structures from a labelled mask") {
   CHECK(m.structures[1].fraction_recovered == 0.5);
 
   labels.values[0] = 1.5f;
-  CHECK(error_of([&] { hcsl::recon::structures_from_labels(labels); }).find("1.5") != std::string::npos);
+  CHECK(error_of([&] { hcsl::recon::structures_from_labels(labels); }).find("1.5") !=
+        std::string::npos);
   labels.values[0] = -1.0f;
   CHECK_THROWS_AS(hcsl::recon::structures_from_labels(labels), ValueError);
 }

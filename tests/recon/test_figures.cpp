@@ -11,7 +11,7 @@
 #include "core/image.hpp"
 #include "recon/figures.hpp"
 #include "scene/bitmap_font.hpp"
-#include "test_support.hpp"
+#include "tests/test_support.hpp"
 
 using hcsl::Image;
 using hcsl::read_png;
@@ -126,7 +126,7 @@ TEST_CASE("figures: a single bright voxel appears in exactly the tile of its sli
   grid.at(voxel[0], voxel[1], voxel[2]) = 2.0f;
   for (int axis = 0; axis < 3; ++axis) {
     CAPTURE(axis);
-    const fs::path path = dir.path / ("m" + std::to_string(axis) + ".png");
+    const fs::path path = dir.path / (std::to_string(axis) + "-montage.png");
     recon::write_slice_montage(path, grid, axis);
     const Image image = read_png(path);
     const auto layout = recon::slice_montage_layout(grid.size, axis, 16, 2.0f);
@@ -206,14 +206,15 @@ TEST_CASE("figures: the MIP is the maximum along the axis on the common grey sca
     CAPTURE(axis);
     const Image mip = recon::max_projection(grid, axis);
     // Against a brute-force maximum at a few pixels.
-    for (const auto& [row, col] : std::vector<std::pair<int, int>>{{0, 0}, {2, 3}, {mip.height - 1, mip.width - 1}}) {
+    for (const auto& [row, col] :
+         std::vector<std::pair<int, int>>{{0, 0}, {2, 3}, {mip.height - 1, mip.width - 1}}) {
       float want = -std::numeric_limits<float>::infinity();
       for (int s = 0; s < grid.size[static_cast<std::size_t>(axis)]; ++s) {
         want = std::max(want, recon::volume_slice(grid, axis, s).at(row, col));
       }
       CHECK(mip.at(row, col) == want);
     }
-    const fs::path path = dir.path / ("mip" + std::to_string(axis) + ".png");
+    const fs::path path = dir.path / (std::to_string(axis) + "-mip.png");
     recon::write_mip(path, grid, axis);
     const Image png = read_png(path);
     const auto layout = recon::mip_layout(grid.size, axis, max_value);
@@ -270,9 +271,29 @@ TEST_CASE("figures: the 3-D view is not blank and depends on the volume") {
     for (int c = 0; c < 256; ++c) left_right += p.at(r, c) != p.at(r, c + 256) ? 1 : 0;
   }
   CHECK(left_right > 1000);
-  // The front plane (density 1) renders brighter than the back plane (0.6) at the same depth
-  // shade or nearer: the brightest pixel is at full density.
-  CHECK(*std::max_element(p.data.begin(), p.data.end()) >= 250.0f);
+  // Brightness follows density: the dense front plane reaches near white (255 times a depth
+  // shade of at least 0.55); halving the density at the same geometry darkens the brightest pixel.
+  const float brightest = *std::max_element(p.data.begin(), p.data.end());
+  CHECK(brightest > 200.0f);
+  DenseGrid fainter = planes;
+  for (float& v : fainter.values) v *= 0.5f;
+  fainter.at(0, 0, 0) = 1.0f;  // keeps the maximum at 1, so the planes sit at half of it
+  recon::write_3d_view(dir.path / "fainter.png", fainter, 0.1);
+  const Image f = read_png(dir.path / "fainter.png");
+  // Same planes, same geometry: wherever the first rendering shows the front plane brightly, the
+  // half-density rendering is clearly darker (all but the few pixels of the marker voxel).
+  // Rows 16-211 hold the volume only (captions above, counts and the axis triad below).
+  int front_pixels = 0, darker = 0;
+  for (int r = 16; r < 212; ++r) {
+    for (int c = 0; c < p.width; ++c) {
+      if (p.at(r, c) > 150.0f) {
+        ++front_pixels;
+        darker += f.at(r, c) < p.at(r, c) - 40.0f ? 1 : 0;
+      }
+    }
+  }
+  CHECK(front_pixels > 2000);
+  CHECK(darker > 0.95 * front_pixels);
 }
 
 TEST_CASE("figures: bad arguments are ValueErrors") {

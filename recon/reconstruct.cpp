@@ -1,0 +1,159 @@
+#include "recon/reconstruct.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "core/atomic_file.hpp"
+#include "core/errors.hpp"
+#include "recon/evaluate.hpp"
+#include "recon/figures.hpp"
+#include "recon/tv.hpp"
+#include "scene/vdb_io.hpp"
+
+namespace hcsl::recon {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+nlohmann::json report_json(const SolveReport& r) {
+  return {{"solver", r.solver},         {"iterations", r.iterations},
+          {"seconds", r.seconds},       {"max_residual", r.max_residual},
+          {"objective", r.objective},   {"rows", r.rows},
+          {"rows_converged", r.rows_converged},
+          {"rows_certified_unique", r.rows_certified_active_set},
+          {"rows_admm", r.rows_admm},   {"rows_exact_lp", r.rows_exact_lp}};
+}
+
+double extinction_ratio(const Capture& c, const ReconstructOptions& o) {
+  if (o.extinction_per_scattering > 0) return o.extinction_per_scattering;
+  if (c.ground_truth && c.ground_truth->scattering_per_mm.size() == 1 &&
+      c.ground_truth->scattering_per_mm[0] > 0) {
+    double sa = c.ground_truth->absorption_per_mm.empty() ? 0.0 : c.ground_truth->absorption_per_mm[0];
+    return (c.ground_truth->scattering_per_mm[0] + sa) / c.ground_truth->scattering_per_mm[0];
+  }
+  return 1.0;
+}
+
+}  // namespace
+
+Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOptions& options) {
+  static const std::vector<std::string> solvers = {"l1", "ls", "nnls", "tv", "tv3d"};
+  if (std::find(solvers.begin(), solvers.end(), options.solver) == solvers.end())
+    throw ValueError("unknown solver '" + options.solver + "' (expected l1, ls, nnls, tv or tv3d)");
+  std::vector<std::string> names = options.sets;
+  if (names.empty())
+    for (const auto& s : capture.pattern_sets) names.push_back(s.name);
+  const bool correct =
+      options.attenuation_correction == 1 ||
+      (options.attenuation_correction == -1 &&
+       !(capture.provenance && !capture.provenance->attenuation));
+  const double ratio = extinction_ratio(capture, options);
+
+  Reconstruction out;
+  out.report["capture"] = capture.directory.string();
+  out.report["solver"] = options.solver;
+  out.report["attenuation_correction"] = correct;
+  out.report["extinction_per_scattering"] = ratio;
+  out.report["sets"] = nlohmann::json::array();
+  for (const auto& name : names) {
+    auto start = std::chrono::steady_clock::now();
+    AlignedProblem problem = load_aligned_problem(capture, name, options.preprocess);
+    SolveOptions solve = options.solve;
+    solve.epsilon = options.epsilon >= 0 ? options.epsilon
+                                         : problem.noise_sigma * std::sqrt(problem.patterns());
+    SolveReport report;
+    bool weights_matter = true;
+    auto run = [&](const Matrix* weights) -> Matrix {
+      if (options.solver == "ls") return solve_least_squares(problem.phi, problem.y, &report);
+      if (options.solver == "nnls") return solve_nnls(problem.phi, problem.y, solve, &report);
+      if (options.solver == "tv") return solve_tv_rows(problem.phi, problem.y, solve, &report);
+      if (options.solver == "tv3d")
+        return solve_tv3d(problem.phi, problem.y, problem.ny, problem.nz, solve, &report);
+      Matrix x = solve_nonneg_l1(problem.phi, problem.y, solve, &report, weights);
+      // Certified-unique rows do not depend on the weights: reuse them in the correction loop.
+      if (report.rows_certified_active_set == report.rows) weights_matter = false;
+      return x;
+    };
+    Matrix x;
+    AttenuationReport attenuation;
+    if (correct) {
+      AttenuationOptions a = options.attenuation;
+      a.extinction_per_scattering = ratio;
+      // Only L1 uses the weights; the other solvers' x' does not depend on them.
+      Matrix first = run(nullptr);
+      x = correct_attenuation(problem, first, run, options.solver == "l1" && weights_matter, a,
+                              &attenuation);
+    } else {
+      x = run(nullptr);
+    }
+    ReconstructedSet set;
+    set.name = name;
+    set.scattering_depth = to_grid(x, problem.nx, problem.ny, problem.nz);
+    if (capture.ground_truth && capture.ground_truth->scattering_per_mm.size() == 1 &&
+        capture.ground_truth->scattering_per_mm[0] > 0) {
+      set.density = set.scattering_depth;
+      float to_density = static_cast<float>(
+          1.0 / (capture.ground_truth->scattering_per_mm[0] * problem.voxel_size_mm));
+      for (float& v : set.density.values) v *= to_density;
+    }
+    double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    set.report = {{"set", name},
+                  {"patterns", problem.patterns()},
+                  {"voxels", {problem.nx, problem.ny, problem.nz}},
+                  {"epsilon", solve.epsilon},
+                  {"noise_sigma", problem.noise_sigma},
+                  {"tolerance", solve.tolerance},
+                  {"solve", report_json(report)},
+                  {"attenuation_iterations", attenuation.iterations},
+                  {"attenuation_converged", attenuation.converged},
+                  {"attenuation_relative_change", attenuation.relative_change},
+                  {"warnings", problem.warnings},
+                  {"seconds", seconds}};
+    out.report["sets"].push_back(set.report);
+    out.sets.push_back(std::move(set));
+  }
+  return out;
+}
+
+std::string write_reconstruction(const fs::path& out, const Capture& capture,
+                                 const Reconstruction& reconstruction, bool overwrite) {
+  StagedDirectory staged(out, overwrite);
+  const fs::path& dir = staged.staging();
+  std::vector<scene::NamedGrid> grids;
+  for (const auto& s : reconstruction.sets) {
+    grids.push_back({s.name, &s.scattering_depth});
+    if (!s.density.values.empty()) grids.push_back({s.name + "_density", &s.density});
+  }
+  scene::write_vdb(dir / "volume.vdb", grids, capture.geometry.voxel_size_mm);
+  nlohmann::json report = reconstruction.report;
+  std::string table;
+  nlohmann::json evaluation = nlohmann::json::array();
+  for (std::size_t i = 0; i < reconstruction.sets.size(); ++i) {
+    const auto& s = reconstruction.sets[i];
+    fs::path figures = reconstruction.sets.size() == 1 ? dir : dir / s.name;
+    fs::create_directories(figures);
+    const scene::DenseGrid& shown = s.density.values.empty() ? s.scattering_depth : s.density;
+    write_reconstruction_figures(figures, shown);
+    // Ground truth: the set's own grid when there is one per set, else the first.
+    if (capture.ground_truth && !s.density.values.empty()) {
+      const auto& truth_info = *capture.ground_truth;
+      std::size_t g = truth_info.grids.size() == reconstruction.sets.size() ? i : 0;
+      scene::DenseGrid truth =
+          scene::read_vdb_grid(capture.directory / truth_info.file, truth_info.grids[g],
+                               capture.geometry.volume_voxels, capture.geometry.voxel_size_mm);
+      Metrics metrics = evaluate(s.density, truth);
+      evaluation.push_back({{"set", s.name}, {"truth_grid", truth_info.grids[g]},
+                            {"metrics", nlohmann::json::parse(metrics_json(metrics))}});
+      table += "set '" + s.name + "' against truth grid '" + truth_info.grids[g] + "':\n" +
+               metrics_table(metrics);
+    }
+  }
+  write_text_file(dir / "reconstruction.json", report.dump(2) + "\n");
+  if (!evaluation.empty()) write_text_file(dir / "evaluation.json", evaluation.dump(2) + "\n");
+  staged.commit();
+  return table;
+}
+
+}  // namespace hcsl::recon

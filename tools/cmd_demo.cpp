@@ -1,0 +1,94 @@
+// hcsl demo: the thesis' black-and-white experiments end to end (thesis 4.1, Figs. 13-15) and
+// Gu et al.'s EC/CV slabs: simulate each scene with the twin, reconstruct it with the default
+// solver (non-negative L1 with attenuation correction), evaluate against the ground truth, and
+// print a results table.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "core/atomic_file.hpp"
+#include "core/capture.hpp"
+#include "recon/reconstruct.hpp"
+#include "scene/scene_file.hpp"
+#include "tools/commands.hpp"
+#include "tools/global_scope.hpp"
+#include "twin/simulate.hpp"
+
+namespace hcsl::tools {
+
+namespace {
+
+struct DemoArgs {
+  std::string out = "out/demo";
+  std::string scenes = "scenes";
+  bool no_noise = false;
+};
+
+void run(const DemoArgs& args, const GlobalOptions& global) {
+  GlobalScope scope(global);
+  namespace fs = std::filesystem;
+  const std::vector<std::string> scenes = {"thesis/bw-two-planes-32.json",
+                                           "thesis/bw-two-planes-128.json",
+                                           "gu2008/ec-cv-slabs.json"};
+  struct Row {
+    std::string name;
+    std::string voxels;
+    int patterns;
+    double simulate_s, reconstruct_s;
+    nlohmann::json metrics;
+  };
+  std::vector<Row> rows;
+  for (const auto& file : scenes) {
+    scene::SceneOverrides overrides;
+    if (args.no_noise) overrides.noise = false;
+    auto t0 = std::chrono::steady_clock::now();
+    scene::Scene s = scene::load_scene(fs::path(args.scenes) / file, overrides);
+    twin::SimulatedFrames sim = twin::simulate_frames(s);
+    fs::path capture_dir = fs::path(args.out) / s.name / "capture";
+    twin::write_simulated_capture(s, sim, capture_dir, true);
+    auto t1 = std::chrono::steady_clock::now();
+    Capture capture = read_capture(capture_dir);
+    recon::Reconstruction r = recon::reconstruct_capture(capture, recon::ReconstructOptions{});
+    fs::path recon_dir = fs::path(args.out) / s.name / "reconstruction";
+    recon::write_reconstruction(recon_dir, capture, r, true);
+    auto t2 = std::chrono::steady_clock::now();
+    nlohmann::json evaluation = nlohmann::json::parse(
+        read_text_file(recon_dir / "evaluation.json"))[0]["metrics"];
+    const auto& v = s.volume.voxels;
+    rows.push_back({s.name, std::to_string(v[0]) + "^3", static_cast<int>(sim.frames.size()),
+                    std::chrono::duration<double>(t1 - t0).count(),
+                    std::chrono::duration<double>(t2 - t1).count(), evaluation});
+    std::printf("%s: capture %s, reconstruction %s\n", s.name.c_str(), capture_dir.c_str(),
+                recon_dir.c_str());
+  }
+  std::printf("\n%-20s %7s %4s %9s %9s %9s %8s %6s  %s\n", "scene", "voxels", "M", "sim s",
+              "recon s", "rel L2", "PSNR dB", "IoU", "recovered per structure (front to back)");
+  for (const auto& row : rows) {
+    std::string structures;
+    for (const auto& st : row.metrics["structures"])
+      structures += (structures.empty() ? "" : ", ") +
+                    std::to_string(static_cast<int>(std::lround(100.0 * st["fraction_recovered"].get<double>()))) + " %";
+    std::printf("%-20s %7s %4d %9.2f %9.2f %9.2e %8.1f %6.3f  %s\n", row.name.c_str(),
+                row.voxels.c_str(), row.patterns, row.simulate_s, row.reconstruct_s,
+                row.metrics["relative_l2"].get<double>(), row.metrics["psnr_db"].get<double>(),
+                row.metrics["iou"].get<double>(), structures.c_str());
+  }
+  std::printf("\nFigures: %s/<scene>/reconstruction/*.png; captures: %s/<scene>/capture/\n",
+              args.out.c_str(), args.out.c_str());
+}
+
+}  // namespace
+
+void add_demo_command(CLI::App& app, const GlobalOptions& global) {
+  auto args = std::make_shared<DemoArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "demo", "the thesis' black-and-white experiments end to end: simulate, reconstruct, evaluate");
+  cmd->add_option("-o,--output", args->out, "output directory")->capture_default_str();
+  cmd->add_option("--scenes", args->scenes, "folder holding thesis/ and gu2008/ scene files")
+      ->capture_default_str();
+  cmd->add_flag("--no-noise", args->no_noise, "ideal camera (noise-free captures)");
+  cmd->callback([args, &global] { run(*args, global); });
+}
+
+}  // namespace hcsl::tools

@@ -1,0 +1,91 @@
+// hcsl reconstruct CAPTURE_DIR -o OUT: volumes from a capture (real or simulated).
+#include <cstdio>
+#include <memory>
+
+#include "core/capture.hpp"
+#include "core/errors.hpp"
+#include "recon/reconstruct.hpp"
+#include "tools/commands.hpp"
+#include "tools/global_scope.hpp"
+
+namespace hcsl::tools {
+
+namespace {
+
+struct ReconstructArgs {
+  std::string capture;
+  std::string out;
+  std::string solver = "l1";
+  std::string epsilon = "auto";
+  std::string correction = "auto";
+  double ratio = -1.0;
+  double tolerance = 1e-6;
+  double tv_weight = 0.0;
+  std::vector<std::string> sets;
+  bool overwrite = false;
+};
+
+void run(const ReconstructArgs& args, const GlobalOptions& global) {
+  GlobalScope scope(global);
+  Capture capture = read_capture(args.capture);
+  recon::ReconstructOptions o;
+  o.solver = args.solver;
+  if (args.epsilon != "auto") {
+    try {
+      o.epsilon = std::stod(args.epsilon);
+    } catch (const std::exception&) {
+      throw ValueError("--epsilon: expected a number or 'auto', got '" + args.epsilon + "'");
+    }
+    if (!(o.epsilon >= 0)) throw ValueError("--epsilon must be >= 0");
+  }
+  o.attenuation_correction = args.correction == "auto" ? -1 : args.correction == "on" ? 1 : 0;
+  o.extinction_per_scattering = args.ratio;
+  o.solve.tolerance = args.tolerance;
+  o.solve.tv_weight = args.tv_weight;
+  o.sets = args.sets;
+  for (const auto& s : o.sets) (void)capture.pattern_set(s);  // unknown set: clear error now
+  recon::Reconstruction r = recon::reconstruct_capture(capture, o);
+  std::string table = recon::write_reconstruction(args.out, capture, r, args.overwrite);
+  for (const auto& set : r.report["sets"])
+    std::printf("%s: set '%s', %s, %d patterns, %.3f s, max residual %.3g -> %s\n",
+                args.capture.c_str(), set["set"].get<std::string>().c_str(), args.solver.c_str(),
+                set["patterns"].get<int>(), set["seconds"].get<double>(),
+                set["solve"]["max_residual"].get<double>(), args.out.c_str());
+  if (!table.empty()) std::printf("%s", table.c_str());
+}
+
+}  // namespace
+
+void add_reconstruct_command(CLI::App& app, const GlobalOptions& global) {
+  auto args = std::make_shared<ReconstructArgs>();
+  CLI::App* cmd = app.add_subcommand("reconstruct", "reconstruct volumes from a capture directory");
+  cmd->footer(
+      "Writes OUT: volume.vdb (per set: scattering depth per voxel, and <set>_density when the\n"
+      "capture names the material), reconstruction.json, slices_{x,y,z}.png, mip_x.png,\n"
+      "view3d.png, and evaluation.json when the capture has a ground truth.\n"
+      "Example: hcsl reconstruct out/bw-two-planes-32 -o out/bw32-recon");
+  cmd->add_option("capture", args->capture, "capture directory (capture.json + frames)")->required();
+  cmd->add_option("-o,--output", args->out, "output directory")->required();
+  cmd->add_option("--solver", args->solver,
+                  "l1 (non-negative L1, thesis eq. 11), ls, nnls, tv (per row), tv3d")
+      ->check(CLI::IsMember({"l1", "ls", "nnls", "tv", "tv3d"}))
+      ->capture_default_str();
+  cmd->add_option("--epsilon", args->epsilon,
+                  "data-fit radius per row in scattering depth, or auto (from the camera model)")
+      ->capture_default_str();
+  cmd->add_option("--attenuation-correction", args->correction, "auto, on or off")
+      ->check(CLI::IsMember({"auto", "on", "off"}))
+      ->capture_default_str();
+  cmd->add_option("--extinction-ratio", args->ratio,
+                  "(sigma_s + sigma_a) / sigma_s for the correction (default: from the capture's "
+                  "ground truth, else 1)");
+  cmd->add_option("--tolerance", args->tolerance, "relative solver tolerance")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--tv-weight", args->tv_weight, "TV lambda (0: from the noise level)");
+  cmd->add_option("--set", args->sets, "pattern set(s) to reconstruct (default: all)");
+  cmd->add_flag("--overwrite", args->overwrite, "replace OUT if it exists");
+  cmd->callback([args, &global] { run(*args, global); });
+}
+
+}  // namespace hcsl::tools
