@@ -22,7 +22,7 @@ namespace hcsl::recon {
 
 struct AttenuationOptions {
   double extinction_per_scattering = 1.0;  // ratio above
-  int max_iterations = 30;
+  int max_iterations = 100;  // 4x-dense thesis target: 45 iterations to 1e-6
   double tolerance = 1e-6;  // stop when ||x_n - x_{n-1}|| <= tolerance ||x_n||
 };
 

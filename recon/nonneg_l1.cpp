@@ -13,12 +13,12 @@
 //  3. Rows without a certificate (or whose NNLS fit fails the residual test) are solved by the
 //     exact LP (GLPK simplex, recon/exact_lp.cpp); the report counts them.
 //
-// Noisy data (epsilon > 0): batched ADMM over all rows, splitting x = v (v >= 0) and Phi x = z
-// (||z - y|| <= epsilon), one cached Cholesky factorisation of I + Phi^T Phi shared by all rows,
-// over-relaxation 1.6, rows scaled to max|y| = 1 so one penalty rho fits all, warm-started from
-// NNLS. Stopping rule: per row, primal residual sqrt(||x - v||^2 + ||Phi x - z||^2) and dual
-// residual rho sqrt(||v - v'||^2 + ||Phi^T (z - z')||^2) both <= tolerance * (1 + ||v||), checked
-// every 10 iterations, or max_iterations.
+// Noisy data (epsilon > 0): per row, the non-negative lasso min 1/2 ||Phi x - y||^2 + mu w^T x
+// (an active-set solve, warm-started from the previous mu and the neighbouring row) with mu found
+// by bisection on log(mu) so that the residual lies in [1 - 1e-3, 1] epsilon: by strong duality
+// that lasso solution is the constrained optimum. Stopping rule: the residual bracket, or 60
+// bisection steps. (A batched ADMM with one cached factorisation was measured first and dropped:
+// it needed > 5000 iterations on 32^3 noisy rows; docs/results.md.)
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -36,64 +36,6 @@ namespace hcsl::recon {
 
 namespace {
 
-// Batched ADMM on the columns `cols` of y; writes the solution into x (columns cols).
-int admm(const Matrix& phi, const Matrix& y, const Matrix* weights, double epsilon,
-         const std::vector<Eigen::Index>& cols, const SolveOptions& options, Matrix& x,
-         std::vector<char>& converged_out) {
-  const Eigen::Index n = phi.cols(), m = phi.rows(), k = static_cast<Eigen::Index>(cols.size());
-  if (k == 0) return 0;
-  const double rho = 1.0, alpha = 1.6;
-  Matrix yk(m, k), w(n, k), xk(n, k);
-  Vector scale(k), radius(k);
-  for (Eigen::Index c = 0; c < k; ++c) {
-    scale[c] = std::max(y.col(cols[c]).cwiseAbs().maxCoeff(), 1e-300);
-    yk.col(c) = y.col(cols[c]) / scale[c];
-    radius[c] = epsilon / scale[c];
-    xk.col(c) = x.col(cols[c]) / scale[c];
-    w.col(c) = weights ? Vector(weights->col(cols[c])) : Vector::Ones(n);
-  }
-  Matrix a = Matrix::Identity(n, n) + phi.transpose() * phi;
-  Eigen::LLT<Matrix> factor(a);
-  Matrix v = xk.cwiseMax(0.0), z = phi * xk, u = Matrix::Zero(n, k), s = Matrix::Zero(m, k);
-  std::vector<char> done(k, 0);
-  int iterations = 0;
-  for (int it = 1; it <= options.max_iterations; ++it) {
-    iterations = it;
-    xk = factor.solve((v - u) + phi.transpose() * (z - s) - w / rho);
-    Matrix px = phi * xk;
-    Matrix xh = alpha * xk + (1.0 - alpha) * v;
-    Matrix zh = alpha * px + (1.0 - alpha) * z;
-    Matrix v_old = v, z_old = z;
-    v = (xh + u).cwiseMax(0.0);
-    z = zh + s;
-    for (Eigen::Index c = 0; c < k; ++c) {
-      Vector d = z.col(c) - yk.col(c);
-      double norm = d.norm();
-      if (norm > radius[c]) z.col(c) = yk.col(c) + d * (radius[c] / norm);
-    }
-    u += xh - v;
-    s += zh - z;
-    if (it % 10 == 0 || it == options.max_iterations) {
-      bool all = true;
-      for (Eigen::Index c = 0; c < k; ++c) {
-        double primal = std::sqrt((xk.col(c) - v.col(c)).squaredNorm() +
-                                  (px.col(c) - z.col(c)).squaredNorm());
-        double dual = rho * std::sqrt((v.col(c) - v_old.col(c)).squaredNorm() +
-                                      (phi.transpose() * (z.col(c) - z_old.col(c))).squaredNorm());
-        double bound = options.tolerance * (1.0 + v.col(c).norm());
-        done[c] = primal <= bound && dual <= bound;
-        all &= done[c] != 0;
-      }
-      if (options.progress) options.progress(static_cast<double>(it) / options.max_iterations);
-      if (all) break;
-    }
-  }
-  for (Eigen::Index c = 0; c < k; ++c) {
-    x.col(cols[c]) = v.col(c) * scale[c];
-    converged_out[static_cast<std::size_t>(cols[c])] = done[c];
-  }
-  return iterations;
-}
 
 }  // namespace
 
@@ -138,6 +80,109 @@ bool unique_nonnegative_solution(const Matrix& phi, const std::vector<int>& supp
     mu += c.row(worst).transpose();
   }
   return false;
+}
+
+// Non-negative lasso for one row: min 1/2 ||Phi x - y||^2 + mu w^T x, x >= 0, by the
+// Lawson-Hanson active set with the shifted gradient Phi^T (y - Phi x) - mu w. Subproblems on the
+// support P solve (Phi_P^T Phi_P) x_P = Phi_P^T y - mu w_P (LDLT; |P| <= M in practice).
+Vector lasso_row(const Matrix& phi, const Vector& phit_y, const Vector& w, double mu,
+                 std::vector<int>& support) {
+  const Eigen::Index n = phi.cols();
+  std::vector<char> passive(n, 0);
+  Vector x = Vector::Zero(n);
+  auto solve_support = [&](const std::vector<int>& p) {
+    Matrix sub(phi.rows(), static_cast<Eigen::Index>(p.size()));
+    Vector rhs(static_cast<Eigen::Index>(p.size()));
+    for (std::size_t c = 0; c < p.size(); ++c) {
+      sub.col(static_cast<Eigen::Index>(c)) = phi.col(p[c]);
+      rhs[static_cast<Eigen::Index>(c)] = phit_y[p[c]] - mu * w[p[c]];
+    }
+    Matrix gram = sub.transpose() * sub;
+    gram.diagonal().array() += 1e-12 * (gram.diagonal().maxCoeff() + 1e-300);
+    return Vector(gram.ldlt().solve(rhs));
+  };
+  // Warm start: keep the given support if its solution is positive.
+  if (!support.empty()) {
+    Vector s0 = solve_support(support);
+    if (s0.size() && s0.minCoeff() > 0.0)
+      for (std::size_t c = 0; c < support.size(); ++c) {
+        x[support[c]] = s0[static_cast<Eigen::Index>(c)];
+        passive[support[c]] = 1;
+      }
+  }
+  const double tol = 1e-10 * (phit_y.cwiseAbs().maxCoeff() + mu * w.maxCoeff() + 1e-300);
+  const int max_outer = 3 * static_cast<int>(n) + 10;
+  for (int outer = 0; outer < max_outer; ++outer) {
+    Vector gradient = phit_y - phi.transpose() * (phi * x) - mu * w;
+    Eigen::Index best = -1;
+    double best_value = tol;
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (!passive[i] && gradient[i] > best_value) best_value = gradient[i], best = i;
+    if (best < 0) break;
+    passive[best] = 1;
+    for (int inner = 0; inner < max_outer; ++inner) {
+      std::vector<int> p;
+      for (Eigen::Index i = 0; i < n; ++i)
+        if (passive[i]) p.push_back(static_cast<int>(i));
+      Vector sol = solve_support(p);
+      if (sol.minCoeff() > 0.0) {
+        x.setZero();
+        for (std::size_t c = 0; c < p.size(); ++c) x[p[c]] = sol[static_cast<Eigen::Index>(c)];
+        break;
+      }
+      double alpha = 1.0;
+      for (std::size_t c = 0; c < p.size(); ++c) {
+        double sc = sol[static_cast<Eigen::Index>(c)], xc = x[p[c]];
+        if (sc <= 0.0) alpha = std::min(alpha, xc / std::max(xc - sc, 1e-300));
+      }
+      for (std::size_t c = 0; c < p.size(); ++c) {
+        x[p[c]] += alpha * (sol[static_cast<Eigen::Index>(c)] - x[p[c]]);
+        if (x[p[c]] <= 0.0) x[p[c]] = 0.0, passive[p[c]] = 0;
+      }
+      if (!passive[best]) break;
+    }
+  }
+  support.clear();
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (x[i] > 0.0) support.push_back(static_cast<int>(i));
+  return x;
+}
+
+// min w^T x s.t. ||Phi x - y|| <= epsilon, x >= 0 through the lasso path: the residual of
+// lasso_row grows monotonically with mu, and the constrained optimum is the lasso solution whose
+// residual equals epsilon (strong duality; x = 0 when ||y|| <= epsilon). Bisection on log(mu)
+// until the residual is within [1 - 1e-3, 1] epsilon or 60 halvings.
+Vector l1_ball_row(const Matrix& phi, const Vector& y, const Vector& w, double epsilon,
+                   std::vector<int>& support, int& solves) {
+  const Eigen::Index n = phi.cols();
+  if (y.norm() <= epsilon) {
+    support.clear();
+    return Vector::Zero(n);
+  }
+  const Vector phit_y = phi.transpose() * y;
+  double hi = std::max((phit_y.array() / w.array().max(1e-300)).maxCoeff(), 1e-300);  // x = 0 here
+  double lo = hi * 1e-12;
+  Vector best = lasso_row(phi, phit_y, w, lo, support);
+  ++solves;
+  if ((phi * best - y).norm() > epsilon) return best;  // even mu -> 0 cannot fit: NNLS-like
+  std::vector<int> best_support = support;
+  for (int it = 0; it < 60; ++it) {
+    double mid = std::sqrt(lo * hi);
+    std::vector<int> trial = best_support;
+    Vector x = lasso_row(phi, phit_y, w, mid, trial);
+    ++solves;
+    double r = (phi * x - y).norm();
+    if (r <= epsilon) {
+      lo = mid;
+      best = x;
+      best_support = trial;
+      if (r >= (1.0 - 1e-3) * epsilon) break;
+    } else {
+      hi = mid;
+    }
+  }
+  support = best_support;
+  return best;
 }
 
 }  // namespace
@@ -217,7 +262,7 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
   }
 
   std::vector<char> solved(rows, 0);
-  int admm_iterations = 0;
+  int noisy_solves = 0;
   if (equality) {
     // Exact LP for the rows without a certificate.
     std::vector<int> columns(rest.begin(), rest.end());
@@ -236,7 +281,22 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
       });
     }
   } else {
-    admm_iterations = admm(phi, y, weights, options.epsilon, rest, options, x, solved);
+    // Noisy rows: the lasso path per row, in fixed blocks with warm-started supports.
+    std::atomic<int> max_solves{0};
+    const Eigen::Index count = static_cast<Eigen::Index>(rest.size());
+    tbb::parallel_for(Eigen::Index{0}, (count + kBlock - 1) / kBlock, [&](Eigen::Index block) {
+      std::vector<int> support;
+      for (Eigen::Index c = block * kBlock; c < std::min(count, (block + 1) * kBlock); ++c) {
+        const Eigen::Index r = rest[static_cast<std::size_t>(c)];
+        Vector w = weights ? Vector(weights->col(r)) : Vector::Ones(n);
+        int solves = 0;
+        x.col(r) = l1_ball_row(phi, y.col(r), w, options.epsilon, support, solves);
+        solved[static_cast<std::size_t>(r)] = 1;
+        int prev = max_solves.load();
+        while (solves > prev && !max_solves.compare_exchange_weak(prev, solves)) {}
+      }
+    });
+    noisy_solves = max_solves;
   }
 
   if (report) {
@@ -249,9 +309,9 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
     }
     report->rows_converged = ok;
     report->rows_certified_active_set = certified;
-    report->rows_admm = equality ? 0 : static_cast<int>(rest.size());
+    report->rows_noisy = equality ? 0 : static_cast<int>(rest.size());
     report->rows_exact_lp = equality ? static_cast<int>(rest.size()) : 0;
-    report->iterations = std::max<int>(max_steps, admm_iterations);
+    report->iterations = std::max<int>(max_steps, noisy_solves);
     Matrix residual = phi * x - y;
     report->max_residual = rows ? residual.colwise().norm().maxCoeff() : 0.0;
     report->objective = weights ? weights->cwiseProduct(x).sum() : x.sum();

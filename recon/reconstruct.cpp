@@ -22,7 +22,7 @@ nlohmann::json report_json(const SolveReport& r) {
           {"objective", r.objective},   {"rows", r.rows},
           {"rows_converged", r.rows_converged},
           {"rows_certified_unique", r.rows_certified_active_set},
-          {"rows_admm", r.rows_admm},   {"rows_exact_lp", r.rows_exact_lp}};
+          {"rows_noisy", r.rows_noisy},   {"rows_exact_lp", r.rows_exact_lp}};
 }
 
 double extinction_ratio(const Capture& c, const ReconstructOptions& o) {

@@ -17,7 +17,7 @@ struct SolveOptions {
   // Relative tolerance: residuals at which iterations stop, and the feasibility test
   // ||Phi x - y|| <= tolerance ||y|| of noise-free L1 (float32 frames carry ~6e-8 rounding).
   double tolerance = 1e-6;
-  int max_iterations = 20000;
+  int max_iterations = 5000;
   double tv_weight = 0.0;      // TV solvers: lambda (0 = choose from the noise level)
   std::function<void(double fraction_done)> progress;  // may be empty
 };
@@ -31,7 +31,7 @@ struct SolveReport {
   int rows_converged = 0;
   int rows = 0;
   int rows_certified_active_set = 0;  // nonneg-l1: rows whose NNLS solution passed the KKT test
-  int rows_admm = 0;                  // nonneg-l1: rows solved by ADMM (noisy data)
+  int rows_noisy = 0;                 // nonneg-l1: rows solved on the lasso path (epsilon > 0)
   int rows_exact_lp = 0;              // nonneg-l1: rows without a certificate, solved by the LP
 };
 
@@ -44,8 +44,8 @@ Matrix solve_nnls(const Matrix& phi, const Matrix& y, const SolveOptions& option
 
 // Non-negative L1, thesis eq. 11: min sum_i w_ri x_ri s.t. ||Phi x_r - y_r||_2 <= epsilon,
 // x_r >= 0 (w = 1 unless `weights` (nx x R) is given: the attenuation correction uses it).
-// Batched ADMM with one cached factorisation, then support polishing with a KKT certificate:
-// see recon/nonneg_l1.cpp for the stopping rule.
+// Noise-free: NNLS + a uniqueness certificate per support, exact LP for uncertified rows;
+// noisy: the lasso path per row. See recon/nonneg_l1.cpp for the stopping rules.
 Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& options,
                        SolveReport* report = nullptr, const Matrix* weights = nullptr);
 

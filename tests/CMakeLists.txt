@@ -32,3 +32,5 @@ hcsl_add_test_exe(test_recon
   SOURCES recon/test_problem.cpp recon/test_solvers.cpp recon/test_exact_lp.cpp recon/test_tv.cpp
           recon/test_evaluate.cpp recon/test_figures.cpp
   LIBS hcsl_recon hcsl_twin TBB::tbb)
+add_test(NAME cli.reconstruct
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_reconstruct.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})

@@ -161,6 +161,19 @@ Reference brute_force(const Matrix& phi, const Matrix& y, Index ny, Index nz, bo
   return best;
 }
 
+// Per-row TV: the rows are independent, so each is brute-forced on its own.
+Reference brute_force_rows(const Matrix& phi, const Matrix& y, double lambda, bool nonneg) {
+  Reference ref;
+  ref.x.resize(phi.cols(), y.cols());
+  ref.objective = 0.0;
+  for (Index r = 0; r < y.cols(); ++r) {
+    const Reference one = brute_force(phi, y.col(r), 1, 1, false, lambda, nonneg);
+    ref.x.col(r) = one.x;
+    ref.objective += one.objective;
+  }
+  return ref;
+}
+
 SolveOptions tight(double lambda) {
   SolveOptions o;
   o.tv_weight = lambda;
@@ -212,7 +225,7 @@ TEST_CASE("tv: per-row TV with Phi = I is the exact 1-D TV denoiser (brute force
   y.col(1) << 2.0, 0.5, 2.2, 0.4, 2.1, 2.5, 2.4, 0.3;
   for (double lambda : {0.05, 0.3, 1.0}) {
     CAPTURE(lambda);
-    const Reference ref = brute_force(phi, y, 1, 2, false, lambda, false);
+    const Reference ref = brute_force_rows(phi, y, lambda, false);
     REQUIRE(ref.x.minCoeff() > 0.0);
     SolveReport report;
     const Matrix x = hcsl::recon::solve_tv_rows(phi, y, tight(lambda), &report);
@@ -237,8 +250,8 @@ TEST_CASE("tv: per-row TV with active non-negativity matches brute force") {
   truth.col(2) << 0.0, 0.8, 0.8, 0.8, 0.0, 1.5;
   const Matrix y = phi * truth + 0.3 * gaussian(8, 3, 8);
   const double lambda = 0.4;
-  const Reference ref = brute_force(phi, y, 1, 3, false, lambda, true);
-  const Reference unconstrained = brute_force(phi, y, 1, 3, false, lambda, false);
+  const Reference ref = brute_force_rows(phi, y, lambda, true);
+  const Reference unconstrained = brute_force_rows(phi, y, lambda, false);
   REQUIRE(unconstrained.x.minCoeff() < -1e-3);  // the constraint matters here
   SolveReport report;
   const Matrix x = hcsl::recon::solve_tv_rows(phi, y, tight(lambda), &report);
