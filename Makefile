@@ -1,5 +1,5 @@
 # hcsl: the two commands of the README, and a few helpers.
-#   make demo   - install what is missing, build, simulate the thesis scenes into out/
+#   make demo   - install what is missing, build, run the thesis experiments end to end (out/demo)
 #   make test   - install what is missing, build, run every test (ctest)
 BUILD ?= build
 JOBS ?= $(shell nproc)
@@ -21,13 +21,14 @@ build: deps configure
 	cmake --build $(BUILD) -j $(JOBS)
 
 demo: build
-	tools/demo.sh $(BUILD)/bin/hcsl out
+	tools/demo.sh $(BUILD)/bin/hcsl out/demo
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
 bench: build
 	$(BUILD)/bin/twin_bench scenes/thesis/bw-two-planes-128.json
+	$(BUILD)/bin/recon_bench scenes/thesis/bw-two-planes-128.json
 
 # AddressSanitizer + UndefinedBehaviorSanitizer build and tests, in build-asan/.
 asan: deps

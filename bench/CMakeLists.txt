@@ -1,3 +1,6 @@
 add_executable(twin_bench twin_bench.cpp)
 target_link_libraries(twin_bench PRIVATE hcsl_twin hcsl_scene TBB::tbb hcsl_warnings)
 set_target_properties(twin_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+add_executable(recon_bench recon_bench.cpp)
+target_link_libraries(recon_bench PRIVATE hcsl_recon hcsl_twin hcsl_scene TBB::tbb hcsl_warnings)
+set_target_properties(recon_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

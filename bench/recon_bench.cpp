@@ -1,0 +1,154 @@
+// recon_bench: the reconstruction of the thesis 128^3 target from M = 64 noise-free patterns.
+// Prints, in one run: whole-volume time of every solver; the exact LP's time per row on a sample
+// (one thread and all threads) extrapolated to the volume; the fast L1's speed ratio and its
+// objective gap against the exact LP on that sample; the growth to 256^3 from M = 128; memory.
+// Usage: recon_bench [SCENE.json (default scenes/thesis/bw-two-planes-128.json)] [sample rows]
+#include <sys/resource.h>
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <random>
+
+#include "optics/stripe_codes.hpp"
+#include "recon/exact_lp.hpp"
+#include "recon/problem.hpp"
+#include "recon/solvers.hpp"
+#include "recon/tv.hpp"
+#include "scene/scene_file.hpp"
+#include "twin/stripe_basis.hpp"
+#include "twin/simulate.hpp"
+
+using namespace hcsl;
+using recon::Matrix;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double seconds(const std::function<void()>& f) {
+  auto t = Clock::now();
+  f();
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+double peak_rss_mib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
+// The problem straight from the twin (noise-free, no attenuation): Y = Phi X, in depth units.
+struct Problem {
+  Matrix phi, y, truth;
+  int ny = 0, nz = 0;
+};
+
+Problem make_problem(scene::Scene s) {
+  s.camera.noise = false;
+  s.simulation.attenuation = false;
+  const auto& codes = s.projector.pattern_sets[0].codes;
+  twin::StripeBasis basis = twin::build_stripe_basis(s.volume, s.projector.stripes, {false});
+  std::vector<std::vector<float>> frames;
+  basis.render_patterns(codes, 1.0, frames);
+  Problem p;
+  p.ny = s.volume.voxels[1];
+  p.nz = s.volume.voxels[2];
+  p.phi = recon::measurement_matrix(codes, s.volume.voxels[0]);
+  p.y.resize(static_cast<Eigen::Index>(codes.size()), static_cast<Eigen::Index>(basis.pixels()));
+  for (std::size_t m = 0; m < codes.size(); ++m)
+    for (std::size_t r = 0; r < basis.pixels(); ++r)
+      p.y(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(r)) = frames[m][r];
+  return p;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string path = argc > 1 ? argv[1] : "scenes/thesis/bw-two-planes-128.json";
+  int sample = argc > 2 ? std::atoi(argv[2]) : 200;
+  const int threads = tbb::info::default_concurrency();
+  scene::Scene s = scene::load_scene(path);
+  Problem p = make_problem(s);
+  const auto rows = p.y.cols();
+  std::printf("recon_bench: %s, %d x %d x %d voxels, M = %d, %ld rows, %d threads\n",
+              path.c_str(), s.volume.voxels[0], p.ny, p.nz, static_cast<int>(p.phi.rows()),
+              static_cast<long>(rows), threads);
+
+  recon::SolveOptions options;
+  recon::SolveReport report;
+  Matrix x;
+  double t_ls = seconds([&] { x = recon::solve_least_squares(p.phi, p.y, &report); });
+  std::printf("  least squares (min norm)          %8.3f s\n", t_ls);
+  double t_nnls = seconds([&] { x = recon::solve_nnls(p.phi, p.y, options, &report); });
+  std::printf("  NNLS (Lawson-Hanson)              %8.3f s\n", t_nnls);
+  Matrix fast;
+  double t_l1 = seconds([&] { fast = recon::solve_nonneg_l1(p.phi, p.y, options, &report); });
+  std::printf("  non-negative L1 (fast)            %8.3f s   (%d/%ld rows certified unique, %d by "
+              "exact LP)\n",
+              t_l1, report.rows_certified_active_set, static_cast<long>(rows), report.rows_exact_lp);
+  recon::SolveOptions tv = options;
+  tv.tv_weight = 1e-6;
+  double t_tv = seconds([&] { x = recon::solve_tv_rows(p.phi, p.y, tv, &report); });
+  std::printf("  TV per row                        %8.3f s   (%d iterations)\n", t_tv, report.iterations);
+  double t_tv3 = seconds([&] { x = recon::solve_tv3d(p.phi, p.y, p.ny, p.nz, tv, &report); });
+  std::printf("  3-D TV                            %8.3f s   (%d iterations)\n", t_tv3, report.iterations);
+
+  // Exact LP on a seeded sample of rows.
+  std::mt19937 rng(1);
+  std::uniform_int_distribution<Eigen::Index> pick(0, rows - 1);
+  std::vector<int> columns;
+  for (int i = 0; i < sample; ++i) columns.push_back(static_cast<int>(pick(rng)));
+  std::vector<recon::ExactLpResult> exact;
+  double t_lp_1;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    t_lp_1 = seconds([&] { exact = recon::solve_l1_lp_exact_rows(p.phi, p.y, columns); });
+  }
+  double t_lp_all = seconds([&] { exact = recon::solve_l1_lp_exact_rows(p.phi, p.y, columns); });
+  double per_row_1 = t_lp_1 / sample, whole_lp = t_lp_all / sample * static_cast<double>(rows);
+  double gap = 0.0, violation = 0.0;
+  int optimal = 0;
+  for (int i = 0; i < sample; ++i) {
+    if (exact[i].status != "optimal") continue;
+    ++optimal;
+    const auto col = fast.col(columns[i]);
+    gap = std::max(gap, std::abs(col.sum() - exact[i].objective) / exact[i].objective);
+    violation = std::max(violation, (p.phi * col - p.y.col(columns[i])).norm() /
+                                        p.y.col(columns[i]).norm());
+  }
+  std::printf("  exact LP (GLPK simplex) per row   %8.3f ms  (1 thread; %d of %d sampled rows optimal)\n",
+              1e3 * per_row_1, optimal, sample);
+  std::printf("  exact LP, whole volume (extrap.)  %8.3f s   (%d threads)\n", whole_lp, threads);
+  std::printf("  fast L1 speed-up over exact LP    %8.1fx\n", whole_lp / t_l1);
+  std::printf("  objective gap on the sample       %8.2e   (relative; constraint violation %.2e)\n",
+              gap, violation);
+  std::printf("  floors: L1 < 5 s: %s; >= 20x exact LP: %s; gap <= 1e-4: %s\n",
+              t_l1 < 5.0 ? "yes" : "NO", whole_lp / t_l1 >= 20 ? "yes" : "NO",
+              gap <= 1e-4 ? "yes" : "NO");
+
+  // Growth: the same target at 256^3 from M = 128.
+  scene::Scene big = s;
+  for (auto& m : big.volume.materials) {
+    scene::DenseGrid d({256, 256, 256});
+    for (int k = 0; k < 256; ++k)
+      for (int j = 0; j < 256; ++j)
+        for (int i = 0; i < 256; ++i) d.at(i, j, k) = m.density.at(i / 2, j / 2, k / 2);
+    m.density = std::move(d);
+  }
+  big.volume.voxels = {256, 256, 256};
+  big.volume.voxel_size_mm /= 2;
+  big.projector.stripes = 256;
+  big.projector.pattern_sets[0].codes = optics::bernoulli_codes(128, 256, 0.5, 7);
+  Problem q = make_problem(big);
+  double t_big = seconds([&] { fast = recon::solve_nonneg_l1(q.phi, q.y, options, &report); });
+  std::printf("  256^3 from M = 128: fast L1       %8.3f s   (%.1fx the 128^3 time for 8x the "
+              "voxels; %d/%ld certified)\n",
+              t_big, t_big / t_l1, report.rows_certified_active_set, static_cast<long>(q.y.cols()));
+  std::printf("  memory: Y %.1f MiB and X %.1f MiB at 256^3; peak RSS %.0f MiB\n",
+              8.0 * static_cast<double>(q.y.size()) / 1048576.0,
+              8.0 * static_cast<double>(fast.size()) / 1048576.0, peak_rss_mib());
+  return 0;
+}
