@@ -16,11 +16,12 @@ double estimate_simulation_bytes(const std::array<int, 3>& voxels, int materials
   double v = static_cast<double>(voxels[0]) * voxels[1] * voxels[2];
   double superpixels = static_cast<double>(voxels[1]) * voxels[2];
   double pixels = superpixels * binning * binning;
-  // Density grids (float) + all frames held at once (float superpixels while combining, then
-  // the camera's pixels and the noisy copy) + per-thread row buffers (a few voxel rows and one
-  // per-stripe accumulator, negligible but counted).
-  return v * 4.0 * materials + superpixels * 4.0 * patterns + pixels * 4.0 * 2.0 * patterns +
-         16.0 * (voxels[0] + stripes) * 64.0;
+  // Density grids (float) + the sparse per-stripe basis at its worst (dense rows: index +
+  // weight, 12 B, held twice while it is laid out) + all frames at once (float superpixels while
+  // combining, then the camera's pixels) + one noisy frame per thread in flight.
+  double basis = superpixels * std::min<double>(stripes, voxels[0]) * 12.0 * 2.0;
+  return v * 4.0 * materials + basis + superpixels * 4.0 * patterns + pixels * 4.0 * patterns +
+         pixels * 4.0 * 16.0;
 }
 
 namespace {
@@ -94,8 +95,8 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
   auto vol = root.child("volume");
   auto voxels = vol.child("voxels").as_integers(3);
   for (int a = 0; a < 3; ++a) {
-    if (voxels[a] < 1 || voxels[a] > (1 << 20))
-      vol.fail_key("voxels", "expected three integers in [1, 1048576]");
+    if (voxels[a] < 1 || voxels[a] > (1 << 16))
+      vol.fail_key("voxels", "expected three integers in [1, 65536]");
     scene.volume.voxels[a] = static_cast<int>(voxels[a]);
   }
   scene.volume.voxel_size_mm = vol.number_in("voxel_size_mm", 1e-9, 1e9);

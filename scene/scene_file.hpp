@@ -46,8 +46,8 @@ struct SceneOverrides {
 // exceeds what the machine has available.
 Scene load_scene(const std::filesystem::path& path, const SceneOverrides& overrides = {});
 
-// Bytes the aligned simulation of this size needs at its peak (grids, per-voxel work arrays,
-// per-stripe basis, frames), used for the up-front refusal.
+// Bytes the aligned simulation of this size needs at its peak (grids, the per-stripe basis at
+// its densest, all frames), used for the up-front refusal.
 double estimate_simulation_bytes(const std::array<int, 3>& voxels, int materials, int stripes,
                                  int binning, int patterns);
 

@@ -167,7 +167,7 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
             optics::expose(scene.camera, std::move(zero), set.exposure_s, scene.simulation.seed,
                            dark_id++));
         char name[128];
-        std::snprintf(name, sizeof name, "frames/dark_%s_%04d.exr", set.name.c_str(), d);
+        std::snprintf(name, sizeof name, "dark/%s_%04d.exr", set.name.c_str(), d);
         set.dark_frames.push_back(name);
         out.dark_frame_files.push_back(name);
       }
@@ -219,6 +219,7 @@ void write_simulated_capture(const scene::Scene& scene, const SimulatedFrames& s
   StagedDirectory staged(out_dir, overwrite);
   const fs::path& dir = staged.staging();
   fs::create_directories(dir / "frames");
+  if (!sim.dark_frames.empty()) fs::create_directories(dir / "dark");
   Progress progress("writing frames", static_cast<std::int64_t>(sim.frames.size()));
   tbb::parallel_for(std::size_t{0}, sim.frames.size(), [&](std::size_t f) {
     write_exr(dir / sim.capture.frames[f].file, sim.frames[f]);

@@ -18,7 +18,7 @@ scene="$src/scenes/thesis/bw-two-planes-32.json"
 "$hcsl" -q simulate "$scene" -o "$work/e" --no-noise --no-attenuation >/dev/null || fail "simulate e"
 
 for f in capture.json truth.vdb preview.png truth_projection.png frames/white_0000.exr \
-  frames/white_0023.exr frames/dark_white_0000.exr; do
+  frames/white_0023.exr dark/white_0000.exr; do
   [ -s "$work/a/$f" ] || fail "missing $f"
 done
 [ "$(ls "$work/a/frames" | grep -c '^white_.*\.exr$')" -eq 24 ] || fail "expected 24 pattern frames"
