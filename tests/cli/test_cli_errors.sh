@@ -54,8 +54,8 @@ expect_error bad_json "$(variant badjson 's/"version": 1,/"version": 1/')" \
 expect_error missing_vdb \
   "$(variant missingvdb 's|"density": {|"density": { "vdb": "no-such-file.vdb" }, "unused": {|')" \
   'missingvdb\.json:[0-9]+: .*density\.vdb: .*no-such-file\.vdb: file not found'
-expect_error too_large "$(variant large 's/"voxels": \[32, 32, 32\]/"voxels": [100000, 100000, 100000]/')" \
-  'large\.json:[0-9]+: volume\.voxels: a 100000 x 100000 x 100000 volume with 24 patterns needs about .* of memory; this machine has .* available'
+expect_error too_large "$(variant large 's/"voxels": \[32, 32, 32\]/"voxels": [60000, 60000, 60000]/')" \
+  'large\.json:[0-9]+: volume\.voxels: a 60000 x 60000 x 60000 volume with 24 patterns needs about .* of memory; this machine has .* available'
 expect_error bad_glyph "$(variant glyph 's/"text": "C", "height_mm": 20, "rotation_deg": -90/"text": "C#", "height_mm": 20, "rotation_deg": -90/')" \
   'glyph\.json:[0-9]+: .*glyphs\[0\]\.text: the built-in font has no glyph'
 expect_error bad_choice "$(variant choice 's/"normal_axis": "x", "position_mm": 10.5/"normal_axis": "w", "position_mm": 10.5/')" \
