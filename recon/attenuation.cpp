@@ -41,9 +41,11 @@ Matrix correct_attenuation(const AlignedProblem& problem, const Matrix& first,
   for (int it = 1; it <= options.max_iterations; ++it) {
     Matrix t = attenuation_factors(x, problem.nx, problem.ny, problem.nz,
                                    options.extinction_per_scattering);
-    if (weights_matter) {
+    // Re-solve with weights 1/t for the first options.weighted_solves iterations, then reuse x'.
+    if (weights_matter && local.solves < options.weighted_solves) {
       Matrix weights = t.cwiseInverse();
       attenuated = solve(&weights);
+      ++local.solves;
     }
     Matrix next = attenuated.cwiseQuotient(t);
     double change = (next - x).norm() / std::max(next.norm(), 1e-300);

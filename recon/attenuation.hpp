@@ -24,11 +24,17 @@ struct AttenuationOptions {
   double extinction_per_scattering = 1.0;  // ratio above
   int max_iterations = 100;  // 4x-dense thesis target: 45 iterations to 1e-6
   double tolerance = 1e-6;  // stop when ||x_n - x_{n-1}|| <= tolerance ||x_n||
+  // Weighted re-solves (with weights 1/t) before x' is reused for the remaining fixed-point
+  // iterations. Measured on the noisy thesis 128^3 capture: 1 re-solve gives 14.07 % error in
+  // 24 s, re-solving until t changes by < 1e-3 (6 re-solves) 14.46 % in 100 s; 32^3: 1.23 %
+  // against 1.31 %. Rows certified unique never need one.
+  int weighted_solves = 1;
 };
 
 struct AttenuationReport {
   int iterations = 0;
   bool converged = false;
+  int solves = 0;  // weighted re-solves
   std::vector<double> relative_change;  // per iteration
 };
 

@@ -15,9 +15,9 @@
 //
 // Noisy data (epsilon > 0): per row, the non-negative lasso min 1/2 ||Phi x - y||^2 + mu w^T x
 // (an active-set solve, warm-started from the previous mu and the neighbouring row) with mu found
-// by bisection on log(mu) so that the residual lies in [1 - 1e-3, 1] epsilon: by strong duality
-// that lasso solution is the constrained optimum. Stopping rule: the residual bracket, or 60
-// bisection steps. (A batched ADMM with one cached factorisation was measured first and dropped:
+// by regula falsi on log(mu) so that the residual lies in [1 - 1e-2, 1] epsilon: by strong
+// duality that lasso solution is the constrained optimum. Stopping rule: the residual bracket,
+// or 40 steps. (A batched ADMM with one cached factorisation was measured first and dropped:
 // it needed > 5000 iterations on 32^3 noisy rows; docs/results.md.)
 #include <tbb/parallel_for.h>
 
@@ -85,21 +85,21 @@ bool unique_nonnegative_solution(const Matrix& phi, const std::vector<int>& supp
 // Non-negative lasso for one row: min 1/2 ||Phi x - y||^2 + mu w^T x, x >= 0, by the
 // Lawson-Hanson active set with the shifted gradient Phi^T (y - Phi x) - mu w. Subproblems on the
 // support P solve (Phi_P^T Phi_P) x_P = Phi_P^T y - mu w_P (LDLT; |P| <= M in practice).
-Vector lasso_row(const Matrix& phi, const Vector& phit_y, const Vector& w, double mu,
+Vector lasso_row(const Matrix& gram, const Vector& phit_y, const Vector& w, double mu,
                  std::vector<int>& support) {
-  const Eigen::Index n = phi.cols();
+  const Eigen::Index n = gram.cols();
   std::vector<char> passive(n, 0);
   Vector x = Vector::Zero(n);
   auto solve_support = [&](const std::vector<int>& p) {
-    Matrix sub(phi.rows(), static_cast<Eigen::Index>(p.size()));
-    Vector rhs(static_cast<Eigen::Index>(p.size()));
-    for (std::size_t c = 0; c < p.size(); ++c) {
-      sub.col(static_cast<Eigen::Index>(c)) = phi.col(p[c]);
-      rhs[static_cast<Eigen::Index>(c)] = phit_y[p[c]] - mu * w[p[c]];
+    const auto size = static_cast<Eigen::Index>(p.size());
+    Matrix sub(size, size);
+    Vector rhs(size);
+    for (Eigen::Index a = 0; a < size; ++a) {
+      rhs[a] = phit_y[p[a]] - mu * w[p[a]];
+      for (Eigen::Index b = 0; b < size; ++b) sub(a, b) = gram(p[a], p[b]);
     }
-    Matrix gram = sub.transpose() * sub;
-    gram.diagonal().array() += 1e-12 * (gram.diagonal().maxCoeff() + 1e-300);
-    return Vector(gram.ldlt().solve(rhs));
+    sub.diagonal().array() += 1e-12 * (sub.diagonal().maxCoeff() + 1e-300);
+    return Vector(sub.ldlt().solve(rhs));
   };
   // Warm start: keep the given support if its solution is positive.
   if (!support.empty()) {
@@ -113,7 +113,9 @@ Vector lasso_row(const Matrix& phi, const Vector& phit_y, const Vector& w, doubl
   const double tol = 1e-10 * (phit_y.cwiseAbs().maxCoeff() + mu * w.maxCoeff() + 1e-300);
   const int max_outer = 3 * static_cast<int>(n) + 10;
   for (int outer = 0; outer < max_outer; ++outer) {
-    Vector gradient = phit_y - phi.transpose() * (phi * x) - mu * w;
+    Vector gradient = phit_y - mu * w;
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (passive[i]) gradient -= gram.col(i) * x[i];
     Eigen::Index best = -1;
     double best_value = tol;
     for (Eigen::Index i = 0; i < n; ++i)
@@ -150,39 +152,65 @@ Vector lasso_row(const Matrix& phi, const Vector& phit_y, const Vector& w, doubl
 
 // min w^T x s.t. ||Phi x - y|| <= epsilon, x >= 0 through the lasso path: the residual of
 // lasso_row grows monotonically with mu, and the constrained optimum is the lasso solution whose
-// residual equals epsilon (strong duality; x = 0 when ||y|| <= epsilon). Bisection on log(mu)
-// until the residual is within [1 - 1e-3, 1] epsilon or 60 halvings.
-Vector l1_ball_row(const Matrix& phi, const Vector& y, const Vector& w, double epsilon,
-                   std::vector<int>& support, int& solves) {
+// residual equals epsilon (strong duality; x = 0 when ||y|| <= epsilon). Root finding on
+// log(mu) by the Illinois variant of regula falsi inside a bracket (started around the previous
+// row's mu), until the residual lies in [1 - 1e-2, 1] epsilon or 40 steps; the feasible end of
+// the bracket is returned.
+Vector l1_ball_row(const Matrix& phi, const Matrix& gram, const Vector& y, const Vector& w,
+                   double epsilon, std::vector<int>& support, double& mu_guess, int& solves) {
   const Eigen::Index n = phi.cols();
   if (y.norm() <= epsilon) {
     support.clear();
     return Vector::Zero(n);
   }
   const Vector phit_y = phi.transpose() * y;
-  double hi = std::max((phit_y.array() / w.array().max(1e-300)).maxCoeff(), 1e-300);  // x = 0 here
-  double lo = hi * 1e-12;
-  Vector best = lasso_row(phi, phit_y, w, lo, support);
-  ++solves;
-  if ((phi * best - y).norm() > epsilon) return best;  // even mu -> 0 cannot fit: NNLS-like
-  std::vector<int> best_support = support;
-  for (int it = 0; it < 60; ++it) {
-    double mid = std::sqrt(lo * hi);
-    std::vector<int> trial = best_support;
-    Vector x = lasso_row(phi, phit_y, w, mid, trial);
+  const double mu_max = std::max((phit_y.array() / w.array().max(1e-300)).maxCoeff(), 1e-300);
+  auto residual_at = [&](double mu, std::vector<int>& s, Vector& x) {
+    x = lasso_row(gram, phit_y, w, mu, s);
     ++solves;
-    double r = (phi * x - y).norm();
-    if (r <= epsilon) {
-      lo = mid;
-      best = x;
-      best_support = trial;
-      if (r >= (1.0 - 1e-3) * epsilon) break;
-    } else {
-      hi = mid;
+    return (phi * x - y).norm() - epsilon;  // <= 0: feasible
+  };
+  // Feasible end (f <= 0) and infeasible end (f > 0) of the bracket, in log(mu).
+  std::vector<int> s_lo = support, s_hi = support;
+  Vector x_lo, x_hi;
+  double t_lo = std::log(mu_max * 1e-12), t_hi = std::log(mu_max);
+  double f_lo = residual_at(std::exp(t_lo), s_lo, x_lo);
+  if (f_lo > 0.0) {  // even mu -> 0 cannot fit: the NNLS-like solution
+    support = s_lo;
+    return x_lo;
+  }
+  double f_hi = y.norm() - epsilon;  // x = 0 at mu_max
+  x_hi = Vector::Zero(n);
+  if (mu_guess > 0.0 && mu_guess < mu_max) {  // narrow the bracket around the neighbour's mu
+    for (double factor : {0.25, 4.0}) {
+      double t = std::log(std::min(mu_max, mu_guess * factor));
+      std::vector<int> st = s_lo;
+      Vector xt;
+      double f = residual_at(std::exp(t), st, xt);
+      if (f <= 0.0 && t > t_lo) t_lo = t, f_lo = f, x_lo = xt, s_lo = st;
+      if (f > 0.0 && t < t_hi) t_hi = t, f_hi = f, x_hi = xt, s_hi = st;
     }
   }
-  support = best_support;
-  return best;
+  int side = 0;
+  for (int it = 0; it < 40 && f_lo < -1e-2 * epsilon; ++it) {
+    double t = t_lo - f_lo * (t_hi - t_lo) / (f_hi - f_lo);
+    if (!(t > t_lo && t < t_hi)) t = 0.5 * (t_lo + t_hi);
+    std::vector<int> st = s_lo;
+    Vector xt;
+    double f = residual_at(std::exp(t), st, xt);
+    if (f <= 0.0) {
+      t_lo = t, f_lo = f, x_lo = xt, s_lo = st;
+      if (side == -1) f_hi *= 0.5;  // Illinois: halve the stale end
+      side = -1;
+    } else {
+      t_hi = t, f_hi = f, x_hi = xt, s_hi = st;
+      if (side == 1) f_lo *= 0.5;
+      side = 1;
+    }
+  }
+  mu_guess = std::exp(t_lo);
+  support = s_lo;
+  return x_lo;
 }
 
 }  // namespace
@@ -284,13 +312,15 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
     // Noisy rows: the lasso path per row, in fixed blocks with warm-started supports.
     std::atomic<int> max_solves{0};
     const Eigen::Index count = static_cast<Eigen::Index>(rest.size());
+    const Matrix gram = phi.transpose() * phi;
     tbb::parallel_for(Eigen::Index{0}, (count + kBlock - 1) / kBlock, [&](Eigen::Index block) {
       std::vector<int> support;
+      double mu = 0.0;
       for (Eigen::Index c = block * kBlock; c < std::min(count, (block + 1) * kBlock); ++c) {
         const Eigen::Index r = rest[static_cast<std::size_t>(c)];
         Vector w = weights ? Vector(weights->col(r)) : Vector::Ones(n);
         int solves = 0;
-        x.col(r) = l1_ball_row(phi, y.col(r), w, options.epsilon, support, solves);
+        x.col(r) = l1_ball_row(phi, gram, y.col(r), w, options.epsilon, support, mu, solves);
         solved[static_cast<std::size_t>(r)] = 1;
         int prev = max_solves.load();
         while (solves > prev && !max_solves.compare_exchange_weak(prev, solves)) {}

@@ -108,6 +108,7 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
                   {"solve", report_json(report)},
                   {"attenuation_iterations", attenuation.iterations},
                   {"attenuation_converged", attenuation.converged},
+                  {"attenuation_weighted_solves", attenuation.solves},
                   {"attenuation_relative_change", attenuation.relative_change},
                   {"warnings", problem.warnings},
                   {"seconds", seconds}};

@@ -11,13 +11,22 @@
 //   H_d = alpha D_d X + (1 - alpha) Z_d,  Z_d = soft(H_d + U_d, kappa),  U_d += H_d - Z_d
 //   H_w = alpha X + (1 - alpha) W,        W = max(0, H_w + V),          V += H_w - W
 //
-// Measuring kTvWeightPerSigma (recon/tv.hpp): seeded 0/1 Bernoulli(1/2) Phi, Gaussian noise on Y,
-// volumes of two constant planes (one with a rectangular hole) in empty space; lambda =
-// c sigma sqrt(M) swept over c in {0.05 ... 3.2} (factors of sqrt 2), relative L2 error of
-// solve_tv3d against the truth, 3 noise seeds each:
-//   32 x 16 x 16, M = 24, SNR 10 dB and 20 dB;  64 x 32 x 32, M = 32, SNR 10 dB and 20 dB.
-// The error is flat to within 10 % of its minimum for c in [0.25, 1] in every case; the
-// minima lay at c = 0.35 - 0.7. kTvWeightPerSigma = 0.5 sits in the middle of that range.
+// Measuring the default lambda (kTvWeightPerSigmaPattern, recon/tv.hpp). Volumes nx x ny x nz
+// of two planes one voxel thick at x = 10 nx / 32 (depth 1, a rectangular hole of about a
+// quarter of its area) and x = 21 nx / 32 (depth 0.6), Y = Phi X + Gaussian noise of sigma set
+// by the SNR of Y, Phi seeded 0/1 Bernoulli(1/2); lambda / sigma swept in factors of 2^(1/4),
+// relative L2 error of solve_tv3d (tolerance 1e-5) against the truth, averaged over 3 seeds
+// (2 for nx >= 64). Best lambda / (sigma M) and the range within 10 % of the best error:
+//   nx x ny x nz   M   SNR   best    10 % range        nx x ny x nz    M  SNR  best   10 % range
+//   32 x 16 x 16   8   10   0.025  [0.009, 0.050]      32 x 16 x 16    8  20  0.030 [0.006, 0.059]
+//   32 x 16 x 16  12   10   0.028  [0.017, 0.040]      32 x 16 x 16   16  20  0.035 [0.021, 0.050]
+//   32 x 16 x 16  16   10   0.035  [0.021, 0.050]      32 x 16 x 16   24  20  0.024 [0.014, 0.033]
+//   32 x 16 x 16  24   10   0.024  [0.014, 0.033]      64 x 32 x 32   16  10  0.030 [0.021, 0.042]
+//   32 x 16 x 16  32   10   0.030  [0.021, 0.035]      64 x 32 x 32   32  10  0.025 [0.018, 0.035]
+//   32 x 16 x 16  48   10   0.024  [0.017, 0.028]      64 x 32 x 32   48  10  0.024 [0.017, 0.033]
+//  128 x 32 x 32  32   10   0.030  [0.025, 0.035]     128 x 32 x 32   64  10  0.021 [0.018, 0.030]
+// Every range contains [0.025, 0.028]; 0.026 is used. In the c sigma sqrt(M) form the best c
+// runs from 0.07 (M = 8) to 0.17 (M = 64) and the 10 % ranges have no common point.
 #include "recon/tv.hpp"
 
 #include <tbb/blocked_range.h>
@@ -29,6 +38,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -98,11 +108,13 @@ inline double soft(double v, double kappa) {
 // Per-column sums of squares of one convergence check.
 struct ColumnSums {
   double primal = 0, lhs = 0, rhs = 0;  // ||[DX - Z; X - W]||^2, ||[DX; X]||^2, ||[Z; W]||^2
-  double dual = 0, dual_scale = 0;      // ||D^T dZ + dW||^2, ||D^T U + V||^2 (scaled duals)
-  double change = 0, w = 0;             // ||W - W_prev||^2, ||W||^2
+  // rho^2 ||D^T dZ + dW||^2, rho^2 ||D^T U + V||^2 (U, V scaled duals), ||Phi^T y||^2
+  double dual = 0, dual_scale = 0, gradient = 0;
+  double change = 0, w = 0;  // ||W - W_prev||^2, ||W||^2
+  double dual_reference() const { return std::max(dual_scale, gradient); }
   ColumnSums& operator+=(const ColumnSums& o) {
     primal += o.primal, lhs += o.lhs, rhs += o.rhs, dual += o.dual, dual_scale += o.dual_scale;
-    change += o.change, w += o.w;
+    gradient += o.gradient, change += o.change, w += o.w;
     return *this;
   }
 };
@@ -110,7 +122,7 @@ struct ColumnSums {
 bool meets(const ColumnSums& s, double tol) {
   const double t = std::max(tol, kToleranceFloor);
   return std::sqrt(s.primal) <= t * std::sqrt(std::max(s.lhs, s.rhs)) &&
-         std::sqrt(s.dual) <= t * std::sqrt(s.dual_scale) &&
+         std::sqrt(s.dual) <= t * std::sqrt(s.dual_reference()) &&
          std::sqrt(s.change) <= t * std::sqrt(s.w);
 }
 
@@ -122,7 +134,7 @@ double distance(const ColumnSums& s, double tol) {
     if (den <= 0.0) return 1e30;
     return std::sqrt(num / den) / t;
   };
-  return std::max({ratio(s.primal, std::max(s.lhs, s.rhs)), ratio(s.dual, s.dual_scale),
+  return std::max({ratio(s.primal, std::max(s.lhs, s.rhs)), ratio(s.dual, s.dual_reference()),
                    ratio(s.change, s.w)});
 }
 
@@ -230,7 +242,7 @@ class TvAdmm {
       report->seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
-    return m_w;
+    return std::move(m_w);
   }
 
  private:
@@ -361,7 +373,7 @@ class TvAdmm {
     const Index n = m_nx * m_ny, nz = m_nz;
     Eigen::Map<const Matrix> s(src.data(), n, nz);
     Eigen::Map<Matrix> d(dst.data(), n, nz);
-    const Blocks row_blocks{n, std::clamp<Index>(32768 / nz, 64, 4096)};
+    const Blocks row_blocks{n, std::clamp<Index>(16384 / nz, 64, 4096)};
     for_blocks(row_blocks.count(), [&](Index b) {
       const Index i0 = row_blocks.begin(b), ni = row_blocks.length(b);
       d.middleRows(i0, ni).noalias() = s.middleRows(i0, ni) * c;
@@ -432,6 +444,7 @@ class TvAdmm {
   // (W_old: the previous iterate, not the one of the previous check).
   void dual_residuals() {
     const Index nx = m_nx, ny = m_ny;
+    const double rho2 = m_rho * m_rho;
     for_blocks(m_cols.count(), [&](Index b) {
       const Index c0 = m_cols.begin(b), c1 = c0 + m_cols.length(b);
       std::vector<double> dz(static_cast<std::size_t>(nx)), du(static_cast<std::size_t>(nx));
@@ -466,11 +479,13 @@ class TvAdmm {
           if (k > 0) add(m_zz, m_zz_old, m_uz, r - ny, 1.0);
         }
         ColumnSums& s = m_sums[static_cast<std::size_t>(r)];
-        s.dual = 0.0, s.dual_scale = 0.0;
+        double dual = 0.0, dual_scale = 0.0;
         for (Index i = 0; i < nx; ++i) {
           const double a = dz[static_cast<std::size_t>(i)], c = du[static_cast<std::size_t>(i)];
-          s.dual += a * a, s.dual_scale += c * c;
+          dual += a * a, dual_scale += c * c;
         }
+        s.dual = rho2 * dual, s.dual_scale = rho2 * dual_scale;
+        s.gradient = m_phity.col(r).squaredNorm();
       }
     });
   }
@@ -485,6 +500,8 @@ class TvAdmm {
   // leaves [1/5, 5]. Returns whether rho changed.
   bool rebalance_rho(const ColumnSums& total) {
     const double pd = std::sqrt(std::max(total.lhs, total.rhs));
+    // The duals' own scale (not ||Phi^T Y||): with a small lambda the multipliers are tiny, and
+    // rho must follow them down for the TV part to converge.
     const double dd = std::sqrt(total.dual_scale);
     if (!(pd > 0.0) || !(dd > 0.0) || !(total.primal > 0.0) || !(total.dual > 0.0)) return false;
     const double rp = std::sqrt(total.primal) / pd, rd = std::sqrt(total.dual) / dd;
@@ -609,7 +626,7 @@ Matrix solve(const Matrix& phi, const Matrix& y, Index ny, Index nz, bool couple
 
 double default_tv_weight(double noise_sigma, int patterns) {
   if (!(noise_sigma > 0.0) || patterns <= 0 || !std::isfinite(noise_sigma)) return 0.0;
-  return kTvWeightPerSigma * noise_sigma * std::sqrt(static_cast<double>(patterns));
+  return kTvWeightPerSigmaPattern * noise_sigma * static_cast<double>(patterns);
 }
 
 Matrix solve_tv_rows(const Matrix& phi, const Matrix& y, const SolveOptions& options,

@@ -60,13 +60,16 @@ Matrix solve_tv3d(const Matrix& phi, const Matrix& y, int ny, int nz, const Solv
 
 // The lambda used when options.tv_weight == 0, from the noise level sigma of one measurement
 // (scattering-depth units) and the number of patterns M:
-//   lambda = kTvWeightPerSigma * sigma * sqrt(M).
-// Why sqrt(M): at the truth the data-term gradient Phi^T (Phi x - y) = -Phi^T n has entries of
-// standard deviation sigma ||phi_i|| ~ sigma sqrt(M p) (0/1 codes, p = 1/2), and lambda must
-// dominate it for the TV subgradient to absorb the noise. The constant was measured on
-// seeded two-plane volumes (see recon/tv.cpp, "Measuring kTvWeightPerSigma").
+//   lambda = kTvWeightPerSigmaPattern * sigma * M        (0 when sigma <= 0 or M <= 0).
+// Measured (recon/tv.cpp, "Measuring the default lambda"): on seeded two-plane volumes with 0/1
+// Bernoulli(1/2) codes the lambda of least 3-D TV error grows linearly with M at fixed sigma
+// (lambda / (sigma M) = 0.021 - 0.035 over M = 8 ... 64, N = 32 ... 128, SNR 10 and 20 dB),
+// where c sqrt(M) fits no single c: 0.026 sigma M is within 10 % of the best error in all
+// 14 cases measured. (For M well above N, where the problem stops being underdetermined, the
+// classical sigma sqrt(M) scaling of the noise in Phi^T y may take over; not measured beyond
+// M = 1.5 N.)
 double default_tv_weight(double noise_sigma, int patterns);
 
-inline constexpr double kTvWeightPerSigma = 0.5;
+inline constexpr double kTvWeightPerSigmaPattern = 0.026;
 
 }  // namespace hcsl::recon

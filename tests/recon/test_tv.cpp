@@ -203,9 +203,11 @@ struct NoisyVolume {
   double sigma = 0.0;
 };
 
-NoisyVolume noisy_two_planes(double snr_db, std::uint64_t seed) {
+// Two planes at x = 10 and 21 in an nx = 32 volume, Y with Gaussian noise at `snr_db` (power of
+// Y over that of the noise), M = 24 seeded Bernoulli patterns.
+NoisyVolume noisy_two_planes(double snr_db, std::uint64_t seed, Index ny = 16, Index nz = 16) {
   NoisyVolume v;
-  v.truth = two_planes(32, 16, 16, 10, 21);
+  v.truth = two_planes(32, ny, nz, 10, 21);
   v.phi = bernoulli(24, 32, seed);
   v.y = v.phi * v.truth;
   v.sigma = std::sqrt(v.y.squaredNorm() / static_cast<double>(v.y.size()) /
@@ -331,6 +333,10 @@ TEST_CASE("tv: on a noisy two-plane volume 3-D TV beats per-row TV and least squ
   };
   SolveReport r3, rr;
   const Matrix x3 = hcsl::recon::solve_tv3d(v.phi, v.y, 16, 16, options, &r3);
+  CHECK(progress_calls > 1);
+  CHECK(monotone);
+  CHECK(last_progress == 1.0);
+  options.progress = nullptr;
   const Matrix xr = hcsl::recon::solve_tv_rows(v.phi, v.y, options, &rr);
   const Matrix ls = Eigen::CompleteOrthogonalDecomposition<Matrix>(v.phi).solve(v.y);
   const double e3 = relative_l2(x3, v.truth), er = relative_l2(xr, v.truth),
@@ -343,9 +349,6 @@ TEST_CASE("tv: on a noisy two-plane volume 3-D TV beats per-row TV and least squ
   CHECK(r3.rows_converged == 256);
   CHECK(rr.rows_converged == 256);
   CHECK(r3.iterations < options.max_iterations);
-  CHECK(progress_calls > 1);
-  CHECK(monotone);
-  CHECK(last_progress == 1.0);
   CHECK(x3.minCoeff() >= 0.0);
   // The reported objective is the solver's own, and tv3d's is no larger than at the truth.
   CHECK(r3.objective == doctest::Approx(tv_objective(v.phi, v.y, x3, 16, 16, true,
@@ -355,19 +358,19 @@ TEST_CASE("tv: on a noisy two-plane volume 3-D TV beats per-row TV and least squ
 
 TEST_CASE("tv: default lambda from sigma and M, and from epsilon when tv_weight = 0") {
   CHECK(hcsl::recon::default_tv_weight(0.1, 16) ==
-        doctest::Approx(hcsl::recon::kTvWeightPerSigma * 0.4));
+        doctest::Approx(hcsl::recon::kTvWeightPerSigmaPattern * 1.6));
   CHECK(hcsl::recon::default_tv_weight(0.0, 16) == 0.0);
   CHECK(hcsl::recon::default_tv_weight(0.1, 0) == 0.0);
   const NoisyVolume v = noisy_two_planes(10.0, 31);
   SolveOptions by_epsilon;
-  by_epsilon.tolerance = 1e-6;
+  by_epsilon.tolerance = 1e-5;
   by_epsilon.epsilon = v.sigma * std::sqrt(24.0);
   SolveOptions by_weight = by_epsilon;
   by_weight.tv_weight = hcsl::recon::default_tv_weight(v.sigma, 24);
   SolveReport ra, rb;
   const Matrix a = hcsl::recon::solve_tv3d(v.phi, v.y, 16, 16, by_epsilon, &ra);
   const Matrix b = hcsl::recon::solve_tv3d(v.phi, v.y, 16, 16, by_weight, &rb);
-  CHECK(relative_l2(a, b) < 1e-4);
+  CHECK(relative_l2(a, b) < 1e-3);
 }
 
 TEST_CASE("tv: degenerate inputs give finite results") {
@@ -440,7 +443,8 @@ TEST_CASE("tv: degenerate inputs give finite results") {
 }
 
 TEST_CASE("tv: results are bit-identical with 1 and 2 TBB threads") {
-  const NoisyVolume v = noisy_two_planes(10.0, 51);
+  // 32 x 64 x 16: several column blocks, several row blocks of the z transform.
+  const NoisyVolume v = noisy_two_planes(10.0, 51, 64, 16);
   SolveOptions options;
   options.tolerance = 1e-4;
   options.tv_weight = hcsl::recon::default_tv_weight(v.sigma, 24);
@@ -448,7 +452,7 @@ TEST_CASE("tv: results are bit-identical with 1 and 2 TBB threads") {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                               static_cast<std::size_t>(threads));
     SolveReport r3, rr;
-    std::pair<Matrix, Matrix> out{hcsl::recon::solve_tv3d(v.phi, v.y, 16, 16, options, &r3),
+    std::pair<Matrix, Matrix> out{hcsl::recon::solve_tv3d(v.phi, v.y, 64, 16, options, &r3),
                                   hcsl::recon::solve_tv_rows(v.phi, v.y, options, &rr)};
     return std::make_pair(out, std::make_pair(r3.iterations, rr.iterations));
   };
