@@ -105,23 +105,33 @@ inline double soft(double v, double kappa) {
   return 0.0;
 }
 
-// Per-column sums of squares of one convergence check.
+// Per-column sums of squares of one convergence check, for the two splits Z = D X (z) and
+// W = X (w); rho_z, rho_w are their penalties, U, V their scaled duals.
 struct ColumnSums {
-  double primal = 0, lhs = 0, rhs = 0;  // ||[DX - Z; X - W]||^2, ||[DX; X]||^2, ||[Z; W]||^2
-  // rho^2 ||D^T dZ + dW||^2, rho^2 ||D^T U + V||^2 (U, V scaled duals), ||Phi^T y||^2
-  double dual = 0, dual_scale = 0, gradient = 0;
-  double change = 0, w = 0;  // ||W - W_prev||^2, ||W||^2
+  double primal_z = 0, lhs_z = 0, rhs_z = 0;  // ||D X - Z||^2, ||D X||^2, ||Z||^2
+  double primal_w = 0, lhs_w = 0, rhs_w = 0;  // ||X - W||^2, ||X||^2, ||W||^2
+  double dual = 0;        // ||rho_z D^T dZ + rho_w dW||^2 (dZ = Z - Z_prev, dW = W - W_prev)
+  double dual_scale = 0;  // ||rho_z D^T U + rho_w V||^2
+  double gradient = 0;    // ||Phi^T y||^2
+  double dual_z = 0, scale_z = 0;  // rho_z^2 ||D^T dZ||^2, rho_z^2 ||D^T U||^2
+  double dual_w = 0, scale_w = 0;  // rho_w^2 ||dW||^2, rho_w^2 ||V||^2
+  double change = 0, w = 0;        // ||W - W_prev||^2, ||W||^2
+  double primal() const { return primal_z + primal_w; }
+  double primal_reference() const { return std::max(lhs_z + lhs_w, rhs_z + rhs_w); }
   double dual_reference() const { return std::max(dual_scale, gradient); }
   ColumnSums& operator+=(const ColumnSums& o) {
-    primal += o.primal, lhs += o.lhs, rhs += o.rhs, dual += o.dual, dual_scale += o.dual_scale;
-    gradient += o.gradient, change += o.change, w += o.w;
+    primal_z += o.primal_z, lhs_z += o.lhs_z, rhs_z += o.rhs_z;
+    primal_w += o.primal_w, lhs_w += o.lhs_w, rhs_w += o.rhs_w;
+    dual += o.dual, dual_scale += o.dual_scale, gradient += o.gradient;
+    dual_z += o.dual_z, scale_z += o.scale_z, dual_w += o.dual_w, scale_w += o.scale_w;
+    change += o.change, w += o.w;
     return *this;
   }
 };
 
 bool meets(const ColumnSums& s, double tol) {
   const double t = std::max(tol, kToleranceFloor);
-  return std::sqrt(s.primal) <= t * std::sqrt(std::max(s.lhs, s.rhs)) &&
+  return std::sqrt(s.primal()) <= t * std::sqrt(s.primal_reference()) &&
          std::sqrt(s.dual) <= t * std::sqrt(s.dual_reference()) &&
          std::sqrt(s.change) <= t * std::sqrt(s.w);
 }
@@ -134,7 +144,7 @@ double distance(const ColumnSums& s, double tol) {
     if (den <= 0.0) return 1e30;
     return std::sqrt(num / den) / t;
   };
-  return std::max({ratio(s.primal, std::max(s.lhs, s.rhs)), ratio(s.dual, s.dual_reference()),
+  return std::max({ratio(s.primal(), s.primal_reference()), ratio(s.dual, s.dual_reference()),
                    ratio(s.change, s.w)});
 }
 
@@ -160,7 +170,7 @@ class TvAdmm {
     if (!(phi_norm2 > 0.0)) phi_norm2 = 1.0;  // Phi = 0 (or M = 0): any scale will do
     m_rho_min = phi_norm2 * 1e-8;
     m_rho_max = phi_norm2 * 1e8;
-    m_rho = phi_norm2 / 16.0;
+    m_rho_z = m_rho_w = phi_norm2 / 16.0;
 
     m_phity.resize(nx, rows);
     for_blocks(m_cols.count(), [&](Index b) {
@@ -254,12 +264,12 @@ class TvAdmm {
     const Index nx = m_nx;
     Matrix a = m_hessian;
     for (Index i = 0; i < nx; ++i) {
-      a(i, i) += m_rho * (1.0 + (i > 0 ? 1.0 : 0.0) + (i + 1 < nx ? 1.0 : 0.0));
-      if (i + 1 < nx) a(i, i + 1) -= m_rho, a(i + 1, i) -= m_rho;
+      a(i, i) += m_rho_w + m_rho_z * ((i > 0 ? 1.0 : 0.0) + (i + 1 < nx ? 1.0 : 0.0));
+      if (i + 1 < nx) a(i, i + 1) -= m_rho_z, a(i + 1, i) -= m_rho_z;
     }
     Eigen::SelfAdjointEigenSolver<Matrix> eig(a);
-    // Eigenvalues of a are >= rho > 0; the guard keeps rounding from ever dividing by ~0.
-    m_eigenvalues = eig.eigenvalues().cwiseMax(m_rho);
+    // Eigenvalues of a are >= rho_w > 0; the guard keeps rounding from ever dividing by ~0.
+    m_eigenvalues = eig.eigenvalues().cwiseMax(m_rho_w);
     if (m_coupled) {
       m_vectors = eig.eigenvectors();
       m_vectors_t = m_vectors.transpose();
@@ -269,10 +279,10 @@ class TvAdmm {
     }
   }
 
-  // B = Phi^T Y + rho (sum_d D_d^T (Z_d - U_d) + W - V).
+  // B = Phi^T Y + rho_z sum_d D_d^T (Z_d - U_d) + rho_w (W - V).
   void build_rhs() {
     const Index nx = m_nx, ny = m_ny;
-    const double rho = m_rho;
+    const double ratio = m_rho_w / m_rho_z;
     for_blocks(m_cols.count(), [&](Index b) {
       const Index c0 = m_cols.begin(b), c1 = c0 + m_cols.length(b);
       for (Index r = c0; r < c1; ++r) {
@@ -280,7 +290,7 @@ class TvAdmm {
         double* out = m_b.col(r).data();
         const double* w = m_w.col(r).data();
         const double* v = m_v.col(r).data();
-        for (Index i = 0; i < nx; ++i) out[i] = w[i] - v[i];
+        for (Index i = 0; i < nx; ++i) out[i] = ratio * (w[i] - v[i]);
         if (nx > 1) {  // D_x^T q: q_{i-1} - q_i (q_{nx-1} = 0)
           const double* z = m_zx.col(r).data();
           const double* u = m_ux.col(r).data();
@@ -312,6 +322,7 @@ class TvAdmm {
           }
         }
         const double* py = m_phity.col(r).data();
+        const double rho = m_rho_z;
         for (Index i = 0; i < nx; ++i) out[i] = py[i] + rho * out[i];
       }
     });
@@ -336,8 +347,8 @@ class TvAdmm {
     Matrix* other = &m_b;
     if (m_has_y) transform_y(*cur, *other, m_cy), std::swap(cur, other);
     if (m_has_z) transform_z(*cur, *other, m_cz), std::swap(cur, other);
-    // Divide by the eigenvalues a_i + rho (by_j + bz_k) of the Sylvester operator.
-    const double rho = m_rho;
+    // Divide by the eigenvalues a_i + rho_z (by_j + bz_k) of the Sylvester operator.
+    const double rho = m_rho_z;
     for_blocks(m_cols.count(), [&](Index b) {
       const Index c0 = m_cols.begin(b), c1 = c0 + m_cols.length(b);
       for (Index r = c0; r < c1; ++r) {
@@ -384,7 +395,7 @@ class TvAdmm {
   // of m_sums.
   void update(bool check) {
     const Index nx = m_nx, ny = m_ny;
-    const double kappa = m_lambda / m_rho, alpha = kRelaxation;
+    const double kappa = m_lambda / m_rho_z, alpha = kRelaxation;
     for_blocks(m_cols.count(), [&](Index b) {
       const Index c0 = m_cols.begin(b), c1 = c0 + m_cols.length(b);
       for (Index r = c0; r < c1; ++r) {
@@ -397,7 +408,7 @@ class TvAdmm {
           u[i] += h - zn;
           if (check) {
             z_old[i] = z[i];
-            s.primal += (dx - zn) * (dx - zn), s.lhs += dx * dx, s.rhs += zn * zn;
+            s.primal_z += (dx - zn) * (dx - zn), s.lhs_z += dx * dx, s.rhs_z += zn * zn;
           }
           z[i] = zn;
         };
@@ -430,7 +441,7 @@ class TvAdmm {
           v[i] += h - wn;
           if (check) {
             w_old[i] = w[i];
-            s.primal += (x[i] - wn) * (x[i] - wn), s.lhs += x[i] * x[i], s.rhs += wn * wn;
+            s.primal_w += (x[i] - wn) * (x[i] - wn), s.lhs_w += x[i] * x[i], s.rhs_w += wn * wn;
             s.change += (wn - w[i]) * (wn - w[i]), s.w += wn * wn;
           }
           w[i] = wn;
@@ -440,20 +451,18 @@ class TvAdmm {
     });
   }
 
-  // The dual parts of m_sums: ||D^T (Z - Z_old) + (W - W_old)||^2 and ||D^T U + V||^2 per column
-  // (W_old: the previous iterate, not the one of the previous check).
+  // The dual parts of m_sums (W_old, Z_old: the previous iterate, not the previous check's).
   void dual_residuals() {
     const Index nx = m_nx, ny = m_ny;
-    const double rho2 = m_rho * m_rho;
+    const double rz = m_rho_z, rw = m_rho_w;
     for_blocks(m_cols.count(), [&](Index b) {
       const Index c0 = m_cols.begin(b), c1 = c0 + m_cols.length(b);
+      // D^T dZ and D^T U of one column
       std::vector<double> dz(static_cast<std::size_t>(nx)), du(static_cast<std::size_t>(nx));
       for (Index r = c0; r < c1; ++r) {
         const Index j = column_j(r), k = column_k(r);
-        for (Index i = 0; i < nx; ++i) {
-          dz[static_cast<std::size_t>(i)] = m_w(i, r) - m_w_old(i, r);
-          du[static_cast<std::size_t>(i)] = m_v(i, r);
-        }
+        std::fill(dz.begin(), dz.end(), 0.0);
+        std::fill(du.begin(), du.end(), 0.0);
         auto add = [&](const Matrix& z, const Matrix& z_old, const Matrix& u, Index rr,
                        double sign) {
           for (Index i = 0; i < nx; ++i) {
@@ -479,12 +488,14 @@ class TvAdmm {
           if (k > 0) add(m_zz, m_zz_old, m_uz, r - ny, 1.0);
         }
         ColumnSums& s = m_sums[static_cast<std::size_t>(r)];
-        double dual = 0.0, dual_scale = 0.0;
+        s.dual = s.dual_scale = s.dual_z = s.scale_z = s.dual_w = s.scale_w = 0.0;
         for (Index i = 0; i < nx; ++i) {
-          const double a = dz[static_cast<std::size_t>(i)], c = du[static_cast<std::size_t>(i)];
-          dual += a * a, dual_scale += c * c;
+          const double a = rz * dz[static_cast<std::size_t>(i)];
+          const double c = rz * du[static_cast<std::size_t>(i)];
+          const double dw = rw * (m_w(i, r) - m_w_old(i, r)), v = rw * m_v(i, r);
+          s.dual += (a + dw) * (a + dw), s.dual_scale += (c + v) * (c + v);
+          s.dual_z += a * a, s.scale_z += c * c, s.dual_w += dw * dw, s.scale_w += v * v;
         }
-        s.dual = rho2 * dual, s.dual_scale = rho2 * dual_scale;
         s.gradient = m_phity.col(r).squaredNorm();
       }
     });
@@ -496,29 +507,37 @@ class TvAdmm {
     return worst;
   }
 
-  // Residual balancing: rho *= sqrt(relative primal / relative dual residual) when that ratio
-  // leaves [1/5, 5]. Returns whether rho changed.
+  // Residual balancing, each split on its own: rho *= sqrt(relative primal / relative dual
+  // residual) when that ratio leaves [1/5, 5], both relative to the split's own variables and
+  // multipliers (not ||Phi^T Y||: with a small lambda the TV multipliers are tiny, and rho_z
+  // must follow them down). Returns whether a rho changed.
   bool rebalance_rho(const ColumnSums& total) {
-    const double pd = std::sqrt(std::max(total.lhs, total.rhs));
-    // The duals' own scale (not ||Phi^T Y||): with a small lambda the multipliers are tiny, and
-    // rho must follow them down for the TV part to converge.
-    const double dd = std::sqrt(total.dual_scale);
-    if (!(pd > 0.0) || !(dd > 0.0) || !(total.primal > 0.0) || !(total.dual > 0.0)) return false;
-    const double rp = std::sqrt(total.primal) / pd, rd = std::sqrt(total.dual) / dd;
-    const double ratio = std::sqrt(rp / rd);
-    if (!std::isfinite(ratio) || (ratio < kRhoUpdateRatio && ratio > 1.0 / kRhoUpdateRatio))
-      return false;
-    const double rho = std::clamp(m_rho * ratio, m_rho_min, m_rho_max);
-    if (rho == m_rho) return false;
-    const double scale = m_rho / rho;  // scaled duals U = P / rho
+    auto factor = [](double primal, double primal_ref, double dual, double dual_ref) {
+      if (!(primal > 0.0) || !(primal_ref > 0.0) || !(dual > 0.0) || !(dual_ref > 0.0))
+        return 1.0;
+      const double ratio = std::sqrt(std::sqrt(primal / primal_ref) / std::sqrt(dual / dual_ref));
+      if (!std::isfinite(ratio) || (ratio < kRhoUpdateRatio && ratio > 1.0 / kRhoUpdateRatio))
+        return 1.0;
+      return ratio;
+    };
+    const bool has_tv = m_nx > 1 || m_has_y || m_has_z;
+    const double fz = has_tv ? factor(total.primal_z, std::max(total.lhs_z, total.rhs_z),
+                                      total.dual_z, total.scale_z)
+                             : 1.0;
+    const double fw =
+        factor(total.primal_w, std::max(total.lhs_w, total.rhs_w), total.dual_w, total.scale_w);
+    const double rho_z = std::clamp(m_rho_z * fz, m_rho_min, m_rho_max);
+    const double rho_w = std::clamp(m_rho_w * fw, m_rho_min, m_rho_max);
+    if (rho_z == m_rho_z && rho_w == m_rho_w) return false;
+    const double scale_z = m_rho_z / rho_z, scale_w = m_rho_w / rho_w;  // U = P / rho
     for_blocks(m_cols.count(), [&](Index b) {
       const Index c0 = m_cols.begin(b), n = m_cols.length(b);
-      m_v.middleCols(c0, n) *= scale;
-      if (m_nx > 1) m_ux.middleCols(c0, n) *= scale;
-      if (m_has_y) m_uy.middleCols(c0, n) *= scale;
-      if (m_has_z) m_uz.middleCols(c0, n) *= scale;
+      m_v.middleCols(c0, n) *= scale_w;
+      if (m_nx > 1) m_ux.middleCols(c0, n) *= scale_z;
+      if (m_has_y) m_uy.middleCols(c0, n) *= scale_z;
+      if (m_has_z) m_uz.middleCols(c0, n) *= scale_z;
     });
-    m_rho = rho;
+    m_rho_z = rho_z, m_rho_w = rho_w;
     factorize();
     return true;
   }
@@ -556,7 +575,7 @@ class TvAdmm {
   Index m_nx, m_ny, m_nz, m_rows;
   bool m_coupled, m_has_y, m_has_z;
   double m_lambda;
-  double m_rho = 1.0, m_rho_min = 0.0, m_rho_max = 0.0;
+  double m_rho_z = 1.0, m_rho_w = 1.0, m_rho_min = 0.0, m_rho_max = 0.0;
   Blocks m_cols;
 
   Matrix m_hessian, m_phity;
