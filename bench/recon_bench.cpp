@@ -91,10 +91,11 @@ int main(int argc, char** argv) {
               t_l1, report.rows_certified_active_set, static_cast<long>(rows), report.rows_exact_lp);
   recon::SolveOptions tv = options;
   tv.tv_weight = 1e-6;
+  tv.max_iterations = 300;  // a bounded run: the TV solvers are timed per iteration here
   double t_tv = seconds([&] { x = recon::solve_tv_rows(p.phi, p.y, tv, &report); });
-  std::printf("  TV per row                        %8.3f s   (%d iterations)\n", t_tv, report.iterations);
+  std::printf("  TV per row (300 iterations max)    %8.3f s   (%d iterations)\n", t_tv, report.iterations);
   double t_tv3 = seconds([&] { x = recon::solve_tv3d(p.phi, p.y, p.ny, p.nz, tv, &report); });
-  std::printf("  3-D TV                            %8.3f s   (%d iterations)\n", t_tv3, report.iterations);
+  std::printf("  3-D TV (300 iterations max)       %8.3f s   (%d iterations)\n", t_tv3, report.iterations);
 
   // Exact LP on a seeded sample of rows.
   std::mt19937 rng(1);
