@@ -5,11 +5,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "scene/voxel_transmittance.hpp"
+
 namespace hcsl::recon {
 
-namespace {
-double decay_average(double a) { return a < 1e-8 ? 1.0 - 0.5 * a : -std::expm1(-a) / a; }
-}  // namespace
+using scene::decay_average;
 
 Matrix attenuation_factors(const Matrix& x, int nx, int ny, int nz, double ratio) {
   Matrix t(nx, static_cast<Eigen::Index>(ny) * nz);

@@ -311,6 +311,7 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
   } else {
     // Noisy rows: the lasso path per row, in fixed blocks with warm-started supports.
     std::atomic<int> max_solves{0};
+    std::atomic<long> noisy_done{0};
     const Eigen::Index count = static_cast<Eigen::Index>(rest.size());
     const Matrix gram = phi.transpose() * phi;
     tbb::parallel_for(Eigen::Index{0}, (count + kBlock - 1) / kBlock, [&](Eigen::Index block) {
@@ -325,6 +326,9 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
         int prev = max_solves.load();
         while (solves > prev && !max_solves.compare_exchange_weak(prev, solves)) {}
       }
+      long d = noisy_done += std::min(count, (block + 1) * kBlock) - block * kBlock;
+      if (options.progress)
+        options.progress(0.5 + 0.5 * static_cast<double>(d) / static_cast<double>(count));
     });
     noisy_solves = max_solves;
   }

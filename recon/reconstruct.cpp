@@ -1,10 +1,13 @@
 #include "recon/reconstruct.hpp"
 
+#include <atomic>
 #include <chrono>
+#include <memory>
 #include <cmath>
 
 #include "core/atomic_file.hpp"
 #include "core/errors.hpp"
+#include "core/progress.hpp"
 #include "recon/evaluate.hpp"
 #include "recon/figures.hpp"
 #include "recon/tv.hpp"
@@ -60,6 +63,16 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
     auto start = std::chrono::steady_clock::now();
     AlignedProblem problem = load_aligned_problem(capture, name, options.preprocess);
     SolveOptions solve = options.solve;
+    // A progress bar on a terminal (silent otherwise); solvers report fractions of their work.
+    auto progress = std::make_shared<Progress>("reconstructing " + name, 1000);
+    auto shown = std::make_shared<std::atomic<std::int64_t>>(0);
+    if (!solve.progress)
+      solve.progress = [progress, shown](double fraction) {
+        auto target = static_cast<std::int64_t>(std::min(1.0, fraction) * 1000.0);
+        std::int64_t before = shown->load();
+        while (target > before && !shown->compare_exchange_weak(before, target)) {}
+        if (target > before) progress->step(target - before);
+      };
     solve.epsilon = options.epsilon >= 0 ? options.epsilon
                                          : problem.noise_sigma * std::sqrt(problem.patterns());
     SolveReport report;
@@ -87,6 +100,7 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
     } else {
       x = run(nullptr);
     }
+    progress->finish();
     ReconstructedSet set;
     set.name = name;
     set.scattering_depth = to_grid(x, problem.nx, problem.ny, problem.nz);

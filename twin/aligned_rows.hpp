@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "scene/volume.hpp"
+#include "scene/voxel_transmittance.hpp"
 #include "twin/stripe_basis.hpp"
 
 namespace hcsl::twin {
@@ -95,7 +96,7 @@ void AlignedRows::walk(int block, Emit&& emit) const {
           // Neighbouring voxels mostly share a density: reuse exp() when a repeats (exact).
           if (a != last_a) {
             last_a = a;
-            last_e = decay_average(a);
+            last_e = scene::decay_average(a);
             last_q = std::exp(-a);
           }
           const double e = last_e;

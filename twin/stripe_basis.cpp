@@ -7,14 +7,11 @@
 #include <cmath>
 
 #include "core/errors.hpp"
+#include "scene/voxel_transmittance.hpp"
 #include "twin/aligned_rows.hpp"
 
 namespace hcsl::twin {
 
-double decay_average(double a) {
-  if (a < 1e-8) return 1.0 - 0.5 * a;  // series; exact to double precision here
-  return -std::expm1(-a) / a;
-}
 
 void StripeBasis::render(const std::vector<double>& stripe_radiance,
                          std::vector<double>& out) const {

@@ -59,7 +59,5 @@ class StripeBasis {
 StripeBasis build_stripe_basis(const scene::Volume& volume, int stripes,
                                const AlignedOptions& options);
 
-// E(a) = (1 - exp(-a)) / a, stable for a -> 0 (E -> 1) and finite for any a >= 0.
-double decay_average(double a);
 
 }  // namespace hcsl::twin

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "twin/simulate.hpp"
+#include "scene/voxel_transmittance.hpp"
 #include "twin/stripe_basis.hpp"
 
 using hcsl::twin::AlignedOptions;
@@ -305,11 +306,11 @@ TEST_CASE("aligned: stripe counts from 2 to 512 and a single pattern") {
 }
 
 TEST_CASE("aligned: decay_average is stable at the extremes") {
-  CHECK(hcsl::twin::decay_average(0.0) == 1.0);
-  CHECK(hcsl::twin::decay_average(1e-12) == doctest::Approx(1.0));
-  CHECK(hcsl::twin::decay_average(1.0) == doctest::Approx(1.0 - std::exp(-1.0)));
-  CHECK(hcsl::twin::decay_average(1e6) == doctest::Approx(1e-6));
-  CHECK(hcsl::twin::decay_average(1e300) > 0.0);
+  CHECK(hcsl::scene::decay_average(0.0) == 1.0);
+  CHECK(hcsl::scene::decay_average(1e-12) == doctest::Approx(1.0));
+  CHECK(hcsl::scene::decay_average(1.0) == doctest::Approx(1.0 - std::exp(-1.0)));
+  CHECK(hcsl::scene::decay_average(1e6) == doctest::Approx(1e-6));
+  CHECK(hcsl::scene::decay_average(1e300) > 0.0);
 }
 
 TEST_CASE("aligned: all-pattern rendering equals pattern-by-pattern rendering") {
