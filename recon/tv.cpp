@@ -113,8 +113,7 @@ struct ColumnSums {
   double dual = 0;        // ||rho_z D^T dZ + rho_w dW||^2 (dZ = Z - Z_prev, dW = W - W_prev)
   double dual_scale = 0;  // ||rho_z D^T U + rho_w V||^2
   double gradient = 0;    // ||Phi^T y||^2
-  double dual_z = 0, scale_z = 0;  // rho_z^2 ||D^T dZ||^2, rho_z^2 ||D^T U||^2
-  double dual_w = 0, scale_w = 0;  // rho_w^2 ||dW||^2, rho_w^2 ||V||^2
+  double dual_z = 0, dual_w = 0;  // rho_z^2 ||D^T dZ||^2, rho_w^2 ||dW||^2
   double change = 0, w = 0;        // ||W - W_prev||^2, ||W||^2
   double primal() const { return primal_z + primal_w; }
   double primal_reference() const { return std::max(lhs_z + lhs_w, rhs_z + rhs_w); }
@@ -123,7 +122,7 @@ struct ColumnSums {
     primal_z += o.primal_z, lhs_z += o.lhs_z, rhs_z += o.rhs_z;
     primal_w += o.primal_w, lhs_w += o.lhs_w, rhs_w += o.rhs_w;
     dual += o.dual, dual_scale += o.dual_scale, gradient += o.gradient;
-    dual_z += o.dual_z, scale_z += o.scale_z, dual_w += o.dual_w, scale_w += o.scale_w;
+    dual_z += o.dual_z, dual_w += o.dual_w;
     change += o.change, w += o.w;
     return *this;
   }
@@ -488,13 +487,13 @@ class TvAdmm {
           if (k > 0) add(m_zz, m_zz_old, m_uz, r - ny, 1.0);
         }
         ColumnSums& s = m_sums[static_cast<std::size_t>(r)];
-        s.dual = s.dual_scale = s.dual_z = s.scale_z = s.dual_w = s.scale_w = 0.0;
+        s.dual = s.dual_scale = s.dual_z = s.dual_w = 0.0;
         for (Index i = 0; i < nx; ++i) {
           const double a = rz * dz[static_cast<std::size_t>(i)];
           const double c = rz * du[static_cast<std::size_t>(i)];
           const double dw = rw * (m_w(i, r) - m_w_old(i, r)), v = rw * m_v(i, r);
           s.dual += (a + dw) * (a + dw), s.dual_scale += (c + v) * (c + v);
-          s.dual_z += a * a, s.scale_z += c * c, s.dual_w += dw * dw, s.scale_w += v * v;
+          s.dual_z += a * a, s.dual_w += dw * dw;
         }
         s.gradient = m_phity.col(r).squaredNorm();
       }
@@ -508,9 +507,12 @@ class TvAdmm {
   }
 
   // Residual balancing, each split on its own: rho *= sqrt(relative primal / relative dual
-  // residual) when that ratio leaves [1/5, 5], both relative to the split's own variables and
-  // multipliers (not ||Phi^T Y||: with a small lambda the TV multipliers are tiny, and rho_z
-  // must follow them down). Returns whether a rho changed.
+  // residual) when that ratio leaves [1/5, 5]; the primal residual relative to the split's own
+  // variables, its dual residual relative to all the multipliers, ||rho_z D^T U + rho_w V||
+  // (not to ||Phi^T Y||, which with a small lambda would keep rho far too high; nor to the
+  // split's own multipliers, which vanish where a split is inactive). Measured on noisy and
+  // noise-free volumes and rows against the alternatives (one common rho; other references):
+  // the fewest iterations overall. Returns whether a rho changed.
   bool rebalance_rho(const ColumnSums& total) {
     auto factor = [](double primal, double primal_ref, double dual, double dual_ref) {
       if (!(primal > 0.0) || !(primal_ref > 0.0) || !(dual > 0.0) || !(dual_ref > 0.0))
@@ -522,10 +524,10 @@ class TvAdmm {
     };
     const bool has_tv = m_nx > 1 || m_has_y || m_has_z;
     const double fz = has_tv ? factor(total.primal_z, std::max(total.lhs_z, total.rhs_z),
-                                      total.dual_z, total.scale_z)
+                                      total.dual_z, total.dual_scale)
                              : 1.0;
     const double fw =
-        factor(total.primal_w, std::max(total.lhs_w, total.rhs_w), total.dual_w, total.scale_w);
+        factor(total.primal_w, std::max(total.lhs_w, total.rhs_w), total.dual_w, total.dual_scale);
     const double rho_z = std::clamp(m_rho_z * fz, m_rho_min, m_rho_max);
     const double rho_w = std::clamp(m_rho_w * fw, m_rho_min, m_rho_max);
     if (rho_z == m_rho_z && rho_w == m_rho_w) return false;
