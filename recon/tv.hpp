@@ -4,28 +4,36 @@
 // on the layout of recon/problem.hpp (X: nx x R, column r = k * ny + j is the voxel row (., j, k)).
 //
 // Algorithm (recon/tv.cpp): over-relaxed ADMM on the splitting Z = D X (the forward differences
-// of each TV direction), W = X (the non-negative copy). The X step is solved exactly:
-//   per-row TV:  (Phi^T Phi + rho (I + Lx)) X = B, one cached nx x nx inverse, one GEMM;
-//   3-D TV:      (Phi^T Phi + rho (I + Lx)) X + rho X Lyz = B, a Sylvester equation that is
+// of each TV direction, penalty rho_z), W = X (the non-negative copy, penalty rho_w). The X step
+// is solved exactly, with no inner iterations:
+//   per-row TV:  (Phi^T Phi + rho_w I + rho_z Lx) X = B: one cached nx x nx inverse, one GEMM;
+//   3-D TV:      (Phi^T Phi + rho_w I + rho_z Lx) X + rho_z X Lyz = B, a Sylvester equation
 //                diagonalised by the eigenvectors of the nx x nx matrix (one symmetric
 //                eigendecomposition) and by the cosine (DCT-II) eigenvectors of the path
-//                Laplacians along y and z: six GEMMs per iteration, no inner iterations.
+//                Laplacians along y and z: six GEMMs per iteration.
 // Lx, Ly, Lz are the Neumann path Laplacians D^T D of each direction (eigenvalues
-// 2 - 2 cos(pi q / n) < 4, i.e. ||D||^2 <= 4 per direction). rho starts at ||Phi||_2^2 / 16
-// (||Phi||_2 from the exact eigenvalues of Phi^T Phi) and is rebalanced between primal and dual
-// residuals (at most 40 times, only in the first half of max_iterations, then frozen so the
-// standard ADMM convergence guarantee applies); the Z step is a soft threshold at lambda / rho,
-// the W step a projection on x >= 0, and the returned X is W (exactly non-negative).
+// 2 - 2 cos(pi q / n) < 4, i.e. ||D||^2 <= 4 per direction). Both penalties start at
+// ||Phi||_2^2 / 16 (||Phi||_2 from the exact eigenvalues of Phi^T Phi) and are rebalanced
+// between primal and dual residuals (at most 40 times, only in the first half of
+// max_iterations, then frozen so the standard ADMM convergence guarantee applies); the Z step
+// is a soft threshold at lambda / rho_z, the W step a projection on x >= 0, and the returned X
+// is W (exactly non-negative).
 //
 // Stopping rule (checked every 10 iterations, and always at max_iterations), with
-// tol = options.tolerance:
+// tol = options.tolerance, U, V the scaled duals, P = rho_z U and Q = rho_w V the multipliers:
 //   primal residual ||[D X - Z; X - W]|| <= tol * max(||[D X; X]||, ||[Z; W]||),
-//   dual residual   rho ||D^T (Z - Z_prev) + (W - W_prev)|| <= tol * rho ||D^T U + V||,
-//   relative change ||W - W_prev|| <= tol * ||W||      (W_prev: the previous iteration),
-// (U, V the scaled duals; each bound also accepts 1e-13 times its scale, the rounding floor).
+//   dual residual   ||rho_z D^T (Z - Z_prev) + rho_w (W - W_prev)||
+//                                     <= tol * max(||D^T P + Q||, ||Phi^T Y||),
+//   relative change ||W - W_prev|| <= tol * ||W||      (_prev: the previous iteration),
+// (each bound also accepts 1e-13 times its scale, the rounding floor). This is the usual
+// (OSQP-style) relative rule; ||Phi^T Y|| is the scale of the data-term gradient.
 // solve_tv_rows applies it to every row separately (rows_converged counts the rows that meet it;
 // it stops when all do); solve_tv3d to the Frobenius norms of the whole volume (rows_converged is
 // R or 0). report->iterations is the global iteration count.
+// Iterations needed (32 x 16 x 16, M = 24): noisy data with the default lambda 120 / 220 / 320
+// at tol 1e-4 / 1e-6 / 1e-7; noise-free data with the tiny default lambda converge slowly in
+// the last digits (tol 1e-4: ~100 - 160 iterations, error already ~1e-4; tol 1e-6: 2000 - 6500;
+// tol 1e-7: up to ~27000): use tol ~1e-5 there.
 //
 // Work is split into fixed blocks of columns (and, for the z transform, of rows) whose size
 // depends on the problem only, run with TBB; reductions add per-block partial sums in block

@@ -23,6 +23,8 @@ struct ReconstructArgs {
   double tv_weight = 0.0;
   std::vector<std::string> sets;
   bool overwrite = false;
+  bool flat_field = false;
+  bool no_dark = false;
 };
 
 void run(const ReconstructArgs& args, const GlobalOptions& global) {
@@ -43,6 +45,8 @@ void run(const ReconstructArgs& args, const GlobalOptions& global) {
   o.solve.tolerance = args.tolerance;
   o.solve.tv_weight = args.tv_weight;
   o.sets = args.sets;
+  o.preprocess.flat_field = args.flat_field;
+  o.preprocess.subtract_dark = !args.no_dark;
   for (const auto& s : o.sets) (void)capture.pattern_set(s);  // unknown set: clear error now
   recon::Reconstruction r = recon::reconstruct_capture(capture, o);
   std::string table = recon::write_reconstruction(args.out, capture, r, args.overwrite);
@@ -84,6 +88,8 @@ void add_reconstruct_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   cmd->add_option("--tv-weight", args->tv_weight, "TV lambda (0: from the noise level)");
   cmd->add_option("--set", args->sets, "pattern set(s) to reconstruct (default: all)");
+  cmd->add_flag("--flat-field", args->flat_field, "divide by the capture's flat frames");
+  cmd->add_flag("--no-dark", args->no_dark, "do not subtract dark frames or the camera offset");
   cmd->add_flag("--overwrite", args->overwrite, "replace OUT if it exists");
   cmd->callback([args, &global] { run(*args, global); });
 }

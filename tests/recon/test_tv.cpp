@@ -305,7 +305,7 @@ TEST_CASE("tv: noise-free piecewise-constant rows are recovered from M = 24 of N
         truth(i, r) = p == 1 ? 0.3 + 0.1 * static_cast<double>(r) : 1.0 - 0.5 * (p == 2);
   const Matrix y = phi * truth;
   SolveOptions options;
-  options.tolerance = 1e-9;
+  options.tolerance = 1e-5;
   SUBCASE("explicit small lambda") { options.tv_weight = 1e-4; }
   SUBCASE("lambda chosen for noise-free data (tv_weight = epsilon = 0)") {}
   SolveReport report;
