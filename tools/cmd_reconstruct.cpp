@@ -47,7 +47,17 @@ void run(const ReconstructArgs& args, const GlobalOptions& global) {
   o.sets = args.sets;
   o.preprocess.flat_field = args.flat_field;
   o.preprocess.subtract_dark = !args.no_dark;
-  for (const auto& s : o.sets) (void)capture.pattern_set(s);  // unknown set: clear error now
+  for (const auto& s : o.sets) {  // an unknown set: a clear error now, naming what there is
+    bool found = false;
+    std::string names;
+    for (const auto& set : capture.pattern_sets) {
+      found |= set.name == s;
+      names += (names.empty() ? "'" : ", '") + set.name + "'";
+    }
+    if (!found)
+      throw ValueError(args.capture + "/capture.json: --set: no pattern set named '" + s +
+                       "' (the capture has " + names + ")");
+  }
   recon::Reconstruction r = recon::reconstruct_capture(capture, o);
   std::string table = recon::write_reconstruction(args.out, capture, r, args.overwrite);
   for (const auto& set : r.report["sets"])
