@@ -5,9 +5,9 @@
 // neighbour - i = nx - 1 for x, j = ny - 1 for y, k = nz - 1 for z - stay exactly 0):
 //   X        the unconstrained iterate,           W  = max(0, .) copy,  V  its scaled dual,
 //   Z_d, U_d the differences of direction d and their scaled duals (d = x, y, z).
-// One iteration (alpha = 1.6 over-relaxation, kappa = lambda / rho):
-//   B   = Phi^T Y + rho (sum_d D_d^T (Z_d - U_d) + W - V)
-//   X   = solve (Phi^T Phi + rho (I + Lx)) X + rho X Lyz = B          (Lyz = 0 per row)
+// One iteration (alpha = 1.6 over-relaxation, kappa = lambda / rho_z):
+//   B   = Phi^T Y + rho_z sum_d D_d^T (Z_d - U_d) + rho_w (W - V)
+//   X   = solve (Phi^T Phi + rho_w I + rho_z Lx) X + rho_z X Lyz = B      (Lyz = 0 per row)
 //   H_d = alpha D_d X + (1 - alpha) Z_d,  Z_d = soft(H_d + U_d, kappa),  U_d += H_d - Z_d
 //   H_w = alpha X + (1 - alpha) W,        W = max(0, H_w + V),          V += H_w - W
 //
@@ -114,7 +114,7 @@ struct ColumnSums {
   double dual_scale = 0;  // ||rho_z D^T U + rho_w V||^2
   double gradient = 0;    // ||Phi^T y||^2
   double dual_z = 0, dual_w = 0;  // rho_z^2 ||D^T dZ||^2, rho_w^2 ||dW||^2
-  double change = 0, w = 0;        // ||W - W_prev||^2, ||W||^2
+  double change = 0, w = 0;       // ||W - W_prev||^2, ||W||^2
   double primal() const { return primal_z + primal_w; }
   double primal_reference() const { return std::max(lhs_z + lhs_w, rhs_z + rhs_w); }
   double dual_reference() const { return std::max(dual_scale, gradient); }

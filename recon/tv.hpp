@@ -30,10 +30,12 @@
 // solve_tv_rows applies it to every row separately (rows_converged counts the rows that meet it;
 // it stops when all do); solve_tv3d to the Frobenius norms of the whole volume (rows_converged is
 // R or 0). report->iterations is the global iteration count.
-// Iterations needed (32 x 16 x 16, M = 24): noisy data with the default lambda 120 / 220 / 320
-// at tol 1e-4 / 1e-6 / 1e-7; noise-free data with the tiny default lambda converge slowly in
-// the last digits (tol 1e-4: ~100 - 160 iterations, error already ~1e-4; tol 1e-6: 2000 - 6500;
-// tol 1e-7: up to ~27000): use tol ~1e-5 there.
+// Iterations measured (two-plane volumes, SNR 10 dB, default lambda; 2 cores): 32 x 16 x 16,
+// M = 24: tv3d 120 / 210 / 310 and tv_rows 280 / 730 / 950 at tol 1e-4 / 1e-6 / 1e-7;
+// 128^3, M = 64: tv3d 130 iterations in 23 s at tol 1e-4 (650 at 1e-6), tv_rows 190 in 7 s.
+// Noise-free data with a tiny lambda converge slowly in the last digits (32 x 16 x 16, tol 1e-4:
+// 100 - 160 iterations with the error already ~1e-4; tol 1e-6: 2000 - 6500; tol 1e-7: up to
+// ~27000): use tol ~1e-5 there.
 //
 // Work is split into fixed blocks of columns (and, for the z transform, of rows) whose size
 // depends on the problem only, run with TBB; reductions add per-block partial sums in block

@@ -19,7 +19,7 @@ struct ReconstructArgs {
   std::string epsilon = "auto";
   std::string correction = "auto";
   double ratio = -1.0;
-  double tolerance = 1e-6;
+  double tolerance = -1.0;  // auto
   double tv_weight = 0.0;
   std::vector<std::string> sets;
   bool overwrite = false;
@@ -42,7 +42,10 @@ void run(const ReconstructArgs& args, const GlobalOptions& global) {
   }
   o.attenuation_correction = args.correction == "auto" ? -1 : args.correction == "on" ? 1 : 0;
   o.extinction_per_scattering = args.ratio;
-  o.solve.tolerance = args.tolerance;
+  // Auto: 1e-6 for the active-set solvers (LP accuracy); 1e-4 for TV, whose ADMM reaches the
+  // same error there (0.125 at 128^3, 10 dB) in 130 instead of 650 iterations (recon/tv.hpp).
+  o.solve.tolerance = args.tolerance > 0 ? args.tolerance
+                      : (args.solver == "tv" || args.solver == "tv3d") ? 1e-4 : 1e-6;
   o.solve.tv_weight = args.tv_weight;
   o.sets = args.sets;
   o.preprocess.flat_field = args.flat_field;
@@ -93,9 +96,9 @@ void add_reconstruct_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--extinction-ratio", args->ratio,
                   "(sigma_s + sigma_a) / sigma_s for the correction (default: from the capture's "
                   "ground truth, else 1)");
-  cmd->add_option("--tolerance", args->tolerance, "relative solver tolerance")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  cmd->add_option("--tolerance", args->tolerance,
+                  "relative solver tolerance (default: 1e-6, or 1e-4 for tv and tv3d)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--tv-weight", args->tv_weight, "TV lambda (0: from the noise level)");
   cmd->add_option("--set", args->sets, "pattern set(s) to reconstruct (default: all)");
   cmd->add_flag("--flat-field", args->flat_field, "divide by the capture's flat frames");
