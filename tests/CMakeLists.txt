@@ -11,7 +11,7 @@ function(hcsl_add_test_exe name)
 endfunction()
 
 hcsl_add_test_exe(test_core
-  SOURCES core/test_image.cpp core/test_atomic_file.cpp core/test_config.cpp core/test_capture.cpp
+  SOURCES core/test_image.cpp core/test_atomic_file.cpp core/test_config.cpp core/test_capture.cpp core/test_capture_errors.cpp
   LIBS hcsl_core PNG::PNG)
 hcsl_add_test_exe(test_optics
   SOURCES optics/test_camera.cpp optics/test_stripe_codes.cpp
