@@ -7,3 +7,5 @@ set_target_properties(recon_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_
 add_executable(recon_noise_study recon_noise_study.cpp)
 target_link_libraries(recon_noise_study PRIVATE hcsl_recon hcsl_twin hcsl_scene TBB::tbb hcsl_warnings)
 set_target_properties(recon_noise_study PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/nn_bench.cmake)

@@ -34,3 +34,7 @@ hcsl_add_test_exe(test_recon
   LIBS hcsl_recon hcsl_twin TBB::tbb)
 add_test(NAME cli.reconstruct
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_reconstruct.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
+
+# Compressive classification (nn/) and the synthetic vehicle data (scene/vehicles/).
+include(${CMAKE_CURRENT_SOURCE_DIR}/nn/tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/scene/vehicles/tests.cmake)

@@ -15,5 +15,9 @@ void add_simulate_command(CLI::App& app, const GlobalOptions& global);
 void add_reconstruct_command(CLI::App& app, const GlobalOptions& global);
 void add_evaluate_command(CLI::App& app, const GlobalOptions& global);
 void add_demo_command(CLI::App& app, const GlobalOptions& global);
+void add_patterns_command(CLI::App& app, const GlobalOptions& global);
+void add_optics_command(CLI::App& app, const GlobalOptions& global);
+void add_classify_command(CLI::App& app, const GlobalOptions& global);
+void add_dataset_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace hcsl::tools

@@ -26,6 +26,10 @@ int main(int argc, char** argv) {
   hcsl::tools::add_reconstruct_command(app, global);
   hcsl::tools::add_evaluate_command(app, global);
   hcsl::tools::add_demo_command(app, global);
+  hcsl::tools::add_patterns_command(app, global);
+  hcsl::tools::add_optics_command(app, global);
+  hcsl::tools::add_classify_command(app, global);
+  hcsl::tools::add_dataset_command(app, global);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

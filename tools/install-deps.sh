@@ -9,7 +9,7 @@ packages=(
   libopenexr-dev libimath-dev libglm-dev libeigen3-dev libtbb-dev
   doctest-dev libcli11-dev nlohmann-json3-dev libpng-dev libfmt-dev
   libglpk-dev
-  python3 python3-numpy python3-matplotlib
+  python3 python3-numpy python3-matplotlib python3-sklearn
 )
 
 missing=()

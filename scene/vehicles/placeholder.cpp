@@ -1,0 +1,1 @@
+namespace hcsl::scene::vehicles {}

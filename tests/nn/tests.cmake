@@ -1,0 +1,1 @@
+# nn tests (owned by the nn work)
