@@ -2,5 +2,15 @@ add_library(hcsl_optics STATIC
   stripe_codes.cpp
   white_projector.cpp
   camera.cpp
+  spectrum.cpp
+  spectral_selection.cpp
+  glass.cpp
+  grating.cpp
+  halogen.cpp
+  achromat.cpp
+  dmd.cpp
+  dove_prism.cpp
+  projector_design.cpp
+  projector.cpp
 )
-target_link_libraries(hcsl_optics PUBLIC hcsl_core TBB::tbb PRIVATE hcsl_warnings)
+target_link_libraries(hcsl_optics PUBLIC hcsl_core TBB::tbb PRIVATE fmt::fmt hcsl_warnings)
