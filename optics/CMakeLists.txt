@@ -12,5 +12,6 @@ add_library(hcsl_optics STATIC
   dove_prism.cpp
   projector_design.cpp
   projector.cpp
+  pattern_compiler.cpp
 )
 target_link_libraries(hcsl_optics PUBLIC hcsl_core TBB::tbb PRIVATE fmt::fmt hcsl_warnings)

@@ -1,0 +1,43 @@
+// The pattern compiler: stripe codes + a spectral selection -> DMD frames the LightCrafter 4500
+// displays (912 x 1140, diamond geometry), and the inverse, a DMD frame -> which stripes and
+// wavelengths it passes. A mirror is ON when its stripe's code is 1 and the selection passes the
+// first-order wavelength centred on it (8-bit frames: the selection's weight, quantised to 1/255).
+#pragma once
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "optics/projector.hpp"
+#include "optics/spectral_selection.hpp"
+
+namespace hcsl::optics {
+
+class PatternCompiler {
+ public:
+  // bits: 1 (binary frames) or 8 (duty-cycle frames for an arbitrary spectrum).
+  PatternCompiler(const ProjectorModel& model, const SpectralSelection& selection, int bits);
+
+  // One frame for one code (N entries, 0 or 1). Throws ValueError if the code length differs.
+  DmdFrame compile(const std::vector<std::uint8_t>& code) const;
+  void compile_into(const std::vector<std::uint8_t>& code, DmdFrame& frame) const;
+
+  int bits() const { return m_bits; }
+
+ private:
+  const ProjectorModel& m_model;
+  int m_bits;
+  std::vector<std::int32_t> m_stripe;  // per mirror, -1 = never ON
+  std::vector<float> m_pass;           // per mirror, the selection's weight
+};
+
+// What a frame passes, read back from the frame alone (the geometry of the model):
+// per stripe, whether any mirror is ON, and the first-order wavelength intervals of its
+// dispersion lines that are (at least half) ON, merged where adjacent.
+struct DecodedFrame {
+  std::vector<std::uint8_t> code;
+  std::vector<std::vector<std::pair<double, double>>> passbands_nm;  // per stripe
+};
+DecodedFrame decode_frame(const ProjectorModel& model, const DmdFrame& frame);
+
+}  // namespace hcsl::optics
