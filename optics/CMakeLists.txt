@@ -13,5 +13,8 @@ add_library(hcsl_optics STATIC
   projector_design.cpp
   projector.cpp
   pattern_compiler.cpp
+  design_metrics.cpp
+  design_sweep.cpp
+  pattern_file.cpp
 )
 target_link_libraries(hcsl_optics PUBLIC hcsl_core TBB::tbb PRIVATE fmt::fmt hcsl_warnings)

@@ -17,20 +17,29 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 // Nodes and weights of the semicircle density (2 / pi) sqrt(1 - t^2) on [-1, 1]
-// (Gauss-Chebyshev of the second kind, 8 nodes: exact for polynomials to degree 15). The 1-D
-// projection of a uniform disc is this density, so a defocus disc of radius R blurs f into
-// sum_i c_i f(x - R t_i).
+// (Gauss-Chebyshev of the second kind: t_i = cos(i pi / (n + 1)), c_i = 2 / (n + 1) sin^2). The
+// 1-D projection of a uniform disc is this density, so a defocus disc of radius R blurs f into
+// sum_i c_i f(x - R t_i). The nodes must be denser than the features of f (else the discrete
+// kernel leaves ripples): tables of n = 8 .. 256 nodes, the smallest that suffices is used.
 struct DiscQuadrature {
-  std::array<double, 8> t{}, c{};
-  DiscQuadrature() {
-    for (int i = 1; i <= 8; ++i) {
-      const double a = i * kPi / 9.0;
-      t[static_cast<std::size_t>(i - 1)] = std::cos(a);
-      c[static_cast<std::size_t>(i - 1)] = 2.0 / 9.0 * std::sin(a) * std::sin(a);
+  std::vector<double> t, c;
+  explicit DiscQuadrature(int n) {
+    for (int i = 1; i <= n; ++i) {
+      const double a = i * kPi / (n + 1);
+      t.push_back(std::cos(a));
+      c.push_back(2.0 / (n + 1) * std::sin(a) * std::sin(a));
     }
   }
 };
-const DiscQuadrature kDisc;
+const std::array<DiscQuadrature, 6> kDiscTables = {DiscQuadrature(8),  DiscQuadrature(16), DiscQuadrature(32),
+                                                   DiscQuadrature(64), DiscQuadrature(128), DiscQuadrature(256)};
+// Node spacing is about pi R / (n + 1); ask for at most half the smoothing width.
+const DiscQuadrature& disc_for(double radius, double smoothing) {
+  for (const auto& q : kDiscTables)
+    if (kPi * radius / static_cast<double>(q.t.size() + 1) <= 0.5 * smoothing) return q;
+  return kDiscTables.back();
+}
+
 
 // Cumulative of the diamond's profile w(x) = 2 (h - |x|) on [-h, h] (area 2 h^2).
 double diamond_cumulative(double x, double h) {
@@ -50,9 +59,11 @@ double rect_through_diamond(double offset_um, double w, double h) {
 
 double mirror_line_response(double offset_um, double w, double b, double h) {
   if (b < 1e-9) return rect_through_diamond(offset_um, w, h);
+  // The sharpest feature of the slit image seen through a mirror is its edge ramp (2 h wide).
+  const DiscQuadrature& disc = disc_for(0.5 * b, 2.0 * h);
   double q = 0.0;
-  for (std::size_t i = 0; i < kDisc.t.size(); ++i)
-    q += kDisc.c[i] * rect_through_diamond(offset_um - 0.5 * b * kDisc.t[i], w, h);
+  for (std::size_t i = 0; i < disc.t.size(); ++i)
+    q += disc.c[i] * rect_through_diamond(offset_um - 0.5 * b * disc.t[i], w, h);
   return q;
 }
 
@@ -252,11 +263,12 @@ StripeRadiance ProjectorModel::project(const DmdFrame& frame) const {
     // sum_i c_i tri(R t_i / H - j) of its light into stripe s' + j (tri = autocorrelation of
     // two stripe-wide rects / H); what falls past the outer stripes leaves the stripe set.
     const double radius_um = 0.5 * m_blur_um[kk];
+    const DiscQuadrature& disc = disc_for(radius_um, stripe_height_um);
     const int reach = static_cast<int>(std::ceil(radius_um / stripe_height_um)) + 1;
     for (int j = -reach; j <= reach; ++j) {
       double share = 0.0;
-      for (std::size_t i = 0; i < kDisc.t.size(); ++i)
-        share += kDisc.c[i] * std::max(0.0, 1.0 - std::abs(radius_um * kDisc.t[i] / stripe_height_um - j));
+      for (std::size_t i = 0; i < disc.t.size(); ++i)
+        share += disc.c[i] * std::max(0.0, 1.0 - std::abs(radius_um * disc.t[i] / stripe_height_um - j));
       if (share <= 0.0) continue;
       for (int s = 0; s < m_stripes; ++s) {
         const int target = s + j;

@@ -15,7 +15,7 @@ hcsl_add_test_exe(test_core
   LIBS hcsl_core PNG::PNG)
 hcsl_add_test_exe(test_optics
   SOURCES optics/test_camera.cpp optics/test_stripe_codes.cpp optics/test_grating_halogen.cpp
-          optics/test_dmd_dove_achromat.cpp optics/test_projector.cpp
+          optics/test_dmd_dove_achromat.cpp optics/test_projector.cpp optics/test_design_sweep.cpp
   LIBS hcsl_optics TBB::tbb)
 hcsl_add_test_exe(test_scene
   SOURCES scene/test_bitmap_font.cpp scene/test_shapes.cpp scene/test_scene_file.cpp

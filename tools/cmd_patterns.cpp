@@ -1,10 +1,136 @@
-// hcsl patterns (under construction in this session; replaced by the real command).
+// hcsl patterns PATTERNS.json -o OUT: DMD frames (912 x 1140 PNG) for the LightCrafter 4500,
+// the frame list and the capture.json skeleton an acquisition fills in;
+// hcsl patterns PATTERNS.json --decode FRAME.png: what a frame passes, stripe by stripe.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "core/atomic_file.hpp"
+#include "core/capture.hpp"
+#include "core/errors.hpp"
+#include "core/image.hpp"
+#include "core/progress.hpp"
+#include "core/version.hpp"
+#include "optics/pattern_compiler.hpp"
+#include "optics/pattern_file.hpp"
 #include "tools/commands.hpp"
+#include "tools/global_scope.hpp"
 
 namespace hcsl::tools {
 
-void add_patterns_command(CLI::App& app, const GlobalOptions&) {
-  app.add_subcommand("patterns", "(under construction)");
+namespace {
+
+namespace fs = std::filesystem;
+
+struct PatternsArgs {
+  std::string file, out, decode;
+  bool overwrite = false;
+};
+
+Image to_image(const optics::DmdFrame& f) {
+  Image img(f.columns, f.rows);
+  for (std::size_t i = 0; i < f.value.size(); ++i) img.data[i] = std::round(f.value[i] * 255.0f);
+  return img;
+}
+
+optics::DmdFrame from_image(const Image& img) {
+  optics::DmdFrame f;
+  f.rows = img.height;
+  f.columns = img.width;
+  f.value.resize(img.data.size());
+  for (std::size_t i = 0; i < img.data.size(); ++i) f.value[i] = img.data[i] / 255.0f;
+  return f;
+}
+
+void run_decode(const PatternsArgs& args, const optics::PatternFile& pf) {
+  optics::ProjectorModel model(pf.design, pf.stripes);
+  int bits = 8;
+  Image img = read_png(args.decode, &bits);
+  if (bits != 8) throw ValueError(args.decode + ": expected an 8-bit DMD frame (as hcsl patterns writes)");
+  optics::DecodedFrame d = optics::decode_frame(model, from_image(img));
+  std::string code;
+  for (auto c : d.code) code += c ? '1' : '0';
+  std::printf("%s: code %s\n", args.decode.c_str(), code.c_str());
+  for (int s = 0; s < pf.stripes; ++s) {
+    const auto& bands = d.passbands_nm[static_cast<std::size_t>(s)];
+    if (bands.empty()) continue;
+    std::string text;
+    for (const auto& [a, b] : bands) text += fmt::format("{}{:.1f}-{:.1f}", text.empty() ? "" : ", ", a, b);
+    std::printf("  stripe %3d: %s nm\n", s, text.c_str());
+  }
+}
+
+void run_patterns(const PatternsArgs& args, const GlobalOptions& global) {
+  GlobalScope scope(global);
+  optics::PatternFile pf = optics::load_pattern_file(args.file);
+  if (!args.decode.empty()) return run_decode(args, pf);
+  if (args.out.empty()) throw ValueError("hcsl patterns: give -o OUT (or --decode FRAME.png)");
+  optics::ProjectorModel model(pf.design, pf.stripes);
+  StagedDirectory out(args.out, args.overwrite);
+  fs::create_directories(out.staging() / "dmd");
+
+  Capture skeleton;
+  skeleton.geometry.volume_voxels = {pf.stripes, pf.stripes, pf.stripes};
+  skeleton.geometry.frame_width_px = pf.stripes;
+  skeleton.geometry.frame_height_px = pf.stripes;
+  std::string list = "# DMD frames in display order: file set pattern bits (hcsl patterns " +
+                     std::string(kVersion) + ", " + args.file + ")\n";
+  std::size_t total = 0;
+  for (const auto& s : pf.sets) total += s.set.codes.size();
+  Progress progress("dmd frames", static_cast<std::int64_t>(total));
+  double compile_s = 0.0;
+  optics::DmdFrame frame;
+  for (const auto& s : pf.sets) {
+    optics::PatternCompiler compiler(model, s.band, pf.bits);
+    PatternSet ps;
+    ps.name = s.set.name;
+    ps.stripes = pf.stripes;
+    ps.codes = s.set.codes;
+    auto [lo, hi] = s.band.envelope_nm();
+    ps.band_min_nm = lo;
+    ps.band_max_nm = hi;
+    ps.exposure_s = s.set.exposure_s;
+    skeleton.pattern_sets.push_back(ps);
+    for (std::size_t m = 0; m < s.set.codes.size(); ++m) {
+      auto t0 = std::chrono::steady_clock::now();
+      compiler.compile_into(s.set.codes[m], frame);
+      compile_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const std::string name = fmt::format("{}_{:04d}.png", s.set.name, m);
+      write_png(out.staging() / "dmd" / name, to_image(frame), 8);
+      list += fmt::format("dmd/{} {} {} {}\n", name, s.set.name, m, pf.bits);
+      skeleton.frames.push_back({"frames/" + name, s.set.name, static_cast<int>(m)});
+      progress.step();
+    }
+  }
+  write_text_file(out.staging() / "frames.txt", list);
+  write_capture_json(out.staging(), skeleton);
+  out.commit();
+  std::printf(
+      "%zu DMD frames (%d stripes, %d-bit, %d mirror lines per stripe) -> %s/dmd; frames.txt; capture.json "
+      "skeleton (camera frames go to frames/, fill in geometry and camera)\n",
+      total, pf.stripes, pf.bits, model.lines_per_stripe(), args.out.c_str());
+  log_info(fmt::format("compiling {:.3f} s ({:.2f} ms per frame)", compile_s, 1e3 * compile_s / std::max<std::size_t>(total, 1)));
+}
+
+}  // namespace
+
+void add_patterns_command(CLI::App& app, const GlobalOptions& global) {
+  auto args = std::make_shared<PatternsArgs>();
+  CLI::App* cmd = app.add_subcommand("patterns", "compile stripe codes and spectral bands into DMD frames");
+  cmd->footer(
+      "Writes OUT: dmd/<set>_<mmmm>.png (912 x 1140, 8-bit gray, 0/255 for binary frames, the\n"
+      "DLP4500's diamond layout), frames.txt (display order) and capture.json, the skeleton of the\n"
+      "capture an acquisition fills in (camera frames listed as frames/<set>_<mmmm>.png).\n"
+      "Example: hcsl patterns scenes/optics/red-cyan-patterns.json -o out/patterns\n"
+      "         hcsl patterns scenes/optics/red-cyan-patterns.json --decode out/patterns/dmd/red_0000.png");
+  cmd->add_option("patterns", args->file, "patterns file (JSON), e.g. scenes/optics/red-cyan-patterns.json")->required();
+  cmd->add_option("-o,--output", args->out, "output directory");
+  cmd->add_option("--decode", args->decode, "print which stripes and wavelengths this DMD frame passes");
+  cmd->add_flag("--overwrite", args->overwrite, "replace OUT if it exists");
+  cmd->callback([args, &global] { run_patterns(*args, global); });
 }
 
 }  // namespace hcsl::tools
