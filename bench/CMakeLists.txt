@@ -9,3 +9,8 @@ target_link_libraries(recon_noise_study PRIVATE hcsl_recon hcsl_twin hcsl_scene 
 set_target_properties(recon_noise_study PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/nn_bench.cmake)
+
+add_executable(optics_bench optics_bench.cpp)
+target_link_libraries(optics_bench PRIVATE hcsl_optics TBB::tbb hcsl_warnings)
+target_compile_definitions(optics_bench PRIVATE HCSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(optics_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
