@@ -33,6 +33,8 @@ hcsl_add_test_exe(test_recon
   SOURCES recon/test_problem.cpp recon/test_solvers.cpp recon/test_exact_lp.cpp recon/test_tv.cpp
           recon/test_evaluate.cpp recon/test_figures.cpp
   LIBS hcsl_recon hcsl_twin TBB::tbb)
+add_test(NAME cli.optics
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_optics.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.reconstruct
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_reconstruct.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
 
