@@ -57,6 +57,21 @@ DmdFrame PatternCompiler::compile(const std::vector<std::uint8_t>& code) const {
   return frame;
 }
 
+double lit_stripe_photon_irradiance_per_s_mm2(const ProjectorModel& model, const SpectralSelection& band) {
+  PatternCompiler compiler(model, band, band.binary() ? 1 : 8);
+  StripeRadiance L = model.project(compiler.compile(std::vector<std::uint8_t>(static_cast<std::size_t>(model.stripes()), 1)));
+  std::vector<double> photons = to_photons_per_s_nm(L.grid, L.w_per_nm);
+  double per_stripe = 0.0;
+  for (int s = 0; s < L.stripes; ++s) {
+    std::vector<double> row(photons.begin() + static_cast<std::ptrdiff_t>(s) * L.grid.count,
+                            photons.begin() + static_cast<std::ptrdiff_t>(s + 1) * L.grid.count);
+    per_stripe += integrate(L.grid, row);
+  }
+  per_stripe /= L.stripes;
+  const auto& d = model.design();
+  return per_stripe / (d.field_width_mm / model.stripes() * d.stripe_length_mm);
+}
+
 DecodedFrame decode_frame(const ProjectorModel& model, const DmdFrame& frame) {
   const Dmd& dmd = model.design().dmd;
   if (frame.rows != dmd.rows || frame.columns != dmd.columns)

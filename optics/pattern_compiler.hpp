@@ -40,4 +40,10 @@ struct DecodedFrame {
 };
 DecodedFrame decode_frame(const ProjectorModel& model, const DmdFrame& frame);
 
+// The photon irradiance of a lit stripe on the scene, photons / (s mm^2), for a band: every
+// stripe ON with that band, integrated over wavelength, averaged over the stripes, over the
+// stripe's area (field_width_mm / N x stripe_length_mm). The aligned twin's stripes are ideal
+// (no crosstalk), so it takes this mean; docs/optics.md states what that leaves out.
+double lit_stripe_photon_irradiance_per_s_mm2(const ProjectorModel& model, const SpectralSelection& band);
+
 }  // namespace hcsl::optics

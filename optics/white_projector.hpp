@@ -15,6 +15,11 @@ struct PatternSetSpec {
   std::string name = "white";
   StripeCodes codes;  // M x N
   double exposure_s = 0.01;
+  // Set by the full projector model (projector.design): this set's stripe irradiance, and its
+  // band's envelope for the capture. 0 = the projector's stripe_irradiance, full band.
+  double stripe_irradiance_photons_per_s_mm2 = 0.0;
+  double band_min_nm = 0.0;
+  double band_max_nm = 0.0;
 };
 
 struct WhiteProjector {

@@ -1,5 +1,10 @@
 #include "scene/scene_file.hpp"
 
+#include <tuple>
+
+#include "optics/pattern_compiler.hpp"
+#include "optics/projector_design.hpp"
+
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "core/errors.hpp"
@@ -25,6 +30,28 @@ double estimate_simulation_bytes(const std::array<int, 3>& voxels, int materials
 }
 
 namespace {
+
+// "projector": {"design": "../optics/thesis-projector.json", ...} puts the full projector model
+// behind the white projector: each set's "band" is compiled to DMD frames and projected, and the
+// set's stripe irradiance comes from the physics instead of stripe_irradiance_photons_per_s_mm2.
+void apply_projector_design(const ConfigNode& node, const fs::path& base, optics::WhiteProjector& projector) {
+  auto sets = node.child("pattern_sets").elements();
+  if (!node.has("design")) {
+    for (const auto& s : sets)
+      if (s.has("band"))
+        s.fail_key("band", "a spectral band needs the full projector model: set projector.design to a "
+                           "projector file (e.g. ../optics/thesis-projector.json)");
+    return;
+  }
+  optics::ProjectorDesign design = optics::load_projector_file(base / node.string("design"));
+  optics::ProjectorModel model(design, projector.stripes);
+  for (std::size_t i = 0; i < sets.size(); ++i) {
+    optics::SpectralSelection band = optics::parse_spectral_selection(sets[i], "band", base.string());
+    auto& set = projector.pattern_sets[i];
+    set.stripe_irradiance_photons_per_s_mm2 = optics::lit_stripe_photon_irradiance_per_s_mm2(model, band);
+    std::tie(set.band_min_nm, set.band_max_nm) = band.envelope_nm();
+  }
+}
 
 MaterialGrid load_material(const ConfigNode& node, const Volume& volume, const fs::path& base,
                            int supersampling) {
@@ -107,6 +134,7 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
   fs::path base = path.parent_path();
   scene.projector = optics::parse_white_projector(root.child("projector"), base.string(),
                                                   scene.simulation.seed);
+  apply_projector_design(root.child("projector"), base, scene.projector);
   scene.camera = root.has("camera") ? optics::parse_camera(root.child("camera"))
                                     : optics::CameraModel{};
   if (overrides.noise) scene.camera.noise = *overrides.noise;

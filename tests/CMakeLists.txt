@@ -21,7 +21,7 @@ hcsl_add_test_exe(test_scene
   SOURCES scene/test_bitmap_font.cpp scene/test_shapes.cpp scene/test_scene_file.cpp
   LIBS hcsl_scene)
 hcsl_add_test_exe(test_twin
-  SOURCES twin/test_aligned.cpp
+  SOURCES twin/test_aligned.cpp twin/test_full_projector.cpp
   LIBS hcsl_twin TBB::tbb)
 
 # The command line, end to end: bad input gives one clear error and leaves nothing behind.

@@ -17,12 +17,24 @@ namespace hcsl::twin {
 
 namespace fs = std::filesystem;
 
-double dn_per_unit_scattering_depth(const scene::Scene& scene, double exposure_s) {
+namespace {
+double dn_per_depth(const scene::Scene& scene, double exposure_s, double irradiance_photons_per_s_mm2) {
   const auto& cam = scene.camera;
   double pixel_mm = scene.volume.voxel_size_mm / cam.binning;
-  double photons = scene.projector.stripe_irradiance_photons_per_s_mm2 / (4.0 * M_PI) *
-                   cam.collection_solid_angle_sr * pixel_mm * pixel_mm * exposure_s;
+  double photons = irradiance_photons_per_s_mm2 / (4.0 * M_PI) * cam.collection_solid_angle_sr *
+                   pixel_mm * pixel_mm * exposure_s;
   return cam.gain_dn_per_electron * cam.quantum_efficiency * photons;
+}
+}  // namespace
+
+double dn_per_unit_scattering_depth(const scene::Scene& scene, double exposure_s) {
+  return dn_per_depth(scene, exposure_s, scene.projector.stripe_irradiance_photons_per_s_mm2);
+}
+
+double dn_per_unit_scattering_depth(const scene::Scene& scene, const optics::PatternSetSpec& set) {
+  const double e = set.stripe_irradiance_photons_per_s_mm2 > 0.0 ? set.stripe_irradiance_photons_per_s_mm2
+                                                                 : scene.projector.stripe_irradiance_photons_per_s_mm2;
+  return dn_per_depth(scene, set.exposure_s, e);
 }
 
 namespace {
@@ -90,7 +102,9 @@ Capture capture_header(const scene::Scene& scene) {
     set.stripes = scene.projector.stripes;
     set.codes = spec.codes;
     set.exposure_s = spec.exposure_s;
-    set.dn_per_unit_scattering_depth = dn_per_unit_scattering_depth(scene, spec.exposure_s);
+    set.band_min_nm = spec.band_min_nm;
+    set.band_max_nm = spec.band_max_nm;
+    set.dn_per_unit_scattering_depth = dn_per_unit_scattering_depth(scene, spec);
     for (std::size_t m = 0; m < spec.codes.size(); ++m) {
       char name[128];
       std::snprintf(name, sizeof name, "frames/%s_%04zu.exr", spec.name.c_str(), m);
@@ -131,8 +145,7 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
   for (const auto& set : out.capture.pattern_sets)
     for (const auto& code : set.codes) {
       codes.push_back(code);
-      scale.push_back(dn_per_unit_scattering_depth(scene, set.exposure_s) /
-                      (noise ? scene.camera.gain_dn_per_electron : 1.0));
+      scale.push_back(set.dn_per_unit_scattering_depth / (noise ? scene.camera.gain_dn_per_electron : 1.0));
       exposure.push_back(set.exposure_s);
     }
   auto start = std::chrono::steady_clock::now();

@@ -26,6 +26,8 @@ struct SimulatedFrames {
 
 // Ideal DN per unit scattering depth for one pattern set: K eta E Omega A_px t / (4 pi).
 double dn_per_unit_scattering_depth(const scene::Scene& scene, double exposure_s);
+// The same for one pattern set (its own stripe irradiance when the full projector set it).
+double dn_per_unit_scattering_depth(const scene::Scene& scene, const optics::PatternSetSpec& set);
 
 // Runs the aligned integrator and the camera for every pattern of every set: the per-stripe
 // basis once, then every pattern of every set in one pass over it. Deterministic for a given

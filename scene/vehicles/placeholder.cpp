@@ -1,1 +1,1 @@
-namespace hcsl::scene::vehicles {}
+namespace hcsl::scene::vehicles {}  // build placeholder (lead)
