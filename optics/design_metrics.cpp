@@ -73,7 +73,6 @@ DesignReport evaluate_design(const ProjectorDesign& design) {
   int in_band = 0;
   s.second_order_min_nm = HUGE_VAL;
   s.second_order_max_nm = 0.0;
-  const double beam_mm = design.beam_diameter_mm();
   for (int k = 0; k < grid.count; ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);
     const double nm = grid.at(k);
@@ -92,7 +91,7 @@ DesignReport evaluate_design(const ProjectorDesign& design) {
     Diffraction d = diffract(g, nm, g.order);
     const double disp = d.evanescent ? 0.0 : linear_dispersion_nm_per_mm(g, nm, g.order, f_mm) * 1e-3;
     const double w = d.evanescent ? 0.0 : design.slit_width_um * f_ratio * std::cos(alpha) / std::cos(d.angle_rad);
-    const double b = design.achromat.blur_diameter_um(nm, beam_mm);
+    const double b = model.blur_diameter_um(k);
     blurs.push_back(b);
     const double thr = first_on ? t1 : 0.0;
     c.wavelength_nm.push_back(nm);

@@ -38,11 +38,7 @@ SweepSpec load_sweep(const std::filesystem::path& path) {
     ConfigNode values = params.child(key);
     if (!values.is_array() || values.json().empty())
       params.fail_key(key, "expected a non-empty list of values");
-    if (!spec.projector_document.contains(nlohmann::json::json_pointer("/" + [&] {
-          std::string p = key;
-          std::replace(p.begin(), p.end(), '.', '/');
-          return p;
-        }())))
+    if (!spec.projector_document.contains(key_path_pointer(key)))
       params.fail_key(key, "names no key of " + spec.projector_file.string() +
                                " (sweep parameters override keys the projector file sets)");
     spec.parameters.emplace_back(key, std::vector<nlohmann::json>(value.begin(), value.end()));
@@ -122,7 +118,10 @@ std::string sweep_summary(const SweepSpec& spec, const SweepResult& result, std:
     const std::size_t i = result.ranking[r];
     const auto& s = result.reports[i].summary;
     std::string params;
-    for (const auto& [k, v] : result.designs[i]) params += (params.empty() ? "" : " ") + k + "=" + value_text(v);
+    for (const auto& [k, v] : result.designs[i]) {
+      if (!params.empty()) params += ' ';
+      params.append(k).append("=").append(value_text(v));
+    }
     out += fmt::format("{:>4}  {:>6}  {:>4}  {:>7}  {:>13.3f}  {:>8.1f}  {:>15.3f}  {:>7}  {}\n", r + 1, i,
                        s.goal_fits ? "yes" : "no", std::isfinite(s.goal_span_mm) ? fmt::format("{:.2f}", s.goal_span_mm) : "evan.",
                        s.resolution_median_nm, s.spectral_channels, s.throughput_mean, s.stripes, params);
@@ -132,7 +131,7 @@ std::string sweep_summary(const SweepSpec& spec, const SweepResult& result, std:
 
 void write_sweep_tables(const SweepSpec& spec, const SweepResult& result, const std::filesystem::path& dir) {
   std::string designs = "design";
-  for (const auto& p : spec.parameters) designs += "," + p.first;
+  for (const auto& p : spec.parameters) designs.append(",").append(p.first);
   designs +=
       ",goal_fits,goal_span_mm,dmd_axis_mm,band_on_dmd_min_nm,band_on_dmd_max_nm,nm_per_column_pitch,"
       "nm_per_row_pitch,slit_limited_nm,blur_limited_max_nm,resolution_median_nm,resolution_max_nm,"
@@ -158,7 +157,7 @@ void write_sweep_tables(const SweepSpec& spec, const SweepResult& result, const 
     designs += std::to_string(i);
     nlohmann::json params = nlohmann::json::object();
     for (const auto& [k, v] : result.designs[i]) {
-      designs += "," + value_text(v);
+      designs.append(",").append(value_text(v));
       params[k] = v;
     }
     designs += fmt::format(",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.goal_fits ? 1 : 0,

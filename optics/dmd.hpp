@@ -19,6 +19,9 @@ struct Dmd {
   // Which array axis carries wavelength: "columns" (along x, 912 columns, 9.85 mm) or
   // "rows" (along y, 1140 rows, 6.16 mm). The other axis is the slit (stripe) axis.
   std::string dispersion_axis = "columns";
+  // Tilt of the array out of the achromat's focal plane about the hinge (y) axis, deg: a mirror
+  // at x (from the centre) sits x sin(tilt) out of focus. 0 = the array is the focal plane.
+  double array_tilt_deg = 0.0;
 
   double line_spacing_um() const;   // p / sqrt 2
   double column_pitch_um() const;   // sqrt 2 p (one column to the next, same row)

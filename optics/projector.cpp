@@ -107,7 +107,7 @@ ProjectorModel::ProjectorModel(const ProjectorDesign& design, int stripes)
     throw ValueError(fmt::format(
         "{}: {} stripes need at least {} mirror lines along the DMD's slit axis; the slit image "
         "({:.3g} mm high on the DMD) covers {}",
-        m_design.name, stripes, stripes, m_slit_image_height_um * 1e-3, lit));
+        m_design.label(), stripes, stripes, m_slit_image_height_um * 1e-3, lit));
   m_lines_per_stripe = lit / stripes;
   m_first_line = first_lit + (lit - stripes * m_lines_per_stripe) / 2;
   build_wavelength_tables();
@@ -123,7 +123,7 @@ void ProjectorModel::build_wavelength_tables() {
     Diffraction r = diffract(g, nm, m);
     if (r.evanescent)
       throw ValueError(fmt::format("{}: order {} of {:g} grooves/mm is evanescent at {} = {:g} nm",
-                                   d.name, m, g.grooves_per_mm, what, nm));
+                                   d.label(), m, g.grooves_per_mm, what, nm));
     return r.angle_rad;
   };
   m_center_angle = d.center_wavelength_nm > 0.0
@@ -135,7 +135,6 @@ void ProjectorModel::build_wavelength_tables() {
   const double na = d.accepted_numerical_aperture();
   const double etendue_m2_sr = slit_area_m2 * kPi * na * na;
   const double f_ratio = d.achromat.focal_length_mm / d.collimator_focal_length_mm;
-  const double beam_mm = d.beam_diameter_mm();
 
   const std::size_t n = static_cast<std::size_t>(d.grid.count);
   m_slit_power.assign(n, 0.0);
@@ -157,7 +156,6 @@ void ProjectorModel::build_wavelength_tables() {
                           d.dmd.window_transmission * d.dmd.window_transmission *
                           d.dmd.mirror_reflectivity * d.dmd.diffraction_efficiency *
                           d.lens2_transmission * dove * d.cylindrical_transmission * filter;
-    m_blur_um[k] = d.achromat.blur_diameter_um(nm, beam_mm);
     for (int order : {m, 2 * m}) {
       Diffraction r = diffract(g, nm, order);
       if (r.evanescent) continue;
@@ -166,7 +164,9 @@ void ProjectorModel::build_wavelength_tables() {
       const double eta = efficiency(g, nm, order);
       const double position_mm = f_mm * std::tan(turn);
       const double slit_image_width_um = d.slit_width_um * f_ratio * std::cos(alpha) / std::cos(r.angle_rad);
-      auto weights = line_weights(position_mm * 1e3, slit_image_width_um, m_blur_um[k]);
+      const double blur_um = defocus_blur_um(nm, position_mm);
+      if (order == m) m_blur_um[k] = blur_um;  // the return pass' spatial blur uses the first order's
+      auto weights = line_weights(position_mm * 1e3, slit_image_width_um, blur_um);
       if (order == m) {
         m_throughput1[k] = common * eta * eta;
         m_position1[k] = position_mm;
@@ -178,6 +178,23 @@ void ProjectorModel::build_wavelength_tables() {
       }
     }
   }
+}
+
+double ProjectorModel::defocus_blur_um(double wavelength_nm, double position_mm) const {
+  const auto& d = m_design;
+  double defocus_um = d.achromat.focal_shift_um(wavelength_nm);
+  const double tilt = std::sin(d.dmd.array_tilt_deg * kPi / 180.0);
+  if (tilt != 0.0) {
+    if (d.dmd.dispersion_axis == "columns") {
+      defocus_um += position_mm * 1e3 * tilt;  // the array's x axis carries wavelength
+    } else {
+      // x is the slit axis: the defocus varies from stripe to stripe; the model (per
+      // wavelength) takes its rms over the lit slit image, added in quadrature.
+      const double half_um = 0.5 * std::min(m_slit_image_height_um, d.dmd.width_um());
+      defocus_um = std::hypot(defocus_um, half_um * tilt / std::sqrt(3.0));
+    }
+  }
+  return std::abs(defocus_um) * d.beam_diameter_mm() / d.achromat.focal_length_mm;
 }
 
 std::vector<ProjectorModel::LineWeight> ProjectorModel::line_weights(double u_um, double w_um,

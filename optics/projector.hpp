@@ -58,6 +58,9 @@ class ProjectorModel {
   const std::vector<double>& throughput(int order) const { return order == 2 ? m_throughput2 : m_throughput1; }
   double position_mm(int order, int k) const { return (order == 2 ? m_position2 : m_position1)[static_cast<std::size_t>(k)]; }
   double center_angle_rad() const { return m_center_angle; }
+  // Defocus blur diameter on the DMD for the first order (chromatic focal shift, plus the array
+  // tilt's x sin(tilt) where the light lands), um.
+  double blur_diameter_um(int k) const { return m_blur_um[static_cast<std::size_t>(k)]; }
 
   // Stripe of a mirror (-1 when the mirror is outside every stripe or not under the slit image).
   int stripe_of(int row, int column) const;
@@ -77,6 +80,7 @@ class ProjectorModel {
     double weight;  // q_l(x_line - u(l)) / h_img, 1 / um * um = dimensionless per line
   };
   void build_wavelength_tables();
+  double defocus_blur_um(double wavelength_nm, double position_mm) const;
   std::vector<LineWeight> line_weights(double position_um, double slit_image_width_um,
                                        double blur_um) const;
 

@@ -13,23 +13,21 @@ double ProjectorDesign::accepted_numerical_aperture() const {
   return std::min(source_numerical_aperture, 0.5 * collimator_diameter_mm / collimator_focal_length_mm);
 }
 
+std::string ProjectorDesign::label() const {
+  return source_file.empty() ? name : source_file + " (" + name + ")";
+}
+
 double ProjectorDesign::beam_diameter_mm() const {
   return 2.0 * collimator_focal_length_mm * accepted_numerical_aperture();
 }
 
-namespace {
-
-nlohmann::json::json_pointer pointer_of(const std::string& key_path) {
-  std::string p;
-  std::size_t start = 0;
-  while (start <= key_path.size()) {
-    std::size_t dot = key_path.find('.', start);
-    if (dot == std::string::npos) dot = key_path.size();
-    p += "/" + key_path.substr(start, dot - start);
-    start = dot + 1;
-  }
+nlohmann::json::json_pointer key_path_pointer(const std::string& key_path) {
+  std::string p = "/" + key_path;
+  std::replace(p.begin(), p.end(), '.', '/');
   return nlohmann::json::json_pointer(p);
 }
+
+namespace {
 
 SampledSpectrum optional_table(const ConfigNode& node, const std::string& key,
                                const std::string& base_dir) {
@@ -39,6 +37,7 @@ SampledSpectrum optional_table(const ConfigNode& node, const std::string& key,
 
 ProjectorDesign parse(const ConfigNode& root, const std::string& base_dir) {
   ProjectorDesign d;
+  d.source_file = root.file_name();
   d.name = root.string("name", "projector");
   if (auto s = root.optional_child("source")) {
     s->choice("type", {"halogen"}, "halogen");
@@ -95,6 +94,7 @@ ProjectorDesign parse(const ConfigNode& root, const std::string& base_dir) {
     d.dmd.mirror_reflectivity = m->number_in("mirror_reflectivity", 0.0, 1.0, 0.89);
     d.dmd.diffraction_efficiency = m->number_in("diffraction_efficiency", 0.0, 1.0, 0.86);
     d.dmd.dispersion_axis = m->choice("dispersion_axis", {"columns", "rows"}, "columns");
+    d.dmd.array_tilt_deg = m->number_in("array_tilt_deg", -45.0, 45.0, 0.0);
     d.center_wavelength_nm = m->number_in("center_wavelength_nm", 0.0, 5000.0, 0.0);
   }
   if (auto l = root.optional_child("lens2")) d.lens2_transmission = l->number_in("transmission", 0.0, 1.0, 0.98);
@@ -137,12 +137,13 @@ ProjectorDesign parse_projector(const nlohmann::json& document, const std::strin
   nlohmann::json doc = document;
   std::string label;
   for (const auto& [path, value] : overrides) {
-    auto ptr = pointer_of(path);
+    auto ptr = key_path_pointer(path);
     if (!doc.contains(ptr))
       throw ValueError(file_name + ": the sweep parameter '" + path +
                        "' names no key of the projector file (write the key into the file first)");
     doc[ptr] = value;
-    label += (label.empty() ? "" : ", ") + path + "=" + value.dump();
+    if (!label.empty()) label += ", ";
+    label.append(path).append("=").append(value.dump());
   }
   ConfigNode root = ConfigNode::parse(doc.dump(2), file_name + " [" + label + "]");
   return parse(root, base_dir);

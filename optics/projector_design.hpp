@@ -22,6 +22,7 @@ namespace hcsl::optics {
 
 struct ProjectorDesign {
   std::string name = "projector";
+  std::string source_file;  // the projector file (with any sweep overrides), for messages
   HalogenSource source;
   double source_numerical_aperture = 0.22;  // of the light delivered to the slit (fiber NA)
   double slit_width_um = 50.0;
@@ -49,10 +50,15 @@ struct ProjectorDesign {
   double accepted_numerical_aperture() const;
   // Diameter of the collimated beam (sets the achromat's defocus blur), mm.
   double beam_diameter_mm() const;
+  // "FILE (name)" for messages.
+  std::string label() const;
 };
 
 // Key-path overrides: {"grating.grooves_per_mm", 600} sets that member before parsing.
 using DesignOverrides = std::vector<std::pair<std::string, nlohmann::json>>;
+
+// "grating.grooves_per_mm" -> the JSON pointer /grating/grooves_per_mm.
+nlohmann::json::json_pointer key_path_pointer(const std::string& key_path);
 
 // Reads a projector file. Every key is checked (unknown keys are errors with did-you-mean);
 // overrides must name keys that exist in the file. `label` describes the overrides in errors.

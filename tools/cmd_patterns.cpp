@@ -1,7 +1,10 @@
 // hcsl patterns PATTERNS.json -o OUT: DMD frames (912 x 1140 PNG) for the LightCrafter 4500,
 // the frame list and the capture.json skeleton an acquisition fills in;
 // hcsl patterns PATTERNS.json --decode FRAME.png: what a frame passes, stripe by stripe.
+#include <tbb/parallel_for.h>
+
 #include <chrono>
+#include <tuple>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -78,33 +81,41 @@ void run_patterns(const PatternsArgs& args, const GlobalOptions& global) {
   skeleton.geometry.frame_height_px = pf.stripes;
   std::string list = "# DMD frames in display order: file set pattern bits (hcsl patterns " +
                      std::string(kVersion) + ", " + args.file + ")\n";
-  std::size_t total = 0;
-  for (const auto& s : pf.sets) total += s.set.codes.size();
-  Progress progress("dmd frames", static_cast<std::int64_t>(total));
-  double compile_s = 0.0;
-  optics::DmdFrame frame;
-  for (const auto& s : pf.sets) {
-    optics::PatternCompiler compiler(model, s.band, pf.bits);
+  // Compilers per set (the per-mirror lookup is built once), then every frame in parallel:
+  // PNG encoding, not compiling, is most of the time.
+  std::vector<std::unique_ptr<optics::PatternCompiler>> compilers;
+  struct Job {
+    std::size_t set, pattern;
+    std::string name;
+  };
+  std::vector<Job> jobs;
+  for (std::size_t i = 0; i < pf.sets.size(); ++i) {
+    const auto& s = pf.sets[i];
+    compilers.push_back(std::make_unique<optics::PatternCompiler>(model, s.band, pf.bits));
     PatternSet ps;
     ps.name = s.set.name;
     ps.stripes = pf.stripes;
     ps.codes = s.set.codes;
-    auto [lo, hi] = s.band.envelope_nm();
-    ps.band_min_nm = lo;
-    ps.band_max_nm = hi;
+    std::tie(ps.band_min_nm, ps.band_max_nm) = s.band.envelope_nm();
     ps.exposure_s = s.set.exposure_s;
     skeleton.pattern_sets.push_back(ps);
     for (std::size_t m = 0; m < s.set.codes.size(); ++m) {
-      auto t0 = std::chrono::steady_clock::now();
-      compiler.compile_into(s.set.codes[m], frame);
-      compile_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const std::string name = fmt::format("{}_{:04d}.png", s.set.name, m);
-      write_png(out.staging() / "dmd" / name, to_image(frame), 8);
-      list += fmt::format("dmd/{} {} {} {}\n", name, s.set.name, m, pf.bits);
-      skeleton.frames.push_back({"frames/" + name, s.set.name, static_cast<int>(m)});
-      progress.step();
+      jobs.push_back({i, m, fmt::format("{}_{:04d}.png", s.set.name, m)});
+      list += fmt::format("dmd/{} {} {} {}\n", jobs.back().name, s.set.name, m, pf.bits);
+      skeleton.frames.push_back({"frames/" + jobs.back().name, s.set.name, static_cast<int>(m)});
     }
   }
+  Progress progress("dmd frames", static_cast<std::int64_t>(jobs.size()));
+  const auto start = std::chrono::steady_clock::now();
+  tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t j) {
+    const Job& job = jobs[j];
+    optics::DmdFrame frame = compilers[job.set]->compile(pf.sets[job.set].set.codes[job.pattern]);
+    write_png(out.staging() / "dmd" / job.name, to_image(frame), 8);
+    progress.step();
+  });
+  progress.finish();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const std::size_t total = jobs.size();
   write_text_file(out.staging() / "frames.txt", list);
   write_capture_json(out.staging(), skeleton);
   out.commit();
@@ -112,7 +123,8 @@ void run_patterns(const PatternsArgs& args, const GlobalOptions& global) {
       "%zu DMD frames (%d stripes, %d-bit, %d mirror lines per stripe) -> %s/dmd; frames.txt; capture.json "
       "skeleton (camera frames go to frames/, fill in geometry and camera)\n",
       total, pf.stripes, pf.bits, model.lines_per_stripe(), args.out.c_str());
-  log_info(fmt::format("compiling {:.3f} s ({:.2f} ms per frame)", compile_s, 1e3 * compile_s / std::max<std::size_t>(total, 1)));
+  log_info(fmt::format("compiling and writing {:.3f} s ({:.2f} ms per frame)", seconds,
+                       1e3 * seconds / static_cast<double>(std::max<std::size_t>(total, 1))));
 }
 
 }  // namespace

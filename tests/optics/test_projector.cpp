@@ -196,3 +196,23 @@ TEST_CASE("projector: too many stripes for the slit image is a clear error") {
   ProjectorModel one(d, 1);  // N = 1: one stripe over the whole slit image
   CHECK(one.project(one.white_frame()).total_power_w() > 0.0);
 }
+
+TEST_CASE("projector: a tilted DMD adds the defocus x sin(tilt) where the light lands") {
+  ProjectorDesign d = thesis_design();
+  d.achromat.chromatic_model = "ideal";
+  d.dmd.array_tilt_deg = 12.0;
+  ProjectorModel model(d, 16);
+  const double s = std::sin(12.0 * 3.14159265358979323846 / 180.0);
+  for (double nm : {420.0, 575.0, 740.0}) {
+    const int k = index_of(model.grid(), nm);
+    const double expected = std::abs(model.position_mm(1, k)) * 1e3 * s * d.beam_diameter_mm() / d.achromat.focal_length_mm;
+    CHECK(model.blur_diameter_um(k) == doctest::Approx(expected).epsilon(1e-9));
+  }
+  // Across the 9.85 mm axis that is about +/- 1 mm out of focus (optics-facts.md).
+  CHECK(0.5 * d.dmd.width_um() * s * 1e-3 == doctest::Approx(1.02).epsilon(0.01));
+  // Stripes spread into their neighbours more at the ends than at the centre.
+  ProjectorDesign flat = d;
+  flat.dmd.array_tilt_deg = 0.0;
+  ProjectorModel focused(flat, 16);
+  CHECK(focused.blur_diameter_um(index_of(focused.grid(), 740.0)) == 0.0);
+}
