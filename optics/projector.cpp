@@ -147,9 +147,9 @@ void ProjectorModel::build_wavelength_tables() {
   m_weights2.assign(n, {});
   for (std::size_t k = 0; k < n; ++k) {
     const double nm = d.grid.at(static_cast<int>(k));
-    m_slit_power[k] = halogen_radiance_w_per_m2_sr_nm(d.source, nm) * etendue_m2_sr;
+    m_slit_power[k] = d.source_radiance_w_per_m2_sr_nm(nm) * etendue_m2_sr;
     const double dove = dove_transmission(d.dove_prism, nm).unpolarized();
-    const double filter = (d.order_sorting_filter_nm > 0.0 && nm < d.order_sorting_filter_nm) ? 0.0 : 1.0;
+    const double filter = d.filter_transmission_at(nm);
     // Every stage but the DMD fill factor (carried by the mirror profile); two passes through
     // the grating, the achromat and the DMD window.
     const double common = d.collimator_transmission * d.achromat.transmission * d.achromat.transmission *

@@ -13,6 +13,16 @@ double ProjectorDesign::accepted_numerical_aperture() const {
   return std::min(source_numerical_aperture, 0.5 * collimator_diameter_mm / collimator_focal_length_mm);
 }
 
+double ProjectorDesign::source_radiance_w_per_m2_sr_nm(double nm) const {
+  if (!measured_source_radiance.empty()) return std::max(0.0, measured_source_radiance.at(nm));
+  return halogen_radiance_w_per_m2_sr_nm(source, nm);
+}
+
+double ProjectorDesign::filter_transmission_at(double nm) const {
+  if (order_sorting_filter_nm > 0.0 && nm < order_sorting_filter_nm) return 0.0;
+  return filter_transmission.empty() ? 1.0 : std::clamp(filter_transmission.at(nm), 0.0, 1.0);
+}
+
 std::string ProjectorDesign::label() const {
   return source_file.empty() ? name : source_file + " (" + name + ")";
 }
@@ -40,7 +50,11 @@ ProjectorDesign parse(const ConfigNode& root, const std::string& base_dir) {
   d.source_file = root.file_name();
   d.name = root.string("name", "projector");
   if (auto s = root.optional_child("source")) {
-    s->choice("type", {"halogen"}, "halogen");
+    if (s->choice("type", {"halogen", "table"}, "halogen") == "table") {
+      d.measured_source_radiance = optional_table(*s, "radiance_csv", base_dir);
+      if (d.measured_source_radiance.empty())
+        s->fail_key("type", "\"table\" needs radiance_csv (wavelength_nm, W / (m^2 sr nm))");
+    }
     d.source.filament_temperature_k = s->number_in("filament_temperature_k", 1000.0, 3700.0, 3000.0);
     d.source.recycling_factor = s->number_in("recycling_factor", 0.0, 0.99, 0.5);
     d.source.quartz_envelope = s->boolean("quartz_envelope", true);
@@ -109,6 +123,7 @@ ProjectorDesign parse(const ConfigNode& root, const std::string& base_dir) {
     d.field_width_mm = c->number_in("field_width_mm", 1e-3, 1e5, 50.0);
   }
   d.order_sorting_filter_nm = root.number_in("order_sorting_filter_nm", 0.0, 5000.0, 0.0);
+  d.filter_transmission = optional_table(root, "filter_csv", base_dir);
   if (auto w = root.optional_child("wavelengths")) {
     double lo = w->number_in("min_nm", 100.0, 5000.0, 340.0);
     double hi = w->number_in("max_nm", 100.0, 5000.0, 800.0);

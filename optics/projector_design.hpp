@@ -24,6 +24,8 @@ struct ProjectorDesign {
   std::string name = "projector";
   std::string source_file;  // the projector file (with any sweep overrides), for messages
   HalogenSource source;
+  // source.type "table": a measured spectral radiance (W / (m^2 sr nm)) replaces the lamp model.
+  SampledSpectrum measured_source_radiance;
   double source_numerical_aperture = 0.22;  // of the light delivered to the slit (fiber NA)
   double slit_width_um = 50.0;
   double slit_height_mm = 3.0;
@@ -41,6 +43,7 @@ struct ProjectorDesign {
   double stripe_length_mm = 50.0;  // stripe length at the scene (the cylindrical lens' spread)
   double field_width_mm = 50.0;    // width across all stripes at the scene
   double order_sorting_filter_nm = 0.0;  // long-pass cut-on (0 = none): removes second order
+  SampledSpectrum filter_transmission;   // optional measured filter in the beam (0-1)
   // The wavelengths the model samples (must include second-order light to track it).
   WavelengthGrid grid = WavelengthGrid::covering(340.0, 800.0, 1.0);
   double band_min_nm = 400.0;  // the band the design is meant to put on the DMD
@@ -50,6 +53,10 @@ struct ProjectorDesign {
   double accepted_numerical_aperture() const;
   // Diameter of the collimated beam (sets the achromat's defocus blur), mm.
   double beam_diameter_mm() const;
+  // Spectral radiance at the slit, W / (m^2 sr nm): the measured table, or the lamp model.
+  double source_radiance_w_per_m2_sr_nm(double wavelength_nm) const;
+  // Transmission of the filters (ideal long-pass cut-on x measured table), in [0, 1].
+  double filter_transmission_at(double wavelength_nm) const;
   // "FILE (name)" for messages.
   std::string label() const;
 };

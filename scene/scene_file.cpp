@@ -44,6 +44,14 @@ void apply_projector_design(const ConfigNode& node, const fs::path& base, optics
     return;
   }
   optics::ProjectorDesign design = optics::load_projector_file(base / node.string("design"));
+  // The Dove prism turns the stripes by twice its angle; the aligned integrator needs them
+  // across the volume's x axis in the canonical order (rotation 0 or 180 deg).
+  // T(theta)[0][0] = cos(2 theta) = 1: x is kept (90 deg would keep the direction but reverse
+  // the stripe order).
+  if (design.dove_prism.enabled && optics::dove_image_transform(design.dove_prism.rotation_deg)[0][0] < 1.0 - 1e-12)
+    node.fail_key("design", design.label() + ": dove_prism.rotation_deg = " +
+                                std::to_string(design.dove_prism.rotation_deg) +
+                                " turns the stripes; the aligned integrator needs them across x (rotation 0 or 180)");
   optics::ProjectorModel model(design, projector.stripes);
   for (std::size_t i = 0; i < sets.size(); ++i) {
     optics::SpectralSelection band = optics::parse_spectral_selection(sets[i], "band", base.string());

@@ -1,6 +1,7 @@
 #include "scene/vehicles/dataset_options.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include "core/errors.hpp"
 #include "core/version.hpp"
@@ -43,7 +44,9 @@ void require(bool ok, const std::string& message) {
   if (!ok) throw ValueError(message);
 }
 std::string num(double v) {
-  std::string s = std::to_string(v);
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.2f", v);
+  std::string s = buffer;
   while (s.size() > 1 && s.back() == '0') s.pop_back();
   if (!s.empty() && s.back() == '.') s.pop_back();
   return s;

@@ -3,9 +3,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <vector>
 
 #include "core/atomic_file.hpp"
@@ -25,7 +27,8 @@ std::string image_relative_path(int class_index, int index, int digits) {
 }
 
 DatasetSummary write_vehicle_dataset(const DatasetOptions& options, const std::filesystem::path& out_dir,
-                                     bool overwrite) {
+                                     bool overwrite, const std::filesystem::path& preview,
+                                     int preview_columns) {
   const auto start = std::chrono::steady_clock::now();
   const DatasetOptions o = resolve(options);
   validate(o);
@@ -46,6 +49,22 @@ DatasetSummary write_vehicle_dataset(const DatasetOptions& options, const std::f
     std::filesystem::create_directory(staged.staging() / class_name(vehicle_class(c)));
 
   std::vector<nlohmann::json> meta(items.size());
+  // Contact sheet: which items go where (row = class, column = slot).
+  const int pw = image_width_px(o), ph = image_height_px(o);
+  const int columns = preview_columns > 0 ? preview_columns : (pw <= 128 ? 8 : 4);
+  std::map<std::size_t, std::pair<int, int>> sheet_slot;
+  if (!preview.empty()) {
+    std::size_t first = 0;
+    for (int c = 0; c < kVehicleClassCount; ++c) {
+      const int n = o.counts[static_cast<std::size_t>(c)];
+      const int shown = std::min(n, columns);
+      for (int k = 0; k < shown; ++k)
+        sheet_slot[first + static_cast<std::size_t>(static_cast<long>(k) * n / shown)] = {c, k};
+      first += static_cast<std::size_t>(n);
+    }
+  }
+  Image sheet(columns * (pw + 1) - 1, kVehicleClassCount * (ph + 1) - 1,
+              static_cast<float>(renderer.value_zero()));
   const auto render_start = std::chrono::steady_clock::now();
   {
     Progress progress(std::string("rendering ") + kind_name(o.kind), static_cast<std::int64_t>(items.size()));
@@ -53,6 +72,12 @@ DatasetSummary write_vehicle_dataset(const DatasetOptions& options, const std::f
       for (std::size_t k = range.begin(); k != range.end(); ++k) {
         const auto [c, i] = items[k];
         Sample s = renderer.render(c, i);
+        if (const auto slot = sheet_slot.find(k); slot != sheet_slot.end()) {
+          const auto [sr, sc] = slot->second;  // distinct pixels per slot: no race
+          for (int row = 0; row < ph; ++row)
+            for (int col = 0; col < pw; ++col)
+              sheet.at(sr * (ph + 1) + row, sc * (pw + 1) + col) = s.value.at(row, col);
+        }
         for (float& v : s.value.data) v *= 65535.0f;
         const std::string rel = image_relative_path(c, i, digits);
         write_png(staged.staging() / rel, s.value, 16);
@@ -85,6 +110,18 @@ DatasetSummary write_vehicle_dataset(const DatasetOptions& options, const std::f
   j["generator"] = generator_json(o);
   j[o.kind == DatasetKind::Video ? "frames" : "images"] = meta;
   write_text_file(staged.staging() / "dataset.json", j.dump(1) + "\n");
+  if (!preview.empty()) {  // before the commit: a failure here leaves no data set either
+    // Stretch between the 0.5 and 99.9 percentiles (hot exhaust pixels would crush the rest),
+    // and double narrow sheets (nearest neighbour) so they read well in a document.
+    std::vector<float> sorted = sheet.data;
+    std::sort(sorted.begin(), sorted.end());
+    const float lo = sorted[sorted.size() / 200], hi = sorted[sorted.size() - 1 - sorted.size() / 1000];
+    const int zoom = sheet.width < 600 ? 2 : 1;
+    Image shown(sheet.width * zoom, sheet.height * zoom);
+    for (int row = 0; row < shown.height; ++row)
+      for (int col = 0; col < shown.width; ++col) shown.at(row, col) = sheet.at(row / zoom, col / zoom);
+    write_png_normalized(preview, shown, lo, std::max(hi, lo + 1e-6f));
+  }
   staged.commit();
 
   DatasetSummary summary;

@@ -23,9 +23,14 @@ struct DatasetSummary {
 };
 
 // `options` need not be resolved; they are resolved and validated before anything is written.
+// preview (optional): also write an 8-bit contact sheet there, one row per class with up to
+// preview_columns images evenly spread over the class (0: 8 for images up to 128 px wide, else
+// 4), 1 px gaps, stretched between the 0.5 and 99.9 percentiles.
 // Throws ValueError / IoError.
 DatasetSummary write_vehicle_dataset(const DatasetOptions& options,
-                                     const std::filesystem::path& out_dir, bool overwrite);
+                                     const std::filesystem::path& out_dir, bool overwrite,
+                                     const std::filesystem::path& preview = {},
+                                     int preview_columns = 0);
 
 // Name of image `index` of class `class_index` relative to OUT ("compact_sedan/compact_sedan_0007.png").
 std::string image_relative_path(int class_index, int index, int digits = 4);

@@ -334,11 +334,15 @@ Sample SampleRenderer::composite(int class_index, int index) const {
       (hidden(mid) > target * total ? lo : hi) = mid;
     }
     const double edge = 0.5 * (lo + hi);
+    // A straight strip (a tree line, an overpass) across the image: from the edge on, as wide
+    // as the vehicle is long plus a metre, so it hides everything of the vehicle beyond the edge.
     const glm::dvec2 centre{c0 + nrm.x * edge, r0 + nrm.y * edge}, tangent{-nrm.y, nrm.x};
     const double big = 4.0 * (w + h);
+    const double band_px = (2.0 * placed.front().second + 1.0) / px;
     const double z_occ = max_height_m + 0.6;
     const glm::dvec2 q[4] = {centre + tangent * big, centre - tangent * big,
-                             centre - tangent * big + nrm * big, centre + tangent * big + nrm * big};
+                             centre - tangent * big + nrm * band_px,
+                             centre + tangent * big + nrm * band_px};
     TriangleMesh occ;
     for (const auto& p : q) occ.vertices.push_back(glm::vec3(pixel_on_plane(cam, p.x, p.y, z_occ)));
     occ.triangles = {{0, 1, 2}, {0, 2, 3}};

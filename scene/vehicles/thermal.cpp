@@ -54,8 +54,8 @@ ThermalSignature nominal_signature(VehicleClass c) {
   s[Part::Bed] = {316.0, 0.95};
   s[Part::Occluder] = {297.0, 0.97};
   switch (c) {
-    case VehicleClass::FullSizePickup: s[Part::Hood] = {333.0, 0.90}; break;
-    case VehicleClass::CompactSedan: s[Part::Hood] = {322.0, 0.90}; break;
+    case VehicleClass::FullSizePickup: s[Part::Hood] = {335.0, 0.90}; break;
+    case VehicleClass::CompactSedan: s[Part::Hood] = {318.0, 0.90}; break;
     case VehicleClass::MidSizePickup: s[Part::Hood] = {328.0, 0.90}; break;
   }
   return s;

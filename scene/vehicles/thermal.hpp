@@ -46,7 +46,7 @@ struct ThermalSignature {
   const PartThermal& operator[](Part p) const { return parts[static_cast<int>(p)]; }
 };
 
-// A warm day after a drive: body 304 K (sun on paint), hood/engine 322-333 K (bigger engines
+// A warm day after a drive: body 304 K (sun on paint), hood/engine 318-335 K (bigger engines
 // hotter), glass 297 K with emissivity 0.85 (so it reflects the cold sky and looks cool), tyres
 // 318 K, exhaust 370 K, black bed liner in the sun 316 K, occluder (canopy, net) 297 K.
 ThermalSignature nominal_signature(VehicleClass c);
@@ -55,7 +55,7 @@ ThermalSignature nominal_signature(VehicleClass c);
 struct ThermalJitter {
   double ambient_sigma_k = 1.5;
   double part_sigma_k = 2.0;   // body, windows, bed, tyres
-  double engine_sigma_k = 4.0;  // hood and exhaust
+  double engine_sigma_k = 3.0;  // hood and exhaust
 };
 ThermalSignature jitter_signature(const ThermalSignature& nominal, const ThermalJitter& jitter,
                                   Rng& rng);

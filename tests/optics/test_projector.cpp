@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/errors.hpp"
+#include "optics/halogen.hpp"
 #include "optics/pattern_compiler.hpp"
 #include "optics/projector.hpp"
 #include "optics/projector_design.hpp"
@@ -215,4 +216,25 @@ TEST_CASE("projector: a tilted DMD adds the defocus x sin(tilt) where the light 
   flat.dmd.array_tilt_deg = 0.0;
   ProjectorModel focused(flat, 16);
   CHECK(focused.blur_diameter_um(index_of(focused.grid(), 740.0)) == 0.0);
+}
+
+TEST_CASE("projector: a measured source table and a filter table replace the lamp model and filter") {
+  ProjectorDesign d = thesis_design();
+  ProjectorModel lamp(d, 8);
+  ProjectorDesign measured = d;
+  std::vector<double> nm, radiance;
+  for (double l = 330.0; l <= 810.0; l += 0.5) {
+    nm.push_back(l);
+    radiance.push_back(halogen_radiance_w_per_m2_sr_nm(d.source, l));
+  }
+  measured.measured_source_radiance = make_spectrum(nm, radiance, "lamp table");
+  measured.filter_transmission = make_spectrum({300.0, 900.0}, {0.5, 0.5}, "filter");
+  ProjectorModel table(measured, 8);
+  for (double l : {420.0, 555.0, 700.0}) {
+    const int k = index_of(d.grid, l);
+    CHECK(table.slit_power_w_per_nm()[static_cast<std::size_t>(k)] ==
+          doctest::Approx(lamp.slit_power_w_per_nm()[static_cast<std::size_t>(k)]).epsilon(1e-9));
+    CHECK(table.throughput(1)[static_cast<std::size_t>(k)] ==
+          doctest::Approx(0.5 * lamp.throughput(1)[static_cast<std::size_t>(k)]));
+  }
 }

@@ -74,3 +74,22 @@ TEST_CASE("full projector: a band without a design is a clear error") {
   CHECK_THROWS_WITH_AS(scene::load_scene(dir.path / "scene.json"), doctest::Contains("projector.design"),
                        ConfigError);
 }
+
+TEST_CASE("full projector: a Dove prism that turns the stripes is refused by the aligned twin") {
+  test::TempDir dir;
+  std::string projector = read_text_file(std::string(HCSL_SOURCE_DIR) + "/scenes/optics/thesis-projector.json");
+  const std::string from = "\"rotation_deg\": 0";
+  REQUIRE(projector.find(from) != std::string::npos);
+  for (const char* angle : {"30", "90"}) {
+    std::string turned = projector;
+    turned.replace(turned.find(from), from.size(), std::string("\"rotation_deg\": ") + angle);
+    test::write_text(dir.path / "p.json", turned);
+    test::write_text(dir.path / "scene.json", scene_with(R"("projector": {
+      "stripes": 32, "design": "p.json", "pattern_sets": [ { "name": "w", "patterns": 4 } ] })"));
+    CHECK_THROWS_WITH_AS(scene::load_scene(dir.path / "scene.json"), doctest::Contains("rotation_deg"), ConfigError);
+  }
+  std::string half_turn = projector;
+  half_turn.replace(half_turn.find(from), from.size(), "\"rotation_deg\": 180");
+  test::write_text(dir.path / "p.json", half_turn);
+  CHECK_NOTHROW(scene::load_scene(dir.path / "scene.json"));
+}
