@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <vector>
 
@@ -34,6 +35,9 @@ void write_png(const std::filesystem::path& path, const Image& image, int bits);
 // Reads a grayscale PNG (8 or 16 bit, also palette/gray+alpha converted to gray). Values are the
 // stored integers as floats. `bits_out`, when given, receives the file's bit depth.
 Image read_png(const std::filesystem::path& path, int* bits_out = nullptr);
+// An 8-bit RGB PNG from interleaved bytes (r, g, b per pixel, row-major), atomically.
+void write_png_rgb8(const std::filesystem::path& path, int width, int height,
+                    const std::vector<std::uint8_t>& rgb);
 
 // Reads a frame by extension: .exr -> read_exr, .png -> read_png. Anything else: IoError.
 Image read_frame(const std::filesystem::path& path);

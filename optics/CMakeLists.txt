@@ -16,5 +16,6 @@ add_library(hcsl_optics STATIC
   design_metrics.cpp
   design_sweep.cpp
   pattern_file.cpp
+  bit_planes.cpp
 )
 target_link_libraries(hcsl_optics PUBLIC hcsl_core TBB::tbb PRIVATE fmt::fmt hcsl_warnings)

@@ -17,6 +17,7 @@
 #include "core/image.hpp"
 #include "core/progress.hpp"
 #include "core/version.hpp"
+#include "optics/bit_planes.hpp"
 #include "optics/pattern_compiler.hpp"
 #include "optics/pattern_file.hpp"
 #include "tools/commands.hpp"
@@ -30,8 +31,27 @@ namespace fs = std::filesystem;
 
 struct PatternsArgs {
   std::string file, out, decode;
-  bool overwrite = false;
+  bool overwrite = false, pack_24bit = false;
 };
+
+// The display list packed 24 patterns per 24-bit RGB video frame (pattern sequence mode).
+std::string write_packed(const fs::path& dir, const std::vector<optics::DmdFrame>& frames,
+                         const std::vector<std::string>& labels) {
+  fs::create_directories(dir / "dmd-24bit");
+  std::string list = "# 24-bit video frames for LightCrafter pattern sequence mode: file bit_plane dmd_frame\n"
+                     "# bit planes in DLPC350 order: 0-7 = G0-G7, 8-15 = R0-R7, 16-23 = B0-B7\n";
+  const std::size_t per = static_cast<std::size_t>(optics::kPatternsPerVideoFrame);
+  const std::size_t groups = (frames.size() + per - 1) / per;
+  tbb::parallel_for(std::size_t{0}, groups, [&](std::size_t g) {
+    std::vector<const optics::DmdFrame*> group;
+    for (std::size_t k = g * per; k < std::min(frames.size(), (g + 1) * per); ++k) group.push_back(&frames[k]);
+    write_png_rgb8(dir / "dmd-24bit" / fmt::format("video_{:04d}.png", g), frames[0].columns, frames[0].rows,
+                   optics::pack_bit_planes(group));
+  });
+  for (std::size_t k = 0; k < frames.size(); ++k)
+    list += fmt::format("dmd-24bit/video_{:04d}.png {} {}\n", k / per, k % per, labels[k]);
+  return list;
+}
 
 Image to_image(const optics::DmdFrame& f) {
   Image img(f.columns, f.rows);
@@ -107,13 +127,22 @@ void run_patterns(const PatternsArgs& args, const GlobalOptions& global) {
   }
   Progress progress("dmd frames", static_cast<std::int64_t>(jobs.size()));
   const auto start = std::chrono::steady_clock::now();
+  if (args.pack_24bit && pf.bits != 1)
+    throw ValueError(args.file + ": --pack-24bit packs binary frames; this file has \"bits\": 8");
+  std::vector<optics::DmdFrame> kept(args.pack_24bit ? jobs.size() : 0);
   tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t j) {
     const Job& job = jobs[j];
     optics::DmdFrame frame = compilers[job.set]->compile(pf.sets[job.set].set.codes[job.pattern]);
     write_png(out.staging() / "dmd" / job.name, to_image(frame), 8);
+    if (args.pack_24bit) kept[j] = std::move(frame);
     progress.step();
   });
   progress.finish();
+  if (args.pack_24bit) {
+    std::vector<std::string> labels;
+    for (const auto& j : jobs) labels.push_back("dmd/" + j.name);
+    write_text_file(out.staging() / "video_frames.txt", write_packed(out.staging(), kept, labels));
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const std::size_t total = jobs.size();
   write_text_file(out.staging() / "frames.txt", list);
@@ -141,6 +170,9 @@ void add_patterns_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("patterns", args->file, "patterns file (JSON), e.g. scenes/optics/red-cyan-patterns.json")->required();
   cmd->add_option("-o,--output", args->out, "output directory");
   cmd->add_option("--decode", args->decode, "print which stripes and wavelengths this DMD frame passes");
+  cmd->add_flag("--pack-24bit", args->pack_24bit,
+                "also pack the binary frames 24 per 24-bit RGB video frame (dmd-24bit/, video_frames.txt) "
+                "for the LightCrafter's pattern sequence mode over HDMI");
   cmd->add_flag("--overwrite", args->overwrite, "replace OUT if it exists");
   cmd->callback([args, &global] { run_patterns(*args, global); });
 }

@@ -29,6 +29,9 @@ d = open(sys.argv[1], "rb").read(33)
 w, h = struct.unpack(">II", d[16:24])
 sys.exit(0 if (w, h) == (912, 1140) else 1)
 PY
+"$hcsl" -q patterns "$src/scenes/optics/red-cyan-patterns.json" -o "$work/packed" --pack-24bit >/dev/null || fail "pack exit code"
+[ "$(ls "$work/packed/dmd-24bit" | wc -l)" -eq 6 ] || fail "pack: 128 patterns need 6 video frames"
+[ "$(grep -vc '^#' "$work/packed/video_frames.txt")" -eq 128 ] || fail "pack: video_frames.txt"
 "$hcsl" patterns "$src/scenes/optics/red-cyan-patterns.json" --decode "$work/pat/dmd/red_0000.png" | grep -q "610" || fail "decode: band edge"
 
 # --- bad input ---

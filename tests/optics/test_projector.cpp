@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/errors.hpp"
+#include "optics/bit_planes.hpp"
 #include "optics/halogen.hpp"
 #include "optics/pattern_compiler.hpp"
 #include "optics/projector.hpp"
@@ -237,4 +238,30 @@ TEST_CASE("projector: a measured source table and a filter table replace the lam
     CHECK(table.throughput(1)[static_cast<std::size_t>(k)] ==
           doctest::Approx(0.5 * lamp.throughput(1)[static_cast<std::size_t>(k)]));
   }
+}
+
+TEST_CASE("bit planes: 24 binary frames pack into one RGB video frame in DLPC350 order and back") {
+  std::vector<DmdFrame> frames(24);
+  for (int k = 0; k < 24; ++k) {
+    frames[static_cast<std::size_t>(k)].rows = 3;
+    frames[static_cast<std::size_t>(k)].columns = 5;
+    frames[static_cast<std::size_t>(k)].value.resize(15);
+    for (int i = 0; i < 15; ++i) frames[static_cast<std::size_t>(k)].value[static_cast<std::size_t>(i)] = ((i * 7 + k * 3) % 4 == 0) ? 1.0f : 0.0f;
+  }
+  std::vector<const DmdFrame*> ptrs;
+  for (const auto& f : frames) ptrs.push_back(&f);
+  auto rgb = pack_bit_planes(ptrs);
+  for (int k = 0; k < 24; ++k) CHECK(unpack_bit_plane(rgb, 3, 5, k).value == frames[static_cast<std::size_t>(k)].value);
+  // Pattern 0 alone is the green LSB; pattern 8 the red LSB; pattern 16 the blue LSB.
+  DmdFrame on{1, 1, {1.0f}}, off{1, 1, {0.0f}};
+  std::vector<const DmdFrame*> first = {&on};
+  CHECK(pack_bit_planes(first) == std::vector<std::uint8_t>{0, 1, 0});
+  std::vector<const DmdFrame*> ninth(9, &off);
+  ninth[8] = &on;
+  CHECK(pack_bit_planes(ninth) == std::vector<std::uint8_t>{1, 0, 0});
+  std::vector<const DmdFrame*> last(17, &off);
+  last[16] = &on;
+  CHECK(pack_bit_planes(last) == std::vector<std::uint8_t>{0, 0, 1});
+  std::vector<const DmdFrame*> too_many(25, &on);
+  CHECK_THROWS_AS(pack_bit_planes(too_many), hcsl::ValueError);
 }
