@@ -97,6 +97,7 @@ nlohmann::json to_json(const Capture& c) {
                                  {"dn_per_unit_scattering_depth", s.dn_per_unit_scattering_depth},
                                  {"codes", codes}});
     if (!s.dark_frames.empty()) j["pattern_sets"].back()["dark_frames"] = s.dark_frames;
+    if (!s.scattering_factors.empty()) j["pattern_sets"].back()["scattering_factors"] = s.scattering_factors;
   }
   j["frames"] = json::array();
   for (const auto& f : c.frames)
@@ -183,6 +184,11 @@ void validate_capture(const Capture& c, const std::string& source) {
         fail(source, key + ".codes[" + std::to_string(m) + "]",
              "expected " + std::to_string(set.stripes) + " entries (stripes), got " +
                  std::to_string(set.codes[m].size()));
+    for (double f : set.scattering_factors)
+      if (!(f >= 0.0 && f <= 1.0)) fail(source, key + ".scattering_factors", "factors must lie in [0, 1]");
+    if (!set.scattering_factors.empty() &&
+        (!c.ground_truth || set.scattering_factors.size() != c.ground_truth->grids.size()))
+      fail(source, key + ".scattering_factors", "needs ground_truth and one factor per ground-truth grid");
     seen[set.name].assign(set.codes.size(), 0);
   }
   if (c.pattern_sets.empty()) fail(source, "pattern_sets", "needs at least one pattern set");
@@ -278,6 +284,7 @@ Capture read_capture(const fs::path& directory) {
     set.dn_per_unit_scattering_depth = s.number("dn_per_unit_scattering_depth", 1.0);
     if (auto dark = s.optional_child("dark_frames"))
       for (const auto& item : dark->elements()) set.dark_frames.push_back(item.as_string());
+    if (auto f = s.optional_child("scattering_factors")) set.scattering_factors = f->as_numbers();
     auto codes = s.child("codes");
     for (const auto& code : codes.elements()) {
       try {

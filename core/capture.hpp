@@ -59,6 +59,10 @@ struct PatternSet {
   // Dark frames taken at this set's exposure (light off). The capture-level dark_frames apply
   // to every set; these take precedence for their set.
   std::vector<std::string> dark_frames;
+  // Optional ground-truth side information of a simulated spectral capture: per ground-truth
+  // grid, the factor on its scattering_per_mm that this set's band sees (a spectral material).
+  // The set measures sum_g density_g * scattering_per_mm_g * factor_g * voxel size.
+  std::vector<double> scattering_factors;
 };
 
 struct CaptureFrame {

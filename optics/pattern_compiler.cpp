@@ -57,17 +57,19 @@ DmdFrame PatternCompiler::compile(const std::vector<std::uint8_t>& code) const {
   return frame;
 }
 
-double lit_stripe_photon_irradiance_per_s_mm2(const ProjectorModel& model, const SpectralSelection& band) {
+std::vector<double> lit_stripe_photon_spectrum(const ProjectorModel& model, const SpectralSelection& band) {
   PatternCompiler compiler(model, band, band.binary() ? 1 : 8);
   StripeRadiance L = model.project(compiler.compile(std::vector<std::uint8_t>(static_cast<std::size_t>(model.stripes()), 1)));
   std::vector<double> photons = to_photons_per_s_nm(L.grid, L.w_per_nm);
-  double per_stripe = 0.0;
-  for (int s = 0; s < L.stripes; ++s) {
-    std::vector<double> row(photons.begin() + static_cast<std::ptrdiff_t>(s) * L.grid.count,
-                            photons.begin() + static_cast<std::ptrdiff_t>(s + 1) * L.grid.count);
-    per_stripe += integrate(L.grid, row);
-  }
-  per_stripe /= L.stripes;
+  std::vector<double> mean(static_cast<std::size_t>(L.grid.count), 0.0);
+  for (int s = 0; s < L.stripes; ++s)
+    for (int k = 0; k < L.grid.count; ++k)
+      mean[static_cast<std::size_t>(k)] += photons[static_cast<std::size_t>(s) * L.grid.count + k] / L.stripes;
+  return mean;
+}
+
+double lit_stripe_photon_irradiance_per_s_mm2(const ProjectorModel& model, const SpectralSelection& band) {
+  const double per_stripe = integrate(model.grid(), lit_stripe_photon_spectrum(model, band));
   const auto& d = model.design();
   return per_stripe / (d.field_width_mm / model.stripes() * d.stripe_length_mm);
 }

@@ -45,5 +45,8 @@ DecodedFrame decode_frame(const ProjectorModel& model, const DmdFrame& frame);
 // stripe's area (field_width_mm / N x stripe_length_mm). The aligned twin's stripes are ideal
 // (no crosstalk), so it takes this mean; docs/optics.md states what that leaves out.
 double lit_stripe_photon_irradiance_per_s_mm2(const ProjectorModel& model, const SpectralSelection& band);
+// The spectrum behind it: photons / (s nm) of a lit stripe (mean over the stripes), on the
+// model's grid.
+std::vector<double> lit_stripe_photon_spectrum(const ProjectorModel& model, const SpectralSelection& band);
 
 }  // namespace hcsl::optics

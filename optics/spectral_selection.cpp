@@ -59,7 +59,7 @@ std::pair<double, double> SpectralSelection::envelope_nm() const {
   if (kind == Kind::full) return {0.0, 0.0};
   if (kind == Kind::spectrum) return {weights.wavelength_nm.front(), weights.wavelength_nm.back()};
   double lo = intervals_nm.front().first, hi = intervals_nm.back().second;
-  return {lo, std::isinf(hi) ? 1e9 : hi};  // capture.json keeps finite numbers
+  return {lo, std::min(hi, kOpenBandMaxNm)};  // capture.json keeps finite numbers
 }
 
 SpectralSelection full_band() { return {}; }

@@ -14,6 +14,8 @@
 
 namespace hcsl::optics {
 
+inline constexpr double kOpenBandMaxNm = 1e5;
+
 struct SpectralSelection {
   enum class Kind { full, intervals, spectrum };
   Kind kind = Kind::full;
@@ -25,7 +27,8 @@ struct SpectralSelection {
   bool binary() const { return kind != Kind::spectrum; }
   // "full", "610-inf nm", "400-450,500-550 nm", "spectrum (12 samples)".
   std::string describe() const;
-  // The overall [min, max] a capture's band fields record (0, 0 = full).
+  // The overall [min, max] a capture's band fields record (0, 0 = full); an open upper end is
+  // recorded as kOpenBandMaxNm.
   std::pair<double, double> envelope_nm() const;
 };
 

@@ -20,6 +20,9 @@ struct PatternSetSpec {
   double stripe_irradiance_photons_per_s_mm2 = 0.0;
   double band_min_nm = 0.0;
   double band_max_nm = 0.0;
+  // Per material (scene order): the set's effective scattering factor, the material's
+  // scattering spectrum weighted by the set's photon spectrum. Empty = every material grey.
+  std::vector<double> material_scattering_factors;
 };
 
 struct WhiteProjector {

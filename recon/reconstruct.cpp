@@ -151,6 +151,25 @@ std::string write_reconstruction(const fs::path& out, const Capture& capture,
     fs::create_directories(figures);
     const scene::DenseGrid& shown = s.density.values.empty() ? s.scattering_depth : s.density;
     write_reconstruction_figures(figures, shown);
+    const auto& factors = capture.pattern_set(s.name).scattering_factors;
+    if (capture.ground_truth && !factors.empty() &&
+        capture.ground_truth->scattering_per_mm.size() == capture.ground_truth->grids.size()) {
+      // A spectral set: its truth is the scattering depth its band sees,
+      // sum_g density_g * scattering_per_mm_g * factor_g * h (capture-format.md).
+      const auto& info = *capture.ground_truth;
+      scene::DenseGrid truth(capture.geometry.volume_voxels);
+      for (std::size_t g = 0; g < info.grids.size(); ++g) {
+        scene::DenseGrid d = scene::read_vdb_grid(capture.directory / info.file, info.grids[g],
+                                                  capture.geometry.volume_voxels, capture.geometry.voxel_size_mm);
+        const float w = static_cast<float>(info.scattering_per_mm[g] * factors[g] * capture.geometry.voxel_size_mm);
+        for (std::size_t v = 0; v < d.values.size(); ++v) truth.values[v] += w * d.values[v];
+      }
+      Metrics metrics = evaluate(s.scattering_depth, truth);
+      evaluation.push_back({{"set", s.name}, {"truth_grid", "scattering depth seen by the band"},
+                            {"metrics", nlohmann::json::parse(metrics_json(metrics))}});
+      table += "set '" + s.name + "' against the scattering depth its band sees:\n" + metrics_table(metrics);
+      continue;
+    }
     // Ground truth: the set's own grid when there is one per set, else the first.
     if (capture.ground_truth && !s.density.values.empty()) {
       const auto& truth_info = *capture.ground_truth;

@@ -1,5 +1,6 @@
 #include "scene/scene_file.hpp"
 
+#include <algorithm>
 #include <tuple>
 
 #include "optics/pattern_compiler.hpp"
@@ -32,32 +33,56 @@ double estimate_simulation_bytes(const std::array<int, 3>& voxels, int materials
 namespace {
 
 // "projector": {"design": "../optics/thesis-projector.json", ...} puts the full projector model
-// behind the white projector: each set's "band" is compiled to DMD frames and projected, and the
-// set's stripe irradiance comes from the physics instead of stripe_irradiance_photons_per_s_mm2.
-void apply_projector_design(const ConfigNode& node, const fs::path& base, optics::WhiteProjector& projector) {
+// behind the white projector: each set's "band" is compiled to DMD frames and projected; the
+// set's stripe irradiance comes from the physics instead of stripe_irradiance_photons_per_s_mm2,
+// and materials with a scattering spectrum get the set's effective scattering factor.
+void apply_projector_design(const ConfigNode& node, const fs::path& base, Scene& scene,
+                            const std::vector<ConfigNode>& material_nodes) {
   auto sets = node.child("pattern_sets").elements();
   if (!node.has("design")) {
     for (const auto& s : sets)
       if (s.has("band"))
         s.fail_key("band", "a spectral band needs the full projector model: set projector.design to a "
                            "projector file (e.g. ../optics/thesis-projector.json)");
+    for (std::size_t i = 0; i < material_nodes.size(); ++i)
+      if (!scene.volume.materials[i].material.scattering_spectrum.empty())
+        material_nodes[i].fail_key(material_nodes[i].has("scattering_spectrum") ? "scattering_spectrum"
+                                                                                 : "scattering_spectrum_csv",
+                                   "a spectral material needs the full projector model: set projector.design");
     return;
   }
   optics::ProjectorDesign design = optics::load_projector_file(base / node.string("design"));
   // The Dove prism turns the stripes by twice its angle; the aligned integrator needs them
-  // across the volume's x axis in the canonical order (rotation 0 or 180 deg).
-  // T(theta)[0][0] = cos(2 theta) = 1: x is kept (90 deg would keep the direction but reverse
-  // the stripe order).
+  // across the volume's x axis in the canonical order: T(theta)[0][0] = cos(2 theta) = 1
+  // (90 deg would keep the direction but reverse the stripe order).
   if (design.dove_prism.enabled && optics::dove_image_transform(design.dove_prism.rotation_deg)[0][0] < 1.0 - 1e-12)
     node.fail_key("design", design.label() + ": dove_prism.rotation_deg = " +
                                 std::to_string(design.dove_prism.rotation_deg) +
                                 " turns the stripes; the aligned integrator needs them across x (rotation 0 or 180)");
-  optics::ProjectorModel model(design, projector.stripes);
+  optics::ProjectorModel model(design, scene.projector.stripes);
+  const optics::WavelengthGrid& grid = model.grid();
+  bool spectral = false;
+  for (const auto& m : scene.volume.materials) spectral = spectral || !m.material.scattering_spectrum.empty();
   for (std::size_t i = 0; i < sets.size(); ++i) {
     optics::SpectralSelection band = optics::parse_spectral_selection(sets[i], "band", base.string());
-    auto& set = projector.pattern_sets[i];
-    set.stripe_irradiance_photons_per_s_mm2 = optics::lit_stripe_photon_irradiance_per_s_mm2(model, band);
+    auto& set = scene.projector.pattern_sets[i];
+    std::vector<double> photons = optics::lit_stripe_photon_spectrum(model, band);
+    set.stripe_irradiance_photons_per_s_mm2 =
+        optics::integrate(grid, photons) / (design.field_width_mm / model.stripes() * design.stripe_length_mm);
     std::tie(set.band_min_nm, set.band_max_nm) = band.envelope_nm();
+    if (!spectral) continue;
+    const double total = optics::integrate(grid, photons);
+    for (const auto& m : scene.volume.materials) {
+      const auto& f = m.material.scattering_spectrum;
+      if (f.empty() || !(total > 0.0)) {
+        set.material_scattering_factors.push_back(1.0);
+        continue;
+      }
+      std::vector<double> weighted(photons.size());
+      for (int k = 0; k < grid.count; ++k)
+        weighted[static_cast<std::size_t>(k)] = photons[static_cast<std::size_t>(k)] * std::clamp(f.at(grid.at(k)), 0.0, 1.0);
+      set.material_scattering_factors.push_back(optics::integrate(grid, weighted) / total);
+    }
   }
 }
 
@@ -68,6 +93,27 @@ MaterialGrid load_material(const ConfigNode& node, const Volume& volume, const f
   if (m.material.name.empty()) node.fail_key("name", "must not be empty");
   m.material.scattering_per_mm = node.number_in("scattering_per_mm", 0.0, 1e9);
   m.material.absorption_per_mm = node.number_in("absorption_per_mm", 0.0, 1e9, 0.0);
+  if (node.has("scattering_spectrum") || node.has("scattering_spectrum_csv")) {
+    if (node.has("scattering_spectrum")) {
+      std::vector<double> nm, f;
+      for (const auto& e : node.child("scattering_spectrum").elements()) {
+        auto v = e.as_numbers(2);
+        nm.push_back(v[0]);
+        f.push_back(v[1]);
+      }
+      try {
+        m.material.scattering_spectrum = optics::make_spectrum(nm, f, "scattering_spectrum");
+      } catch (const ValueError& e) {
+        node.fail_key("scattering_spectrum", e.what());
+      }
+    } else {
+      m.material.scattering_spectrum = optics::read_spectrum_csv(base / node.string("scattering_spectrum_csv"));
+    }
+    for (double f : m.material.scattering_spectrum.value)
+      if (f < 0.0 || f > 1.0)
+        node.fail_key(node.has("scattering_spectrum") ? "scattering_spectrum" : "scattering_spectrum_csv",
+                      "factors must lie in [0, 1] (1 = scatters like the grey material)");
+  }
   auto density = node.child("density");
   if (!density.is_object()) density.fail("expected an object with \"shapes\" or \"vdb\"");
   bool has_vdb = density.has("vdb"), has_shapes = density.has("shapes");
@@ -142,7 +188,6 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
   fs::path base = path.parent_path();
   scene.projector = optics::parse_white_projector(root.child("projector"), base.string(),
                                                   scene.simulation.seed);
-  apply_projector_design(root.child("projector"), base, scene.projector);
   scene.camera = root.has("camera") ? optics::parse_camera(root.child("camera"))
                                     : optics::CameraModel{};
   if (overrides.noise) scene.camera.noise = *overrides.noise;
@@ -166,6 +211,7 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
       if (scene.volume.materials[a].material.name == scene.volume.materials.back().material.name)
         m.fail_key("name", "duplicate material name");
   }
+  apply_projector_design(root.child("projector"), base, scene, materials);
   root.reject_unknown_keys();
   return scene;
 }

@@ -4,10 +4,12 @@
 // integrator is exact for.
 #pragma once
 
+#include "optics/spectrum.hpp"
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hcsl::scene {
@@ -32,9 +34,20 @@ struct DenseGrid {
 // Optical properties of one material at unit density (scalar: black-and-white scenes).
 // Coefficients scale linearly with density: sigma_s(x) = density(x) * scattering_per_mm.
 struct Material {
+  Material() = default;
+  Material(std::string material_name, double scattering, double absorption,
+           optics::SampledSpectrum spectrum = {})
+      : name(std::move(material_name)),
+        scattering_per_mm(scattering),
+        absorption_per_mm(absorption),
+        scattering_spectrum(std::move(spectrum)) {}
   std::string name;
   double scattering_per_mm = 0.0;  // sigma_s at density 1 (cross-section x number density)
   double absorption_per_mm = 0.0;  // sigma_a at density 1
+  // Optional spectral scattering factor f(lambda) in [0, 1] (a dye): sigma_s(l) = sigma_s f(l)
+  // and what is not scattered is absorbed, sigma_a(l) = sigma_a + sigma_s (1 - f(l)), so the
+  // extinction stays grey. Empty = grey (f = 1). Needs the full projector (projector.design).
+  optics::SampledSpectrum scattering_spectrum;
   double extinction_per_mm() const { return scattering_per_mm + absorption_per_mm; }
 };
 

@@ -104,6 +104,7 @@ Capture capture_header(const scene::Scene& scene) {
     set.exposure_s = spec.exposure_s;
     set.band_min_nm = spec.band_min_nm;
     set.band_max_nm = spec.band_max_nm;
+    set.scattering_factors = spec.material_scattering_factors;
     set.dn_per_unit_scattering_depth = dn_per_unit_scattering_depth(scene, spec);
     for (std::size_t m = 0; m < spec.codes.size(); ++m) {
       char name[128];
@@ -149,13 +150,43 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
       exposure.push_back(set.exposure_s);
     }
   auto start = std::chrono::steady_clock::now();
-  // The pattern-independent part once, then all patterns in one pass over the basis.
-  StripeBasis basis = build_stripe_basis(scene.volume, scene.projector.stripes,
-                                         AlignedOptions{scene.simulation.attenuation});
-  out.basis_seconds = seconds_since(start);
-  out.basis_nonzeros = basis.nonzeros();
+  // The pattern-independent part once, then all patterns in one pass over the basis. Sets that
+  // see spectral materials differently (their bands) get a basis each.
   std::vector<std::vector<float>> superpixels;
-  basis.render_patterns(codes, scale, superpixels);
+  std::vector<std::vector<double>> factors;  // distinct per-material factor vectors
+  std::vector<std::size_t> set_basis;        // per set, its index in factors
+  for (const auto& spec : scene.projector.pattern_sets) {
+    auto it = std::find(factors.begin(), factors.end(), spec.material_scattering_factors);
+    set_basis.push_back(static_cast<std::size_t>(it - factors.begin()));
+    if (it == factors.end()) factors.push_back(spec.material_scattering_factors);
+  }
+  for (std::size_t b = 0; b < factors.size(); ++b) {
+    AlignedOptions options{scene.simulation.attenuation, factors[b]};
+    auto basis_start = std::chrono::steady_clock::now();
+    StripeBasis basis = build_stripe_basis(scene.volume, scene.projector.stripes, options);
+    out.basis_seconds += seconds_since(basis_start);
+    out.basis_nonzeros = std::max(out.basis_nonzeros, basis.nonzeros());
+    if (factors.size() == 1) {
+      basis.render_patterns(codes, scale, superpixels);
+      break;
+    }
+    // Only this basis' sets: render their patterns and put them in capture order.
+    optics::StripeCodes sub_codes;
+    std::vector<double> sub_scale;
+    std::vector<std::size_t> where;
+    std::size_t f = 0;
+    for (std::size_t s = 0; s < scene.projector.pattern_sets.size(); ++s)
+      for (std::size_t m = 0; m < scene.projector.pattern_sets[s].codes.size(); ++m, ++f)
+        if (set_basis[s] == b) {
+          sub_codes.push_back(codes[f]);
+          sub_scale.push_back(scale[f]);
+          where.push_back(f);
+        }
+    std::vector<std::vector<float>> sub;
+    basis.render_patterns(sub_codes, sub_scale, sub);
+    superpixels.resize(codes.size());
+    for (std::size_t i = 0; i < where.size(); ++i) superpixels[where[i]] = std::move(sub[i]);
+  }
   out.frames = to_frames(superpixels, scene.volume.voxels[1], scene.volume.voxels[2],
                          scene.camera.binning);
   out.integrator_seconds = seconds_since(start);

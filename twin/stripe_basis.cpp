@@ -102,9 +102,13 @@ AlignedRows::AlignedRows(const scene::Volume& volume, int stripes, const Aligned
   if (stripes < 1) throw ValueError("the projector needs at least one stripe");
   m_coverage.resize(m_nx);
   for (int i = 0; i < m_nx; ++i) m_coverage[i] = optics::stripe_coverage(i, m_nx, stripes);
-  for (const auto& m : volume.materials) {
+  if (!options.scattering_scale.empty() && options.scattering_scale.size() != volume.materials.size())
+    throw ValueError("scattering_scale needs one factor per material");
+  for (std::size_t i = 0; i < volume.materials.size(); ++i) {
+    const auto& m = volume.materials[i];
     m_density.push_back(m.density.values.data());
-    m_scattering.push_back(m.material.scattering_per_mm);
+    m_scattering.push_back(m.material.scattering_per_mm *
+                           (options.scattering_scale.empty() ? 1.0 : options.scattering_scale[i]));
     m_extinction.push_back(m.material.extinction_per_mm());
   }
 }

@@ -21,6 +21,7 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "optics/stripe_codes.hpp"
@@ -29,7 +30,13 @@
 namespace hcsl::twin {
 
 struct AlignedOptions {
+  AlignedOptions(bool attenuation_on = true, std::vector<double> scale = {})
+      : attenuation(attenuation_on), scattering_scale(std::move(scale)) {}
   bool attenuation = true;
+  // Per material (volume order): the factor on its scattering coefficient for this basis (a
+  // pattern set's band seen by a spectral material); extinction is unchanged (the dye absorbs
+  // what it does not scatter). Empty = 1 for every material.
+  std::vector<double> scattering_scale;
 };
 
 class StripeBasis {

@@ -4,6 +4,7 @@
 // integration of the projected radiance, and the band ratio against the forward model.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -92,4 +93,61 @@ TEST_CASE("full projector: a Dove prism that turns the stripes is refused by the
   half_turn.replace(half_turn.find(from), from.size(), "\"rotation_deg\": 180");
   test::write_text(dir.path / "p.json", half_turn);
   CHECK_NOTHROW(scene::load_scene(dir.path / "scene.json"));
+}
+
+TEST_CASE("spectral materials: each band sees its dye; equals the grey scene with the effective coefficients") {
+  scene::SceneOverrides o;
+  o.noise = false;
+  scene::Scene spectral = scene::load_scene(std::string(HCSL_SOURCE_DIR) + "/scenes/thesis/red-cyan-planes-32.json", o);
+  const auto& red = spectral.projector.pattern_sets[0];
+  const auto& cyan = spectral.projector.pattern_sets[1];
+  REQUIRE(red.material_scattering_factors.size() == 2);
+  // Red light (> 610 nm) meets the red dye's 0.9 plateau and the cyan dye's 0.05 floor, and
+  // the reverse below 570 nm (a little of each ramp leaks through the projector's blur).
+  CHECK(red.material_scattering_factors[0] == doctest::Approx(0.9).epsilon(0.01));
+  CHECK(red.material_scattering_factors[1] == doctest::Approx(0.05).epsilon(0.05));
+  CHECK(cyan.material_scattering_factors[0] == doctest::Approx(0.05).epsilon(0.05));
+  CHECK(cyan.material_scattering_factors[1] == doctest::Approx(0.9).epsilon(0.01));
+  twin::SimulatedFrames sim = twin::simulate_frames(spectral);
+  CHECK(sim.capture.pattern_sets[0].scattering_factors == red.material_scattering_factors);
+
+  // Second method: per set, a grey scene whose materials carry sigma_s f and sigma_a + sigma_s (1 - f).
+  for (std::size_t set = 0; set < 2; ++set) {
+    scene::Scene grey = spectral;
+    grey.projector.pattern_sets = {spectral.projector.pattern_sets[set]};
+    const auto factors = grey.projector.pattern_sets[0].material_scattering_factors;
+    grey.projector.pattern_sets[0].material_scattering_factors.clear();
+    for (std::size_t m = 0; m < 2; ++m) {
+      auto& mat = grey.volume.materials[m].material;
+      mat.absorption_per_mm += mat.scattering_per_mm * (1.0 - factors[m]);
+      mat.scattering_per_mm *= factors[m];
+      mat.scattering_spectrum = {};
+    }
+    twin::SimulatedFrames reference = twin::simulate_frames(grey);
+    double worst = 0.0, peak = 0.0;
+    for (std::size_t f = 0; f < 24; ++f) {
+      const auto& a = sim.frames[set * 24 + f].data;
+      const auto& b = reference.frames[f].data;
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        worst = std::max(worst, static_cast<double>(std::abs(a[i] - b[i])));
+        peak = std::max(peak, static_cast<double>(b[i]));
+      }
+    }
+    CAPTURE(set);
+    CHECK(peak > 0.0);
+    CHECK(worst <= 1e-5 * peak);
+  }
+}
+
+TEST_CASE("spectral materials without the full projector are a clear error") {
+  test::TempDir dir;
+  std::string text = read_text_file(std::string(HCSL_SOURCE_DIR) + "/scenes/thesis/red-cyan-planes-32.json");
+  const std::string from = "\"design\": \"../optics/thesis-projector.json\",";
+  REQUIRE(text.find(from) != std::string::npos);
+  text.replace(text.find(from), from.size(), "\"stripe_irradiance_photons_per_s_mm2\": 1e13,");
+  // Without a design the bands are refused first; drop them to reach the material check.
+  for (const char* band : {", \"band\": { \"min_nm\": 610 }", ", \"band\": { \"max_nm\": 570 }"})
+    text.replace(text.find(band), std::string(band).size(), "");
+  test::write_text(dir.path / "scene.json", text);
+  CHECK_THROWS_WITH_AS(scene::load_scene(dir.path / "scene.json"), doctest::Contains("scattering_spectrum"), ConfigError);
 }
