@@ -1,10 +1,342 @@
-// hcsl classify (under construction in this session; replaced by the real command).
+// hcsl classify train|test|sweep: compressive classification (thesis ch. 5) - a 2-layer network
+// trained by SCG (or Adam) on double-permuted Walsh-Hadamard measurements, with the smashed
+// filter (1-NN in the measurement domain) beside it. docs/classification.md has the details.
+#include <fmt/format.h>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <memory>
+
+#include "core/atomic_file.hpp"
+#include "core/errors.hpp"
+#include "core/log.hpp"
+#include "nn/classifier.hpp"
+#include "nn/confusion.hpp"
+#include "nn/dataset.hpp"
+#include "nn/model_io.hpp"
+#include "nn/sweep.hpp"
 #include "tools/commands.hpp"
+#include "tools/global_scope.hpp"
+
+namespace fs = std::filesystem;
 
 namespace hcsl::tools {
 
-void add_classify_command(CLI::App& app, const GlobalOptions&) {
-  app.add_subcommand("classify", "(under construction)");
+namespace {
+
+// Options shared by train and sweep.
+struct CommonArgs {
+  std::string dataset, labels;
+  std::string kind = "hadamard";
+  bool keep_dc = false, pad = false, stratified = false;
+  std::string trainer = "scg";
+  std::uint64_t seed = 1;
+  int epochs = 1000, max_fail = -1, batch_size = 32;
+  double min_grad = 1e-6, learning_rate = 0.01;
+  std::string out;
+  bool overwrite = false;
+};
+
+struct TrainArgs : CommonArgs {
+  std::int64_t measurements = 0;
+  double fraction = 0.0;
+  int hidden = 10;
+  std::string export_csv;
+};
+
+struct TestArgs {
+  std::string model, dataset, labels, split = "auto", noise_domain = "image", out;
+  double snr_db = std::numeric_limits<double>::infinity();
+  std::uint64_t noise_seed = 1;
+  bool overwrite = false;
+};
+
+struct SweepArgs : CommonArgs {
+  std::vector<double> fractions{0.05, 0.1, 0.2};
+  std::vector<int> hidden{10};
+  std::vector<double> snr_db;
+  std::string noise_domain = "image";
+  int repeats = 1;
+};
+
+void add_common(CLI::App* cmd, CommonArgs& a) {
+  cmd->add_option("dataset", a.dataset,
+                  "a folder DIR/<class>/*.png (optional DIR/dataset.json), an IDX images file "
+                  "(with --labels), or a .csv/.csv.gz (pixels..., label)")
+      ->required();
+  cmd->add_option("--labels", a.labels, "IDX labels file (for an IDX images dataset)");
+  cmd->add_option("--kind", a.kind,
+                  "measurement: hadamard (+-1 rows), binary (0/1 DMD rows), complementary "
+                  "(B and 1-B frames, differenced)")
+      ->check(CLI::IsMember({"hadamard", "binary", "complementary"}))
+      ->capture_default_str();
+  cmd->add_flag("--keep-dc", a.keep_dc, "allow the all-ones (DC) Hadamard row among the picks");
+  cmd->add_flag("--pad", a.pad, "zero-pad images whose pixel count is not a power of two");
+  cmd->add_flag("--stratified", a.stratified, "split 70/15/15 within each class");
+  cmd->add_option("--trainer", a.trainer, "scg (Matlab trainscg) or adam (minibatch)")
+      ->check(CLI::IsMember({"scg", "adam"}))
+      ->capture_default_str();
+  cmd->add_option("--seed", a.seed, "seed of the measurement, split, initial weights")
+      ->capture_default_str();
+  cmd->add_option("--epochs", a.epochs, "maximum training epochs")->capture_default_str();
+  cmd->add_option("--max-fail", a.max_fail,
+                  "validation failures in a row before stopping (default 6 scg, 20 adam)");
+  cmd->add_option("--min-grad", a.min_grad, "stop when |grad| <= this")->capture_default_str();
+  cmd->add_option("--batch-size", a.batch_size, "adam minibatch size")->capture_default_str();
+  cmd->add_option("--learning-rate", a.learning_rate, "adam step size")->capture_default_str();
+  cmd->add_flag("--overwrite", a.overwrite, "replace the output directory if it exists");
+}
+
+nn::ClassifierConfig config_of(const CommonArgs& a) {
+  nn::ClassifierConfig c;
+  c.kind = nn::measurement_kind_from_string(a.kind);
+  c.exclude_dc = !a.keep_dc;
+  c.zero_pad = a.pad;
+  c.trainer = a.trainer;
+  c.seed = a.seed;
+  c.split.stratified = a.stratified;
+  c.scg.epochs = c.adam.epochs = a.epochs;
+  c.scg.min_grad = c.adam.min_grad = a.min_grad;
+  if (a.max_fail >= 0) c.scg.max_fail = c.adam.max_fail = a.max_fail;
+  c.adam.batch_size = a.batch_size;
+  c.adam.learning_rate = a.learning_rate;
+  return c;
+}
+
+nn::Dataset load(const std::string& path, const std::string& labels) {
+  nn::Dataset d = nn::read_dataset(path, labels);
+  log_info(fmt::format("{}: {} samples of {} x {} pixels, {} classes", path, d.size(), d.width,
+                       d.height, d.classes()));
+  return d;
+}
+
+// Measurements of every sample with its split, for an independent check (sklearn).
+std::string measurements_csv(const nn::TrainOutput& out, const nn::Dataset& d) {
+  std::vector<std::string> split(static_cast<std::size_t>(d.size()), "unused");
+  for (auto i : out.model.split.train) split[static_cast<std::size_t>(i)] = "train";
+  for (auto i : out.model.split.validation) split[static_cast<std::size_t>(i)] = "validation";
+  for (auto i : out.model.split.test) split[static_cast<std::size_t>(i)] = "test";
+  std::string csv = "index,split,label";
+  for (Eigen::Index k = 0; k < out.measurements.rows(); ++k) csv += fmt::format(",y{}", k);
+  csv += "\n";
+  for (std::int64_t j = 0; j < d.size(); ++j) {
+    csv += fmt::format("{},{},{}", j, split[static_cast<std::size_t>(j)],
+                       d.labels[static_cast<std::size_t>(j)]);
+    for (Eigen::Index k = 0; k < out.measurements.rows(); ++k)
+      csv += fmt::format(",{:.17g}", out.measurements(k, j));
+    csv += "\n";
+  }
+  return csv;
+}
+
+void write_confusions(const fs::path& dir, const nn::Confusion& net, const nn::Confusion& sf,
+                      const std::string& what) {
+  write_text_file(dir / "confusion.txt",
+                  net.text("network, " + what) + "\n" + sf.text("smashed filter, " + what));
+  nn::write_confusion_png(dir / "confusion_network.png", net);
+  nn::write_confusion_png(dir / "confusion_smashed_filter.png", sf);
+}
+
+void run_train(const TrainArgs& a, const GlobalOptions& global) {
+  GlobalScope scope(global);
+  nn::Dataset d = load(a.dataset, a.labels);
+  nn::ClassifierConfig c = config_of(a);
+  c.measurements = a.measurements;
+  c.fraction = a.fraction;
+  c.hidden = a.hidden;
+  StagedDirectory staged(a.out, a.overwrite);  // before the work: an existing OUT fails fast
+  nn::TrainOutput out = nn::train_classifier(d, c);
+  nn::write_model(staged.staging(), out.model);
+  write_confusions(staged.staging(), out.network_test, out.smashed_test, "test split");
+  if (!a.export_csv.empty()) write_text_file(a.export_csv, measurements_csv(out, d));
+  staged.commit();
+  const auto& m = out.model.metrics;
+  const auto& spec = out.model.measurement;
+  std::printf(
+      "%s: %lld samples, N = %lld pixels, M = %lld (M/N = %.4g, %s)\n", a.dataset.c_str(),
+      static_cast<long long>(d.size()), static_cast<long long>(spec.pixels),
+      static_cast<long long>(spec.measurements),
+      static_cast<double>(spec.measurements) / static_cast<double>(nn::Measurement(spec).n()),
+      nn::to_string(spec.kind).c_str());
+  std::printf("network %d-%d-%d trained by %s: %d epochs, stop: %s (best epoch %d)\n",
+              out.model.fit.network.shape.inputs, out.model.fit.network.shape.hidden,
+              out.model.fit.network.shape.outputs, c.trainer.c_str(),
+              m["training"]["epochs"].get<int>(),
+              m["training"]["stop_reason"].get<std::string>().c_str(),
+              m["training"]["best_epoch"].get<int>());
+  std::printf("test accuracy: network %.2f %%, smashed filter %.2f %% (%zu test samples) -> %s\n",
+              100.0 * out.network_test.accuracy(), 100.0 * out.smashed_test.accuracy(),
+              out.model.split.test.size(), a.out.c_str());
+}
+
+void run_test(const TestArgs& a, const GlobalOptions& global) {
+  GlobalScope scope(global);
+  nn::Classifier model = nn::read_model(a.model);
+  nn::Dataset d = load(a.dataset, a.labels);
+  nn::check_compatible(model, d);
+  std::size_t split_total =
+      model.split.train.size() + model.split.validation.size() + model.split.test.size();
+  std::string split = a.split;
+  if (split == "auto") {
+    std::error_code ec;
+    bool same = fs::equivalent(a.dataset, model.dataset, ec) &&
+                static_cast<std::size_t>(d.size()) == split_total;
+    split = same ? "test" : "all";
+  }
+  std::vector<std::int64_t> idx;
+  if (split != "all") {
+    if (static_cast<std::size_t>(d.size()) != split_total)
+      throw ValueError(
+          a.dataset + ": --split " + split + " needs the dataset the model was trained on (" +
+          std::to_string(split_total) + " samples), this one has " + std::to_string(d.size()));
+    idx = split == "test"         ? model.split.test
+          : split == "validation" ? model.split.validation
+                                  : model.split.train;
+  }
+  nn::NoiseOptions noise;
+  noise.snr_db = a.snr_db;
+  noise.domain = nn::noise_domain_from_string(a.noise_domain);
+  noise.seed = a.noise_seed;
+  std::unique_ptr<StagedDirectory> staged;
+  if (!a.out.empty()) staged = std::make_unique<StagedDirectory>(a.out, a.overwrite);
+  nn::TestOutput r = nn::test_classifier(model, d, idx, noise);
+  std::string what =
+      (split == "all" ? "all samples" : split + " split") +
+      (noise.enabled() ? fmt::format(", {} noise at {:g} dB", a.noise_domain, a.snr_db)
+                       : std::string(", clean"));
+  std::printf("%s\n%s", r.network.text("network, " + what).c_str(),
+              r.smashed.text("smashed filter, " + what).c_str());
+  if (staged) {
+    write_confusions(staged->staging(), r.network, r.smashed, what);
+    nlohmann::json j = {
+        {"model", a.model},
+        {"dataset", a.dataset},
+        {"samples", split},
+        {"snr_db", noise.enabled() ? nlohmann::json(a.snr_db) : nlohmann::json("inf")},
+        {"noise_domain", a.noise_domain},
+        {"network", r.network.json()},
+        {"smashed_filter", r.smashed.json()}};
+    write_text_file(staged->staging() / "results.json", j.dump(1) + "\n");
+    staged->commit();
+  }
+}
+
+void run_sweep_cmd(const SweepArgs& a, const GlobalOptions& global) {
+  GlobalScope scope(global);
+  nn::Dataset d = load(a.dataset, a.labels);
+  nn::SweepConfig s;
+  s.base = config_of(a);
+  s.fractions = a.fractions;
+  s.hidden = a.hidden;
+  s.snr_db = a.snr_db;
+  s.noise_domain = nn::noise_domain_from_string(a.noise_domain);
+  s.repeats = a.repeats;
+  for (double f : s.fractions)
+    nn::measurement_spec(
+        [&] {
+          auto c = s.base;
+          c.fraction = f;
+          return c;
+        }(),
+        d.pixels());
+  StagedDirectory staged(a.out, a.overwrite);
+  auto rows = nn::run_sweep(d, s, [&](const std::string& line) {
+    if (!global.quiet) std::fprintf(stderr, "%s\n", line.c_str());
+  });
+  write_text_file(staged.staging() / "sweep.csv", nn::sweep_csv(rows));
+  write_text_file(staged.staging() / "sweep.json", nn::sweep_json(rows, s).dump(1) + "\n");
+  std::string table = nn::sweep_table(rows);
+  write_text_file(staged.staging() / "sweep.txt", table);
+  staged.commit();
+  std::printf("%s-> %s (plot: /usr/bin/python3 tools/classify_plot.py %s/sweep.csv)\n",
+              table.c_str(), a.out.c_str(), a.out.c_str());
+}
+
+}  // namespace
+
+void add_classify_command(CLI::App& app, const GlobalOptions& global) {
+  CLI::App* cmd = app.add_subcommand(
+      "classify",
+      "classify images from compressive (Walsh-Hadamard) measurements: network vs smashed filter");
+  cmd->require_subcommand(1);
+  cmd->footer(
+      "Datasets: DIR/<class>/*.png (class order from DIR/dataset.json or sorted names), IDX\n"
+      "(MNIST style, --labels), CSV or CSV.GZ rows (pixels..., label). See "
+      "docs/classification.md.");
+
+  auto ta = std::make_shared<TrainArgs>();
+  CLI::App* train = cmd->add_subcommand(
+      "train", "measure, split 70/15/15, train the network and the smashed filter");
+  add_common(train, *ta);
+  auto* m_opt =
+      train->add_option("-m,--measurements", ta->measurements, "number of measurements M");
+  auto* f_opt =
+      train->add_option("-f,--fraction", ta->fraction, "measurement fraction M/N (M = round(F N))");
+  m_opt->excludes(f_opt);
+  train->add_option("--hidden", ta->hidden, "hidden tansig neurons")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  train->add_option("-o,--output", ta->out, "model directory to write")->required();
+  train->add_option(
+      "--export-measurements", ta->export_csv,
+      "also write every sample's measurements with its split (index,split,label,y0..)");
+  train->footer(
+      "Writes MODEL_DIR: model.json (measurement definition, normalisation, weights, split,\n"
+      "metrics), smashed_filter.csv, confusion.txt, confusion_network.png,\n"
+      "confusion_smashed_filter.png.\n"
+      "Example: hcsl classify train digits.csv.gz -m 32 --hidden 10 --seed 1 -o out/digits-m32");
+  train->callback([ta, m_opt, f_opt, &global] {
+    if (m_opt->count() == 0 && f_opt->count() == 0)
+      throw ValueError("classify train: give --measurements M or --fraction F");
+    run_train(*ta, global);
+  });
+
+  auto te = std::make_shared<TestArgs>();
+  CLI::App* test = cmd->add_subcommand(
+      "test", "classify a dataset with a trained model (optionally with noise)");
+  test->add_option("model", te->model, "model directory written by 'classify train'")->required();
+  test->add_option("dataset", te->dataset, "dataset (same formats as train)")->required();
+  test->add_option("--labels", te->labels, "IDX labels file");
+  test->add_option("--split", te->split,
+                   "which samples: all, test, validation, train (the model's split; needs the "
+                   "training dataset), auto = test on the training dataset, else all")
+      ->check(CLI::IsMember({"auto", "all", "test", "validation", "train"}))
+      ->capture_default_str();
+  test->add_option("--snr-db", te->snr_db,
+                   "add Gaussian noise at this SNR, 10 log10(mean(s^2)/sigma^2)");
+  test->add_option("--noise-domain", te->noise_domain, "image (thesis) or detector")
+      ->check(CLI::IsMember({"image", "detector"}))
+      ->capture_default_str();
+  test->add_option("--noise-seed", te->noise_seed, "seed of the noise")->capture_default_str();
+  test->add_option("-o,--output", te->out, "also write results.json and confusion matrices here");
+  test->add_flag("--overwrite", te->overwrite, "replace the output directory if it exists");
+  test->callback([te, &global] { run_test(*te, global); });
+
+  auto sa = std::make_shared<SweepArgs>();
+  CLI::App* sweep = cmd->add_subcommand(
+      "sweep", "accuracy vs M/N, hidden size and test SNR, network and smashed filter");
+  add_common(sweep, *sa);
+  sweep->add_option("--fractions", sa->fractions, "measurement fractions M/N")
+      ->delimiter(',')
+      ->capture_default_str();
+  sweep->add_option("--hidden", sa->hidden, "hidden sizes")->delimiter(',')->capture_default_str();
+  sweep->add_option("--snr-db", sa->snr_db, "test SNRs in dB (clean is always included)")
+      ->delimiter(',');
+  sweep->add_option("--noise-domain", sa->noise_domain, "image (thesis) or detector")
+      ->check(CLI::IsMember({"image", "detector"}))
+      ->capture_default_str();
+  sweep
+      ->add_option("--repeats", sa->repeats,
+                   "seeds seed, seed+1, ... (new measurement, split, weights each)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sweep->add_option("-o,--output", sa->out, "output directory (sweep.csv, sweep.json, sweep.txt)")
+      ->required();
+  sweep->footer(
+      "Example: hcsl classify sweep chips/ --fractions 0.01,0.05,0.1 --hidden 5,10,20 "
+      "--snr-db 10,20 -o out/sweep");
+  sweep->callback([sa, &global] { run_sweep_cmd(*sa, global); });
 }
 
 }  // namespace hcsl::tools

@@ -14,3 +14,7 @@ if(HCSL_SYSTEM_PYTHON3)
       --hcsl $<TARGET_FILE:hcsl> --measurements 16 32 --seeds 1 2 3 4 5)
   set_tests_properties(nn.sklearn_digits PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
+# The synthetic vehicle chips at M/N = 0.1: >= 99 % clean, noise curves and the smashed filter.
+add_test(NAME nn.vehicle_chips
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/nn/test_vehicle_chips.sh $<TARGET_FILE:hcsl>)
+set_tests_properties(nn.vehicle_chips PROPERTIES TIMEOUT 300)
