@@ -28,8 +28,20 @@ nlohmann::json report_json(const SolveReport& r) {
           {"rows_noisy", r.rows_noisy},   {"rows_exact_lp", r.rows_exact_lp}};
 }
 
-double extinction_ratio(const Capture& c, const ReconstructOptions& o) {
+double extinction_ratio(const Capture& c, const ReconstructOptions& o, const std::string& set_name) {
   if (o.extinction_per_scattering > 0) return o.extinction_per_scattering;
+  // A spectral set (scattering_factors): the ratio of the material its band sees most, whose
+  // extinction stays grey while its scattering is scaled by the factor (capture-format.md).
+  const auto& f = c.pattern_set(set_name).scattering_factors;
+  if (c.ground_truth && !f.empty() && c.ground_truth->scattering_per_mm.size() == f.size()) {
+    const auto& t = *c.ground_truth;
+    std::size_t best = 0;
+    for (std::size_t g = 1; g < f.size(); ++g)
+      if (t.scattering_per_mm[g] * f[g] > t.scattering_per_mm[best] * f[best]) best = g;
+    const double seen = t.scattering_per_mm[best] * f[best];
+    const double sa = t.absorption_per_mm.size() == f.size() ? t.absorption_per_mm[best] : 0.0;
+    if (seen > 0) return (t.scattering_per_mm[best] + sa) / seen;
+  }
   if (c.ground_truth && c.ground_truth->scattering_per_mm.size() == 1 &&
       c.ground_truth->scattering_per_mm[0] > 0) {
     double sa = c.ground_truth->absorption_per_mm.empty() ? 0.0 : c.ground_truth->absorption_per_mm[0];
@@ -51,17 +63,16 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
       options.attenuation_correction == 1 ||
       (options.attenuation_correction == -1 &&
        !(capture.provenance && !capture.provenance->attenuation));
-  const double ratio = extinction_ratio(capture, options);
 
   Reconstruction out;
   out.report["capture"] = capture.directory.string();
   out.report["solver"] = options.solver;
   out.report["attenuation_correction"] = correct;
-  out.report["extinction_per_scattering"] = ratio;
   out.report["sets"] = nlohmann::json::array();
   for (const auto& name : names) {
     auto start = std::chrono::steady_clock::now();
     AlignedProblem problem = load_aligned_problem(capture, name, options.preprocess);
+    const double ratio = extinction_ratio(capture, options, name);
     SolveOptions solve = options.solve;
     // A progress bar on a terminal (silent otherwise); solvers report fractions of their work.
     auto progress = std::make_shared<Progress>("reconstructing " + name, 1000);
@@ -120,6 +131,7 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
                   {"noise_sigma", problem.noise_sigma},
                   {"tolerance", solve.tolerance},
                   {"solve", report_json(report)},
+                  {"extinction_per_scattering", ratio},
                   {"attenuation_iterations", attenuation.iterations},
                   {"attenuation_converged", attenuation.converged},
                   {"attenuation_weighted_solves", attenuation.solves},
