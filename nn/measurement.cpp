@@ -137,26 +137,23 @@ void Measurement::apply(const float* x, double* y, std::vector<double>& work,
   const double scale = 1.0 / std::sqrt(static_cast<double>(m_n));
   const auto m = static_cast<std::size_t>(m_spec.measurements);
   const bool detector_noise = noise.enabled() && noise.domain == NoiseDomain::detector;
+  // White Gaussian detector noise at the requested SNR of these measurements.
+  auto add_detector_noise = [&] {
+    double ms = 0.0;
+    for (std::size_t k = 0; k < m; ++k) ms += y[k] * y[k];
+    const double sigma = noise_sigma(ms / static_cast<double>(m), noise.snr_db);
+    for (std::size_t k = 0; k < m; ++k) y[k] += sigma * rng->normal();
+  };
   switch (m_spec.kind) {
     case MeasurementKind::hadamard: {
       for (std::size_t k = 0; k < m; ++k) y[k] = work[m_rows[k]] * scale;
-      if (detector_noise) {
-        double ms = 0.0;
-        for (std::size_t k = 0; k < m; ++k) ms += y[k] * y[k];
-        double sigma = noise_sigma(ms / static_cast<double>(m), noise.snr_db);
-        for (std::size_t k = 0; k < m; ++k) y[k] += sigma * rng->normal();
-      }
+      if (detector_noise) add_detector_noise();
       break;
     }
     case MeasurementKind::binary: {
       // B x' = (H x' + sum(x') 1) / 2
       for (std::size_t k = 0; k < m; ++k) y[k] = 0.5 * (work[m_rows[k]] + sum) * scale;
-      if (detector_noise) {
-        double ms = 0.0;
-        for (std::size_t k = 0; k < m; ++k) ms += y[k] * y[k];
-        double sigma = noise_sigma(ms / static_cast<double>(m), noise.snr_db);
-        for (std::size_t k = 0; k < m; ++k) y[k] += sigma * rng->normal();
-      }
+      if (detector_noise) add_detector_noise();
       break;
     }
     case MeasurementKind::complementary: {
