@@ -10,7 +10,8 @@ namespace hcsl::scene::vehicles {
 GroundTexture::GroundTexture(const GroundModel& model, std::uint64_t seed)
     : m_model(model), m_seed(mix_seed(seed, 0x6772'6f75'6e64ull)) {
   if (!(model.feature_size_m > 0.0)) throw ValueError("the ground feature size must be positive");
-  if (model.octaves < 0 || model.octaves > 12) throw ValueError("ground octaves must be 0..12");
+  if (model.octaves < 0 || model.octaves > GroundCache::kMaxOctaves)
+    throw ValueError("ground octaves must be 0..12");
   double sum = 0.0;
   for (int o = 0; o < model.octaves; ++o) sum += std::ldexp(1.0, -o);
   m_norm = sum > 0.0 ? 1.0 / sum : 0.0;
@@ -28,7 +29,7 @@ double GroundTexture::lattice(std::int64_t ix, std::int64_t iy, int octave) cons
   return static_cast<double>(x >> 11) * 0x1.0p-52 - 1.0;  // [-1, 1)
 }
 
-double GroundTexture::temperature_k(double x_m, double y_m) const {
+double GroundTexture::temperature_k(double x_m, double y_m, GroundCache* cache) const {
   double value = 0.0, f = 1.0 / m_model.feature_size_m, amplitude = 1.0;
   for (int o = 0; o < m_model.octaves; ++o, f *= 2.0, amplitude *= 0.5) {
     const double u = x_m * f, v = y_m * f;
@@ -37,15 +38,28 @@ double GroundTexture::temperature_k(double x_m, double y_m) const {
     double tu = u - fu, tv = v - fv;
     tu = tu * tu * (3.0 - 2.0 * tu);  // smoothstep
     tv = tv * tv * (3.0 - 2.0 * tv);
-    const double a = lattice(iu, iv, o), b = lattice(iu + 1, iv, o);
-    const double c = lattice(iu, iv + 1, o), d = lattice(iu + 1, iv + 1, o);
+    double a, b, c, d;
+    if (cache && cache->valid[o] && cache->iu[o] == iu && cache->iv[o] == iv) {
+      a = cache->corners[o][0], b = cache->corners[o][1], c = cache->corners[o][2],
+      d = cache->corners[o][3];
+    } else {
+      a = lattice(iu, iv, o), b = lattice(iu + 1, iv, o);
+      c = lattice(iu, iv + 1, o), d = lattice(iu + 1, iv + 1, o);
+      if (cache) {
+        cache->valid[o] = true;
+        cache->iu[o] = iu;
+        cache->iv[o] = iv;
+        cache->corners[o] = {a, b, c, d};
+      }
+    }
     const double n = (a + (b - a) * tu) + ((c + (d - c) * tu) - (a + (b - a) * tu)) * tv;
     value += amplitude * n;
   }
   return m_model.temperature_k + m_model.amplitude_k * value * m_norm;
 }
 
-double GroundTexture::radiance(const ThermalBand& band, double x_m, double y_m, double sky_k) const {
+double GroundTexture::radiance(const ThermalBand& band, double x_m, double y_m,
+                               double sky_k) const {
   return surface_radiance(band, {temperature_k(x_m, y_m), m_model.emissivity}, sky_k);
 }
 

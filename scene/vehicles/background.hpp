@@ -2,6 +2,7 @@
 // a few octaves), grey emissivity, so that backgrounds are textured but reproducible.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "scene/vehicles/thermal.hpp"
@@ -16,11 +17,20 @@ struct GroundModel {
   double emissivity = 0.95;
 };
 
+// A caller's memo of the lattice cell last used per octave (neighbouring samples mostly share
+// cells). Purely a speed-up: results are the same with or without it. One per thread.
+struct GroundCache {
+  static constexpr int kMaxOctaves = 12;
+  std::array<std::int64_t, kMaxOctaves> iu{}, iv{};
+  std::array<std::array<double, 4>, kMaxOctaves> corners{};
+  std::array<bool, kMaxOctaves> valid{};
+};
+
 class GroundTexture {
  public:
   GroundTexture(const GroundModel& model, std::uint64_t seed);
   // Temperature at ground point (x, y), metres.
-  double temperature_k(double x_m, double y_m) const;
+  double temperature_k(double x_m, double y_m, GroundCache* cache = nullptr) const;
   // Leaving radiance at (x, y) under a sky of temperature sky_k (0: no sky term).
   double radiance(const ThermalBand& band, double x_m, double y_m, double sky_k) const;
   const GroundModel& model() const { return m_model; }

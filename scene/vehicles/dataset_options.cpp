@@ -11,9 +11,12 @@ namespace hcsl::scene::vehicles {
 
 const char* kind_name(DatasetKind kind) {
   switch (kind) {
-    case DatasetKind::Chips: return "chips";
-    case DatasetKind::Video: return "video";
-    case DatasetKind::Composite: return "composite";
+    case DatasetKind::Chips:
+      return "chips";
+    case DatasetKind::Video:
+      return "video";
+    case DatasetKind::Composite:
+      return "composite";
   }
   return "unknown";
 }
@@ -28,7 +31,8 @@ DatasetKind parse_kind(const std::string& name) {
 DatasetOptions resolve(const DatasetOptions& options) {
   DatasetOptions r = options;
   const bool video = r.kind == DatasetKind::Video;
-  if (r.counts.empty()) r.counts = video ? std::vector<int>{2752, 3598, 2155} : std::vector<int>{196, 86, 82};
+  if (r.counts.empty())
+    r.counts = video ? std::vector<int>{2752, 3598, 2155} : std::vector<int>{196, 86, 82};
   if (r.size == 0) r.size = r.kind == DatasetKind::Composite ? 256 : 64;
   if (r.pixel_size_m == 0.0 && r.size > 0) {
     const double field_m = r.kind == DatasetKind::Chips ? 7.04 : video ? 9.6 : 28.16;
@@ -39,7 +43,9 @@ DatasetOptions resolve(const DatasetOptions& options) {
 }
 
 namespace {
-bool power_of_two(int n) { return n > 0 && (n & (n - 1)) == 0; }
+bool power_of_two(int n) {
+  return n > 0 && (n & (n - 1)) == 0;
+}
 void require(bool ok, const std::string& message) {
   if (!ok) throw ValueError(message);
 }
@@ -61,37 +67,46 @@ void validate(const DatasetOptions& o) {
   long total = 0;
   for (int c : o.counts) {
     require(c >= 0, "--counts must not be negative (got " + std::to_string(c) + ")");
-    require(c <= 1000000, "--counts: at most 1000000 images per class (got " + std::to_string(c) + ")");
+    require(c <= 1000000,
+            "--counts: at most 1000000 images per class (got " + std::to_string(c) + ")");
     total += c;
   }
   require(total > 0, "--counts: the data set would be empty");
   require(o.size > 0, "--size must be positive (got " + std::to_string(o.size) + ")");
   require(power_of_two(o.size) && o.size >= 8 && o.size <= 4096,
           "--size must be a power of two from 8 to 4096 (the Walsh-Hadamard measurement needs "
-          "one), got " + std::to_string(o.size));
+          "one), got " +
+              std::to_string(o.size));
   require(o.pixel_size_m > 0.0 && std::isfinite(o.pixel_size_m), "--pixel-m must be positive");
   require(o.supersampling >= 1 && o.supersampling <= 16, "--supersampling must be 1..16");
   require(o.elevation_jitter_deg >= 0.0, "--elevation-jitter must not be negative");
-  require(o.elevation_deg - o.elevation_jitter_deg >= 10.0 && o.elevation_deg + o.elevation_jitter_deg <= 90.0,
+  require(o.elevation_deg - o.elevation_jitter_deg >= 10.0 &&
+              o.elevation_deg + o.elevation_jitter_deg <= 90.0,
           "--elevation +- --elevation-jitter must stay within 10..90 degrees (got " +
               num(o.elevation_deg) + " +- " + num(o.elevation_jitter_deg) + ")");
   require(o.scale_jitter >= 0.0 && o.scale_jitter <= 0.2, "--scale-jitter must be 0..0.2");
   require(o.dims_jitter >= 0.0 && o.dims_jitter <= 0.2, "--dims-jitter must be 0..0.2");
-  require(o.thermal.ambient_sigma_k >= 0 && o.thermal.part_sigma_k >= 0 && o.thermal.engine_sigma_k >= 0,
+  require(o.thermal.ambient_sigma_k >= 0 && o.thermal.part_sigma_k >= 0 &&
+              o.thermal.engine_sigma_k >= 0,
           "temperature jitters must not be negative");
-  require(o.band_lo_um > 0.0 && o.band_hi_um > o.band_lo_um, "--band needs 0 < LO < HI micrometres");
+  require(o.band_lo_um > 0.0 && o.band_hi_um > o.band_lo_um,
+          "--band needs 0 < LO < HI micrometres");
   require(o.sky_temperature_k >= 0.0, "--sky-k must not be negative");
   require(o.ground.temperature_k > 0.0 && o.ground.amplitude_k >= 0.0 &&
               o.ground.amplitude_k < o.ground.temperature_k,
           "the ground temperature must be positive and its amplitude smaller");
-  require(o.ground.emissivity >= 0.0 && o.ground.emissivity <= 1.0, "the ground emissivity must be 0..1");
+  require(o.ground.emissivity >= 0.0 && o.ground.emissivity <= 1.0,
+          "the ground emissivity must be 0..1");
   require(o.netd_mk >= 0.0 && std::isfinite(o.netd_mk), "--netd-mk must not be negative");
   require(o.fpn_mk >= 0.0 && std::isfinite(o.fpn_mk), "--fpn-mk must not be negative");
   if (o.snr_db) require(std::isfinite(*o.snr_db), "--snr-db must be a finite number");
   const bool composite = o.kind == DatasetKind::Composite;
-  require(composite || o.translate_px == 0.0, "--translate applies to composites only (not " + kind + ")");
-  require(composite || o.occlusion == 0.0, "--occlusion applies to composites only (not " + kind + ")");
-  require(composite || o.vehicles_per_image == 1, "--vehicles applies to composites only (not " + kind + ")");
+  require(composite || o.translate_px == 0.0,
+          "--translate applies to composites only (not " + kind + ")");
+  require(composite || o.occlusion == 0.0,
+          "--occlusion applies to composites only (not " + kind + ")");
+  require(composite || o.vehicles_per_image == 1,
+          "--vehicles applies to composites only (not " + kind + ")");
   require(o.translate_px >= 0.0, "--translate must not be negative");
   require(o.occlusion >= 0.0 && o.occlusion <= 0.9, "--occlusion must be a fraction from 0 to 0.9");
   require(o.vehicles_per_image >= 1 && o.vehicles_per_image <= 8, "--vehicles must be 1..8");
@@ -99,8 +114,8 @@ void validate(const DatasetOptions& o) {
 
   // The largest vehicle must fit at every heading.
   const VehicleDims big = nominal_dims(VehicleClass::FullSizePickup);
-  const double need_m = std::hypot(big.length_m, big.width_m) * (1.0 + o.dims_jitter) *
-                        (1.0 + o.scale_jitter);
+  const double need_m =
+      std::hypot(big.length_m, big.width_m) * (1.0 + o.dims_jitter) * (1.0 + o.scale_jitter);
   const double field_m = o.size * o.pixel_size_m;
   if (o.kind == DatasetKind::Chips)
     require(field_m >= need_m, "the " + std::to_string(o.size) + " px chip covers " + num(field_m) +
@@ -108,16 +123,22 @@ void validate(const DatasetOptions& o) {
                                    " m vehicle diagonal at all headings; use a larger --pixel-m");
   if (composite) {
     require(field_m >= need_m + 2.0 * o.translate_px * o.pixel_size_m,
-            "the composite (" + num(field_m) + " m) cannot hold the vehicle with a translation of " +
-                num(o.translate_px) + " px; lower --translate or raise --pixel-m");
+            "the composite (" + num(field_m) +
+                " m) cannot hold the vehicle with a translation of " + num(o.translate_px) +
+                " px; lower --translate or raise --pixel-m");
   }
   if (o.kind == DatasetKind::Video)
     require(field_m >= 0.5 * (big.length_m * 1.05) + big.height_m + 1.0,
-            "the video patch height (" + num(field_m) + " m) is too small for the route; raise --pixel-m");
+            "the video patch height (" + num(field_m) +
+                " m) is too small for the route; raise --pixel-m");
 }
 
-int image_width_px(const DatasetOptions& o) { return o.kind == DatasetKind::Video ? 4 * o.size : o.size; }
-int image_height_px(const DatasetOptions& o) { return o.size; }
+int image_width_px(const DatasetOptions& o) {
+  return o.kind == DatasetKind::Video ? 4 * o.size : o.size;
+}
+int image_height_px(const DatasetOptions& o) {
+  return o.size;
+}
 
 nlohmann::json generator_json(const DatasetOptions& o) {
   nlohmann::json g;

@@ -26,9 +26,9 @@ std::string image_relative_path(int class_index, int index, int digits) {
   return name + "/" + name + "_" + number + ".png";
 }
 
-DatasetSummary write_vehicle_dataset(const DatasetOptions& options, const std::filesystem::path& out_dir,
-                                     bool overwrite, const std::filesystem::path& preview,
-                                     int preview_columns) {
+DatasetSummary write_vehicle_dataset(const DatasetOptions& options,
+                                     const std::filesystem::path& out_dir, bool overwrite,
+                                     const std::filesystem::path& preview, int preview_columns) {
   const auto start = std::chrono::steady_clock::now();
   const DatasetOptions o = resolve(options);
   validate(o);
@@ -67,7 +67,8 @@ DatasetSummary write_vehicle_dataset(const DatasetOptions& options, const std::f
               static_cast<float>(renderer.value_zero()));
   const auto render_start = std::chrono::steady_clock::now();
   {
-    Progress progress(std::string("rendering ") + kind_name(o.kind), static_cast<std::int64_t>(items.size()));
+    Progress progress(std::string("rendering ") + kind_name(o.kind),
+                      static_cast<std::int64_t>(items.size()));
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, items.size()), [&](const auto& range) {
       for (std::size_t k = range.begin(); k != range.end(); ++k) {
         const auto [c, i] = items[k];
@@ -103,10 +104,10 @@ DatasetSummary write_vehicle_dataset(const DatasetOptions& options, const std::f
   j["bits"] = 16;
   j["value_scale"] = renderer.value_scale();
   j["value_zero"] = renderer.value_zero();
-  j["value_meaning"] =
-      o.kind == DatasetKind::Chips
-          ? "band radiance minus the background estimate, W/(m^2 sr) = (png / 65535 - value_zero) * value_scale"
-          : "band radiance, W/(m^2 sr) = (png / 65535 - value_zero) * value_scale";
+  j["value_meaning"] = o.kind == DatasetKind::Chips
+                           ? "band radiance minus the background estimate, W/(m^2 sr) = (png / "
+                             "65535 - value_zero) * value_scale"
+                           : "band radiance, W/(m^2 sr) = (png / 65535 - value_zero) * value_scale";
   j["generator"] = generator_json(o);
   j[o.kind == DatasetKind::Video ? "frames" : "images"] = meta;
   write_text_file(staged.staging() / "dataset.json", j.dump(1) + "\n");
@@ -115,11 +116,13 @@ DatasetSummary write_vehicle_dataset(const DatasetOptions& options, const std::f
     // and double narrow sheets (nearest neighbour) so they read well in a document.
     std::vector<float> sorted = sheet.data;
     std::sort(sorted.begin(), sorted.end());
-    const float lo = sorted[sorted.size() / 200], hi = sorted[sorted.size() - 1 - sorted.size() / 1000];
+    const float lo = sorted[sorted.size() / 200],
+                hi = sorted[sorted.size() - 1 - sorted.size() / 1000];
     const int zoom = sheet.width < 600 ? 2 : 1;
     Image shown(sheet.width * zoom, sheet.height * zoom);
     for (int row = 0; row < shown.height; ++row)
-      for (int col = 0; col < shown.width; ++col) shown.at(row, col) = sheet.at(row / zoom, col / zoom);
+      for (int col = 0; col < shown.width; ++col)
+        shown.at(row, col) = sheet.at(row / zoom, col / zoom);
     write_png_normalized(preview, shown, lo, std::max(hi, lo + 1e-6f));
   }
   staged.commit();
@@ -129,7 +132,8 @@ DatasetSummary write_vehicle_dataset(const DatasetOptions& options, const std::f
   summary.width_px = image_width_px(o);
   summary.height_px = image_height_px(o);
   summary.render_seconds = render_s;
-  summary.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.total_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }
 

@@ -32,7 +32,8 @@ DatasetSummary write_vehicle_dataset(const DatasetOptions& options,
                                      const std::filesystem::path& preview = {},
                                      int preview_columns = 0);
 
-// Name of image `index` of class `class_index` relative to OUT ("compact_sedan/compact_sedan_0007.png").
+// Name of image `index` of class `class_index` relative to OUT
+// ("compact_sedan/compact_sedan_0007.png").
 std::string image_relative_path(int class_index, int index, int digits = 4);
 
 }  // namespace hcsl::scene::vehicles

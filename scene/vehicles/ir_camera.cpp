@@ -1,9 +1,9 @@
 #include "scene/vehicles/ir_camera.hpp"
 
 #include <embree3/rtcore.h>
-#include <glm/geometric.hpp>
 #include <pmmintrin.h>
 #include <xmmintrin.h>
+#include <glm/geometric.hpp>
 
 #include <cmath>
 #include <limits>
@@ -22,7 +22,9 @@ constexpr double kRayStartM = 100.0;  // ray origins this far before the target 
 RTCDevice shared_device() {
   static RTCDevice device = [] {
     RTCDevice d = rtcNewDevice(nullptr);
-    if (!d) throw Error("Embree: cannot create a device (" + std::to_string(rtcGetDeviceError(nullptr)) + ")");
+    if (!d)
+      throw Error("Embree: cannot create a device (" + std::to_string(rtcGetDeviceError(nullptr)) +
+                  ")");
     return d;
   }();
   return device;
@@ -30,7 +32,9 @@ RTCDevice shared_device() {
 
 void check_device(const char* what) {
   const RTCError e = rtcGetDeviceError(shared_device());
-  if (e != RTC_ERROR_NONE) throw Error(std::string("Embree: ") + what + " failed (error " + std::to_string(static_cast<int>(e)) + ")");
+  if (e != RTC_ERROR_NONE)
+    throw Error(std::string("Embree: ") + what + " failed (error " +
+                std::to_string(static_cast<int>(e)) + ")");
 }
 
 // Sets flush-to-zero and denormals-are-zero for the current thread, restoring them on exit.
@@ -60,7 +64,9 @@ glm::dvec3 OrthoCamera::right() const {
   return {std::sin(a), -std::cos(a), 0.0};
 }
 
-glm::dvec3 OrthoCamera::up() const { return glm::cross(right(), forward()); }
+glm::dvec3 OrthoCamera::up() const {
+  return glm::cross(right(), forward());
+}
 
 void OrthoCamera::ray(double col, double row, glm::dvec3& origin, glm::dvec3& direction) const {
   direction = forward();
@@ -82,17 +88,34 @@ struct RayScene::Impl {
 RayScene::RayScene(const std::vector<TriangleMesh>& meshes) : m_impl(std::make_unique<Impl>()) {
   RTCDevice device = shared_device();
   m_impl->scene = rtcNewScene(device);
+  if (!m_impl->scene) check_device("creating a scene");
+  if (!m_impl->scene) throw Error("Embree: cannot create a scene");
   rtcSetSceneFlags(m_impl->scene, RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(m_impl->scene, RTC_BUILD_QUALITY_MEDIUM);
+  try {
+    build(meshes);
+  } catch (...) {
+    rtcReleaseScene(m_impl->scene);
+    m_impl->scene = nullptr;
+    throw;
+  }
+}
+
+void RayScene::build(const std::vector<TriangleMesh>& meshes) {
+  RTCDevice device = shared_device();
   for (std::size_t m = 0; m < meshes.size(); ++m) {
     const TriangleMesh& mesh = meshes[m];
+    if (mesh.parts.size() != mesh.triangles.size())
+      throw ValueError("RayScene: mesh " + std::to_string(m) + " needs one part per triangle");
     m_parts.push_back(mesh.parts);
     if (mesh.triangles.empty()) continue;
     RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.vertices.size()));
-    auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.triangles.size()));
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                          RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                          mesh.vertices.size()));
+    auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0,
+                                                             RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
+                                                             mesh.triangles.size()));
     if (!v || !t) {
       rtcReleaseGeometry(geom);
       check_device("allocating geometry buffers");
@@ -164,7 +187,8 @@ Rendering render(const OrthoCamera& camera, const RayScene* scene,
 
   Rendering out;
   out.radiance = Image(camera.width_px, camera.height_px, 0.0f);
-  out.coverage.assign(static_cast<std::size_t>(meshes), Image(camera.width_px, camera.height_px, 0.0f));
+  out.coverage.assign(static_cast<std::size_t>(meshes),
+                      Image(camera.width_px, camera.height_px, 0.0f));
   if (with_ground) out.ground = Image(camera.width_px, camera.height_px, 0.0f);
   const int s = supersampling;
   const double inv = 1.0 / (s * s);
@@ -181,7 +205,8 @@ Rendering render(const OrthoCamera& camera, const RayScene* scene,
       std::fill(counts.begin(), counts.end(), 0);
       for (int sy = 0; sy < s; ++sy) {
         for (int sx = 0; sx < s; ++sx) {
-          const glm::dvec3 o = corner + step_r * (col + (sx + 0.5) / s) + step_u * (row + (sy + 0.5) / s);
+          const glm::dvec3 o =
+              corner + step_r * (col + (sx + 0.5) / s) + step_u * (row + (sy + 0.5) / s);
           const glm::dvec3& d = fwd;
           const double t_ground = -o.z / d.z;
           double g_radiance = 0.0;
@@ -193,7 +218,8 @@ Rendering render(const OrthoCamera& camera, const RayScene* scene,
           if (scene) {
             const RayScene::Hit hit = scene->intersect(o, d, static_cast<float>(t_ground));
             if (hit.mesh >= 0) {
-              sum += part_radiance[static_cast<std::size_t>(hit.mesh)][static_cast<std::size_t>(hit.part)];
+              sum += part_radiance[static_cast<std::size_t>(hit.mesh)]
+                                  [static_cast<std::size_t>(hit.part)];
               ++counts[static_cast<std::size_t>(hit.mesh)];
               continue;
             }

@@ -52,6 +52,7 @@ class RayScene {
   int mesh_count() const { return static_cast<int>(m_parts.size()); }
 
  private:
+  void build(const std::vector<TriangleMesh>& meshes);
   struct Impl;
   std::unique_ptr<Impl> m_impl;
   std::vector<std::vector<Part>> m_parts;

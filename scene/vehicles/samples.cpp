@@ -21,7 +21,9 @@ constexpr double kChipZero = 0.2;  // stored value of a zero radiance difference
 constexpr std::uint64_t kChipStream = 1, kVideoStream = 2, kCompositeStream = 3, kLapStream = 102,
                         kSensorStream = 999;
 
-double deg(double rad) { return rad * 180.0 / kPi; }
+double deg(double rad) {
+  return rad * 180.0 / kPi;
+}
 
 // Half-extents of a vehicle's bounding box in its own frame (mirrors and exhaust included).
 glm::dvec3 half_extent(const VehicleDims& d) {
@@ -41,7 +43,8 @@ bool route_fits(const OrthoCamera& cam, const VehicleDims& d, double a, double b
       const double x = (corner & 1) ? h.x : -h.x, y = (corner & 2) ? h.y : -h.y;
       const double z = (corner & 4) ? h.z : 0.0;
       const glm::dvec2 p = cam.project({px + c * x - s * y, py + s * x + c * y, z});
-      if (p.x < 1.0 || p.x > cam.width_px - 1.0 || p.y < 1.0 || p.y > cam.height_px - 1.0) return false;
+      if (p.x < 1.0 || p.x > cam.width_px - 1.0 || p.y < 1.0 || p.y > cam.height_px - 1.0)
+        return false;
     }
   }
   return true;
@@ -88,8 +91,9 @@ struct Instance {
 GroundRadiance ground_radiance(const ThermalBand& band, const GroundTexture& ground, double sky_k) {
   const double eps = ground.model().emissivity;
   const double reflected = sky_k > 0.0 ? (1.0 - eps) * band.radiance(sky_k) : 0.0;
-  return [&band, &ground, eps, reflected](double x, double y) {
-    return eps * band.radiance(ground.temperature_k(x, y)) + reflected;
+  // The cache lives in the (copied) closure: each render call owns one, on one thread.
+  return [&band, &ground, eps, reflected, cache = GroundCache{}](double x, double y) mutable {
+    return eps * band.radiance(ground.temperature_k(x, y, &cache)) + reflected;
   };
 }
 
@@ -119,9 +123,9 @@ SampleRenderer::SampleRenderer(const DatasetOptions& options)
   const double per_k = m_band.radiance_per_kelvin(m_options.ground.temperature_k);
   m_netd_sigma = m_options.netd_mk * 1e-3 * per_k;
   if (m_options.fpn_mk > 0.0)
-    m_fixed_pattern = fixed_pattern(image_width_px(m_options), image_height_px(m_options),
-                                    m_options.fpn_mk * 1e-3 * per_k,
-                                    mix_seed(m_options.seed, kSensorStream));
+    m_fixed_pattern =
+        fixed_pattern(image_width_px(m_options), image_height_px(m_options),
+                      m_options.fpn_mk * 1e-3 * per_k, mix_seed(m_options.seed, kSensorStream));
 }
 
 OrthoCamera SampleRenderer::camera(double elevation_deg, double pixel_size_m) const {
@@ -136,9 +140,12 @@ OrthoCamera SampleRenderer::camera(double elevation_deg, double pixel_size_m) co
 
 Sample SampleRenderer::render(int class_index, int index) const {
   switch (m_options.kind) {
-    case DatasetKind::Chips: return chip(class_index, index);
-    case DatasetKind::Video: return video_frame(class_index, index);
-    case DatasetKind::Composite: return composite(class_index, index);
+    case DatasetKind::Chips:
+      return chip(class_index, index);
+    case DatasetKind::Video:
+      return video_frame(class_index, index);
+    case DatasetKind::Composite:
+      return composite(class_index, index);
   }
   throw ValueError("unknown data set kind");
 }
@@ -175,32 +182,33 @@ void SampleRenderer::finish(Sample& sample, Image observed, const Image* backgro
 Sample SampleRenderer::chip(int class_index, int index) const {
   const DatasetOptions& o = m_options;
   const VehicleClass vc = vehicle_class(class_index);
-  Rng rng(mix_seed(o.seed, kChipStream, static_cast<std::uint64_t>(class_index), static_cast<std::uint64_t>(index)));
+  Rng rng(mix_seed(o.seed, kChipStream, static_cast<std::uint64_t>(class_index),
+                   static_cast<std::uint64_t>(index)));
   const Instance v = draw_instance(vc, o, rng);
   // Headings stratified over the class: one per 360/count degrees, jittered inside its slot.
   const int count = std::max(1, o.counts[static_cast<std::size_t>(class_index)]);
   const double heading_deg = 360.0 * (index + rng.uniform()) / count;
-  const double elevation = o.elevation_deg + rng.uniform(-o.elevation_jitter_deg, o.elevation_jitter_deg);
+  const double elevation =
+      o.elevation_deg + rng.uniform(-o.elevation_jitter_deg, o.elevation_jitter_deg);
   const double px = o.pixel_size_m * (1.0 + rng.uniform(-o.scale_jitter, o.scale_jitter));
   const GroundTexture ground(o.ground, rng.next_u64());
   const std::uint64_t noise_seed = rng.next_u64();
 
   OrthoCamera cam = camera(elevation, px);
   cam.target_m = {0.0, 0.0, 0.5 * v.dims.height_m};
-  const RayScene scene({build_vehicle_mesh(v.dims).transformed(heading_deg * kPi / 180.0, {0, 0, 0})});
+  const RayScene scene(
+      {build_vehicle_mesh(v.dims).transformed(heading_deg * kPi / 180.0, {0, 0, 0})});
   const auto ground_fn = ground_radiance(m_band, ground, o.sky_temperature_k);
-  Rendering r = vehicles::render(cam, &scene, {part_radiances(m_band, v.signature, o.sky_temperature_k)},
+  Rendering r =
+      vehicles::render(cam, &scene, {part_radiances(m_band, v.signature, o.sky_temperature_k)},
                        ground_fn, o.supersampling, /*with_ground=*/true);
 
   Sample s;
   s.vehicle_mask = r.coverage[0];
   finish(s, std::move(r.radiance), &r.ground, noise_seed);
-  s.meta = {{"class", class_index},
-            {"heading_deg", heading_deg},
-            {"elevation_deg", elevation},
-            {"pixel_size_m", px},
-            {"dims", dims_json(v.dims)},
-            {"temperatures_k", temperatures_json(v.signature)}};
+  s.meta = {{"class", class_index},       {"heading_deg", heading_deg},
+            {"elevation_deg", elevation}, {"pixel_size_m", px},
+            {"dims", dims_json(v.dims)},  {"temperatures_k", temperatures_json(v.signature)}};
   return s;
 }
 
@@ -209,9 +217,11 @@ Sample SampleRenderer::video_frame(int class_index, int index) const {
   const VehicleClass vc = vehicle_class(class_index);
   const int lap = index / o.frames_per_lap, frame = index % o.frames_per_lap;
   // Everything but the position and the noise is fixed per lap (one vehicle, one background).
-  Rng rng(mix_seed(o.seed, kLapStream, static_cast<std::uint64_t>(class_index), static_cast<std::uint64_t>(lap)));
+  Rng rng(mix_seed(o.seed, kLapStream, static_cast<std::uint64_t>(class_index),
+                   static_cast<std::uint64_t>(lap)));
   const Instance v = draw_instance(vc, o, rng);
-  const double elevation = o.elevation_deg + rng.uniform(-o.elevation_jitter_deg, o.elevation_jitter_deg);
+  const double elevation =
+      o.elevation_deg + rng.uniform(-o.elevation_jitter_deg, o.elevation_jitter_deg);
   const double px = o.pixel_size_m * (1.0 + rng.uniform(-o.scale_jitter, o.scale_jitter));
   const GroundTexture ground(o.ground, rng.next_u64());
   const double phase0 = rng.uniform(0.0, 2.0 * kPi);
@@ -225,12 +235,14 @@ Sample SampleRenderer::video_frame(int class_index, int index) const {
 
   const RayScene scene({build_vehicle_mesh(v.dims).transformed(heading, glm::vec3(pos))});
   const auto ground_fn = ground_radiance(m_band, ground, o.sky_temperature_k);
-  Rendering r = vehicles::render(cam, &scene, {part_radiances(m_band, v.signature, o.sky_temperature_k)},
+  Rendering r =
+      vehicles::render(cam, &scene, {part_radiances(m_band, v.signature, o.sky_temperature_k)},
                        ground_fn, o.supersampling);
   Sample s;
   s.vehicle_mask = r.coverage[0];
   finish(s, std::move(r.radiance), nullptr,
-         mix_seed(o.seed, kVideoStream, static_cast<std::uint64_t>(class_index), static_cast<std::uint64_t>(index)));
+         mix_seed(o.seed, kVideoStream, static_cast<std::uint64_t>(class_index),
+                  static_cast<std::uint64_t>(index)));
   const double hd = std::fmod(deg(heading) + 360.0, 360.0);
   s.meta = {{"class", class_index},
             {"sequence", lap},
@@ -248,8 +260,10 @@ Sample SampleRenderer::video_frame(int class_index, int index) const {
 Sample SampleRenderer::composite(int class_index, int index) const {
   const DatasetOptions& o = m_options;
   const VehicleClass vc = vehicle_class(class_index);
-  Rng rng(mix_seed(o.seed, kCompositeStream, static_cast<std::uint64_t>(class_index), static_cast<std::uint64_t>(index)));
-  const double elevation = o.elevation_deg + rng.uniform(-o.elevation_jitter_deg, o.elevation_jitter_deg);
+  Rng rng(mix_seed(o.seed, kCompositeStream, static_cast<std::uint64_t>(class_index),
+                   static_cast<std::uint64_t>(index)));
+  const double elevation =
+      o.elevation_deg + rng.uniform(-o.elevation_jitter_deg, o.elevation_jitter_deg);
   const double px = o.pixel_size_m * (1.0 + rng.uniform(-o.scale_jitter, o.scale_jitter));
   const GroundTexture ground(o.ground, rng.next_u64());
   const std::uint64_t noise_seed = rng.next_u64();
@@ -268,7 +282,8 @@ Sample SampleRenderer::composite(int class_index, int index) const {
   float max_height_m = 0.0f;
   for (int k = 0; k < o.vehicles_per_image; ++k) {
     const Instance v = draw_instance(vc, o, rng);
-    const double heading_deg = k == 0 ? 360.0 * (index + rng.uniform()) / count : rng.uniform(0.0, 360.0);
+    const double heading_deg =
+        k == 0 ? 360.0 * (index + rng.uniform()) / count : rng.uniform(0.0, 360.0);
     const glm::dvec3 he = half_extent(v.dims);
     const double radius = std::hypot(he.x, he.y);
     double col = 0.5 * w + tx, row = 0.5 * h + ty;
@@ -287,7 +302,8 @@ Sample SampleRenderer::composite(int class_index, int index) const {
     glm::dvec3 pos = pixel_on_plane(cam, col, row, 0.5 * v.dims.height_m);
     pos.z = 0.0;
     placed.emplace_back(pos, radius);
-    meshes.push_back(build_vehicle_mesh(v.dims).transformed(heading_deg * kPi / 180.0, glm::vec3(pos)));
+    meshes.push_back(
+        build_vehicle_mesh(v.dims).transformed(heading_deg * kPi / 180.0, glm::vec3(pos)));
     max_height_m = std::max(max_height_m, meshes.back().bounds_max().z);
     radiances.push_back(part_radiances(m_band, v.signature, o.sky_temperature_k));
     vehicles.push_back({{"heading_deg", heading_deg},

@@ -41,7 +41,8 @@ class SampleRenderer {
 
  private:
   OrthoCamera camera(double elevation_deg, double pixel_size_m) const;
-  void finish(Sample& sample, Image observed, const Image* background, std::uint64_t noise_seed) const;
+  void finish(Sample& sample, Image observed, const Image* background,
+              std::uint64_t noise_seed) const;
 
   DatasetOptions m_options;
   ThermalBand m_band;

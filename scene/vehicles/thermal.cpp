@@ -26,7 +26,8 @@ ThermalBand::ThermalBand(double lo_um, double hi_um) : m_lo_um(lo_um), m_hi_um(h
   const int n = static_cast<int>(std::lround((800.0 - m_t0_k) / m_step_k)) + 1;
   m_table.resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i)
-    m_table[static_cast<std::size_t>(i)] = band_radiance_w_per_m2_sr(m_t0_k + i * m_step_k, lo_um, hi_um, 400);
+    m_table[static_cast<std::size_t>(i)] =
+        band_radiance_w_per_m2_sr(m_t0_k + i * m_step_k, lo_um, hi_um, 400);
 }
 
 double ThermalBand::radiance(double temperature_k) const {
@@ -54,9 +55,15 @@ ThermalSignature nominal_signature(VehicleClass c) {
   s[Part::Bed] = {316.0, 0.95};
   s[Part::Occluder] = {297.0, 0.97};
   switch (c) {
-    case VehicleClass::FullSizePickup: s[Part::Hood] = {335.0, 0.90}; break;
-    case VehicleClass::CompactSedan: s[Part::Hood] = {318.0, 0.90}; break;
-    case VehicleClass::MidSizePickup: s[Part::Hood] = {328.0, 0.90}; break;
+    case VehicleClass::FullSizePickup:
+      s[Part::Hood] = {335.0, 0.90};
+      break;
+    case VehicleClass::CompactSedan:
+      s[Part::Hood] = {318.0, 0.90};
+      break;
+    case VehicleClass::MidSizePickup:
+      s[Part::Hood] = {328.0, 0.90};
+      break;
   }
   return s;
 }
@@ -69,7 +76,8 @@ ThermalSignature jitter_signature(const ThermalSignature& nominal, const Thermal
     const auto part = static_cast<Part>(p);
     if (part == Part::Occluder) continue;
     const bool engine = part == Part::Hood || part == Part::Exhaust;
-    s.parts[p].temperature_k += ambient + rng.normal(0.0, engine ? j.engine_sigma_k : j.part_sigma_k);
+    s.parts[p].temperature_k +=
+        ambient + rng.normal(0.0, engine ? j.engine_sigma_k : j.part_sigma_k);
   }
   return s;
 }
@@ -84,7 +92,8 @@ std::array<float, kPartCount> part_radiances(const ThermalBand& band, const Ther
                                              double sky_k) {
   std::array<float, kPartCount> out{};
   for (int p = 0; p < kPartCount; ++p)
-    out[static_cast<std::size_t>(p)] = static_cast<float>(surface_radiance(band, s.parts[p], sky_k));
+    out[static_cast<std::size_t>(p)] =
+        static_cast<float>(surface_radiance(band, s.parts[p], sky_k));
   return out;
 }
 

@@ -54,7 +54,7 @@ ThermalSignature nominal_signature(VehicleClass c);
 // Per-instance temperature variation: one common offset (ambient) plus one per part.
 struct ThermalJitter {
   double ambient_sigma_k = 1.5;
-  double part_sigma_k = 2.0;   // body, windows, bed, tyres
+  double part_sigma_k = 2.0;    // body, windows, bed, tyres
   double engine_sigma_k = 3.0;  // hood and exhaust
 };
 ThermalSignature jitter_signature(const ThermalSignature& nominal, const ThermalJitter& jitter,

@@ -12,9 +12,12 @@ namespace hcsl::scene::vehicles {
 
 const char* class_name(VehicleClass c) {
   switch (c) {
-    case VehicleClass::FullSizePickup: return "full_size_pickup";
-    case VehicleClass::CompactSedan: return "compact_sedan";
-    case VehicleClass::MidSizePickup: return "mid_size_pickup";
+    case VehicleClass::FullSizePickup:
+      return "full_size_pickup";
+    case VehicleClass::CompactSedan:
+      return "compact_sedan";
+    case VehicleClass::MidSizePickup:
+      return "mid_size_pickup";
   }
   return "unknown";
 }
@@ -27,13 +30,20 @@ VehicleClass vehicle_class(int index) {
 
 const char* part_name(Part p) {
   switch (p) {
-    case Part::Body: return "body";
-    case Part::Hood: return "hood";
-    case Part::Windows: return "windows";
-    case Part::Tires: return "tires";
-    case Part::Exhaust: return "exhaust";
-    case Part::Bed: return "bed";
-    case Part::Occluder: return "occluder";
+    case Part::Body:
+      return "body";
+    case Part::Hood:
+      return "hood";
+    case Part::Windows:
+      return "windows";
+    case Part::Tires:
+      return "tires";
+    case Part::Exhaust:
+      return "exhaust";
+    case Part::Bed:
+      return "bed";
+    case Part::Occluder:
+      return "occluder";
   }
   return "unknown";
 }
@@ -61,8 +71,13 @@ void TriangleMesh::add_hexahedron(const std::array<glm::vec3, 8>& c,
 }
 
 void TriangleMesh::add_box(const glm::vec3& lo, const glm::vec3& hi, Part part) {
-  add_hexahedron({glm::vec3{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z},
-                  {lo.x, hi.y, lo.z}, {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z}, {hi.x, hi.y, hi.z},
+  add_hexahedron({glm::vec3{lo.x, lo.y, lo.z},
+                  {hi.x, lo.y, lo.z},
+                  {hi.x, hi.y, lo.z},
+                  {lo.x, hi.y, lo.z},
+                  {lo.x, lo.y, hi.z},
+                  {hi.x, lo.y, hi.z},
+                  {hi.x, hi.y, hi.z},
                   {lo.x, hi.y, hi.z}},
                  {part, part, part, part, part, part});
 }
@@ -185,13 +200,16 @@ void check_dims(const VehicleDims& d) {
   auto fail = [](const std::string& what) {
     throw ValueError("vehicle dimensions are inconsistent: " + what);
   };
-  if (!(d.length_m > 0 && d.width_m > 0 && d.height_m > 0)) fail("length, width and height must be positive");
+  if (!(d.length_m > 0 && d.width_m > 0 && d.height_m > 0))
+    fail("length, width and height must be positive");
   if (d.cab_length_m() <= d.windshield_run_m + d.rear_window_run_m + 0.2)
     fail("the cab is too short for its windshield and rear window");
-  if (!(d.clearance_m < d.beltline_m && d.beltline_m < d.height_m)) fail("need clearance < beltline < height");
+  if (!(d.clearance_m < d.beltline_m && d.beltline_m < d.height_m))
+    fail("need clearance < beltline < height");
   if (d.bed_length_m > 0 && !(d.bed_floor_m > d.clearance_m && d.bed_floor_m < d.beltline_m))
     fail("the bed floor must lie between the clearance and the beltline");
-  if (d.wheelbase_m + d.front_overhang_m > d.length_m) fail("the wheelbase does not fit the length");
+  if (d.wheelbase_m + d.front_overhang_m > d.length_m)
+    fail("the wheelbase does not fit the length");
   if (2.0 * d.roof_inset_m >= d.width_m) fail("the roof inset exceeds the width");
 }
 
@@ -199,8 +217,8 @@ TriangleMesh build_vehicle_mesh(const VehicleDims& d) {
   check_dims(d);
   TriangleMesh m;
   const double hl = 0.5 * d.length_m, hw = 0.5 * d.width_m;
-  const double x_hood = hl - d.hood_length_m;           // rear edge of the hood
-  const double x_cab = x_hood - d.cab_length_m();        // rear edge of the cab
+  const double x_hood = hl - d.hood_length_m;      // rear edge of the hood
+  const double x_cab = x_hood - d.cab_length_m();  // rear edge of the cab
   const double z0 = d.clearance_m, zb = d.beltline_m, zt = d.height_m;
   const Part B = Part::Body, W = Part::Windows, H = Part::Hood;
 
@@ -216,9 +234,8 @@ TriangleMesh build_vehicle_mesh(const VehicleDims& d) {
   const double wi = 0.04, ri = d.roof_inset_m;
   const double xr0 = x_cab + 0.03 + d.rear_window_run_m, xr1 = x_hood - d.windshield_run_m;
   m.add_hexahedron({v3(x_cab + 0.03, -hw + wi, zb), v3(x_hood, -hw + wi, zb),
-                    v3(x_hood, hw - wi, zb), v3(x_cab + 0.03, hw - wi, zb),
-                    v3(xr0, -hw + ri, zt), v3(xr1, -hw + ri, zt), v3(xr1, hw - ri, zt),
-                    v3(xr0, hw - ri, zt)},
+                    v3(x_hood, hw - wi, zb), v3(x_cab + 0.03, hw - wi, zb), v3(xr0, -hw + ri, zt),
+                    v3(xr1, -hw + ri, zt), v3(xr1, hw - ri, zt), v3(xr0, hw - ri, zt)},
                    {B, B, W, W, W, W});
   // Mirrors on both sides at the front of the cab.
   const double xm = x_hood - d.windshield_run_m * 0.6;

@@ -35,7 +35,8 @@ struct TriangleMesh {
   // A hexahedron from 8 corners: 0-3 the bottom face counter-clockwise seen from above starting
   // at (-x, -y), 4-7 the top face in the same order. face_parts: bottom, top, front (+x),
   // rear (-x), left (+y), right (-y).
-  void add_hexahedron(const std::array<glm::vec3, 8>& corners, const std::array<Part, 6>& face_parts);
+  void add_hexahedron(const std::array<glm::vec3, 8>& corners,
+                      const std::array<Part, 6>& face_parts);
   void add_box(const glm::vec3& lo, const glm::vec3& hi, Part part);
   // A regular n-gon prism with its axis along y (a tyre): centre (x, z), radius, y range.
   void add_prism_y(double center_x, double center_z, double radius_m, double y0, double y1,

@@ -68,6 +68,8 @@ expect_error odd_size '--size must be a power of two' --size 48
 expect_error short_counts '--counts needs 3 numbers .*got 2' --counts 196,86
 expect_error negative_count '--counts must not be negative' --counts 5,-1,3
 expect_error text_counts '--counts must be comma-separated whole numbers' --counts a,b,c
+expect_error negative_per_class '--per-class must be positive \(got -3\)' --per-class -3
+expect_error empty_counts '--counts must be comma-separated whole numbers' --counts ''
 expect_error both_counts 'either --counts or --per-class' --counts 1,2,3 --per-class 4
 expect_error occlusion_on_chips '--occlusion applies to composites only' --occlusion 0.3
 expect_error too_much_occlusion '--occlusion must be a fraction from 0 to 0.9' --kind composite --occlusion 1.5

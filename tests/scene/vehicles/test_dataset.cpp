@@ -30,7 +30,8 @@ namespace {
 std::map<std::string, std::string> read_tree(const fs::path& root) {
   std::map<std::string, std::string> files;
   for (const auto& e : fs::recursive_directory_iterator(root))
-    if (e.is_regular_file()) files[fs::relative(e.path(), root).string()] = read_text_file(e.path());
+    if (e.is_regular_file())
+      files[fs::relative(e.path(), root).string()] = read_text_file(e.path());
   return files;
 }
 
@@ -60,7 +61,8 @@ TEST_CASE("vehicles: chips: the layout and counts and dataset.json are exactly a
   CHECK(json["format"] == "hcsl-dataset");
   CHECK(json["version"] == 1);
   CHECK(json["kind"] == "chips");
-  CHECK(json["classes"] == nlohmann::json({"full_size_pickup", "compact_sedan", "mid_size_pickup"}));
+  CHECK(json["classes"] ==
+        nlohmann::json({"full_size_pickup", "compact_sedan", "mid_size_pickup"}));
   CHECK(json["image_size"] == nlohmann::json({32, 32}));
   CHECK(json["count_per_class"] == nlohmann::json({5, 3, 2}));
   CHECK(json["value_scale"].get<double>() > 0.0);
@@ -74,7 +76,8 @@ TEST_CASE("vehicles: chips: the layout and counts and dataset.json are exactly a
   std::vector<std::string> top;
   for (const auto& e : fs::directory_iterator(out)) top.push_back(e.path().filename().string());
   std::sort(top.begin(), top.end());
-  CHECK(top == std::vector<std::string>{"compact_sedan", "dataset.json", "full_size_pickup", "mid_size_pickup"});
+  CHECK(top == std::vector<std::string>{"compact_sedan", "dataset.json", "full_size_pickup",
+                                        "mid_size_pickup"});
   const int expected[3] = {5, 3, 2};
   int listed = 0;
   for (int c = 0; c < 3; ++c) {
@@ -100,7 +103,8 @@ TEST_CASE("vehicles: chips: the layout and counts and dataset.json are exactly a
   CHECK(image_relative_path(1, 7) == "compact_sedan/compact_sedan_0007.png");
 }
 
-TEST_CASE("vehicles: the same seed gives identical bytes with 1 and 2 threads and another seed differs") {
+TEST_CASE(
+    "vehicles: the same seed gives identical bytes with 1 and 2 threads and another seed differs") {
   test::TempDir tmp;
   DatasetOptions o = small_chips();
   o.netd_mk = 60.0;
@@ -118,7 +122,8 @@ TEST_CASE("vehicles: the same seed gives identical bytes with 1 and 2 threads an
   o.seed = 12;
   write_vehicle_dataset(o, tmp.path / "t3", false);
   const auto c = read_tree(tmp.path / "t3");
-  CHECK(c.at("compact_sedan/compact_sedan_0000.png") != a.at("compact_sedan/compact_sedan_0000.png"));
+  CHECK(c.at("compact_sedan/compact_sedan_0000.png") !=
+        a.at("compact_sedan/compact_sedan_0000.png"));
   // Composites and video are deterministic too.
   for (DatasetKind kind : {DatasetKind::Video, DatasetKind::Composite}) {
     DatasetOptions v;
@@ -180,7 +185,8 @@ TEST_CASE("vehicles: bad input gives one clear error and leaves nothing behind")
   o = small_chips();
   o.elevation_deg = 88.0;
   expect_error(o, "elevation");
-  CHECK_THROWS_WITH_AS(parse_kind("movie"), "unknown dataset kind 'movie'; expected chips, video or composite",
+  CHECK_THROWS_WITH_AS(parse_kind("movie"),
+                       "unknown dataset kind 'movie'; expected chips, video or composite",
                        ValueError);
   // An existing non-empty output is refused without --overwrite, and left as it was.
   fs::create_directories(out);
@@ -193,7 +199,9 @@ TEST_CASE("vehicles: bad input gives one clear error and leaves nothing behind")
   CHECK(fs::exists(out / "dataset.json"));
 }
 
-TEST_CASE("vehicles: video: the vehicle stays inside the patch and its heading follows the route tangent") {
+TEST_CASE(
+    "vehicles: video: the vehicle stays inside the patch and its heading follows the route "
+    "tangent") {
   DatasetOptions o;
   o.kind = DatasetKind::Video;
   o.counts = {40, 40, 40};
@@ -239,7 +247,9 @@ TEST_CASE("vehicles: video: the vehicle stays inside the patch and its heading f
   }
 }
 
-TEST_CASE("vehicles: composites: translation moves the vehicle and the occluder hides the requested fraction") {
+TEST_CASE(
+    "vehicles: composites: translation moves the vehicle and the occluder hides the requested "
+    "fraction") {
   DatasetOptions o;
   o.kind = DatasetKind::Composite;
   o.counts = {4, 4, 4};
@@ -272,7 +282,8 @@ TEST_CASE("vehicles: composites: translation moves the vehicle and the occluder 
       const Sample s = ro.composite(i, i);
       CAPTURE(f);
       CHECK(s.meta["occlusion_target"] == f);
-      MESSAGE("occlusion target " << f << ": measured " << s.meta["occlusion_fraction"].get<double>());
+      MESSAGE("occlusion target " << f << ": measured "
+                                  << s.meta["occlusion_fraction"].get<double>());
       CHECK(std::abs(s.meta["occlusion_fraction"].get<double>() - f) < 0.02);
       CHECK(s.meta["vehicles"].size() == 2);
     }
@@ -292,7 +303,8 @@ TEST_CASE("vehicles: how hard the chips are: 1-nearest-neighbour accuracy in pix
       x.push_back(r.chip(c, i).value.data);
       y.push_back(c);
     }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   MESSAGE("rendered " << x.size() << " chips on one thread in " << seconds << " s ("
                       << 1e3 * seconds / static_cast<double>(x.size()) << " ms per chip)");
   // Stratified split by a seeded shuffle inside each class.
@@ -328,6 +340,8 @@ TEST_CASE("vehicles: how hard the chips are: 1-nearest-neighbour accuracy in pix
   for (auto& row : confusion) m << " [" << row[0] << " " << row[1] << " " << row[2] << "]";
   MESSAGE("1-NN pixel-space test accuracy " << accuracy << " on " << test.size()
                                             << " chips; confusion (rows true):" << m.str());
-  // Learnable, but not trivially so for a nearest-neighbour rule.
-  CHECK(accuracy > 0.6);
+  // Learnable, but not trivially so for a nearest-neighbour rule (measured 0.97 with these
+  // defaults; the mid-size pickup is the class it confuses). A drop below 0.9 means the classes
+  // got much harder to tell apart; docs/vehicles.md has the numbers.
+  CHECK(accuracy > 0.9);
 }

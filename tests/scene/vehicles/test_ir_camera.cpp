@@ -26,14 +26,16 @@ Rendering render_mesh(const OrthoCamera& cam, const TriangleMesh& mesh, int s) {
   const RayScene scene({mesh});
   std::array<float, kPartCount> rad{};
   rad.fill(1.0f);
-  return render(cam, &scene, {rad}, [](double, double) { return 0.0; }, s);
+  return render(
+      cam, &scene, {rad}, [](double, double) { return 0.0; }, s);
 }
 
 // Orthographic projected area of a box L x W x H with its length axis at heading phi, seen
 // along d: sum over the three face pairs of |d . n| * face area.
 double box_projected_area(double l, double w, double h, double phi, const glm::dvec3& d) {
   const glm::dvec3 nx{std::cos(phi), std::sin(phi), 0.0}, ny{-std::sin(phi), std::cos(phi), 0.0};
-  return std::abs(glm::dot(d, nx)) * w * h + std::abs(glm::dot(d, ny)) * l * h + std::abs(d.z) * l * w;
+  return std::abs(glm::dot(d, nx)) * w * h + std::abs(glm::dot(d, ny)) * l * h +
+         std::abs(d.z) * l * w;
 }
 
 }  // namespace
@@ -156,7 +158,8 @@ TEST_CASE("vehicles: the three vehicle classes have distinct footprints of their
     CAPTURE(c);
     CHECK(length == doctest::Approx(dims.length_m + 0.06).epsilon(0.02));
     // The footprint is the body rectangle plus the mirrors.
-    CHECK(areas[c] == doctest::Approx(dims.length_m * dims.width_m + 2 * 0.22 * 0.18).epsilon(0.01));
+    CHECK(areas[c] ==
+          doctest::Approx(dims.length_m * dims.width_m + 2 * 0.22 * 0.18).epsilon(0.01));
     const auto lo = mesh.bounds_min(), hi = mesh.bounds_max();
     CHECK(hi.z == doctest::Approx(dims.height_m));
     CHECK(lo.z >= 0.0f);

@@ -49,9 +49,10 @@ TEST_CASE("vehicles: 8-14 um band radiance agrees with the series reference") {
               series_band_radiance(t, 8.0, 14.0) <
           1e-4);
   // A 3-5 um band too (different regime of the integrand).
-  CHECK(std::abs(band_radiance_w_per_m2_sr(300.0, 3.0, 5.0) - series_band_radiance(300.0, 3.0, 5.0)) /
-            series_band_radiance(300.0, 3.0, 5.0) <
-        1e-4);
+  CHECK(
+      std::abs(band_radiance_w_per_m2_sr(300.0, 3.0, 5.0) - series_band_radiance(300.0, 3.0, 5.0)) /
+          series_band_radiance(300.0, 3.0, 5.0) <
+      1e-4);
 }
 
 TEST_CASE("vehicles: the band lookup table and its derivative match the exact integral") {
@@ -64,7 +65,9 @@ TEST_CASE("vehicles: the band lookup table and its derivative match the exact in
   MESSAGE("worst relative table error 200-500 K: " << worst);
   CHECK(worst < 1e-5);
   const double dt = 0.05;
-  const double slope = (series_band_radiance(300.0 + dt, 8, 14) - series_band_radiance(300.0 - dt, 8, 14)) / (2 * dt);
+  const double slope =
+      (series_band_radiance(300.0 + dt, 8, 14) - series_band_radiance(300.0 - dt, 8, 14)) /
+      (2 * dt);
   MESSAGE("dL/dT at 300 K = " << band.radiance_per_kelvin(300.0) << " W/(m^2 sr K)");
   CHECK(band.radiance_per_kelvin(300.0) == doctest::Approx(slope).epsilon(1e-5));
 }
@@ -92,10 +95,11 @@ TEST_CASE("vehicles: a hotter part gives a brighter pixel") {
   for (double t : {290.0, 300.0, 320.0, 340.0}) {
     ThermalSignature s = nominal_signature(VehicleClass::CompactSedan);
     s[Part::Hood].temperature_k = t;
-    const Rendering r = render(cam, &scene, {part_radiances(band, s, 250.0)},
-                               [](double, double) { return 0.0; }, 2);
+    const Rendering r = render(
+        cam, &scene, {part_radiances(band, s, 250.0)}, [](double, double) { return 0.0; }, 2);
     CHECK(r.radiance.at(8, 8) > previous);
-    CHECK(r.radiance.at(8, 8) == doctest::Approx(surface_radiance(band, s[Part::Hood], 250.0)).epsilon(1e-6));
+    CHECK(r.radiance.at(8, 8) ==
+          doctest::Approx(surface_radiance(band, s[Part::Hood], 250.0)).epsilon(1e-6));
     previous = r.radiance.at(8, 8);
   }
 }
@@ -104,9 +108,12 @@ TEST_CASE("vehicles: the ground texture is seeded and bounded and textured") {
   GroundModel g;
   const GroundTexture a(g, 7), b(g, 7), c(g, 8);
   double lo = 1e9, hi = -1e9, diff = 0.0;
+  GroundCache cache;
   for (int i = 0; i < 2000; ++i) {
     const double x = 0.37 * i - 100.0, y = 0.11 * i;
     CHECK(a.temperature_k(x, y) == b.temperature_k(x, y));
+    CHECK(a.temperature_k(x, y, &cache) == a.temperature_k(x, y));  // the memo changes nothing
+    CHECK(a.temperature_k(x + 0.01, y, &cache) == a.temperature_k(x + 0.01, y));
     lo = std::min(lo, a.temperature_k(x, y));
     hi = std::max(hi, a.temperature_k(x, y));
     diff += std::abs(a.temperature_k(x, y) - c.temperature_k(x, y));
@@ -117,7 +124,8 @@ TEST_CASE("vehicles: the ground texture is seeded and bounded and textured") {
   CHECK(diff > 100.0);
 }
 
-TEST_CASE("vehicles: zero noise gives deterministic images and the noise matches the NETD and the SNR") {
+TEST_CASE(
+    "vehicles: zero noise gives deterministic images and the noise matches the NETD and the SNR") {
   DatasetOptions o;
   o.counts = {8, 8, 8};
   o.netd_mk = 0.0;
@@ -138,7 +146,8 @@ TEST_CASE("vehicles: zero noise gives deterministic images and the noise matches
     const Sample s = noisy.chip(1, i);
     CHECK(s.clean.data == clean.chip(1, i).clean.data);  // the noise does not change the scene
     for (std::size_t k = 0; k < s.value.data.size(); ++k) {
-      const double d = (static_cast<double>(s.value.data[k]) - s.clean.data[k]) * noisy.value_scale();
+      const double d =
+          (static_cast<double>(s.value.data[k]) - s.clean.data[k]) * noisy.value_scale();
       sum2 += d * d;
       ++n;
     }
@@ -162,7 +171,8 @@ TEST_CASE("vehicles: zero noise gives deterministic images and the noise matches
 TEST_CASE("vehicles: Gaussian noise has the requested sigma and SNR on a large image") {
   Image img(256, 256, 0.0f);
   for (int r = 0; r < 256; ++r)
-    for (int c = 0; c < 256; ++c) img.at(r, c) = 0.2f + 0.5f * static_cast<float>((r * c) % 17) / 17.0f;
+    for (int c = 0; c < 256; ++c)
+      img.at(r, c) = 0.2f + 0.5f * static_cast<float>((r * c) % 17) / 17.0f;
   for (double snr_db : {0.0, 10.0, 20.0}) {
     Image noisy = img;
     add_gaussian_noise(noisy, snr_noise_sigma(img, snr_db), 42);

@@ -1,1 +1,0 @@
-namespace hcsl::scene::vehicles {}  // build placeholder (lead)
