@@ -6,6 +6,7 @@ set -u
 hcsl=$1
 src=$2
 work=$(mktemp -d)
+source "$src/tests/cli/cli_checks.sh"
 trap 'rm -rf "$work"' EXIT
 failures=0
 
@@ -16,22 +17,7 @@ expect_error() {
   local name=$1 scene=$2 pattern=$3
   shift 3
   local out="$work/out-$name"
-  local stderr
-  stderr=$("$hcsl" -q simulate "$scene" -o "$out" "$@" 2>&1 >/dev/null)
-  local rc=$?
-  local problems=""
-  [ $rc -ne 0 ] || problems+=" exit code 0;"
-  [ "$(printf '%s\n' "$stderr" | grep -c .)" -eq 1 ] || problems+=" not exactly one line;"
-  printf '%s' "$stderr" | grep -Eq -- "$pattern" || problems+=" message does not match /$pattern/;"
-  [ ! -e "$out" ] || problems+=" output directory left behind;"
-  if ls -a "$work" | grep -q '\.tmp-'; then problems+=" temporary files left behind;"; fi
-  if [ -n "$problems" ]; then
-    echo "FAIL $name:$problems"
-    echo "  stderr: $stderr"
-    failures=$((failures + 1))
-  else
-    echo "ok   $name: $stderr"
-  fi
+  check_cli_error "$name" "$pattern" "$out" "$work" -- "$hcsl" -q simulate "$scene" -o "$out" "$@"
 }
 
 # A scene derived from the good one by a sed expression.

@@ -7,6 +7,7 @@ set -u
 hcsl=$1
 src=$2
 work=$(mktemp -d)
+source "$src/tests/cli/cli_checks.sh"
 trap 'rm -rf "$work"' EXIT
 failures=0
 fail() { echo "FAIL $*"; failures=$((failures + 1)); }
@@ -39,16 +40,7 @@ expect_error() {
   local name=$1 pattern=$2
   shift 2
   local out="$work/out-$name"
-  local stderr
-  stderr=$("$hcsl" -q "$@" -o "$out" 2>&1 >/dev/null)
-  local rc=$?
-  local problems=""
-  [ $rc -ne 0 ] || problems+=" exit code 0;"
-  [ "$(printf '%s\n' "$stderr" | grep -c .)" -eq 1 ] || problems+=" not exactly one line;"
-  printf '%s' "$stderr" | grep -Eq -- "$pattern" || problems+=" message does not match /$pattern/;"
-  [ ! -e "$out" ] || problems+=" output left behind;"
-  if ls -a "$work" | grep -q '\.tmp-'; then problems+=" temporary files left behind;"; fi
-  if [ -n "$problems" ]; then fail "$name:$problems"; echo "  stderr: $stderr"; else echo "ok   $name: $stderr"; fi
+  check_cli_error "$name" "$pattern" "$out" "$work" -- "$hcsl" -q "$@" -o "$out"
 }
 cp "$src/scenes/optics/thesis-projector.json" "$work/thesis-projector.json"
 sed -e 's/"grating.grooves_per_mm"/"grating.groove_density"/' "$src/scenes/optics/grating-lens-sweep.json" >"$work/typo-sweep.json"

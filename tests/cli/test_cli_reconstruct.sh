@@ -5,6 +5,7 @@ set -u
 hcsl=$1
 src=$2
 work=$(mktemp -d)
+source "$src/tests/cli/cli_checks.sh"
 trap 'rm -rf "$work"' EXIT
 failures=0
 fail() { echo "FAIL $*"; failures=$((failures + 1)); }
@@ -27,20 +28,7 @@ echo "$ls_out" | grep -Eq "relative L2 +0\.[3-9]" || fail "least squares should 
 # expect_error NAME CAPTURE_DIR REGEX
 expect_error() {
   local name=$1 cap=$2 pattern=$3
-  local stderr
-  stderr=$("$hcsl" -q reconstruct "$cap" -o "$work/out-$name" 2>&1 >/dev/null)
-  local rc=$?
-  local problems=""
-  [ $rc -ne 0 ] || problems+=" exit code 0;"
-  [ "$(printf '%s\n' "$stderr" | grep -c .)" -eq 1 ] || problems+=" not one line;"
-  printf '%s' "$stderr" | grep -Eq -- "$pattern" || problems+=" no match for /$pattern/;"
-  [ ! -e "$work/out-$name" ] || problems+=" output left behind;"
-  if [ -n "$problems" ]; then
-    fail "$name:$problems"
-    echo "  stderr: $stderr"
-  else
-    echo "ok   $name: $stderr"
-  fi
+  check_cli_error "$name" "$pattern" "$work/out-$name" "$work" -- "$hcsl" -q reconstruct "$cap" -o "$work/out-$name"
 }
 broken() {  # broken NAME: a fresh copy of the good capture
   rm -rf "$work/$1"

@@ -4,7 +4,9 @@
 # `classify test` loads again. Usage: test_classify_cli.sh HCSL_BINARY SOURCE_DIR
 set -u
 hcsl=$1
+src=$2
 work=$(mktemp -d)
+source "$src/tests/cli/cli_checks.sh"
 trap 'rm -rf "$work"' EXIT
 failures=0
 py=/usr/bin/python3
@@ -44,23 +46,7 @@ expect_error() {
   local name=$1 pattern=$2
   shift 2
   local out="$work/out-$name"
-  local stderr
-  stderr=$("$hcsl" -q classify "$@" -o "$out" 2>&1 >/dev/null)
-  local rc=$?
-  local problems=""
-  [ $rc -ne 0 ] || problems+=" exit code 0;"
-  # (CLI11's own parse errors add a "Run with --help" line: allowed when ANY_LINES=1)
-  [ "${ANY_LINES:-0}" = 1 ] || [ "$(printf '%s\n' "$stderr" | grep -c .)" -eq 1 ] || problems+=" not exactly one line;"
-  printf '%s' "$stderr" | grep -Eq -- "$pattern" || problems+=" message does not match /$pattern/;"
-  [ ! -e "$out" ] || problems+=" output directory left behind;"
-  if ls -a "$work" | grep -q '\.tmp-'; then problems+=" temporary files left behind;"; fi
-  if [ -n "$problems" ]; then
-    echo "FAIL $name:$problems"
-    echo "  stderr: $stderr"
-    failures=$((failures + 1))
-  else
-    echo "ok   $name: $stderr"
-  fi
+  check_cli_error "$name" "$pattern" "$out" "$work" -- "$hcsl" -q classify "$@" -o "$out"
 }
 
 expect_error mixed_sizes 'mixed/beta/zz_big\.png: image is 16 x 8, expected 8 x 8' train "$work/mixed" -m 8

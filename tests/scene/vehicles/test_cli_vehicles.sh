@@ -5,7 +5,9 @@
 # Usage: test_cli_vehicles.sh HCSL_BINARY SOURCE_DIR
 set -u
 hcsl=$1
+src=$2
 work=$(mktemp -d)
+source "$src/tests/cli/cli_checks.sh"
 trap 'rm -rf "$work"' EXIT
 failures=0
 fail() { echo "FAIL $1"; failures=$((failures + 1)); }
@@ -45,21 +47,7 @@ expect_error() {
   local name=$1 pattern=$2
   shift 2
   local out="$work/err-$name"
-  local stderr
-  stderr=$("$hcsl" -q dataset vehicles "$@" -o "$out" 2>&1 >/dev/null)
-  local rc=$?
-  local problems=""
-  [ $rc -ne 0 ] || problems+=" exit code 0;"
-  [ "$(printf '%s\n' "$stderr" | grep -c .)" -eq 1 ] || problems+=" not exactly one line;"
-  printf '%s' "$stderr" | grep -Eq -- "$pattern" || problems+=" message does not match /$pattern/;"
-  [ ! -e "$out" ] || problems+=" output directory left behind;"
-  if ls -a "$work" | grep -q '\.tmp-'; then problems+=" temporary files left behind;"; fi
-  if [ -n "$problems" ]; then
-    fail "$name:$problems"
-    echo "  stderr: $stderr"
-  else
-    echo "ok   $name: $stderr"
-  fi
+  check_cli_error "$name" "$pattern" "$out" "$work" -- "$hcsl" -q dataset vehicles "$@" -o "$out"
 }
 
 expect_error unknown_kind "unknown dataset kind 'movie'; expected chips, video or composite" --kind movie
