@@ -66,12 +66,11 @@ else
   echo "ok   existing: $stderr"
 fi
 
-# A typo'd subcommand or option is a usage error (CLI11), non-zero.
-if "$hcsl" simulat "$good" -o "$work/x" >/dev/null 2>&1; then
-  echo "FAIL typo'd subcommand accepted"; failures=$((failures + 1))
-else
-  echo "ok   typo'd subcommand rejected"
-fi
+# A typo'd (sub)command names the word and the choices, at every level.
+check_cli_error typo_command "unknown command 'simulat' for 'hcsl' \(expected one of: simulate," "$work/x" "$work" -- \
+  "$hcsl" simulat "$good" -o "$work/x"
+check_cli_error typo_subcommand "unknown command 'swep' for 'hcsl optics' \(expected one of: sweep, report\)" \
+  "$work/x" "$work" -- "$hcsl" -q optics swep "$good" -o "$work/x"
 
 [ $failures -eq 0 ] && echo "all CLI error cases passed" || echo "$failures CLI error case(s) failed"
 exit $failures
