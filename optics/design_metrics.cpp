@@ -29,7 +29,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 DesignReport evaluate_design(const ProjectorDesign& design) {
-  ProjectorModel model(design, 1);
+  ProjectorModel model(design, 1, ProjectorModel::Tables::per_wavelength_only);
   const Dmd& dmd = design.dmd;
   const Grating& g = design.grating;
   const WavelengthGrid& grid = model.grid();

@@ -88,8 +88,8 @@ std::vector<double> to_photons_per_s_nm(const WavelengthGrid& grid, const std::v
   return out;
 }
 
-ProjectorModel::ProjectorModel(const ProjectorDesign& design, int stripes)
-    : m_design(design), m_stripes(stripes) {
+ProjectorModel::ProjectorModel(const ProjectorDesign& design, int stripes, Tables tables)
+    : m_design(design), m_stripes(stripes), m_frames(tables == Tables::frames) {
   const Dmd& dmd = m_design.dmd;
   const double f_ratio = m_design.achromat.focal_length_mm / m_design.collimator_focal_length_mm;
   m_slit_image_height_um = m_design.slit_height_mm * 1e3 * f_ratio;
@@ -166,7 +166,8 @@ void ProjectorModel::build_wavelength_tables() {
       const double slit_image_width_um = d.slit_width_um * f_ratio * std::cos(alpha) / std::cos(r.angle_rad);
       const double blur_um = defocus_blur_um(nm, position_mm);
       if (order == m) m_blur_um[k] = blur_um;  // the return pass' spatial blur uses the first order's
-      auto weights = line_weights(position_mm * 1e3, slit_image_width_um, blur_um);
+      auto weights = m_frames ? line_weights(position_mm * 1e3, slit_image_width_um, blur_um)
+                              : std::vector<LineWeight>{};
       if (order == m) {
         m_throughput1[k] = common * eta * eta;
         m_position1[k] = position_mm;
@@ -243,6 +244,7 @@ DmdFrame ProjectorModel::white_frame() const {
 }
 
 StripeRadiance ProjectorModel::project(const DmdFrame& frame) const {
+  if (!m_frames) throw ValueError("ProjectorModel built for per-wavelength tables only cannot project frames");
   const Dmd& dmd = m_design.dmd;
   if (frame.rows != dmd.rows || frame.columns != dmd.columns ||
       frame.value.size() != static_cast<std::size_t>(frame.rows) * frame.columns)

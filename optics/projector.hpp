@@ -42,8 +42,12 @@ std::vector<double> to_photons_per_s_nm(const WavelengthGrid& grid, const std::v
 
 class ProjectorModel {
  public:
-  // `stripes` equal stripes across the lit part of the DMD's slit axis.
-  ProjectorModel(const ProjectorDesign& design, int stripes);
+  // `stripes` equal stripes across the lit part of the DMD's slit axis. Without
+  // frames = false the per-wavelength mirror-line weights are not built: the per-wavelength
+  // tables (power, throughput, positions, blur) are all a design study needs, and project()
+  // then refuses to run.
+  enum class Tables { frames, per_wavelength_only };
+  ProjectorModel(const ProjectorDesign& design, int stripes, Tables tables = Tables::frames);
 
   const ProjectorDesign& design() const { return m_design; }
   const WavelengthGrid& grid() const { return m_design.grid; }
@@ -86,6 +90,7 @@ class ProjectorModel {
 
   ProjectorDesign m_design;
   int m_stripes = 0;
+  bool m_frames = true;
   int m_lines_per_stripe = 0;
   int m_first_line = 0;
   double m_center_angle = 0.0;
