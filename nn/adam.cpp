@@ -28,20 +28,10 @@ TrainRecord train_adam(const MlpShape& shape, const Eigen::VectorXd& w0, const E
   for (int epoch = 0;; ++epoch) {
     rec.epochs = epoch;
     rec.final_grad_norm = grad.norm();
-    if (!std::isfinite(perf)) {
-      rec.stop_reason = "not finite";
-      break;
-    }
-    if (rec.final_grad_norm <= o.min_grad) {
-      rec.stop_reason = "min_grad";
-      break;
-    }
-    if (validation && val_fail >= o.max_fail) {
-      rec.stop_reason = "max_fail";
-      break;
-    }
-    if (epoch >= o.epochs) {
-      rec.stop_reason = "epochs";
+    // No performance goal for Adam (-inf); the other rules as SCG's.
+    if (const char* stop = training_stop_reason(perf, rec.final_grad_norm, -HUGE_VAL, o.min_grad,
+                                                static_cast<bool>(validation), val_fail, o.max_fail, epoch, o.epochs)) {
+      rec.stop_reason = stop;
       break;
     }
     rng.shuffle(order);

@@ -5,6 +5,16 @@
 
 namespace hcsl::nn {
 
+const char* training_stop_reason(double perf, double grad_norm, double goal, double min_grad,
+                                 bool validating, int val_fail, int max_fail, int epoch, int epochs) {
+  if (!std::isfinite(perf) || !std::isfinite(grad_norm)) return "not finite";
+  if (perf <= goal) return "goal";
+  if (grad_norm <= min_grad) return "min_grad";
+  if (validating && val_fail >= max_fail) return "max_fail";
+  if (epoch >= epochs) return "epochs";
+  return nullptr;
+}
+
 TrainRecord train_scg(const Objective& objective, const Eigen::VectorXd& w0, const ScgOptions& o,
                       const Validation& validation) {
   const Eigen::Index n_weights = w0.size();
@@ -28,24 +38,9 @@ TrainRecord train_scg(const Objective& objective, const Eigen::VectorXd& w0, con
     rec.epochs = epoch;
     rec.final_grad_norm = grad_norm;
     // Stopping criteria, checked before each iteration as trainscg does.
-    if (!std::isfinite(perf) || !std::isfinite(grad_norm)) {
-      rec.stop_reason = "not finite";
-      break;
-    }
-    if (perf <= o.goal) {
-      rec.stop_reason = "goal";
-      break;
-    }
-    if (grad_norm <= o.min_grad) {
-      rec.stop_reason = "min_grad";
-      break;
-    }
-    if (validation && val_fail >= o.max_fail) {
-      rec.stop_reason = "max_fail";
-      break;
-    }
-    if (epoch >= o.epochs) {
-      rec.stop_reason = "epochs";
+    if (const char* stop = training_stop_reason(perf, grad_norm, o.goal, o.min_grad, static_cast<bool>(validation),
+                                                val_fail, o.max_fail, epoch, o.epochs)) {
+      rec.stop_reason = stop;
       break;
     }
     // 1. second-order information: s = (grad E(w + sigma_k p) - grad E(w)) / sigma_k

@@ -33,6 +33,12 @@ struct ScgStep {  // one iteration (epoch), for tests and the training record
   Eigen::VectorXd w;  // weights after the iteration (only with keep_trace)
 };
 
+// The stopping rules both trainers check before each epoch, in trainscg's order: a non-finite
+// performance or gradient, the goal, min_grad, max_fail validation failures, the epoch limit.
+// Returns the reason, or nullptr to go on.
+const char* training_stop_reason(double perf, double grad_norm, double goal, double min_grad,
+                                 bool validating, int val_fail, int max_fail, int epoch, int epochs);
+
 struct TrainRecord {
   Eigen::VectorXd w;  // best-validation weights (final weights without a validation set)
   int epochs = 0;     // iterations run

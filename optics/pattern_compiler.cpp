@@ -68,8 +68,8 @@ std::vector<double> lit_stripe_photon_spectrum(const ProjectorModel& model, cons
   return mean;
 }
 
-double lit_stripe_photon_irradiance_per_s_mm2(const ProjectorModel& model, const SpectralSelection& band) {
-  const double per_stripe = integrate(model.grid(), lit_stripe_photon_spectrum(model, band));
+double stripe_photon_irradiance_per_s_mm2(const ProjectorModel& model, const std::vector<double>& photons_per_s_nm) {
+  const double per_stripe = integrate(model.grid(), photons_per_s_nm);
   const auto& d = model.design();
   return per_stripe / (d.field_width_mm / model.stripes() * d.stripe_length_mm);
 }

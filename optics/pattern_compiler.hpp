@@ -40,13 +40,12 @@ struct DecodedFrame {
 };
 DecodedFrame decode_frame(const ProjectorModel& model, const DmdFrame& frame);
 
-// The photon irradiance of a lit stripe on the scene, photons / (s mm^2), for a band: every
-// stripe ON with that band, integrated over wavelength, averaged over the stripes, over the
-// stripe's area (field_width_mm / N x stripe_length_mm). The aligned twin's stripes are ideal
-// (no crosstalk), so it takes this mean; docs/optics.md states what that leaves out.
-double lit_stripe_photon_irradiance_per_s_mm2(const ProjectorModel& model, const SpectralSelection& band);
-// The spectrum behind it: photons / (s nm) of a lit stripe (mean over the stripes), on the
-// model's grid.
+// The photon spectrum of a lit stripe for a band: every stripe ON with that band, projected,
+// photons / (s nm) averaged over the stripes, on the model's grid. The aligned twin's stripes are
+// ideal (no crosstalk), so it takes this mean; docs/optics.md states what that leaves out.
 std::vector<double> lit_stripe_photon_spectrum(const ProjectorModel& model, const SpectralSelection& band);
+// Its irradiance on the scene, photons / (s mm^2): integrated over wavelength, over the stripe's
+// area (field_width_mm / N x stripe_length_mm).
+double stripe_photon_irradiance_per_s_mm2(const ProjectorModel& model, const std::vector<double>& photons_per_s_nm);
 
 }  // namespace hcsl::optics

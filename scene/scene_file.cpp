@@ -67,8 +67,7 @@ void apply_projector_design(const ConfigNode& node, const fs::path& base, Scene&
     optics::SpectralSelection band = optics::parse_spectral_selection(sets[i], "band", base.string());
     auto& set = scene.projector.pattern_sets[i];
     std::vector<double> photons = optics::lit_stripe_photon_spectrum(model, band);
-    set.stripe_irradiance_photons_per_s_mm2 =
-        optics::integrate(grid, photons) / (design.field_width_mm / model.stripes() * design.stripe_length_mm);
+    set.stripe_irradiance_photons_per_s_mm2 = optics::stripe_photon_irradiance_per_s_mm2(model, photons);
     std::tie(set.band_min_nm, set.band_max_nm) = band.envelope_nm();
     if (!spectral) continue;
     const double total = optics::integrate(grid, photons);
