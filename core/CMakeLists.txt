@@ -8,6 +8,7 @@ add_library(hcsl_core STATIC
   progress.cpp
   log.cpp
   hash.cpp
+  bitmap_font.cpp
 )
 target_include_directories(hcsl_core PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(hcsl_core

@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "core/atomic_file.hpp"
+#include "core/bitmap_font.hpp"
 #include "core/errors.hpp"
 
 namespace hcsl::nn {
@@ -63,22 +64,6 @@ nlohmann::json Confusion::json() const {
 
 namespace {
 
-// 3 x 5 glyphs for "0123456789.%", one row per 3 bits (MSB left).
-const std::array<std::array<unsigned char, 5>, 12> kGlyphs = {{
-    {7, 5, 5, 5, 7},
-    {2, 6, 2, 2, 7},
-    {7, 1, 7, 4, 7},
-    {7, 1, 7, 1, 7},
-    {5, 5, 7, 1, 1},
-    {7, 4, 7, 1, 7},
-    {7, 4, 7, 5, 7},
-    {7, 1, 1, 1, 1},
-    {7, 5, 7, 5, 7},
-    {7, 5, 7, 1, 7},
-    {0, 0, 0, 0, 2},
-    {5, 1, 2, 4, 5},
-}};
-
 struct Canvas {
   int width, height;
   std::vector<unsigned char> rgb;
@@ -89,18 +74,16 @@ struct Canvas {
         for (int k = 0; k < 3; ++k)
           rgb[(static_cast<std::size_t>(y) * width + x) * 3 + k] = static_cast<unsigned char>(c[k]);
   }
-  // Text of digits/'.'/'%' centred at (cx, cy), glyph pixels `scale` wide.
+  // Text in the built-in 5 x 7 font (core/bitmap_font.hpp) centred at (cx, cy), each dot
+  // `scale` x `scale` px.
   void text(const std::string& s, int cx, int cy, int scale) {
-    int advance = 4 * scale;
+    const int advance = (kGlyphColumns + 1) * scale;
     int x = cx - (static_cast<int>(s.size()) * advance - scale) / 2;
-    int y = cy - 5 * scale / 2;
+    const int y = cy - kGlyphRows * scale / 2;
     for (char ch : s) {
-      int g = ch == '.' ? 10 : ch == '%' ? 11 : (ch >= '0' && ch <= '9') ? ch - '0' : -1;
-      if (g >= 0)
-        for (int r = 0; r < 5; ++r)
-          for (int b = 0; b < 3; ++b)
-            if (kGlyphs[static_cast<std::size_t>(g)][static_cast<std::size_t>(r)] & (4 >> b))
-              fill(x + b * scale, y + r * scale, scale, scale, {0, 0, 0});
+      for (int r = 0; r < kGlyphRows; ++r)
+        for (int b = 0; b < kGlyphColumns; ++b)
+          if (glyph_dot(ch, b, r)) fill(x + b * scale, y + r * scale, scale, scale, {0, 0, 0});
       x += advance;
     }
   }
@@ -122,8 +105,8 @@ void write_confusion_png(const std::filesystem::path& path, const Confusion& con
   Canvas canvas(margin + k * cell + 8, margin + k * cell + bottom);
   for (int r = 0; r < k; ++r) {
     int row_total = conf.counts.row(r).sum();
-    canvas.text(std::to_string(r + 1), margin / 2, margin + r * cell + cell / 2, 3);
-    canvas.text(std::to_string(r + 1), margin + r * cell + cell / 2, margin / 2, 3);
+    canvas.text(std::to_string(r + 1), margin / 2, margin + r * cell + cell / 2, 2);
+    canvas.text(std::to_string(r + 1), margin + r * cell + cell / 2, margin / 2, 2);
     for (int c = 0; c < k; ++c) {
       int n = conf.counts(r, c);
       double share = row_total ? static_cast<double>(n) / row_total : 0.0;
@@ -131,11 +114,11 @@ void write_confusion_png(const std::filesystem::path& path, const Confusion& con
                                   : r == c ? shade({60, 180, 75}, share)
                                            : shade({220, 80, 70}, share);
       canvas.fill(margin + c * cell + 1, margin + r * cell + 1, cell - 2, cell - 2, colour);
-      canvas.text(std::to_string(n), margin + c * cell + cell / 2, margin + r * cell + cell / 2, 3);
+      canvas.text(std::to_string(n), margin + c * cell + cell / 2, margin + r * cell + cell / 2, 2);
     }
   }
   canvas.text(fmt::format("{:.1f}%", 100.0 * conf.accuracy()), canvas.width / 2,
-              margin + k * cell + bottom / 2, 4);
+              margin + k * cell + bottom / 2, 3);
   write_atomically(path, [&](const std::filesystem::path& tmp) {
     FILE* f = std::fopen(tmp.c_str(), "wb");
     if (!f) throw IoError(path.string(), "cannot open for writing");

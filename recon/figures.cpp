@@ -7,7 +7,7 @@
 #include <numbers>
 
 #include "core/errors.hpp"
-#include "scene/bitmap_font.hpp"
+#include "core/bitmap_font.hpp"
 
 namespace hcsl::recon {
 namespace fs = std::filesystem;
@@ -87,10 +87,10 @@ std::string format_value(double value) {
 
 int text_width(const std::string& text, int scale) {
   return text.empty() ? 0
-                      : (scene::kGlyphColumns + 1) * static_cast<int>(text.size()) * scale - scale;
+                      : (hcsl::kGlyphColumns + 1) * static_cast<int>(text.size()) * scale - scale;
 }
 int text_height(int scale) {
-  return scene::kGlyphRows * scale;
+  return hcsl::kGlyphRows * scale;
 }
 
 // Draws text with its text box's top left at (row, col), each font dot scale x scale pixels.
@@ -103,7 +103,7 @@ void draw_text(Image& image, int row, int col, const std::string& text, int scal
     for (int x = 0; x < w; ++x) {
       const int c = col + x;
       if (c < 0 || c >= image.width) continue;
-      if (scene::text_covers(text, (x + 0.5) / scale, (y + 0.5) / scale)) image.at(r, c) = value;
+      if (hcsl::text_covers(text, (x + 0.5) / scale, (y + 0.5) / scale)) image.at(r, c) = value;
     }
   }
 }

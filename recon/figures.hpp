@@ -1,7 +1,7 @@
 // PNG figures of a volume (a DenseGrid of per-voxel values: a reconstruction or the truth), as in
 // thesis Figs. 14-15: slices along the three axes with slice indices, the camera's projection and
 // a 3-D view of the thresholded volume. All figures are 8-bit grayscale PNGs written atomically
-// (core/image.hpp: write_png), labels drawn with the built-in 5 x 7 font (scene/bitmap_font.hpp).
+// (core/image.hpp: write_png), labels drawn with the built-in 5 x 7 font (core/bitmap_font.hpp).
 //
 // Axis conventions (docs/twin.md):
 //  - voxel (i, j, k) of the grid is (x, y, z);

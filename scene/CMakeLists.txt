@@ -1,11 +1,7 @@
 add_library(hcsl_scene STATIC
   volume.cpp
-  bitmap_font.cpp
   shapes.cpp
   vdb_io.cpp
   scene_file.cpp
 )
 target_link_libraries(hcsl_scene PUBLIC hcsl_core hcsl_optics PRIVATE OpenVDB::openvdb TBB::tbb hcsl_warnings)
-
-# Synthetic infrared vehicles (meshes, thermal emission, Embree rendering, dataset writer).
-add_subdirectory(vehicles)

@@ -6,7 +6,7 @@
 #include <functional>
 
 #include "core/errors.hpp"
-#include "scene/bitmap_font.hpp"
+#include "core/bitmap_font.hpp"
 
 namespace hcsl::scene {
 namespace {

@@ -12,13 +12,14 @@ endfunction()
 
 hcsl_add_test_exe(test_core
   SOURCES core/test_image.cpp core/test_atomic_file.cpp core/test_config.cpp core/test_capture.cpp core/test_capture_errors.cpp
+          core/test_bitmap_font.cpp
   LIBS hcsl_core PNG::PNG)
 hcsl_add_test_exe(test_optics
   SOURCES optics/test_camera.cpp optics/test_stripe_codes.cpp optics/test_grating_halogen.cpp
           optics/test_dmd_dove_achromat.cpp optics/test_projector.cpp optics/test_design_sweep.cpp
   LIBS hcsl_optics TBB::tbb)
 hcsl_add_test_exe(test_scene
-  SOURCES scene/test_bitmap_font.cpp scene/test_shapes.cpp scene/test_scene_file.cpp
+  SOURCES scene/test_shapes.cpp scene/test_scene_file.cpp
   LIBS hcsl_scene)
 hcsl_add_test_exe(test_twin
   SOURCES twin/test_aligned.cpp twin/test_full_projector.cpp
@@ -38,6 +39,6 @@ add_test(NAME cli.optics
 add_test(NAME cli.reconstruct
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_reconstruct.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
 
-# Compressive classification (nn/) and the synthetic vehicle data (scene/vehicles/).
+# Compressive classification (nn/) and the synthetic vehicle data (vehicles/).
 include(${CMAKE_CURRENT_SOURCE_DIR}/nn/tests.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/scene/vehicles/tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/vehicles/tests.cmake)

@@ -7,7 +7,7 @@
 
 #include "core/errors.hpp"
 #include "core/log.hpp"
-#include "scene/vehicles/dataset_writer.hpp"
+#include "vehicles/dataset_writer.hpp"
 #include "tools/commands.hpp"
 #include "tools/global_scope.hpp"
 
@@ -15,7 +15,7 @@ namespace hcsl::tools {
 
 namespace {
 
-namespace veh = hcsl::scene::vehicles;
+namespace veh = hcsl::vehicles;
 
 struct DatasetArgs {
   std::string kind = "chips";

@@ -8,6 +8,7 @@
 #include <random>
 #include <set>
 
+#include "core/bitmap_font.hpp"
 #include "core/errors.hpp"
 #include "core/image.hpp"
 #include "nn/classifier.hpp"
@@ -208,6 +209,20 @@ TEST_CASE("nn.data: confusion matrix counts, text and PNG") {
   hcsl::Image back = hcsl::read_png(t.path / "c.png");  // read as gray: 40 + 3*64 + 8 wide
   CHECK(back.width == 40 + 3 * 64 + 8);
   CHECK(back.height == 40 + 3 * 64 + 48);
+  // The accuracy line is the core 5 x 7 font (core/bitmap_font.hpp) at 3 px per dot, centred
+  // below the grid: every pixel of its box is black exactly where the font has a dot.
+  const std::string accuracy = "66.7%";
+  const int scale = 3, width = 6 * 5 * scale - scale;
+  const int col0 = back.width / 2 - width / 2, row0 = 40 + 3 * 64 + 24 - 7 * scale / 2;
+  int mismatches = 0, dots = 0;
+  for (int row = 0; row < 7 * scale; ++row)
+    for (int col = 0; col < width; ++col) {
+      const bool dot = hcsl::text_covers(accuracy, (col + 0.5) / scale, (row + 0.5) / scale);
+      dots += dot;
+      mismatches += dot != (back.at(row0 + row, col0 + col) < 128.0f);
+    }
+  CHECK(dots > 0);
+  CHECK(mismatches == 0);
 }
 
 TEST_CASE(

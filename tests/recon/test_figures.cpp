@@ -10,7 +10,7 @@
 #include "core/errors.hpp"
 #include "core/image.hpp"
 #include "recon/figures.hpp"
-#include "scene/bitmap_font.hpp"
+#include "core/bitmap_font.hpp"
 #include "tests/test_support.hpp"
 
 using hcsl::Image;
@@ -176,7 +176,7 @@ TEST_CASE("figures: tile labels are drawn in white on a dark strip") {
       for (int c = 0; c < layout.cell_width; ++c) {
         const int row = tile.strip_row + r, col = tile.strip_col + c;
         const double u = (col - tile.label_col + 0.5) / ls, v = (row - tile.label_row + 0.5) / ls;
-        const bool dot = hcsl::scene::text_covers(tile.label, u, v);
+        const bool dot = hcsl::text_covers(tile.label, u, v);
         const float want = dot ? recon::kLabelText : recon::kLabelStrip;
         if (image.at(row, col) != want) ++mismatches;
         if (dot) ++white;

@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "core/errors.hpp"
-#include "scene/bitmap_font.hpp"
+#include "core/bitmap_font.hpp"
 #include "scene/scene_file.hpp"
 #include "scene/vdb_io.hpp"
 
@@ -66,8 +66,8 @@ TEST_CASE("scene file: Gu et al.'s slabs hold material only in the letters") {
   // Letters C, V (front) and E, C (back): their dots of (14/7 mm)^2, 1 mm thick.
   double dots = 0;
   for (char c : std::string("CVEC"))
-    for (int r = 0; r < scene::kGlyphRows; ++r)
-      for (int col = 0; col < scene::kGlyphColumns; ++col) dots += scene::glyph_dot(c, col, r);
+    for (int r = 0; r < hcsl::kGlyphRows; ++r)
+      for (int col = 0; col < hcsl::kGlyphColumns; ++col) dots += hcsl::glyph_dot(c, col, r);
   CHECK(scattering_volume(s) == doctest::Approx(dots * 2.0 * 2.0 * 1.0).epsilon(0.01));
 }
 

@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "core/errors.hpp"
-#include "scene/bitmap_font.hpp"
+#include "core/bitmap_font.hpp"
 #include "scene/shapes.hpp"
 #include "scene/vdb_io.hpp"
 
@@ -22,8 +22,8 @@ double total(const scene::DenseGrid& g) {
 
 int dots_in(char c) {
   int n = 0;
-  for (int r = 0; r < scene::kGlyphRows; ++r)
-    for (int col = 0; col < scene::kGlyphColumns; ++col) n += scene::glyph_dot(c, col, r);
+  for (int r = 0; r < hcsl::kGlyphRows; ++r)
+    for (int col = 0; col < hcsl::kGlyphColumns; ++col) n += hcsl::glyph_dot(c, col, r);
   return n;
 }
 

@@ -1,11 +1,11 @@
-#include "scene/vehicles/sensor_noise.hpp"
+#include "vehicles/sensor_noise.hpp"
 
 #include <cmath>
 
 #include "core/errors.hpp"
-#include "scene/vehicles/random.hpp"
+#include "vehicles/random.hpp"
 
-namespace hcsl::scene::vehicles {
+namespace hcsl::vehicles {
 
 void add_gaussian_noise(Image& image, double sigma, std::uint64_t seed) {
   if (!(sigma > 0.0)) return;
@@ -39,4 +39,4 @@ Image fixed_pattern(int width_px, int height_px, double sigma, std::uint64_t see
   return image;
 }
 
-}  // namespace hcsl::scene::vehicles
+}  // namespace hcsl::vehicles

@@ -5,9 +5,9 @@
 #include <array>
 #include <cstdint>
 
-#include "scene/vehicles/thermal.hpp"
+#include "vehicles/thermal.hpp"
 
-namespace hcsl::scene::vehicles {
+namespace hcsl::vehicles {
 
 struct GroundModel {
   double temperature_k = 300.0;  // mean (sunlit asphalt / dry soil)
@@ -42,4 +42,4 @@ class GroundTexture {
   double m_norm = 1.0;
 };
 
-}  // namespace hcsl::scene::vehicles
+}  // namespace hcsl::vehicles

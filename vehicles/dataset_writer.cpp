@@ -1,4 +1,4 @@
-#include "scene/vehicles/dataset_writer.hpp"
+#include "vehicles/dataset_writer.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -14,10 +14,10 @@
 #include "core/errors.hpp"
 #include "core/image.hpp"
 #include "core/progress.hpp"
-#include "scene/vehicles/samples.hpp"
-#include "scene/vehicles/vehicle_mesh.hpp"
+#include "vehicles/samples.hpp"
+#include "vehicles/vehicle_mesh.hpp"
 
-namespace hcsl::scene::vehicles {
+namespace hcsl::vehicles {
 
 std::string image_relative_path(int class_index, int index, int digits) {
   const std::string name = class_name(vehicle_class(class_index));
@@ -137,4 +137,4 @@ DatasetSummary write_vehicle_dataset(const DatasetOptions& options,
   return summary;
 }
 
-}  // namespace hcsl::scene::vehicles
+}  // namespace hcsl::vehicles

@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "core/image.hpp"
-#include "scene/vehicles/vehicle_mesh.hpp"
+#include "vehicles/vehicle_mesh.hpp"
 
-namespace hcsl::scene::vehicles {
+namespace hcsl::vehicles {
 
 struct OrthoCamera {
   int width_px = 64, height_px = 64;
@@ -76,4 +76,4 @@ Rendering render(const OrthoCamera& camera, const RayScene* scene,
                  const std::vector<std::array<float, kPartCount>>& part_radiance,
                  const GroundRadiance& ground, int supersampling, bool with_ground = false);
 
-}  // namespace hcsl::scene::vehicles
+}  // namespace hcsl::vehicles

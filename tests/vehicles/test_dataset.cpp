@@ -16,13 +16,13 @@
 #include "core/atomic_file.hpp"
 #include "core/errors.hpp"
 #include "core/image.hpp"
-#include "scene/vehicles/dataset_writer.hpp"
-#include "scene/vehicles/random.hpp"
-#include "scene/vehicles/samples.hpp"
+#include "vehicles/dataset_writer.hpp"
+#include "vehicles/random.hpp"
+#include "vehicles/samples.hpp"
 #include "tests/test_support.hpp"
 
 using namespace hcsl;
-using namespace hcsl::scene::vehicles;
+using namespace hcsl::vehicles;
 namespace fs = std::filesystem;
 
 namespace {

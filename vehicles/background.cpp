@@ -1,11 +1,11 @@
-#include "scene/vehicles/background.hpp"
+#include "vehicles/background.hpp"
 
 #include <cmath>
 
 #include "core/errors.hpp"
 #include "core/hash.hpp"
 
-namespace hcsl::scene::vehicles {
+namespace hcsl::vehicles {
 
 GroundTexture::GroundTexture(const GroundModel& model, std::uint64_t seed)
     : m_model(model), m_seed(mix_seed(seed, 0x6772'6f75'6e64ull)) {
@@ -63,4 +63,4 @@ double GroundTexture::radiance(const ThermalBand& band, double x_m, double y_m,
   return surface_radiance(band, {temperature_k(x_m, y_m), m_model.emissivity}, sky_k);
 }
 
-}  // namespace hcsl::scene::vehicles
+}  // namespace hcsl::vehicles

@@ -1,4 +1,4 @@
-#include "scene/bitmap_font.hpp"
+#include "core/bitmap_font.hpp"
 
 #include <array>
 #include <cmath>
@@ -8,7 +8,7 @@
 
 #include "core/errors.hpp"
 
-namespace hcsl::scene {
+namespace hcsl {
 namespace {
 
 // One glyph: 7 rows, top first; each row's low 5 bits are the dots, bit 4 = leftmost column.
@@ -21,6 +21,7 @@ struct Glyph {
 constexpr std::array kGlyphs = {
     Glyph{' ', {0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000}},
     Glyph{'!', {0b00100, 0b00100, 0b00100, 0b00100, 0b00000, 0b00000, 0b00100}},
+    Glyph{'%', {0b11000, 0b11001, 0b00010, 0b00100, 0b01000, 0b10011, 0b00011}},
     Glyph{'(', {0b00010, 0b00100, 0b01000, 0b01000, 0b01000, 0b00100, 0b00010}},
     Glyph{')', {0b01000, 0b00100, 0b00010, 0b00010, 0b00010, 0b00100, 0b01000}},
     Glyph{'+', {0b00000, 0b00100, 0b00100, 0b11111, 0b00100, 0b00100, 0b00000}},
@@ -90,7 +91,7 @@ const Glyph& require_glyph(char c) {
   const Glyph* glyph = find_glyph(c);
   if (glyph == nullptr) {
     throw ValueError("The built-in 5x7 font has no glyph for character " + describe(c) +
-                     "; it covers A-Z, a-z, 0-9, space and - . , : / + = ( ) ! ?.");
+                     "; it covers A-Z, a-z, 0-9, space and - . , : / + = ( ) ! ? %.");
   }
   return *glyph;
 }
@@ -128,4 +129,4 @@ bool text_covers(const std::string& text, double u, double v) {
   return dot(*find_glyph(text[column / advance]), glyph_column, row);
 }
 
-}  // namespace hcsl::scene
+}  // namespace hcsl

@@ -7,11 +7,11 @@
 #include <cmath>
 #include <numeric>
 
-#include "scene/vehicles/ir_camera.hpp"
-#include "scene/vehicles/vehicle_mesh.hpp"
+#include "vehicles/ir_camera.hpp"
+#include "vehicles/vehicle_mesh.hpp"
 
 using namespace hcsl;
-using namespace hcsl::scene::vehicles;
+using namespace hcsl::vehicles;
 
 namespace {
 

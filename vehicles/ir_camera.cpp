@@ -1,4 +1,4 @@
-#include "scene/vehicles/ir_camera.hpp"
+#include "vehicles/ir_camera.hpp"
 
 #include <embree3/rtcore.h>
 #include <pmmintrin.h>
@@ -11,7 +11,7 @@
 
 #include "core/errors.hpp"
 
-namespace hcsl::scene::vehicles {
+namespace hcsl::vehicles {
 
 namespace {
 
@@ -242,4 +242,4 @@ Rendering render(const OrthoCamera& camera, const RayScene* scene,
   return out;
 }
 
-}  // namespace hcsl::scene::vehicles
+}  // namespace hcsl::vehicles

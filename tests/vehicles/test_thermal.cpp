@@ -3,14 +3,14 @@
 
 #include <cmath>
 
-#include "scene/vehicles/background.hpp"
-#include "scene/vehicles/ir_camera.hpp"
-#include "scene/vehicles/samples.hpp"
-#include "scene/vehicles/sensor_noise.hpp"
-#include "scene/vehicles/thermal.hpp"
+#include "vehicles/background.hpp"
+#include "vehicles/ir_camera.hpp"
+#include "vehicles/samples.hpp"
+#include "vehicles/sensor_noise.hpp"
+#include "vehicles/thermal.hpp"
 
 using namespace hcsl;
-using namespace hcsl::scene::vehicles;
+using namespace hcsl::vehicles;
 
 namespace {
 

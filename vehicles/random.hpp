@@ -8,7 +8,7 @@
 
 #include "core/hash.hpp"
 
-namespace hcsl::scene::vehicles {
+namespace hcsl::vehicles {
 
 class Rng {
  public:
@@ -30,4 +30,4 @@ class Rng {
   std::uint64_t m_counter = 0;
 };
 
-}  // namespace hcsl::scene::vehicles
+}  // namespace hcsl::vehicles

@@ -6,10 +6,10 @@
 #include <array>
 #include <vector>
 
-#include "scene/vehicles/random.hpp"
-#include "scene/vehicles/vehicle_mesh.hpp"
+#include "vehicles/random.hpp"
+#include "vehicles/vehicle_mesh.hpp"
 
-namespace hcsl::scene::vehicles {
+namespace hcsl::vehicles {
 
 // Band radiance integral_lo^hi L(lambda, T) d lambda in W / (m^2 sr), by composite Simpson on
 // `intervals` (even) sub-intervals of the wavelength range.
@@ -66,4 +66,4 @@ double surface_radiance(const ThermalBand& band, const PartThermal& surface, dou
 std::array<float, kPartCount> part_radiances(const ThermalBand& band, const ThermalSignature& s,
                                              double sky_k);
 
-}  // namespace hcsl::scene::vehicles
+}  // namespace hcsl::vehicles

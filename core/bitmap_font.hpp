@@ -1,11 +1,13 @@
-// Built-in 5 x 7 dot-matrix font (the classic HD44780 LCD character style) for drawing text
-// labels into scenes. Covers 'A'-'Z', '0'-'9', space and - . , : / + = ( ) ! ?; lowercase letters
+// Built-in 5 x 7 dot-matrix font (the classic HD44780 LCD character style), the one font of hcsl:
+// glyphs cut into or standing out of scene planes (scene/shapes), the labels of the
+// reconstruction figures (recon/figures) and the counts of the confusion-matrix PNGs
+// (nn/confusion). Covers 'A'-'Z', '0'-'9', space and - . , : / + = ( ) ! ? %; lowercase letters
 // use the uppercase glyphs.
 #pragma once
 
 #include <string>
 
-namespace hcsl::scene {
+namespace hcsl {
 
 inline constexpr int kGlyphColumns = 5;
 inline constexpr int kGlyphRows = 7;
@@ -26,4 +28,4 @@ bool glyph_dot(char c, int column, int row);
 // the point.
 bool text_covers(const std::string& text, double u, double v);
 
-}  // namespace hcsl::scene
+}  // namespace hcsl

@@ -8,10 +8,10 @@
 #include <nlohmann/json.hpp>
 
 #include "core/image.hpp"
-#include "scene/vehicles/dataset_options.hpp"
-#include "scene/vehicles/ir_camera.hpp"
+#include "vehicles/dataset_options.hpp"
+#include "vehicles/ir_camera.hpp"
 
-namespace hcsl::scene::vehicles {
+namespace hcsl::vehicles {
 
 struct Sample {
   Image value;          // stored values in [0, 1]; physical = (value - value_zero) * value_scale
@@ -51,4 +51,4 @@ class SampleRenderer {
   Image m_fixed_pattern;  // radiance offsets of this sensor (empty: none)
 };
 
-}  // namespace hcsl::scene::vehicles
+}  // namespace hcsl::vehicles

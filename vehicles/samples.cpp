@@ -1,4 +1,4 @@
-#include "scene/vehicles/samples.hpp"
+#include "vehicles/samples.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,12 +6,12 @@
 
 #include "core/errors.hpp"
 #include "core/hash.hpp"
-#include "scene/vehicles/background.hpp"
-#include "scene/vehicles/random.hpp"
-#include "scene/vehicles/sensor_noise.hpp"
-#include "scene/vehicles/vehicle_mesh.hpp"
+#include "vehicles/background.hpp"
+#include "vehicles/random.hpp"
+#include "vehicles/sensor_noise.hpp"
+#include "vehicles/vehicle_mesh.hpp"
 
-namespace hcsl::scene::vehicles {
+namespace hcsl::vehicles {
 
 namespace {
 
@@ -390,4 +390,4 @@ Sample SampleRenderer::composite(int class_index, int index) const {
   return s;
 }
 
-}  // namespace hcsl::scene::vehicles
+}  // namespace hcsl::vehicles

@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "scene/vehicles/random.hpp"
+#include "vehicles/random.hpp"
 
-namespace hcsl::scene::vehicles {
+namespace hcsl::vehicles {
 
 // Class index order of every data set (dataset.json "classes").
 enum class VehicleClass : int { FullSizePickup = 0, CompactSedan = 1, MidSizePickup = 2 };
@@ -84,4 +84,4 @@ void check_dims(const VehicleDims& d);
 // Windows), bed floor and walls (pickups) or trunk (sedan), mirrors, four tyres, an exhaust pipe.
 TriangleMesh build_vehicle_mesh(const VehicleDims& d);
 
-}  // namespace hcsl::scene::vehicles
+}  // namespace hcsl::vehicles

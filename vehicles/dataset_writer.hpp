@@ -11,9 +11,9 @@
 #include <filesystem>
 #include <string>
 
-#include "scene/vehicles/dataset_options.hpp"
+#include "vehicles/dataset_options.hpp"
 
-namespace hcsl::scene::vehicles {
+namespace hcsl::vehicles {
 
 struct DatasetSummary {
   int images = 0;
@@ -36,4 +36,4 @@ DatasetSummary write_vehicle_dataset(const DatasetOptions& options,
 // ("compact_sedan/compact_sedan_0007.png").
 std::string image_relative_path(int class_index, int index, int digits = 4);
 
-}  // namespace hcsl::scene::vehicles
+}  // namespace hcsl::vehicles

@@ -1,4 +1,4 @@
-#include "scene/vehicles/vehicle_mesh.hpp"
+#include "vehicles/vehicle_mesh.hpp"
 
 #include <glm/common.hpp>
 
@@ -8,7 +8,7 @@
 
 #include "core/errors.hpp"
 
-namespace hcsl::scene::vehicles {
+namespace hcsl::vehicles {
 
 const char* class_name(VehicleClass c) {
   switch (c) {
@@ -270,4 +270,4 @@ TriangleMesh build_vehicle_mesh(const VehicleDims& d) {
   return m;
 }
 
-}  // namespace hcsl::scene::vehicles
+}  // namespace hcsl::vehicles

@@ -1,13 +1,13 @@
-#include "scene/vehicles/dataset_options.hpp"
+#include "vehicles/dataset_options.hpp"
 
 #include <cmath>
 #include <cstdio>
 
 #include "core/errors.hpp"
 #include "core/version.hpp"
-#include "scene/vehicles/vehicle_mesh.hpp"
+#include "vehicles/vehicle_mesh.hpp"
 
-namespace hcsl::scene::vehicles {
+namespace hcsl::vehicles {
 
 const char* kind_name(DatasetKind kind) {
   switch (kind) {
@@ -190,4 +190,4 @@ nlohmann::json generator_json(const DatasetOptions& o) {
   return g;
 }
 
-}  // namespace hcsl::scene::vehicles
+}  // namespace hcsl::vehicles

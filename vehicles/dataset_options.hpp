@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "scene/vehicles/background.hpp"
-#include "scene/vehicles/thermal.hpp"
+#include "vehicles/background.hpp"
+#include "vehicles/thermal.hpp"
 
-namespace hcsl::scene::vehicles {
+namespace hcsl::vehicles {
 
 enum class DatasetKind { Chips, Video, Composite };
 const char* kind_name(DatasetKind kind);  // "chips", "video", "composite"
@@ -69,4 +69,4 @@ int image_height_px(const DatasetOptions& resolved);
 // The "generator" block of dataset.json: every resolved option, the seed and the hcsl version.
 nlohmann::json generator_json(const DatasetOptions& resolved);
 
-}  // namespace hcsl::scene::vehicles
+}  // namespace hcsl::vehicles

@@ -8,7 +8,7 @@
 
 #include "core/image.hpp"
 
-namespace hcsl::scene::vehicles {
+namespace hcsl::vehicles {
 
 // Adds N(0, sigma^2) to every pixel, from one seeded stream (row-major order).
 void add_gaussian_noise(Image& image, double sigma, std::uint64_t seed);
@@ -19,4 +19,4 @@ double measured_snr_db(const Image& clean, const Image& noisy);
 // A fixed-pattern offset image: N(0, sigma^2) per pixel from `seed`.
 Image fixed_pattern(int width_px, int height_px, double sigma, std::uint64_t seed);
 
-}  // namespace hcsl::scene::vehicles
+}  // namespace hcsl::vehicles

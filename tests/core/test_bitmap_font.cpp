@@ -7,19 +7,19 @@
 #include <string>
 
 #include "core/errors.hpp"
-#include "scene/bitmap_font.hpp"
+#include "core/bitmap_font.hpp"
 
-using hcsl::scene::font_has_glyph;
-using hcsl::scene::glyph_dot;
-using hcsl::scene::kGlyphColumns;
-using hcsl::scene::kGlyphRows;
-using hcsl::scene::text_covers;
+using hcsl::font_has_glyph;
+using hcsl::glyph_dot;
+using hcsl::kGlyphColumns;
+using hcsl::kGlyphRows;
+using hcsl::text_covers;
 
 namespace {
 
 using Pattern = std::array<std::string, kGlyphRows>;
 
-const std::string kCharset = "ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789 -.,:/+=()!?";
+const std::string kCharset = "ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789 -.,:/+=()!?%";
 
 // The glyph as 7 strings of '#' (set) and '.' (clear), top row first.
 Pattern glyph_pattern(char c) {
@@ -72,6 +72,8 @@ TEST_CASE("bitmap font: a few more letters and digits") {
   check_pattern('S', {".####", "#....", "#....", ".###.", "....#", "....#", "####."});
   check_pattern('0', {".###.", "#...#", "#..##", "#.#.#", "##..#", "#...#", ".###."});
   check_pattern('7', {"#####", "....#", "...#.", "..#..", ".#...", ".#...", ".#..."});
+  // HD44780 A00 0x25, drawn by the confusion-matrix PNGs (nn/confusion).
+  check_pattern('%', {"##...", "##..#", "...#.", "..#..", ".#...", "#..##", "...##"});
 }
 
 TEST_CASE("bitmap font: coverage of the character set") {

@@ -1,11 +1,11 @@
-#include "scene/vehicles/thermal.hpp"
+#include "vehicles/thermal.hpp"
 
 #include <cmath>
 
 #include "core/errors.hpp"
 #include "optics/planck.hpp"
 
-namespace hcsl::scene::vehicles {
+namespace hcsl::vehicles {
 
 double band_radiance_w_per_m2_sr(double temperature_k, double lo_um, double hi_um, int intervals) {
   if (!(hi_um > lo_um && lo_um > 0.0)) throw ValueError("a band needs 0 < lo_um < hi_um");
@@ -97,4 +97,4 @@ std::array<float, kPartCount> part_radiances(const ThermalBand& band, const Ther
   return out;
 }
 
-}  // namespace hcsl::scene::vehicles
+}  // namespace hcsl::vehicles
