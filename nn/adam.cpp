@@ -4,7 +4,7 @@
 #include <numeric>
 
 #include "core/hash.hpp"
-#include "nn/random.hpp"
+#include "core/random.hpp"
 
 namespace hcsl::nn {
 
@@ -14,7 +14,7 @@ TrainRecord train_adam(const MlpShape& shape, const Eigen::VectorXd& w0, const E
   TrainRecord rec;
   Eigen::VectorXd w = w0, grad(w.size());
   Eigen::VectorXd m1 = Eigen::VectorXd::Zero(w.size()), m2 = Eigen::VectorXd::Zero(w.size());
-  Rng rng(mix_seed(o.seed, 6));
+  Rng rng(o.seed, 6);
   std::vector<std::int64_t> order(static_cast<std::size_t>(x.cols()));
   std::iota(order.begin(), order.end(), std::int64_t{0});
   const auto batch = static_cast<Eigen::Index>(std::max(1, o.batch_size));

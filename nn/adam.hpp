@@ -20,7 +20,7 @@ struct AdamOptions {
   double beta1 = 0.9, beta2 = 0.999, epsilon = 1e-8;
   int max_fail = 20;       // per-epoch validation is noisier than SCG's, so more patience
   double min_grad = 1e-6;  // full-batch gradient norm checked each epoch
-  std::uint64_t seed = 1;  // minibatch order: Rng(mix_seed(seed, 6))
+  std::uint64_t seed = 1;  // minibatch order: Rng(seed, 6) (core/random.hpp)
 };
 
 TrainRecord train_adam(const MlpShape& shape, const Eigen::VectorXd& w0, const Eigen::MatrixXd& x,

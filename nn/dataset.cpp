@@ -13,7 +13,7 @@
 #include "core/errors.hpp"
 #include "core/hash.hpp"
 #include "core/image.hpp"
-#include "nn/random.hpp"
+#include "core/random.hpp"
 
 namespace fs = std::filesystem;
 
@@ -328,7 +328,7 @@ Split split_dataset(const std::vector<int>& labels, int classes, const SplitOpti
     throw ValueError("split fractions: need train > 0, validation >= 0, train + validation <= 1");
   Split s;
   auto divide = [&](std::vector<std::int64_t> idx, std::uint64_t stream) {
-    Rng rng(mix_seed(options.seed, 4, stream));
+    Rng rng(options.seed, 4, stream);
     rng.shuffle(idx);
     auto n = static_cast<double>(idx.size());
     auto n_train = static_cast<std::size_t>(std::llround(options.train * n));

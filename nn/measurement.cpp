@@ -11,7 +11,7 @@
 #include "core/errors.hpp"
 #include "core/hash.hpp"
 #include "nn/fwht.hpp"
-#include "nn/random.hpp"
+#include "core/random.hpp"
 
 namespace hcsl::nn {
 
@@ -70,11 +70,11 @@ Measurement::Measurement(const MeasurementSpec& spec) : m_spec(spec) {
                      std::to_string(available) +
                      " available rows of the N = " + std::to_string(m_n) +
                      " Walsh-Hadamard matrix" + (spec.exclude_dc ? " without its DC row" : ""));
-  Rng column_rng(mix_seed(spec.seed, 1));
+  Rng column_rng(spec.seed, 1);
   m_columns = column_rng.permutation(m_n);
   if (m_n > (std::int64_t{1} << 32)) throw ValueError("measurement: N above 2^32 is not supported");
   m_columns32.assign(m_columns.begin(), m_columns.end());
-  Rng row_rng(mix_seed(spec.seed, 2));
+  Rng row_rng(spec.seed, 2);
   std::vector<std::int64_t> rows = row_rng.permutation(available);
   m_rows.assign(rows.begin(), rows.begin() + spec.measurements);
   if (spec.exclude_dc)
@@ -108,9 +108,9 @@ void Measurement::apply(const float* x, double* y, std::vector<double>& work,
   const std::int64_t pixels = m_spec.pixels;
   work.resize(n);
   const bool any_noise = noise.enabled();
-  // The RNG (mt19937_64 seeding is not free) only when there is noise to draw.
+  // The noise stream of this sample, only when there is noise to draw.
   std::optional<Rng> rng;
-  if (any_noise) rng.emplace(mix_seed(noise.seed, 3, sample_id));
+  if (any_noise) rng.emplace(noise.seed, 3, sample_id);
   double sigma_image = 0.0;
   if (any_noise && noise.domain == NoiseDomain::image) {
     double ms = 0.0;

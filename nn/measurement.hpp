@@ -11,8 +11,8 @@
 //                  (what a DMD showing 0/1 patterns measures)
 //   complementary: two DMD frames per row, B x' and (1 - B) x', and y_k = their difference,
 //                  which is (H x')_{r_k} / sqrt(N) (2 M detector readings for M features)
-// Permutation seeds: P_c from Rng(mix_seed(seed, 1)), P_r from Rng(mix_seed(seed, 2))
-// (nn/random.hpp: std::mt19937_64 + our own Fisher-Yates, identical on every platform).
+// Permutation seeds: P_c from Rng(seed, 1), P_r from Rng(seed, 2)
+// (core/random.hpp: SplitMix64 streams and its own Fisher-Yates, identical on every platform).
 //
 // Noise at a given SNR, in dB as the thesis adds it ("Gaussian noise added in the fashion of
 // SNR", Matlab awgn(x, snr, 'measured')): SNR_dB = 10 log10(mean(s^2) / sigma^2), per sample,
@@ -48,7 +48,7 @@ NoiseDomain noise_domain_from_string(const std::string& name);  // ValueError
 struct NoiseOptions {
   double snr_db = std::numeric_limits<double>::infinity();  // infinity = no noise
   NoiseDomain domain = NoiseDomain::image;
-  std::uint64_t seed = 1;  // sample i draws from Rng(mix_seed(seed, 3, i))
+  std::uint64_t seed = 1;  // sample i draws from Rng(seed, 3, i)
   bool enabled() const { return snr_db < std::numeric_limits<double>::infinity(); }
 };
 

@@ -4,7 +4,7 @@
 
 #include "core/errors.hpp"
 #include "core/hash.hpp"
-#include "nn/random.hpp"
+#include "core/random.hpp"
 
 namespace hcsl::nn {
 
@@ -97,7 +97,7 @@ double crossentropy(const MlpShape& s, const Eigen::VectorXd& w, const Eigen::Ma
 
 void nguyen_widrow_init(Mlp& net, std::uint64_t seed) {
   const MlpShape& s = net.shape;
-  Rng rng(mix_seed(seed, 5));
+  Rng rng(seed, 5);
   net.w.resize(s.parameter_count());
   double* p = net.w.data();
   Eigen::Map<Eigen::MatrixXd> w1(p, s.hidden, s.inputs);

@@ -41,7 +41,7 @@ double crossentropy(const MlpShape& shape, const Eigen::VectorXd& w, const Eigen
 // Nguyen-Widrow initialisation (Matlab initnw) of the tansig layer for inputs in [-1, 1]:
 // rows of W1 random directions of length 0.7 H^(1/D), b1 = that length * linspace(-1, 1, H) *
 // sign(W1(:, 1)); the softmax layer (no finite active region) gets uniform [-1, 1] weights and
-// biases as initnw falls back to rands. Seeded: Rng(mix_seed(seed, 5)).
+// biases as initnw falls back to rands. Seeded: Rng(seed, 5) (core/random.hpp).
 void nguyen_widrow_init(Mlp& net, std::uint64_t seed);
 
 }  // namespace hcsl::nn

@@ -30,7 +30,7 @@ nlohmann::json model_json(const Classifier& m) {
   const auto& net = m.fit.network;
   nlohmann::json j;
   j["format"] = "hcsl-classifier";
-  j["version"] = 1;
+  j["version"] = 2;  // 2: permutations from core/random.hpp (1: mt19937_64)
   j["hcsl_version"] = kVersion;
   j["dataset"] = m.dataset;
   j["image"] = {{"width", m.width}, {"height", m.height}, {"pixels", s.pixels}};
@@ -93,7 +93,11 @@ Classifier read_model(const fs::path& dir) {
     if (j.at("format") != "hcsl-classifier")
       throw ConfigError(file.string(), 0, key, "expected \"hcsl-classifier\"");
     key = "version";
-    if (j.at("version") != 1) throw ConfigError(file.string(), 0, key, "expected version 1");
+    if (j.at("version") == 1)
+      throw ConfigError(file.string(), 0, key,
+                        "version 1 models drew their measurement permutations from an older "
+                        "generator; retrain the model (expected version 2)");
+    if (j.at("version") != 2) throw ConfigError(file.string(), 0, key, "expected version 2");
     Classifier m;
     key = "dataset";
     m.dataset = j.at("dataset").get<std::string>();

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "core/hash.hpp"
+#include "core/random.hpp"
 
 namespace hcsl::optics {
 
@@ -40,7 +40,7 @@ Image expose(const CameraModel& camera, Image mean_electrons, double exposure_s,
   const double dark = camera.dark_electrons(exposure_s);
   const double max_dn = camera.saturation_dn();
   tbb::parallel_for(0, out.height, [&](int row) {
-    std::mt19937_64 rng(mix_seed(seed, frame_id, static_cast<std::uint64_t>(row)));
+    Rng rng(seed, frame_id, static_cast<std::uint64_t>(row));
     // std::normal_distribution requires stddev > 0 (and poisson_distribution mean > 0), so a
     // zero read noise gets a placeholder stddev; it is then never sampled.
     std::normal_distribution<double> read_noise(

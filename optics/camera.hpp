@@ -38,8 +38,9 @@ struct CameraModel {
 // Reads the "camera" block of a scene file (every key optional, defaults above).
 CameraModel parse_camera(const ConfigNode& node);
 
-// Turns an image of mean photo-electrons per pixel (eta mu_p) into DN. Noise streams are
-// seeded per (seed, frame_id, row), so the result does not depend on the thread count.
+// Turns an image of mean photo-electrons per pixel (eta mu_p) into DN. Row r of frame f draws
+// from the stream Rng(seed, f, r) (core/random.hpp), so the result does not depend on the thread
+// count; the Poisson and normal samplers are the standard library's.
 // Takes the image by value: pass it with std::move to convert in place.
 Image expose(const CameraModel& camera, Image mean_electrons, double exposure_s,
              std::uint64_t seed, std::uint64_t frame_id);

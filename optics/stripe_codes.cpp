@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <random>
 #include <string>
 
 #include "core/errors.hpp"
+#include "core/random.hpp"
 
 namespace hcsl::optics {
 
@@ -15,13 +15,10 @@ StripeCodes bernoulli_codes(int patterns, int stripes, double probability, std::
     throw ValueError("stripe codes need at least one pattern and one stripe");
   if (!(probability >= 0.0 && probability <= 1.0))
     throw ValueError("stripe probability must be in [0, 1]");
-  std::mt19937_64 rng(seed);
+  Rng rng(seed);
   StripeCodes codes(patterns, std::vector<std::uint8_t>(stripes));
   for (auto& code : codes)
-    for (auto& bit : code) {
-      double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;  // uniform in [0, 1)
-      bit = u < probability;
-    }
+    for (auto& bit : code) bit = rng.uniform() < probability;
   return codes;
 }
 

@@ -12,8 +12,8 @@ namespace hcsl::optics {
 
 using StripeCodes = std::vector<std::vector<std::uint8_t>>;  // [pattern][stripe]
 
-// Reproducible for a given seed on every platform (uses the raw 64-bit output of mt19937_64,
-// not a library distribution).
+// Entry j of pattern i is u < p, u = Rng(seed).uniform() of draw i * stripes + j (one stream,
+// row by row; core/random.hpp): reproducible for a given seed on every platform.
 StripeCodes bernoulli_codes(int patterns, int stripes, double probability, std::uint64_t seed);
 
 // A codes file is text: one pattern per line as a string of 0/1 characters (spaces ignored);

@@ -12,7 +12,7 @@ endfunction()
 
 hcsl_add_test_exe(test_core
   SOURCES core/test_image.cpp core/test_atomic_file.cpp core/test_config.cpp core/test_capture.cpp core/test_capture_errors.cpp
-          core/test_bitmap_font.cpp
+          core/test_bitmap_font.cpp core/test_random.cpp
   LIBS hcsl_core PNG::PNG)
 hcsl_add_test_exe(test_optics
   SOURCES optics/test_camera.cpp optics/test_stripe_codes.cpp optics/test_grating_halogen.cpp

@@ -7,7 +7,7 @@
 #include "core/errors.hpp"
 #include "core/hash.hpp"
 #include "vehicles/background.hpp"
-#include "vehicles/random.hpp"
+#include "core/random.hpp"
 #include "vehicles/sensor_noise.hpp"
 #include "vehicles/vehicle_mesh.hpp"
 
@@ -182,8 +182,8 @@ void SampleRenderer::finish(Sample& sample, Image observed, const Image* backgro
 Sample SampleRenderer::chip(int class_index, int index) const {
   const DatasetOptions& o = m_options;
   const VehicleClass vc = vehicle_class(class_index);
-  Rng rng(mix_seed(o.seed, kChipStream, static_cast<std::uint64_t>(class_index),
-                   static_cast<std::uint64_t>(index)));
+  Rng rng(o.seed, kChipStream, static_cast<std::uint64_t>(class_index),
+          static_cast<std::uint64_t>(index));
   const Instance v = draw_instance(vc, o, rng);
   // Headings stratified over the class: one per 360/count degrees, jittered inside its slot.
   const int count = std::max(1, o.counts[static_cast<std::size_t>(class_index)]);
@@ -191,8 +191,8 @@ Sample SampleRenderer::chip(int class_index, int index) const {
   const double elevation =
       o.elevation_deg + rng.uniform(-o.elevation_jitter_deg, o.elevation_jitter_deg);
   const double px = o.pixel_size_m * (1.0 + rng.uniform(-o.scale_jitter, o.scale_jitter));
-  const GroundTexture ground(o.ground, rng.next_u64());
-  const std::uint64_t noise_seed = rng.next_u64();
+  const GroundTexture ground(o.ground, rng.next());
+  const std::uint64_t noise_seed = rng.next();
 
   OrthoCamera cam = camera(elevation, px);
   cam.target_m = {0.0, 0.0, 0.5 * v.dims.height_m};
@@ -217,13 +217,13 @@ Sample SampleRenderer::video_frame(int class_index, int index) const {
   const VehicleClass vc = vehicle_class(class_index);
   const int lap = index / o.frames_per_lap, frame = index % o.frames_per_lap;
   // Everything but the position and the noise is fixed per lap (one vehicle, one background).
-  Rng rng(mix_seed(o.seed, kLapStream, static_cast<std::uint64_t>(class_index),
-                   static_cast<std::uint64_t>(lap)));
+  Rng rng(o.seed, kLapStream, static_cast<std::uint64_t>(class_index),
+          static_cast<std::uint64_t>(lap));
   const Instance v = draw_instance(vc, o, rng);
   const double elevation =
       o.elevation_deg + rng.uniform(-o.elevation_jitter_deg, o.elevation_jitter_deg);
   const double px = o.pixel_size_m * (1.0 + rng.uniform(-o.scale_jitter, o.scale_jitter));
-  const GroundTexture ground(o.ground, rng.next_u64());
+  const GroundTexture ground(o.ground, rng.next());
   const double phase0 = rng.uniform(0.0, 2.0 * kPi);
   const double direction = rng.uniform() < 0.5 ? 1.0 : -1.0;
 
@@ -260,13 +260,13 @@ Sample SampleRenderer::video_frame(int class_index, int index) const {
 Sample SampleRenderer::composite(int class_index, int index) const {
   const DatasetOptions& o = m_options;
   const VehicleClass vc = vehicle_class(class_index);
-  Rng rng(mix_seed(o.seed, kCompositeStream, static_cast<std::uint64_t>(class_index),
-                   static_cast<std::uint64_t>(index)));
+  Rng rng(o.seed, kCompositeStream, static_cast<std::uint64_t>(class_index),
+          static_cast<std::uint64_t>(index));
   const double elevation =
       o.elevation_deg + rng.uniform(-o.elevation_jitter_deg, o.elevation_jitter_deg);
   const double px = o.pixel_size_m * (1.0 + rng.uniform(-o.scale_jitter, o.scale_jitter));
-  const GroundTexture ground(o.ground, rng.next_u64());
-  const std::uint64_t noise_seed = rng.next_u64();
+  const GroundTexture ground(o.ground, rng.next());
+  const std::uint64_t noise_seed = rng.next();
   OrthoCamera cam = camera(elevation, px);
   const double w = cam.width_px, h = cam.height_px;
 

@@ -1,7 +1,7 @@
 // Renders the individual images of a vehicle data set: a background-subtracted chip, a frame of
 // a vehicle driving an elliptical route, or a composite of vehicles (optionally translated and
 // partly occluded) on a textured background. Every image draws its random choices from its own
-// stream mix_seed(seed, kind, class, index) (video: per lap), so images can be rendered in any
+// stream Rng(seed, kind, class, index) (video: per lap), so images can be rendered in any
 // order on any number of threads with identical results.
 #pragma once
 

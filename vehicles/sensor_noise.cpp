@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "core/errors.hpp"
-#include "vehicles/random.hpp"
+#include "core/random.hpp"
 
 namespace hcsl::vehicles {
 

@@ -6,7 +6,7 @@
 #include <array>
 #include <vector>
 
-#include "vehicles/random.hpp"
+#include "core/random.hpp"
 #include "vehicles/vehicle_mesh.hpp"
 
 namespace hcsl::vehicles {

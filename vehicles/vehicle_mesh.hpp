@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "vehicles/random.hpp"
+#include "core/random.hpp"
 
 namespace hcsl::vehicles {
 

@@ -27,7 +27,12 @@ done
 # Same seed, different thread counts: identical bytes. Another seed: different noise.
 cmp -s "$work/a/frames/white_0005.exr" "$work/b/frames/white_0005.exr" || fail "not reproducible across thread counts"
 cmp -s "$work/a/frames/white_0005.exr" "$work/c/frames/white_0005.exr" && fail "--seed did not change the noise"
-cmp -s "$work/d/frames/white_0005.exr" "$work/e/frames/white_0005.exr" && fail "--no-attenuation changed nothing"
+# Attenuation changes every frame whose lit stripes cross a plane (not necessarily a given one).
+changed=0
+for f in "$work"/d/frames/white_*.exr; do
+  cmp -s "$f" "$work/e/frames/$(basename "$f")" || changed=$((changed + 1))
+done
+[ "$changed" -gt 0 ] || fail "--no-attenuation changed nothing"
 
 # capture.json: the switches are recorded.
 grep -q '"noise": true' "$work/a/capture.json" || fail "a: camera.noise not true"

@@ -248,7 +248,7 @@ TEST_CASE("16-bit PNG round trip of every value 0..65535 is exact") {
   CHECK(hcsl::read_frame(path).data == img.data);
 }
 
-TEST_CASE("write_png rounds and clamps; NaN becomes 0") {
+TEST_CASE("write_png rounds and clamps, NaN becomes 0") {
   TempDir dir;
   const float inf = std::numeric_limits<float>::infinity();
   Image img(5, 2);

@@ -157,7 +157,7 @@ TEST_CASE("nn.data: IDX images + labels (plain and gzip) and CSV (header, .csv.g
 }
 
 TEST_CASE(
-    "nn.data: split 70/15/15: disjoint, complete, seeded; stratified keeps class proportions") {
+    "nn.data: split 70/15/15: disjoint, complete, seeded, stratified keeps class proportions") {
   std::vector<int> labels;
   for (int i = 0; i < 364; ++i) labels.push_back(i < 196 ? 0 : i < 282 ? 1 : 2);
   SplitOptions o;

@@ -144,7 +144,7 @@ TEST_CASE("nn.measure: binary (0/1 DMD) and complementary forms match their form
   }
 }
 
-TEST_CASE("nn.measure: permutations are seeded and reproducible; other seeds differ") {
+TEST_CASE("nn.measure: permutations are seeded and reproducible, other seeds differ") {
   MeasurementSpec s;
   s.pixels = 4096;
   s.measurements = 410;
@@ -163,15 +163,17 @@ TEST_CASE("nn.measure: permutations are seeded and reproducible; other seeds dif
   CHECK(cols.size() == 4096);
   CHECK(*cols.begin() == 0);
   CHECK(*cols.rbegin() == 4095);
-  // Pinned values: the generator is ours (mt19937_64 + our Fisher-Yates, no std distribution),
-  // so saved models stay valid on every platform; a change here breaks existing models.
-  CHECK(a.column_permutation()[0] == 3643);
-  CHECK(a.column_permutation()[1] == 4056);
-  CHECK(a.column_permutation()[2] == 406);
-  CHECK(a.rows()[0] == 1478);
-  CHECK(a.rows()[1] == 1828);
-  CHECK(a.rows()[2] == 1259);
-  CHECK(hcsl::hex64(a.fingerprint()) == "f9dfe1e0400fda01");
+  // Pinned values: the generator is ours (core/random.hpp: SplitMix64 + our Fisher-Yates, no std
+  // distribution), so saved models stay valid on every platform; a change here breaks existing
+  // models. The values were computed independently by a Python transcription of SplitMix64,
+  // mix_seed and the Fisher-Yates of Rng::permutation.
+  CHECK(a.column_permutation()[0] == 2383);
+  CHECK(a.column_permutation()[1] == 2745);
+  CHECK(a.column_permutation()[2] == 2014);
+  CHECK(a.rows()[0] == 2891);
+  CHECK(a.rows()[1] == 239);
+  CHECK(a.rows()[2] == 1359);
+  CHECK(hcsl::hex64(a.fingerprint()) == "6ae0edabca4d5785");
 }
 
 TEST_CASE(

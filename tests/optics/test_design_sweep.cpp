@@ -28,7 +28,7 @@ const DesignSummary* find_design(const SweepResult& r, double grooves, double f_
 }
 }  // namespace
 
-TEST_CASE("sweep: 300/mm fits 400-750 nm at f = 75 mm, not at f = 100 mm; figures match closed forms") {
+TEST_CASE("sweep: 300/mm fits 400-750 nm at f = 75 mm, not at f = 100 mm, figures match closed forms") {
   SweepSpec spec = load_sweep(std::string(HCSL_SOURCE_DIR) + "/scenes/optics/grating-lens-sweep.json");
   SweepResult r = run_sweep(spec);
   REQUIRE(r.reports.size() == 60);

@@ -46,7 +46,7 @@ TEST_CASE("dmd: DLP4500 diamond layout, extents and logical <-> physical round t
   CHECK(dmd.slit_line(5, 10) == 21);
 }
 
-TEST_CASE("dove prism: rotating by theta turns stripes by 2 theta; twice is the identity") {
+TEST_CASE("dove prism: rotating by theta turns stripes by 2 theta, twice is the identity") {
   for (double theta : {0.0, 10.0, 22.5, 45.0, 73.0, -30.0}) {
     Mat2 t = dove_image_transform(theta);
     Mat2 t0 = dove_image_transform(0.0);
@@ -68,7 +68,7 @@ TEST_CASE("dove prism: rotating by theta turns stripes by 2 theta; twice is the 
   CHECK(dove_rotated_direction_deg(dove_rotated_direction_deg(17.0, 30.0), 30.0) == doctest::Approx(17.0));
 }
 
-TEST_CASE("dove prism: N-BK7 L/H = 4.228 at 587.6 nm; uncoated faces Ts = 0.82, Tp = 0.98") {
+TEST_CASE("dove prism: N-BK7 L/H = 4.228 at 587.6 nm, uncoated faces Ts = 0.82, Tp = 0.98") {
   DovePrism p;
   CHECK(dove_length_to_aperture(p, 587.6) == doctest::Approx(4.228).epsilon(2e-4));
   CHECK(dove_length_to_aperture(p, 450.0) == doctest::Approx(4.195).epsilon(1e-3));

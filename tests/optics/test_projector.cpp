@@ -1,5 +1,5 @@
 // The projector as a whole on the thesis design (scenes/optics/thesis-projector.json):
-// conservation (no stage creates light; the white frame delivers source x throughputs x fill),
+// conservation (no stage creates light, the white frame delivers source x throughputs x fill),
 // band-limited frames pass only their band, the stripe layout follows the codes, an 8-band frame
 // (thesis Fig. 7) gives eight peaks at the requested centres with the predicted width, second
 // order light lands where first-order 2 lambda does, and compile/decode round trips.
@@ -37,7 +37,7 @@ double column_sum(const StripeRadiance& L, int k) {
 
 }  // namespace
 
-TEST_CASE("projector: no stage creates light; the white frame delivers source x throughput x fill") {
+TEST_CASE("projector: no stage creates light, the white frame delivers source x throughput x fill") {
   ProjectorDesign d = thesis_design();
   ProjectorModel model(d, 64);
   StripeRadiance white = model.project(model.white_frame());

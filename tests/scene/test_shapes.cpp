@@ -133,7 +133,7 @@ TEST_CASE("shapes: a box gets its exact volume") {
   CHECK(total(g) == doctest::Approx(2.0 * 3.0 * 3.5 * 10.0));
 }
 
-TEST_CASE("vdb: write and read back a grid; missing grid and voxel size are errors") {
+TEST_CASE("vdb: write and read back a grid, missing grid and voxel size are errors") {
   auto dir = std::filesystem::temp_directory_path() / "hcsl-test-vdb";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);

@@ -17,7 +17,7 @@
 #include "core/errors.hpp"
 #include "core/image.hpp"
 #include "vehicles/dataset_writer.hpp"
-#include "vehicles/random.hpp"
+#include "core/random.hpp"
 #include "vehicles/samples.hpp"
 #include "tests/test_support.hpp"
 
@@ -315,7 +315,7 @@ TEST_CASE("vehicles: how hard the chips are: 1-nearest-neighbour accuracy in pix
     for (int k = 0; k < static_cast<int>(y.size()); ++k)
       if (y[static_cast<std::size_t>(k)] == c) idx.push_back(k);
     for (std::size_t k = idx.size(); k > 1; --k)
-      std::swap(idx[k - 1], idx[static_cast<std::size_t>(rng.next_u64() % k)]);
+      std::swap(idx[k - 1], idx[static_cast<std::size_t>(rng.next() % k)]);
     const std::size_t n_train = (idx.size() * 7 + 5) / 10;
     train.insert(train.end(), idx.begin(), idx.begin() + static_cast<long>(n_train));
     test.insert(test.end(), idx.begin() + static_cast<long>(n_train), idx.end());
