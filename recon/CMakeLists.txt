@@ -16,4 +16,4 @@ find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
 find_library(GLPK_LIBRARY glpk REQUIRED)
 target_include_directories(hcsl_recon PRIVATE ${GLPK_INCLUDE_DIR})
 target_link_libraries(hcsl_recon PUBLIC hcsl_core hcsl_optics hcsl_scene Eigen3::Eigen TBB::tbb
-  PRIVATE ${GLPK_LIBRARY} hcsl_warnings)
+  PRIVATE ${GLPK_LIBRARY} glm::glm hcsl_warnings)

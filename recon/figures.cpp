@@ -6,6 +6,9 @@
 #include <limits>
 #include <numbers>
 
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
 #include "core/errors.hpp"
 #include "core/bitmap_font.hpp"
 
@@ -304,15 +307,8 @@ void write_mip(const fs::path& path, const DenseGrid& grid, int axis) {
 
 namespace {
 
-struct Vec3 {
-  double x, y, z;
-};
-double dot(const Vec3& a, const Vec3& b) {
-  return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
+// Voxel-unit points and directions (GLM, the project's vector kit).
+using Vec3 = glm::dvec3;
 
 // Orthographic view: screen right, screen down, and forward (depth, away from the viewer).
 struct View {
@@ -328,7 +324,7 @@ View make_view(double azimuth_deg, double elevation_deg) {
   View view;
   view.forward = {std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e)};
   view.right = {-std::sin(a), std::cos(a), 0.0};
-  view.down = cross(view.forward, view.right);
+  view.down = glm::cross(view.forward, view.right);
   view.azimuth_deg = azimuth_deg;
   view.elevation_deg = elevation_deg;
   return view;
@@ -345,9 +341,11 @@ struct Panel {
   View view;
 
   double col_of(const Vec3& p) const {
-    return centre_col + (dot(p, view.right) - centre_u) * scale;
+    return centre_col + (glm::dot(p, view.right) - centre_u) * scale;
   }
-  double row_of(const Vec3& p) const { return centre_row + (dot(p, view.down) - centre_v) * scale; }
+  double row_of(const Vec3& p) const {
+    return centre_row + (glm::dot(p, view.down) - centre_v) * scale;
+  }
   // Writes value at (row, col) when depth d is nearer than what is there (and inside the panel).
   void plot(int row, int col, double d, float value) const {
     if (row < 0 || row >= image->height || col < col0 || col >= col0 + kViewPanel) return;
@@ -369,7 +367,7 @@ void write_3d_view(const fs::path& path, const DenseGrid& grid, double threshold
       threshold < 0.0 ? 0.5 * std::max(static_cast<double>(max_value), 0.0) : threshold;
   const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
   // Voxel coordinates centred on the volume's centre (voxel units).
-  const Vec3 half{0.5 * nx, 0.5 * ny, 0.5 * nz};
+  const Vec3 half(0.5 * nx, 0.5 * ny, 0.5 * nz);
   std::array<Vec3, 8> corners;
   for (int n = 0; n < 8; ++n) {
     corners[static_cast<std::size_t>(n)] = {
@@ -388,10 +386,10 @@ void write_3d_view(const fs::path& path, const DenseGrid& grid, double threshold
   for (std::size_t v = 0; v < views.size(); ++v) {
     double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
     for (const Vec3& c : corners) {
-      umin = std::min(umin, dot(c, views[v].right));
-      umax = std::max(umax, dot(c, views[v].right));
-      vmin = std::min(vmin, dot(c, views[v].down));
-      vmax = std::max(vmax, dot(c, views[v].down));
+      umin = std::min(umin, glm::dot(c, views[v].right));
+      umax = std::max(umax, glm::dot(c, views[v].right));
+      vmin = std::min(vmin, glm::dot(c, views[v].down));
+      vmax = std::max(vmax, glm::dot(c, views[v].down));
     }
     extents[v] = {umin, umax, vmin, vmax};
     scale = std::min(
@@ -417,8 +415,8 @@ void write_3d_view(const fs::path& path, const DenseGrid& grid, double threshold
                 views[v]};
     double dmin = 1e300, dmax = -1e300;
     for (const Vec3& c : corners) {
-      dmin = std::min(dmin, dot(c, views[v].forward));
-      dmax = std::max(dmax, dot(c, views[v].forward));
+      dmin = std::min(dmin, glm::dot(c, views[v].forward));
+      dmax = std::max(dmax, glm::dot(c, views[v].forward));
     }
     const double dspan = std::max(dmax - dmin, 1e-9);
     auto shade = [&](double d) { return 1.0 - 0.45 * std::clamp((d - dmin) / dspan, 0.0, 1.0); };
@@ -432,7 +430,7 @@ void write_3d_view(const fs::path& path, const DenseGrid& grid, double threshold
           if (!(value > thr)) continue;
           ++count;
           const Vec3 p{i + 0.5 - half.x, j + 0.5 - half.y, k + 0.5 - half.z};
-          const double d = dot(p, views[v].forward);
+          const double d = glm::dot(p, views[v].forward);
           const double level = value_span > 0.0
                                    ? 64.0 + 191.0 * std::clamp((value - thr) / value_span, 0.0, 1.0)
                                    : 255.0;
@@ -464,7 +462,7 @@ void write_3d_view(const fs::path& path, const DenseGrid& grid, double threshold
             1, static_cast<int>(std::ceil(std::max(std::abs(c_q - c_p), std::abs(r_q - r_p)))));
         for (int s = 0; s <= steps; ++s) {
           const double t = static_cast<double>(s) / steps;
-          const double d = (1 - t) * dot(p, views[v].forward) + t * dot(q, views[v].forward);
+          const double d = (1 - t) * glm::dot(p, views[v].forward) + t * glm::dot(q, views[v].forward);
           panel.plot(static_cast<int>(std::lround(r_p + t * (r_q - r_p))),
                      static_cast<int>(std::lround(c_p + t * (c_q - c_p))), d - 0.5, kBoxOutline);
         }
@@ -476,7 +474,7 @@ void write_3d_view(const fs::path& path, const DenseGrid& grid, double threshold
     const double triad_col = panel.col0 + kViewPanel - 40.0, triad_row = kViewPanel - 28.0;
     for (int axis = 0; axis < 3; ++axis) {
       const Vec3 unit{axis == 0 ? 1.0 : 0.0, axis == 1 ? 1.0 : 0.0, axis == 2 ? 1.0 : 0.0};
-      const double dc = dot(unit, views[v].right), dr = dot(unit, views[v].down);
+      const double dc = glm::dot(unit, views[v].right), dr = glm::dot(unit, views[v].down);
       const double len = std::hypot(dc, dr);
       const int steps = static_cast<int>(std::ceil(kTriadPx * len));
       for (int s = 0; s <= steps; ++s) {
