@@ -57,6 +57,15 @@ std::string join(const std::set<std::string>& keys) {
   return out;
 }
 
+// The parser quotes the token it stopped at, which may be megabytes long: keep messages to one
+// readable line.
+std::string bounded(const std::string& message) {
+  constexpr std::size_t kMax = 300;
+  if (message.size() <= kMax) return message;
+  return message.substr(0, kMax) + "... (" + std::to_string(message.size() - kMax) +
+         " more characters)";
+}
+
 std::string format_number(double v) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%g", v);
@@ -74,12 +83,22 @@ ConfigNode ConfigNode::load_file(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path, ec)) throw IoError(path.string(), "file not found");
   if (std::filesystem::is_directory(path, ec))
     throw IoError(path.string(), "is a directory, expected a JSON file");
+  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+  if (!ec && bytes > kMaxConfigFileBytes)
+    throw IoError(path.string(), "is " + std::to_string(bytes) +
+                                     " bytes; a JSON configuration file may have at most " +
+                                     std::to_string(kMaxConfigFileBytes) + " bytes");
   return parse(read_text_file(path), path.string());
 }
 
 ConfigNode ConfigNode::parse(const std::string& text, const std::string& name) {
   auto source = std::make_shared<ConfigSource>();
   source->name = name;
+  // The line index first: it refuses deep nesting before anything walks the document.
+  source->lines = index_json_lines(text);
+  if (source->lines.too_deep_line > 0)
+    throw ConfigError(name, source->lines.too_deep_line, "",
+                      "nesting deeper than " + std::to_string(kMaxJsonNesting) + " levels");
   try {
     source->document = nlohmann::json::parse(text, nullptr, true, /*ignore_comments=*/true);
   } catch (const nlohmann::json::parse_error& e) {
@@ -88,7 +107,7 @@ ConfigNode ConfigNode::parse(const std::string& text, const std::string& name) {
     auto colon = what.find("parse error");
     std::string message = colon == std::string::npos ? what : what.substr(colon);
     throw ConfigError(name, line_of_offset(text, e.byte > 0 ? e.byte - 1 : 0), "",
-                      "invalid JSON (" + message + ")");
+                      "invalid JSON (" + bounded(message) + ")");
   } catch (const nlohmann::json::exception& e) {
     // e.g. out_of_range.406 "number overflow parsing '1e400'": no position, so find the token.
     std::string what = e.what();
@@ -99,9 +118,8 @@ ConfigNode ConfigNode::parse(const std::string& text, const std::string& name) {
                          ? text.find(message.substr(open + 1, close - open - 1))
                          : std::string::npos;
     throw ConfigError(name, at == std::string::npos ? 0 : line_of_offset(text, at), "",
-                      "invalid JSON (" + message + ")");
+                      "invalid JSON (" + bounded(message) + ")");
   }
-  source->lines = index_json_lines(text);
   if (!source->lines.duplicate_key_path.empty())
     throw ConfigError(name, source->lines.duplicate_line, source->lines.duplicate_key_path,
                       "key appears twice in the same object");
@@ -111,14 +129,11 @@ ConfigNode ConfigNode::parse(const std::string& text, const std::string& name) {
 
 const std::string& ConfigNode::file_name() const { return m_source->name; }
 
-int ConfigNode::line() const {
-  auto it = m_source->lines.line_of.find(m_path);
-  return it == m_source->lines.line_of.end() ? 0 : it->second;
-}
+int ConfigNode::line() const { return m_source->lines.line(m_path); }
 
 int ConfigNode::line_of(const std::string& key) const {
-  auto it = m_source->lines.line_of.find(append_key(m_path, key));
-  return it == m_source->lines.line_of.end() ? line() : it->second;
+  const int line = m_source->lines.line(append_key(m_path, key));
+  return line > 0 ? line : this->line();
 }
 
 void ConfigNode::fail(const std::string& message) const {
@@ -334,9 +349,7 @@ void ConfigNode::reject_unknown_keys() const {
       if (!best.empty()) message += " (did you mean '" + best + "'?)";
       if (!known.empty()) message += "; expected one of: " + join(known);
       std::string path = append_key(object_path, item.key());
-      auto it = m_source->lines.line_of.find(path);
-      throw ConfigError(m_source->name, it == m_source->lines.line_of.end() ? 0 : it->second, path,
-                        message);
+      throw ConfigError(m_source->name, m_source->lines.line(path), path, message);
     }
   }
 }

@@ -16,12 +16,18 @@
 
 namespace hcsl {
 
+// Largest configuration file load_file reads (64 MiB; shipped scenes are a few KB). Larger files
+// are refused before they are read, so a wrong file cannot exhaust memory.
+inline constexpr std::uintmax_t kMaxConfigFileBytes = 64u << 20;
+
 struct ConfigSource;  // the parsed document, its line index and the keys asked for
 
 class ConfigNode {
  public:
-  // Parses a file (comments allowed). Throws IoError when unreadable, ConfigError (with line)
-  // when it is not valid JSON or has a duplicated key.
+  // Parses a file (comments allowed). Throws IoError when unreadable or larger than
+  // kMaxConfigFileBytes, ConfigError (with line) when it is not valid JSON, has a duplicated
+  // key or nests arrays/objects deeper than kMaxJsonNesting levels. Messages are one line of
+  // at most a few hundred characters, whatever the input.
   static ConfigNode load_file(const std::filesystem::path& path);
   // Parses text; `name` stands for the file name in messages.
   static ConfigNode parse(const std::string& text, const std::string& name);

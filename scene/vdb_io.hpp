@@ -4,6 +4,8 @@
 // coordinates are hcsl's mm coordinates (voxel i covers [i h, (i+1) h]). OpenVDB is kept out of this header.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -11,6 +13,15 @@
 #include "scene/volume.hpp"
 
 namespace hcsl::scene {
+
+// Every read checks the file before OpenVDB parses it: at most kMaxVdbFileBytes, read whole into
+// memory; the header, metadata and grid descriptors walked with every length and offset checked
+// against the bytes there are; then OpenVDB reads from that memory through a stream that throws
+// at the first read past the end. A truncated or corrupt file is thus an IoError naming the file
+// (and the byte offset where it can), of at most about kMaxVdbErrorChars characters, in well
+// under a second; never a hang or an allocation the file's size does not justify.
+inline constexpr std::uintmax_t kMaxVdbFileBytes = std::uintmax_t{4} << 30;  // 4 GiB
+inline constexpr std::size_t kMaxVdbErrorChars = 300;
 
 struct NamedGrid {
   std::string name;

@@ -41,3 +41,9 @@ add_test(NAME cli.reconstruct
 # Compressive classification (nn/) and the synthetic vehicle data (scene/vehicles/).
 include(${CMAKE_CURRENT_SOURCE_DIR}/nn/tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/scene/vehicles/tests.cmake)
+
+# Hostile input and faults (issue 9): JSON limits, .vdb reads, special files, signals.
+target_sources(test_core PRIVATE core/test_json_lines.cpp)
+target_sources(test_scene PRIVATE scene/test_vdb_io.cpp)
+add_test(NAME cli.hostile_io
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_hostile_io.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})

@@ -5,6 +5,7 @@
 
 #include <memory>
 
+#include "core/atomic_file.hpp"
 #include "core/log.hpp"
 #include "core/progress.hpp"
 #include "tools/commands.hpp"
@@ -22,6 +23,7 @@ class GlobalScope {
   }
 
  private:
+  RunInputs m_inputs;  // outputs may not replace the files this run reads
   std::unique_ptr<tbb::global_control> m_threads;
 };
 

@@ -1,5 +1,10 @@
 #include <doctest/doctest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <algorithm>
+#include <functional>
 
 #include <filesystem>
 #include <fstream>
@@ -183,6 +188,14 @@ TEST_CASE("StagedDirectory refuses an existing target unless told to overwrite")
   CHECK(dir.entries().size() == 2);  // Nothing staged.
   CHECK(hcsl::read_text_file(final_path / "old.txt") == "old");
 
+  // Not hcsl's (no marker): refused even with overwrite.
+  CHECK_THROWS_WITH_AS(hcsl::StagedDirectory(final_path, true),
+                       (final_path.string() + ": is not a directory hcsl wrote (it has no "
+                                              ".hcsl-output marker); hcsl replaces only its own "
+                                              "output directories (remove it yourself or choose "
+                                              "another name)").c_str(),
+                       hcsl::IoError);
+  touch(final_path / hcsl::kOutputMarker, "hcsl output directory\n");
   {
     hcsl::StagedDirectory staged(final_path, true);
     touch(staged.staging() / "new.txt", "new");
@@ -212,4 +225,189 @@ TEST_CASE("StagedDirectory commit fails cleanly when the target appears meanwhil
   CHECK(hcsl::read_text_file(final_path / "theirs.txt") == "theirs");
   CHECK(!fs::exists(final_path / "mine.txt"));
   CHECK(dir.entries() == std::vector<std::string>{"run"});
+}
+
+// -- what an output may replace (issue 9, defects 4, 6, 8) --------------------------------------
+
+namespace {
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const hcsl::Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+TEST_CASE("atomic_file: a device node, a FIFO and a directory are never replaced by a file output") {
+  TempDir dir;
+  // /dev/null is a character device: no temporary is created beside it and it stays a device.
+  if (fs::is_character_file("/dev/null")) {
+    CHECK(error_of([] { hcsl::write_text_file("/dev/null", "{}"); }) ==
+          "/dev/null: is not a regular file (a device, FIFO or socket); hcsl replaces only "
+          "regular files with its outputs");
+    CHECK(fs::is_character_file(fs::symlink_status("/dev/null")));
+  }
+  const fs::path fifo = dir.path / "pipe";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  CHECK(error_of([&] { hcsl::write_text_file(fifo, "x"); }).find("is not a regular file") !=
+        std::string::npos);
+  CHECK(fs::is_fifo(fs::symlink_status(fifo)));
+  fs::create_directory(dir.path / "sub");
+  CHECK(error_of([&] { hcsl::write_text_file(dir.path / "sub", "x"); }) ==
+        (dir.path / "sub").string() + ": is a directory; a file output replaces only a regular file");
+  CHECK(fs::is_empty(dir.path / "sub"));
+  CHECK(dir.entries().size() == 2);  // no temporaries
+  // A directory output onto a file or a FIFO.
+  touch(dir.path / "file", "f");
+  CHECK(error_of([&] { hcsl::StagedDirectory s(dir.path / "file", true); })
+            .find(": is a file, not a directory hcsl wrote") != std::string::npos);
+  CHECK(error_of([&] { hcsl::StagedDirectory s(fifo, true); })
+            .find(": is not a regular file, not a directory hcsl wrote") != std::string::npos);
+  CHECK(hcsl::read_text_file(dir.path / "file") == "f");
+}
+
+TEST_CASE("atomic_file: symbolic links are neither followed nor replaced") {
+  TempDir dir;
+  touch(dir.path / "target.txt", "target");
+  fs::create_symlink("target.txt", dir.path / "link.txt");
+  CHECK(error_of([&] { hcsl::write_text_file(dir.path / "link.txt", "new"); }) ==
+        (dir.path / "link.txt").string() +
+            ": is a symbolic link; hcsl neither follows nor replaces links with its outputs (give "
+            "the real path or another name)");
+  CHECK(fs::is_symlink(dir.path / "link.txt"));
+  CHECK(hcsl::read_text_file(dir.path / "target.txt") == "target");
+  // A dangling link too.
+  fs::create_symlink("nowhere", dir.path / "dangling");
+  CHECK(error_of([&] { hcsl::write_text_file(dir.path / "dangling", "x"); })
+            .find("is a symbolic link") != std::string::npos);
+  CHECK(!fs::exists(dir.path / "nowhere"));
+  // A directory output onto a link to an hcsl directory.
+  {
+    hcsl::StagedDirectory staged(dir.path / "real", false);
+    staged.commit();
+  }
+  fs::create_directory_symlink("real", dir.path / "dirlink");
+  CHECK(error_of([&] { hcsl::StagedDirectory s(dir.path / "dirlink", true); })
+            .find("dirlink: is a symbolic link") != std::string::npos);
+  CHECK(fs::is_symlink(dir.path / "dirlink"));
+  CHECK(dir.entries().size() == 5);
+}
+
+TEST_CASE("atomic_file: inputs of the run are never replaced, outside a run they may be") {
+  TempDir dir;
+  const fs::path scene = dir.path / "S.json";
+  touch(scene, "{}");
+  fs::create_hard_link(scene, dir.path / "hard.json");
+  {
+    hcsl::RunInputs run;
+    CHECK(hcsl::read_text_file(scene) == "{}");
+    CHECK(error_of([&] { hcsl::write_text_file(scene, "replaced"); }) ==
+          scene.string() + ": is an input of this run; hcsl never replaces its own inputs "
+                           "(choose another output)");
+    // The same file under another name (a hard link) is the same input.
+    CHECK(error_of([&] { hcsl::write_text_file(dir.path / "hard.json", "x"); })
+              .find("is an input of this run") != std::string::npos);
+    // A directory output onto the input file, or onto the directory holding it.
+    CHECK(error_of([&] { hcsl::StagedDirectory s(scene, true); }).find("is an input of this run") !=
+          std::string::npos);
+    touch(dir.path / hcsl::kOutputMarker, "hcsl output directory\n");
+    CHECK(error_of([&] { hcsl::StagedDirectory s(dir.path, true); }) ==
+          dir.path.string() + ": holds an input of this run (" + scene.string() +
+              "); hcsl never replaces its own inputs (choose another output)");
+    // Other files are fine.
+    hcsl::write_text_file(dir.path / "other.json", "ok");
+  }
+  CHECK(hcsl::read_text_file(scene) == "{}");
+  // Outside a run nothing is registered: a library caller may rewrite what it read.
+  hcsl::write_text_file(scene, "rewritten");
+  CHECK(hcsl::read_text_file(scene) == "rewritten");
+}
+
+TEST_CASE("atomic_file: --overwrite replaces only a directory with the hcsl marker") {
+  TempDir dir;
+  const fs::path out = dir.path / "out";
+  {
+    hcsl::StagedDirectory staged(out, false);
+    touch(staged.staging() / "a.txt", "1");
+    staged.commit();
+  }
+  CHECK(hcsl::read_text_file(out / hcsl::kOutputMarker).rfind("hcsl output directory\nhost: ", 0) ==
+        0);
+  {
+    hcsl::StagedDirectory staged(out, true);
+    touch(staged.staging() / "b.txt", "2");
+    staged.commit();
+  }
+  CHECK(!fs::exists(out / "a.txt"));
+  CHECK(hcsl::read_text_file(out / "b.txt") == "2");
+  // Someone swaps in a foreign directory between the constructor and commit: refused then too.
+  {
+    hcsl::StagedDirectory staged(out, true);
+    fs::remove(out / hcsl::kOutputMarker);
+    CHECK(error_of([&] { staged.commit(); }).find("is not a directory hcsl wrote") !=
+          std::string::npos);
+  }
+  CHECK(hcsl::read_text_file(out / "b.txt") == "2");
+  CHECK(dir.entries() == std::vector<std::string>{"out"});
+}
+
+TEST_CASE("atomic_file: an empty output path is an error") {
+  CHECK(error_of([] { hcsl::write_text_file("", "x"); }) ==
+        "'': the output path is empty (expected a file name)");
+  CHECK(error_of([] { hcsl::StagedDirectory s("", false); }) ==
+        "'': the output path is empty (expected a directory name)");
+}
+
+TEST_CASE("atomic_file: a write error inside a staging directory names the final path") {
+  TempDir dir;
+  const fs::path out = dir.path / "capture";
+  hcsl::StagedDirectory staged(out, false);
+  fs::create_directory(staged.staging() / "frames");
+  const std::string message = error_of([&] {
+    hcsl::write_atomically(staged.staging() / "frames" / "f.exr", [&](const fs::path& tmp) {
+      throw hcsl::IoError((staged.staging() / "frames" / "f.exr").string(),
+                          "cannot write EXR: error writing " + tmp.string() +
+                              ": No space left on device");
+    });
+  });
+  const std::string final_file = (out / "frames" / "f.exr").string();
+  // The temporary's name, quoted by the writer, becomes the user's path too.
+  CHECK(message == final_file + ": cannot write EXR: error writing " + final_file +
+                       ": No space left on device");
+  CHECK(message.find(staged.staging().filename().string()) == std::string::npos);
+  CHECK(message.rfind(": No space left on device") != std::string::npos);
+}
+
+TEST_CASE("atomic_file: stale staging of a dead process is removed, a live one's is kept") {
+  TempDir dir;
+  // A child that exits at once: its pid is dead (and reaped) afterwards.
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  REQUIRE(child > 0);
+  int status = 0;
+  REQUIRE(::waitpid(child, &status, 0) == child);
+  const std::string dead = std::to_string(child);
+  const std::string alive = std::to_string(::getppid());  // our parent: alive
+  fs::create_directories(dir.path / (".run.tmp-" + dead + "-0") / "frames");
+  touch(dir.path / (".run.tmp-" + dead + "-0") / "frames" / "x.exr", "partial");
+  fs::create_directory(dir.path / (".old.tmp-" + alive + "-3"));
+  touch(dir.path / (".file.json.tmp-" + dead + "-1"), "a temporary file: kept");
+  fs::create_directory(dir.path / (".other.tmp-" + dead + "-2"));
+  touch(dir.path / (".other.tmp-" + dead + "-2") / hcsl::kOutputMarker,
+        "hcsl output directory\nhost: some-other-host\n");
+  fs::create_directory(dir.path / ("run.tmp-" + dead + "-4"));  // not hidden: not ours
+  CHECK(hcsl::remove_stale_staging(dir.path) == 1);
+  auto names = dir.entries();
+  std::sort(names.begin(), names.end());
+  CHECK(names == std::vector<std::string>{".file.json.tmp-" + dead + "-1",
+                                          ".old.tmp-" + alive + "-3",
+                                          ".other.tmp-" + dead + "-2", "run.tmp-" + dead + "-4"});
+  // A StagedDirectory into the same parent does the same housekeeping.
+  fs::create_directory(dir.path / (".run.tmp-" + dead + "-9"));
+  { hcsl::StagedDirectory staged(dir.path / "run", false); }
+  CHECK(!fs::exists(dir.path / (".run.tmp-" + dead + "-9")));
 }
