@@ -7,7 +7,8 @@
 //     M/N = 0.1 with 10 hidden units, SCG and Adam. Without an argument the images are
 //     synthetic (a class-specific blob at a random position and size, plus noise); with a
 //     dataset folder (e.g. one written by `hcsl dataset vehicles`) that is used instead.
-// Usage: nn_bench [DATASET_DIR]
+// Usage: nn_bench [DATASET_DIR]; --help prints it. Exit status 0 ok, 1 a dataset that cannot be
+// read (one "nn_bench: error: ..." line, before any timing starts), 2 a usage error.
 #include <tbb/global_control.h>
 
 #include <Eigen/Core>
@@ -16,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "nn/classifier.hpp"
@@ -71,9 +73,39 @@ Dataset synthetic_chips(std::uint64_t seed) {
   return d;
 }
 
+constexpr const char* kUsage =
+    "usage: nn_bench [DATASET_DIR]\n"
+    "Measured figures of the compressive classification module: FWHT and measurement time per\n"
+    "256 x 256 image, dense matrix comparison, SCG and Adam training time on a 364-image 64 x 64\n"
+    "set (synthetic, or DATASET_DIR: a folder DIR/<class>/*.png, IDX or CSV dataset).\n";
+
+int run(const Dataset& d);
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && (std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help")) {
+    std::printf("%s", kUsage);
+    return 0;
+  }
+  if (argc > 2 || (argc == 2 && argv[1][0] == '-')) {
+    std::fprintf(stderr, "nn_bench: error: unexpected argument '%s' (usage: nn_bench [DATASET_DIR])\n",
+                 argv[argc > 2 ? 2 : 1]);
+    return 2;
+  }
+  try {
+    // Read the dataset first: a bad path fails at once, not after the measurement timings.
+    const Dataset d = argc > 1 ? read_dataset(argv[1]) : synthetic_chips(7);
+    return run(d);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "nn_bench: error: %s\n", e.what());
+    return 1;
+  }
+}
+
+namespace {
+
+int run(const Dataset& d) {
   {
     tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
     std::printf("== Measurement, one thread ==\n");
@@ -120,7 +152,6 @@ int main(int argc, char** argv) {
         65536.0 * 65536.0 * 8 / 1e9, 65536.0 * 65536.0 * 4 / 1e9, 6554.0 * 65536.0 * 8 / 1e9);
   }
   std::printf("\n== Training: 364 images of 64 x 64, M/N = 0.1, 10 hidden ==\n");
-  Dataset d = argc > 1 ? read_dataset(argv[1]) : synthetic_chips(7);
   std::printf("data: %s, %lld samples, %d classes\n", d.source.c_str(),
               static_cast<long long>(d.size()), d.classes());
   for (int threads : {1, 0}) {
@@ -149,3 +180,5 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+
+}  // namespace

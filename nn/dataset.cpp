@@ -60,6 +60,19 @@ void set_shape_from_pixels(Dataset& d, std::int64_t pixels) {
 
 }  // namespace
 
+void check_finite(const Dataset& d) {
+  for (Eigen::Index j = 0; j < d.images.cols(); ++j)
+    for (Eigen::Index i = 0; i < d.images.rows(); ++i)
+      if (!std::isfinite(d.images(i, j))) {
+        const std::string sample = static_cast<std::size_t>(j) < d.sample_names.size()
+                                       ? d.sample_names[static_cast<std::size_t>(j)]
+                                       : "sample " + std::to_string(j);
+        const int w = std::max(d.width, 1);
+        throw ValueError(d.source + ": " + sample + ": pixel (" + std::to_string(i % w) + ", " +
+                         std::to_string(i / w) + ") is not a finite number");
+      }
+}
+
 Dataset read_image_folder(const fs::path& dir) {
   if (!fs::exists(dir)) throw IoError(dir.string(), "dataset folder not found");
   if (!fs::is_directory(dir)) throw IoError(dir.string(), "not a directory");
@@ -137,6 +150,7 @@ Dataset read_image_folder(const fs::path& dir) {
   for (std::size_t j = 0; j < images.size(); ++j)
     std::memcpy(d.images.col(static_cast<Eigen::Index>(j)).data(), images[j].data.data(),
                 images[j].data.size() * sizeof(float));
+  check_finite(d);
   return d;
 }
 
@@ -165,8 +179,22 @@ Dataset read_idx(const fs::path& images_path, const fs::path& labels_path) {
   std::uint32_t count = big_endian32(img, 4), rows = big_endian32(img, 8),
                 cols = big_endian32(img, 12);
   std::uint32_t label_count = big_endian32(lab, 4);
-  std::uint64_t pixels = std::uint64_t{rows} * cols;
-  if (img.size() != 16 + pixels * count)
+  const std::uint64_t pixels = std::uint64_t{rows} * cols;  // < 2^64 for 32-bit dims
+  const std::string dims = std::to_string(count) + " images of " + std::to_string(rows) + " x " +
+                           std::to_string(cols) + " pixels";
+  if (rows == 0 || cols == 0)
+    throw IoError(images_path.string(), "the IDX header gives " + dims + "; images need pixels");
+  // 16 + pixels * count must neither wrap around nor exceed the file: a hostile header could
+  // otherwise pass the size check modulo 2^64 and ask for petabytes.
+  std::uint64_t pixel_bytes = 0;
+  const bool overflow = __builtin_mul_overflow(pixels, std::uint64_t{count}, &pixel_bytes);
+  if (overflow || pixel_bytes > img.size())
+    throw IoError(images_path.string(),
+                  "the IDX header gives " + dims + ", " +
+                      (overflow ? std::string("more than 2^64 bytes")
+                                : std::to_string(16 + pixel_bytes) + " bytes") +
+                      ", but the file has " + std::to_string(img.size()) + " bytes");
+  if (img.size() != 16 + pixel_bytes)
     throw IoError(images_path.string(), "expected " + std::to_string(16 + pixels * count) +
                                             " bytes for " + std::to_string(count) + " images of " +
                                             std::to_string(rows) + " x " + std::to_string(cols) +
@@ -179,7 +207,7 @@ Dataset read_idx(const fs::path& images_path, const fs::path& labels_path) {
   d.source = images_path.string();
   d.width = static_cast<int>(cols);
   d.height = static_cast<int>(rows);
-  d.images.resize(static_cast<Eigen::Index>(pixels), count);
+  d.images.resize(static_cast<Eigen::Index>(pixels), static_cast<Eigen::Index>(count));
   const auto* p = reinterpret_cast<const unsigned char*>(img.data()) + 16;
   for (std::uint32_t j = 0; j < count; ++j)
     for (std::uint64_t i = 0; i < pixels; ++i)
@@ -198,6 +226,7 @@ Dataset read_idx(const fs::path& images_path, const fs::path& labels_path) {
     d.labels.push_back(used[q[j]]);
     d.sample_names.push_back("image " + std::to_string(j));
   }
+  check_finite(d);
   return d;
 }
 
@@ -253,7 +282,12 @@ Dataset read_csv(const fs::path& path) {
         numeric = false;
         break;
       }
-      pixels.push_back(static_cast<float>(v));
+      const auto f = static_cast<float>(v);
+      if (!std::isfinite(f))  // "nan", "inf", or beyond float's range (1e39)
+        throw ValueError(path.string() + ":" + std::to_string(line_no) + ": column " +
+                         std::to_string(i + 1) + ": pixel value '" + fields[i] +
+                         "' is not a finite number (as a 32-bit float)");
+      pixels.push_back(f);
     }
     if (!numeric) {
       if (first_data && rows.empty()) {  // a header row
@@ -280,8 +314,9 @@ Dataset read_csv(const fs::path& path) {
   // otherwise the distinct strings sorted.
   bool all_numeric = true;
   std::vector<double> values(label_text.size());
+  // A label such as "nan" or "inf" is a name: numeric labels must sort, so they must be finite.
   for (std::size_t i = 0; i < label_text.size(); ++i)
-    all_numeric &= parse_number(label_text[i], values[i]);
+    all_numeric &= parse_number(label_text[i], values[i]) && std::isfinite(values[i]);
   std::map<std::string, int> index;
   if (all_numeric) {
     std::vector<double> distinct = values;
@@ -310,6 +345,7 @@ Dataset read_csv(const fs::path& path) {
     d.sample_names.push_back("row " + std::to_string(j));
   }
   set_shape_from_pixels(d, static_cast<std::int64_t>(width));
+  check_finite(d);
   return d;
 }
 

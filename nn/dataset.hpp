@@ -30,12 +30,17 @@ struct Dataset {
   int classes() const { return static_cast<int>(class_names.size()); }
 };
 
+// Every reader refuses a non-finite value (a NaN pixel would train an untrained model): CSV
+// names the file, line and column; check_finite the dataset's source, sample and pixel (x, y).
 Dataset read_image_folder(const std::filesystem::path& dir);
 Dataset read_idx(const std::filesystem::path& images, const std::filesystem::path& labels);
 Dataset read_csv(const std::filesystem::path& path);
 // Chooses by the path: a directory -> folder; *.csv / *.csv.gz -> CSV; anything else -> IDX
-// images with `labels` (required then). Throws IoError / ValueError naming the file.
+// images with `labels` (required then). Throws IoError / ValueError naming the file; an IDX
+// header whose sizes disagree with the file (or overflow 64 bits) names the header's dims.
 Dataset read_dataset(const std::filesystem::path& path, const std::filesystem::path& labels = {});
+// Throws ValueError "SOURCE: SAMPLE: pixel (x, y) is not a finite number" for the first NaN/Inf.
+void check_finite(const Dataset& data);
 
 struct SplitOptions {
   double train = 0.70;  // fractions (Matlab dividerand defaults); test = the rest

@@ -25,6 +25,7 @@ PatternCompiler::PatternCompiler(const ProjectorModel& model, const SpectralSele
     double w = selection.weight(nm);
     w = bits == 1 ? (w >= 0.5 ? 1.0 : 0.0) : std::round(w * 255.0) / 255.0;
     line_pass[static_cast<std::size_t>(l)] = static_cast<float>(w);
+    m_passes_light = m_passes_light || w > 0.0;
   }
   for (int r = 0; r < dmd.rows; ++r)
     for (int c = 0; c < dmd.columns; ++c) {
@@ -49,6 +50,15 @@ void PatternCompiler::compile_into(const std::vector<std::uint8_t>& code, DmdFra
     const std::int32_t s = stripe[i];
     out[i] = (s >= 0 && code[static_cast<std::size_t>(s)]) ? pass[i] : 0.0f;
   }
+}
+
+std::pair<double, double> dmd_first_order_span_nm(const ProjectorModel& model) {
+  const Dmd& dmd = model.design().dmd;
+  auto at = [&](int line) {
+    return model.wavelength_at_position_nm(dmd.dispersion_line_position_um(line) * 1e-3);
+  };
+  const double a = at(0), b = at(dmd.dispersion_lines() - 1);
+  return {std::min(a, b), std::max(a, b)};
 }
 
 DmdFrame PatternCompiler::compile(const std::vector<std::uint8_t>& code) const {

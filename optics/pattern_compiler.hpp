@@ -23,13 +23,21 @@ class PatternCompiler {
   void compile_into(const std::vector<std::uint8_t>& code, DmdFrame& frame) const;
 
   int bits() const { return m_bits; }
+  // Whether any mirror can be ON: false when the selection passes none of the wavelengths the
+  // DMD receives (every frame would be black).
+  bool passes_light() const { return m_passes_light; }
 
  private:
   const ProjectorModel& m_model;
   int m_bits;
+  bool m_passes_light = false;
   std::vector<std::int32_t> m_stripe;  // per mirror, -1 = never ON
   std::vector<float> m_pass;           // per mirror, the selection's weight
 };
+
+// The first-order wavelengths centred on the DMD's first and last dispersion lines, nm
+// (ascending): the span a selection must overlap to light any mirror.
+std::pair<double, double> dmd_first_order_span_nm(const ProjectorModel& model);
 
 // What a frame passes, read back from the frame alone (the geometry of the model):
 // per stripe, whether any mirror is ON, and the first-order wavelength intervals of its

@@ -8,8 +8,10 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <vector>
 
+#include "optics/pattern_compiler.hpp"
 #include "optics/projector_design.hpp"
 #include "optics/spectral_selection.hpp"
 #include "optics/white_projector.hpp"
@@ -22,6 +24,7 @@ struct SpectralPatternSet {
 };
 
 struct PatternFile {
+  std::filesystem::path path;  // the patterns file itself
   std::filesystem::path projector_file;
   ProjectorDesign design;
   int stripes = 0;
@@ -30,5 +33,12 @@ struct PatternFile {
 };
 
 PatternFile load_pattern_file(const std::filesystem::path& path);
+
+// One compiler per pattern set of `file`, in order (`model` built from file.design and
+// file.stripes, outliving the compilers). A set whose band passes none of the wavelengths the
+// DMD receives would give all-black frames under a capture skeleton that claims lit stripes: a
+// ValueError "FILE: pattern_sets[I] 'NAME': band B passes no mirror: the DMD receives A-B nm".
+std::vector<std::unique_ptr<PatternCompiler>> make_pattern_compilers(const PatternFile& file,
+                                                                     const ProjectorModel& model);
 
 }  // namespace hcsl::optics

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/errors.hpp"
+#include "scene/vdb_io.hpp"
 
 namespace hcsl::recon {
 namespace {
@@ -203,6 +204,54 @@ Metrics evaluate(const DenseGrid& volume, const DenseGrid& truth, double thresho
                      size_text(truth) + " voxels; they must be the same size");
   }
   return evaluate(volume, truth, planes_along_x(truth), threshold);
+}
+
+namespace {
+
+std::string pick_grid(const std::filesystem::path& file, const std::string& wanted,
+                      bool prefer_density) {
+  if (!wanted.empty()) return wanted;
+  const auto names = scene::vdb_grid_names(file);
+  if (names.empty()) throw ValueError(file.string() + ": the file has no grids");
+  if (prefer_density)
+    for (const auto& n : names)
+      if (n.size() > 8 && n.compare(n.size() - 8, 8, "_density") == 0) return n;
+  return names.front();
+}
+
+std::string grid_text(const std::filesystem::path& file, const std::string& grid,
+                      const scene::VdbGridInfo& info) {
+  return file.string() + " (grid '" + grid + "', " + std::to_string(info.voxels[0]) + " x " +
+         std::to_string(info.voxels[1]) + " x " + std::to_string(info.voxels[2]) + " voxels of " +
+         format("%g", info.voxel_size_mm) + " mm)";
+}
+
+}  // namespace
+
+FileEvaluation evaluate_files(const std::filesystem::path& volume_path,
+                              const std::string& volume_grid,
+                              const std::filesystem::path& truth_path,
+                              const std::string& truth_grid, double threshold) {
+  FileEvaluation out;
+  out.volume_grid = pick_grid(volume_path, volume_grid, true);
+  out.truth_grid = pick_grid(truth_path, truth_grid, false);
+  const scene::VdbGridInfo v = scene::vdb_grid_info(volume_path, out.volume_grid);
+  const scene::VdbGridInfo t = scene::vdb_grid_info(truth_path, out.truth_grid);
+  const bool same_size = v.voxels == t.voxels;
+  const bool same_voxel = std::abs(v.voxel_size_mm - t.voxel_size_mm) <=
+                          1e-6 * std::max(std::abs(v.voxel_size_mm), std::abs(t.voxel_size_mm));
+  if (!same_size || !same_voxel)
+    throw ValueError("evaluate: the volume " + grid_text(volume_path, out.volume_grid, v) +
+                     " and the truth grid " + grid_text(truth_path, out.truth_grid, t) +
+                     " differ in " + (same_size ? "voxel size" : "size") +
+                     "; evaluate compares them voxel by voxel, so they must match");
+  out.voxels = t.voxels;
+  out.voxel_size_mm = t.voxel_size_mm;
+  const DenseGrid truth = scene::read_vdb_grid(truth_path, out.truth_grid, t.voxels, t.voxel_size_mm);
+  const DenseGrid volume =
+      scene::read_vdb_grid(volume_path, out.volume_grid, t.voxels, t.voxel_size_mm);
+  out.metrics = evaluate(volume, truth, threshold);
+  return out;
 }
 
 std::string metrics_json(const Metrics& metrics) {

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstddef>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,23 @@ Metrics evaluate(const DenseGrid& volume, const DenseGrid& truth,
                  const std::vector<Structure>& structures, double threshold = -1.0);
 // Same, with structures = planes_along_x(truth).
 Metrics evaluate(const DenseGrid& volume, const DenseGrid& truth, double threshold = -1.0);
+
+// A reconstruction file against a ground-truth file (`hcsl evaluate`), voxel by voxel.
+struct FileEvaluation {
+  std::string volume_grid, truth_grid;  // the grids compared
+  std::array<int, 3> voxels{0, 0, 0};   // their common size
+  double voxel_size_mm = 0.0;           // and voxel size
+  Metrics metrics;
+};
+// volume_grid empty: the volume's first "*_density" grid, else its first grid; truth_grid
+// empty: the truth's first grid. Structures = planes_along_x(truth). The two grids must have
+// the same size and voxel size (1e-6 relative): otherwise a ValueError naming both files, both
+// grids and both sizes (a 16^3 reconstruction is never compared with a 32^3 truth). Throws
+// IoError / ValueError for unreadable files and missing grids, as scene/vdb_io.hpp.
+FileEvaluation evaluate_files(const std::filesystem::path& volume_path,
+                              const std::string& volume_grid,
+                              const std::filesystem::path& truth_path,
+                              const std::string& truth_grid, double threshold = -1.0);
 
 // Pretty-printed JSON (2-space indent): relative_l2, psnr_db, iou, threshold and structures
 // (one object per structure with every StructureRecovery field).

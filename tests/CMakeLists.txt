@@ -41,3 +41,11 @@ add_test(NAME cli.reconstruct
 # Compressive classification (nn/) and the synthetic vehicle data (scene/vehicles/).
 include(${CMAKE_CURRENT_SOURCE_DIR}/nn/tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/scene/vehicles/tests.cmake)
+
+# Usage errors of every subcommand (tools/cli_options.hpp): exit status 2, one line
+# "hcsl: error: --opt: ...". The patterns file's compilers refuse a band off the DMD.
+add_test(NAME cli.usage
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_usage.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
+target_sources(test_optics PRIVATE ${PROJECT_SOURCE_DIR}/tests/optics/test_pattern_file.cpp)
+target_link_libraries(test_optics PRIVATE fmt::fmt)
+set_tests_properties(cli.usage PROPERTIES TIMEOUT 900)

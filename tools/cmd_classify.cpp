@@ -2,11 +2,14 @@
 // trained by SCG (or Adam) on double-permuted Walsh-Hadamard measurements, with the smashed
 // filter (1-NN in the measurement domain) beside it. docs/classification.md has the details.
 #include <fmt/format.h>
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "core/atomic_file.hpp"
 #include "core/errors.hpp"
@@ -16,6 +19,7 @@
 #include "nn/dataset.hpp"
 #include "nn/model_io.hpp"
 #include "nn/sweep.hpp"
+#include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
 #include "tools/global_scope.hpp"
 
@@ -32,7 +36,8 @@ struct CommonArgs {
   bool keep_dc = false, pad = false, stratified = false;
   std::string trainer = "scg";
   std::uint64_t seed = 1;
-  int epochs = 1000, max_fail = -1, batch_size = 32;
+  int epochs = 1000, batch_size = 32;
+  std::optional<int> max_fail;  // absent: 6 for scg, 20 for adam
   double min_grad = 1e-6, learning_rate = 0.01;
   std::string out;
   bool overwrite = false;
@@ -66,25 +71,35 @@ void add_common(CLI::App* cmd, CommonArgs& a) {
                   "(with --labels), or a .csv/.csv.gz (pixels..., label)")
       ->required();
   cmd->add_option("--labels", a.labels, "IDX labels file (for an IDX images dataset)");
-  cmd->add_option("--kind", a.kind,
-                  "measurement: hadamard (+-1 rows), binary (0/1 DMD rows), complementary "
-                  "(B and 1-B frames, differenced)")
-      ->check(CLI::IsMember({"hadamard", "binary", "complementary"}))
+  with_range(cmd->add_option("--kind", a.kind,
+                             "measurement: hadamard (+-1 rows), binary (0/1 DMD rows), "
+                             "complementary (B and 1-B frames, differenced)"),
+             one_of({"hadamard", "binary", "complementary"}))
       ->capture_default_str();
   cmd->add_flag("--keep-dc", a.keep_dc, "allow the all-ones (DC) Hadamard row among the picks");
   cmd->add_flag("--pad", a.pad, "zero-pad images whose pixel count is not a power of two");
   cmd->add_flag("--stratified", a.stratified, "split 70/15/15 within each class");
-  cmd->add_option("--trainer", a.trainer, "scg (Matlab trainscg) or adam (minibatch)")
-      ->check(CLI::IsMember({"scg", "adam"}))
+  with_range(cmd->add_option("--trainer", a.trainer, "scg (Matlab trainscg) or adam (minibatch)"),
+             one_of({"scg", "adam"}))
       ->capture_default_str();
-  cmd->add_option("--seed", a.seed, "seed of the measurement, split, initial weights")
+  with_range(cmd->add_option("--seed", a.seed, "seed of the measurement, split, initial weights"),
+             integer_at_least<std::uint64_t>(0))
       ->capture_default_str();
-  cmd->add_option("--epochs", a.epochs, "maximum training epochs")->capture_default_str();
-  cmd->add_option("--max-fail", a.max_fail,
-                  "validation failures in a row before stopping (default 6 scg, 20 adam)");
-  cmd->add_option("--min-grad", a.min_grad, "stop when |grad| <= this")->capture_default_str();
-  cmd->add_option("--batch-size", a.batch_size, "adam minibatch size")->capture_default_str();
-  cmd->add_option("--learning-rate", a.learning_rate, "adam step size")->capture_default_str();
+  with_range(cmd->add_option("--epochs", a.epochs, "maximum training epochs"),
+             integer_at_least<int>(1))
+      ->capture_default_str();
+  with_range(cmd->add_option("--max-fail", a.max_fail,
+                             "validation failures in a row before stopping (default 6 scg, 20 adam)"),
+             integer_at_least<int>(1));
+  with_range(cmd->add_option("--min-grad", a.min_grad, "stop when |grad| <= this"),
+             number_at_least(0.0))
+      ->capture_default_str();
+  with_range(cmd->add_option("--batch-size", a.batch_size, "adam minibatch size"),
+             integer_at_least<int>(1))
+      ->capture_default_str();
+  with_range(cmd->add_option("--learning-rate", a.learning_rate, "adam step size"),
+             number_above(0.0))
+      ->capture_default_str();
   cmd->add_flag("--overwrite", a.overwrite, "replace the output directory if it exists");
 }
 
@@ -98,7 +113,7 @@ nn::ClassifierConfig config_of(const CommonArgs& a) {
   c.split.stratified = a.stratified;
   c.scg.epochs = c.adam.epochs = a.epochs;
   c.scg.min_grad = c.adam.min_grad = a.min_grad;
-  if (a.max_fail >= 0) c.scg.max_fail = c.adam.max_fail = a.max_fail;
+  if (a.max_fail) c.scg.max_fail = c.adam.max_fail = *a.max_fail;
   c.adam.batch_size = a.batch_size;
   c.adam.learning_rate = a.learning_rate;
   return c;
@@ -138,27 +153,51 @@ void write_confusions(const fs::path& dir, const nn::Confusion& net, const nn::C
   nn::write_confusion_png(dir / "confusion_smashed_filter.png", sf);
 }
 
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// "N = 64 pixels, M = 16 (M/N = 0.25, hadamard)"; with zero padding N is the transform length and
+// both counts are named: "N = 784 pixels zero-padded to 1024, M = 32 (M/N = 32/1024 = 0.03125, ...)".
+std::string measurement_summary(const nn::MeasurementSpec& spec) {
+  const std::int64_t n = nn::Measurement(spec).n();
+  const double ratio = static_cast<double>(spec.measurements) / static_cast<double>(n);
+  if (n == spec.pixels)
+    return fmt::format("N = {} pixels, M = {} (M/N = {:.4g}, {})", spec.pixels, spec.measurements,
+                       ratio, nn::to_string(spec.kind));
+  return fmt::format("N = {} pixels zero-padded to {}, M = {} (M/N = {}/{} = {:.4g}, {})",
+                     spec.pixels, n, spec.measurements, spec.measurements, n, ratio,
+                     nn::to_string(spec.kind));
+}
+
 void run_train(const TrainArgs& a, const GlobalOptions& global) {
   GlobalScope scope(global);
+  const auto start = std::chrono::steady_clock::now();
   nn::Dataset d = load(a.dataset, a.labels);
+  const double read_s = seconds_since(start);
   nn::ClassifierConfig c = config_of(a);
   c.measurements = a.measurements;
   c.fraction = a.fraction;
   c.hidden = a.hidden;
   StagedDirectory staged(a.out, a.overwrite);  // before the work: an existing OUT fails fast
+  const auto train_start = std::chrono::steady_clock::now();
   nn::TrainOutput out = nn::train_classifier(d, c);
+  const double train_total_s = seconds_since(train_start);
+  const auto write_start = std::chrono::steady_clock::now();
   nn::write_model(staged.staging(), out.model);
   write_confusions(staged.staging(), out.network_test, out.smashed_test, "test split");
   if (!a.export_csv.empty()) write_text_file(a.export_csv, measurements_csv(out, d));
   staged.commit();
   const auto& m = out.model.metrics;
-  const auto& spec = out.model.measurement;
-  std::printf(
-      "%s: %lld samples, N = %lld pixels, M = %lld (M/N = %.4g, %s)\n", a.dataset.c_str(),
-      static_cast<long long>(d.size()), static_cast<long long>(spec.pixels),
-      static_cast<long long>(spec.measurements),
-      static_cast<double>(spec.measurements) / static_cast<double>(nn::Measurement(spec).n()),
-      nn::to_string(spec.kind).c_str());
+  const double measure_s = m["training"]["measure_seconds"].get<double>();
+  const double fit_s = m["training"]["train_seconds"].get<double>();
+  log_info(fmt::format(
+      "timings: reading {:.3f} s, measuring {:.3f} s, training {:.3f} s, smashed filter and "
+      "test {:.3f} s, writing {:.3f} s",
+      read_s, measure_s, fit_s, std::max(0.0, train_total_s - measure_s - fit_s),
+      seconds_since(write_start)));
+  std::printf("%s: %lld samples, %s\n", a.dataset.c_str(), static_cast<long long>(d.size()),
+              measurement_summary(out.model.measurement).c_str());
   std::printf("network %d-%d-%d trained by %s: %d epochs, stop: %s (best epoch %d)\n",
               out.model.fit.network.shape.inputs, out.model.fit.network.shape.hidden,
               out.model.fit.network.shape.outputs, c.trainer.c_str(),
@@ -172,8 +211,10 @@ void run_train(const TrainArgs& a, const GlobalOptions& global) {
 
 void run_test(const TestArgs& a, const GlobalOptions& global) {
   GlobalScope scope(global);
+  const auto start = std::chrono::steady_clock::now();
   nn::Classifier model = nn::read_model(a.model);
   nn::Dataset d = load(a.dataset, a.labels);
+  const double read_s = seconds_since(start);
   nn::check_compatible(model, d);
   std::size_t split_total =
       model.split.train.size() + model.split.validation.size() + model.split.test.size();
@@ -200,7 +241,10 @@ void run_test(const TestArgs& a, const GlobalOptions& global) {
   noise.seed = a.noise_seed;
   std::unique_ptr<StagedDirectory> staged;
   if (!a.out.empty()) staged = std::make_unique<StagedDirectory>(a.out, a.overwrite);
+  const auto test_start = std::chrono::steady_clock::now();
   nn::TestOutput r = nn::test_classifier(model, d, idx, noise);
+  log_info(fmt::format("timings: reading the model and dataset {:.3f} s, classifying {:.3f} s",
+                       read_s, seconds_since(test_start)));
   std::string what =
       (split == "all" ? "all samples" : split + " split") +
       (noise.enabled() ? fmt::format(", {} noise at {:g} dB", a.noise_domain, a.snr_db)
@@ -224,7 +268,9 @@ void run_test(const TestArgs& a, const GlobalOptions& global) {
 
 void run_sweep_cmd(const SweepArgs& a, const GlobalOptions& global) {
   GlobalScope scope(global);
+  const auto start = std::chrono::steady_clock::now();
   nn::Dataset d = load(a.dataset, a.labels);
+  const double read_s = seconds_since(start);
   nn::SweepConfig s;
   s.base = config_of(a);
   s.fractions = a.fractions;
@@ -241,9 +287,12 @@ void run_sweep_cmd(const SweepArgs& a, const GlobalOptions& global) {
         }(),
         d.pixels());
   StagedDirectory staged(a.out, a.overwrite);
+  const auto sweep_start = std::chrono::steady_clock::now();
   auto rows = nn::run_sweep(d, s, [&](const std::string& line) {
     if (!global.quiet) std::fprintf(stderr, "%s\n", line.c_str());
   });
+  log_info(fmt::format("timings: reading {:.3f} s, sweep {:.3f} s ({} rows)", read_s,
+                       seconds_since(sweep_start), rows.size()));
   write_text_file(staged.staging() / "sweep.csv", nn::sweep_csv(rows));
   write_text_file(staged.staging() / "sweep.json", nn::sweep_json(rows, s).dump(1) + "\n");
   std::string table = nn::sweep_table(rows);
@@ -269,14 +318,16 @@ void add_classify_command(CLI::App& app, const GlobalOptions& global) {
   CLI::App* train = cmd->add_subcommand(
       "train", "measure, split 70/15/15, train the network and the smashed filter");
   add_common(train, *ta);
-  auto* m_opt =
-      train->add_option("-m,--measurements", ta->measurements, "number of measurements M");
-  auto* f_opt =
-      train->add_option("-f,--fraction", ta->fraction, "measurement fraction M/N (M = round(F N))");
+  auto* m_opt = with_range(
+      train->add_option("-m,--measurements", ta->measurements, "number of measurements M"),
+      integer_at_least<std::int64_t>(1));
+  auto* f_opt = with_range(train->add_option("-f,--fraction", ta->fraction,
+                                             "measurement fraction M/N (M = round(F N))"),
+                           number_in({0.0, 1.0, true, false}));
   m_opt->excludes(f_opt);
-  train->add_option("--hidden", ta->hidden, "hidden tansig neurons")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+  with_range(train->add_option("--hidden", ta->hidden, "hidden tansig neurons"),
+             integer_at_least<int>(1))
+      ->capture_default_str();
   train->add_option("-o,--output", ta->out, "model directory to write")->required();
   train->add_option(
       "--export-measurements", ta->export_csv,
@@ -288,7 +339,7 @@ void add_classify_command(CLI::App& app, const GlobalOptions& global) {
       "Example: hcsl classify train digits.csv.gz -m 32 --hidden 10 --seed 1 -o out/digits-m32");
   train->callback([ta, m_opt, f_opt, &global] {
     if (m_opt->count() == 0 && f_opt->count() == 0)
-      throw ValueError("classify train: give --measurements M or --fraction F");
+      throw UsageError("--measurements", "give --measurements M or --fraction F");
     run_train(*ta, global);
   });
 
@@ -298,17 +349,22 @@ void add_classify_command(CLI::App& app, const GlobalOptions& global) {
   test->add_option("model", te->model, "model directory written by 'classify train'")->required();
   test->add_option("dataset", te->dataset, "dataset (same formats as train)")->required();
   test->add_option("--labels", te->labels, "IDX labels file");
-  test->add_option("--split", te->split,
-                   "which samples: all, test, validation, train (the model's split; needs the "
-                   "training dataset), auto = test on the training dataset, else all")
-      ->check(CLI::IsMember({"auto", "all", "test", "validation", "train"}))
+  with_range(test->add_option("--split", te->split,
+                              "which samples: all, test, validation, train (the model's split; "
+                              "needs the training dataset), auto = test on the training dataset, "
+                              "else all"),
+             one_of({"auto", "all", "test", "validation", "train"}))
       ->capture_default_str();
-  test->add_option("--snr-db", te->snr_db,
-                   "add Gaussian noise at this SNR, 10 log10(mean(s^2)/sigma^2)");
-  test->add_option("--noise-domain", te->noise_domain, "image (thesis) or detector")
-      ->check(CLI::IsMember({"image", "detector"}))
+  with_range(test->add_option("--snr-db", te->snr_db,
+                              "add Gaussian noise at this SNR, 10 log10(mean(s^2)/sigma^2) "
+                              "(default: none)"),
+             finite_number());
+  with_range(test->add_option("--noise-domain", te->noise_domain, "image (thesis) or detector"),
+             one_of({"image", "detector"}))
       ->capture_default_str();
-  test->add_option("--noise-seed", te->noise_seed, "seed of the noise")->capture_default_str();
+  with_range(test->add_option("--noise-seed", te->noise_seed, "seed of the noise"),
+             integer_at_least<std::uint64_t>(0))
+      ->capture_default_str();
   test->add_option("-o,--output", te->out, "also write results.json and confusion matrices here");
   test->add_flag("--overwrite", te->overwrite, "replace the output directory if it exists");
   test->callback([te, &global] { run_test(*te, global); });
@@ -317,20 +373,23 @@ void add_classify_command(CLI::App& app, const GlobalOptions& global) {
   CLI::App* sweep = cmd->add_subcommand(
       "sweep", "accuracy vs M/N, hidden size and test SNR, network and smashed filter");
   add_common(sweep, *sa);
-  sweep->add_option("--fractions", sa->fractions, "measurement fractions M/N")
+  with_range(sweep->add_option("--fractions", sa->fractions, "measurement fractions M/N"),
+             number_in({0.0, 1.0, true, false}))
       ->delimiter(',')
       ->capture_default_str();
-  sweep->add_option("--hidden", sa->hidden, "hidden sizes")->delimiter(',')->capture_default_str();
-  sweep->add_option("--snr-db", sa->snr_db, "test SNRs in dB (clean is always included)")
-      ->delimiter(',');
-  sweep->add_option("--noise-domain", sa->noise_domain, "image (thesis) or detector")
-      ->check(CLI::IsMember({"image", "detector"}))
+  with_range(sweep->add_option("--hidden", sa->hidden, "hidden sizes"), integer_at_least<int>(1))
+      ->delimiter(',')
       ->capture_default_str();
-  sweep
-      ->add_option("--repeats", sa->repeats,
-                   "seeds seed, seed+1, ... (new measurement, split, weights each)")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+  with_range(sweep->add_option("--snr-db", sa->snr_db, "test SNRs in dB (clean is always included)"),
+             finite_number())
+      ->delimiter(',');
+  with_range(sweep->add_option("--noise-domain", sa->noise_domain, "image (thesis) or detector"),
+             one_of({"image", "detector"}))
+      ->capture_default_str();
+  with_range(sweep->add_option("--repeats", sa->repeats,
+                               "seeds seed, seed+1, ... (new measurement, split, weights each)"),
+             integer_at_least<int>(1))
+      ->capture_default_str();
   sweep->add_option("-o,--output", sa->out, "output directory (sweep.csv, sweep.json, sweep.txt)")
       ->required();
   sweep->footer(

@@ -8,6 +8,7 @@
 #include "core/atomic_file.hpp"
 #include "core/log.hpp"
 #include "optics/design_sweep.hpp"
+#include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
 #include "tools/global_scope.hpp"
 #include "tools/plot_optics_sweep_script.hpp"
@@ -85,7 +86,9 @@ void add_optics_command(CLI::App& app, const GlobalOptions& global) {
       "Example: hcsl optics sweep scenes/optics/grating-lens-sweep.json -o out/sweep");
   s->add_option("sweep", sweep->sweep, "sweep file (JSON), e.g. scenes/optics/grating-lens-sweep.json")->required();
   s->add_option("-o,--output", sweep->out, "output directory")->required();
-  s->add_option("--top", sweep->top, "designs to print (all are in summary.txt)")->check(CLI::PositiveNumber);
+  with_range(s->add_option("--top", sweep->top, "designs to print (all are in summary.txt)"),
+             integer_at_least<std::size_t>(1))
+      ->capture_default_str();
   s->add_flag("--no-plots", sweep->no_plots, "write only the tables");
   s->add_flag("--overwrite", sweep->overwrite, "replace OUT if it exists");
   s->callback([sweep, &global] { run_sweep(*sweep, global); });

@@ -20,6 +20,7 @@
 #include "optics/bit_planes.hpp"
 #include "optics/pattern_compiler.hpp"
 #include "optics/pattern_file.hpp"
+#include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
 #include "tools/global_scope.hpp"
 
@@ -73,7 +74,12 @@ void run_decode(const PatternsArgs& args, const optics::PatternFile& pf) {
   int bits = 8;
   Image img = read_png(args.decode, &bits);
   if (bits != 8) throw ValueError(args.decode + ": expected an 8-bit DMD frame (as hcsl patterns writes)");
-  optics::DecodedFrame d = optics::decode_frame(model, from_image(img));
+  optics::DecodedFrame d;
+  try {
+    d = optics::decode_frame(model, from_image(img));
+  } catch (const ValueError& e) {  // a frame of the wrong size: name the file
+    throw ValueError(args.decode + ": " + e.what());
+  }
   std::string code;
   for (auto c : d.code) code += c ? '1' : '0';
   std::printf("%s: code %s\n", args.decode.c_str(), code.c_str());
@@ -90,8 +96,11 @@ void run_patterns(const PatternsArgs& args, const GlobalOptions& global) {
   GlobalScope scope(global);
   optics::PatternFile pf = optics::load_pattern_file(args.file);
   if (!args.decode.empty()) return run_decode(args, pf);
-  if (args.out.empty()) throw ValueError("hcsl patterns: give -o OUT (or --decode FRAME.png)");
   optics::ProjectorModel model(pf.design, pf.stripes);
+  // Compilers per set (the per-mirror lookup is built once), then every frame in parallel:
+  // PNG encoding, not compiling, is most of the time.
+  const std::vector<std::unique_ptr<optics::PatternCompiler>> compilers =
+      optics::make_pattern_compilers(pf, model);
   StagedDirectory out(args.out, args.overwrite);
   fs::create_directories(out.staging() / "dmd");
 
@@ -101,9 +110,6 @@ void run_patterns(const PatternsArgs& args, const GlobalOptions& global) {
   skeleton.geometry.frame_height_px = pf.stripes;
   std::string list = "# DMD frames in display order: file set pattern bits (hcsl patterns " +
                      std::string(kVersion) + ", " + args.file + ")\n";
-  // Compilers per set (the per-mirror lookup is built once), then every frame in parallel:
-  // PNG encoding, not compiling, is most of the time.
-  std::vector<std::unique_ptr<optics::PatternCompiler>> compilers;
   struct Job {
     std::size_t set, pattern;
     std::string name;
@@ -111,7 +117,6 @@ void run_patterns(const PatternsArgs& args, const GlobalOptions& global) {
   std::vector<Job> jobs;
   for (std::size_t i = 0; i < pf.sets.size(); ++i) {
     const auto& s = pf.sets[i];
-    compilers.push_back(std::make_unique<optics::PatternCompiler>(model, s.band, pf.bits));
     PatternSet ps;
     ps.name = s.set.name;
     ps.stripes = pf.stripes;
@@ -174,7 +179,11 @@ void add_patterns_command(CLI::App& app, const GlobalOptions& global) {
                 "also pack the binary frames 24 per 24-bit RGB video frame (dmd-24bit/, video_frames.txt) "
                 "for the LightCrafter's pattern sequence mode over HDMI");
   cmd->add_flag("--overwrite", args->overwrite, "replace OUT if it exists");
-  cmd->callback([args, &global] { run_patterns(*args, global); });
+  cmd->callback([args, &global] {
+    if (args->out.empty() && args->decode.empty())
+      throw UsageError("--output", "required (or --decode FRAME.png)");
+    run_patterns(*args, global);
+  });
 }
 
 }  // namespace hcsl::tools

@@ -5,6 +5,7 @@
 #include "core/capture.hpp"
 #include "core/errors.hpp"
 #include "recon/reconstruct.hpp"
+#include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
 #include "tools/global_scope.hpp"
 
@@ -83,23 +84,27 @@ void add_reconstruct_command(CLI::App& app, const GlobalOptions& global) {
       "Example: hcsl reconstruct out/bw-two-planes-32 -o out/bw32-recon");
   cmd->add_option("capture", args->capture, "capture directory (capture.json + frames)")->required();
   cmd->add_option("-o,--output", args->out, "output directory")->required();
-  cmd->add_option("--solver", args->solver,
-                  "l1 (non-negative L1, thesis eq. 11), ls, nnls, tv (per row), tv3d")
-      ->check(CLI::IsMember({"l1", "ls", "nnls", "tv", "tv3d"}))
+  with_range(cmd->add_option("--solver", args->solver,
+                             "l1 (non-negative L1, thesis eq. 11), ls, nnls, tv (per row), tv3d"),
+             one_of({"l1", "ls", "nnls", "tv", "tv3d"}))
       ->capture_default_str();
-  cmd->add_option("--epsilon", args->epsilon,
-                  "data-fit radius per row in scattering depth, or auto (from the camera model)")
+  with_range(cmd->add_option("--epsilon", args->epsilon,
+                             "data-fit radius per row in scattering depth, or auto (from the "
+                             "camera model)"),
+             or_word(number_at_least(0.0), "auto"))
       ->capture_default_str();
-  cmd->add_option("--attenuation-correction", args->correction, "auto, on or off")
-      ->check(CLI::IsMember({"auto", "on", "off"}))
+  with_range(cmd->add_option("--attenuation-correction", args->correction, "auto, on or off"),
+             one_of({"auto", "on", "off"}))
       ->capture_default_str();
-  cmd->add_option("--extinction-ratio", args->ratio,
-                  "(sigma_s + sigma_a) / sigma_s for the correction (default: from the capture's "
-                  "ground truth, else 1)");
-  cmd->add_option("--tolerance", args->tolerance,
-                  "relative solver tolerance (default: 1e-6, or 1e-4 for tv and tv3d)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--tv-weight", args->tv_weight, "TV lambda (0: from the noise level)");
+  with_range(cmd->add_option("--extinction-ratio", args->ratio,
+                             "(sigma_s + sigma_a) / sigma_s for the correction (default: from the "
+                             "capture's ground truth, else 1)"),
+             number_at_least(1.0));
+  with_range(cmd->add_option("--tolerance", args->tolerance,
+                             "relative solver tolerance (default: 1e-6, or 1e-4 for tv and tv3d)"),
+             number_above(0.0));
+  with_range(cmd->add_option("--tv-weight", args->tv_weight, "TV lambda (0: from the noise level)"),
+             number_at_least(0.0));
   cmd->add_option("--set", args->sets, "pattern set(s) to reconstruct (default: all)");
   cmd->add_flag("--flat-field", args->flat_field, "divide by the capture's flat frames");
   cmd->add_flag("--no-dark", args->no_dark, "do not subtract dark frames or the camera offset");

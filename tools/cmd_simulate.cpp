@@ -4,10 +4,12 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "core/log.hpp"
 #include "core/progress.hpp"
 #include "scene/scene_file.hpp"
+#include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
 #include "tools/global_scope.hpp"
 #include "twin/simulate.hpp"
@@ -21,7 +23,7 @@ struct SimulateArgs {
   std::string out;
   bool no_noise = false;
   bool no_attenuation = false;
-  std::int64_t seed = -1;
+  std::optional<std::uint64_t> seed;  // absent: simulation.seed
   bool overwrite = false;
 };
 
@@ -32,7 +34,7 @@ void run_simulate(const SimulateArgs& args, const GlobalOptions& global) {
   scene::SceneOverrides overrides;
   if (args.no_noise) overrides.noise = false;
   if (args.no_attenuation) overrides.attenuation = false;
-  if (args.seed >= 0) overrides.seed = static_cast<std::uint64_t>(args.seed);
+  if (args.seed) overrides.seed = *args.seed;
   scene::Scene scene = scene::load_scene(args.scene, overrides);
   double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -67,8 +69,8 @@ void add_simulate_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_flag("--no-noise", args->no_noise, "ideal linear camera (overrides camera.noise)");
   cmd->add_flag("--no-attenuation", args->no_attenuation,
                 "dilute approximation, thesis eq. 8 (overrides simulation.attenuation)");
-  cmd->add_option("--seed", args->seed, "random seed (overrides simulation.seed)")
-      ->check(CLI::NonNegativeNumber);
+  with_range(cmd->add_option("--seed", args->seed, "random seed (overrides simulation.seed)"),
+             integer_at_least<std::uint64_t>(0));
   cmd->add_flag("--overwrite", args->overwrite, "replace CAPTURE_DIR if it exists");
   cmd->callback([args, &global] { run_simulate(*args, global); });
 }

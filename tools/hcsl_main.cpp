@@ -1,5 +1,6 @@
 // The hcsl command line. Each subcommand lives in its own cmd_*.cpp and registers a callback;
-// errors are caught once here and printed as one line.
+// errors are caught once here and printed as one line "hcsl: error: ...". Exit status: 0 ok,
+// 1 runtime error, 2 usage error (tools/cli_options.hpp).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -10,41 +11,8 @@
 #include "core/log.hpp"
 #include "core/progress.hpp"
 #include "core/version.hpp"
+#include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
-
-namespace {
-
-// CLI11 answers a mistyped subcommand with "A subcommand is required"; name the word instead:
-// walk the arguments down the subcommand tree (skipping options and their values) and report
-// the first word that is not a subcommand where one is required. Empty if there is none.
-std::string unknown_subcommand(CLI::App& app, int argc, char** argv) {
-  CLI::App* current = &app;
-  for (int i = 1; i < argc; ++i) {
-    const std::string word = argv[i];
-    if (word.size() > 1 && word[0] == '-') {
-      const std::string name = word.substr(0, word.find('='));
-      const CLI::Option* opt = current->get_option_no_throw(name);
-      if (opt && word.find('=') == std::string::npos && opt->get_items_expected_min() > 0) ++i;
-      continue;
-    }
-    CLI::App* sub = nullptr;
-    for (CLI::App* s : current->get_subcommands([](CLI::App*) { return true; }))
-      if (s->get_name() == word) sub = s;
-    if (sub) {
-      current = sub;
-      continue;
-    }
-    auto subs = current->get_subcommands([](CLI::App*) { return true; });
-    if (subs.empty()) return "";
-    std::string names;
-    for (CLI::App* s : subs) names += (names.empty() ? "" : ", ") + s->get_name();
-    const std::string where = current == &app ? std::string("hcsl") : "hcsl " + current->get_name();
-    return "unknown command '" + word + "' for '" + where + "' (expected one of: " + names + ")";
-  }
-  return "";
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"hcsl: hyperspectral compressive structured light - digital twin, "
@@ -55,8 +23,13 @@ int main(int argc, char** argv) {
   hcsl::tools::GlobalOptions global;
   app.add_flag("-q,--quiet", global.quiet, "no progress display");
   app.add_flag("-v,--verbose", global.verbose, "print timings and details");
-  app.add_option("--threads", global.threads, "worker threads (default: all cores)")
-      ->check(CLI::PositiveNumber);
+  hcsl::tools::with_range(
+      app.add_option("--threads", global.threads, "worker threads (default: all cores)"),
+      hcsl::tools::integer_at_least<int>(1));
+  app.footer(
+      "Exit status: 0 success; 1 runtime error (a bad or unreadable input file, a failed write);\n"
+      "2 usage error (an unknown command or option, a value outside the range its help states).\n"
+      "Every error is one line on stderr: 'hcsl: error: ...'.");
   hcsl::tools::add_simulate_command(app, global);
   hcsl::tools::add_reconstruct_command(app, global);
   hcsl::tools::add_evaluate_command(app, global);
@@ -65,24 +38,24 @@ int main(int argc, char** argv) {
   hcsl::tools::add_optics_command(app, global);
   hcsl::tools::add_classify_command(app, global);
   hcsl::tools::add_dataset_command(app, global);
+  using hcsl::tools::kExitRuntimeError;
   try {
     app.parse(argc, argv);
-  } catch (const CLI::RequiredError& e) {
-    const std::string unknown = unknown_subcommand(app, argc, argv);
-    if (unknown.empty()) return app.exit(e);
-    std::fprintf(stderr, "hcsl: error: %s\n", unknown.c_str());
-    return 1;
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::Success& e) {  // --help, --version
     return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    const std::string line = hcsl::tools::usage_error_line(e, app, argc, argv);
+    std::fprintf(stderr, "hcsl: error: %s\n", line.c_str());
+    return hcsl::tools::kExitUsageError;
   } catch (const hcsl::Error& e) {
     std::fprintf(stderr, "hcsl: error: %s\n", e.what());
-    return 1;
+    return kExitRuntimeError;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "hcsl: error: out of memory\n");
-    return 1;
+    return kExitRuntimeError;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hcsl: error: %s\n", e.what());
-    return 1;
+    return kExitRuntimeError;
   }
   return 0;
 }

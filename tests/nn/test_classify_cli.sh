@@ -54,13 +54,13 @@ expect_error not_pow2 'images have 36 pixels, not a power of two.*--pad' train "
 expect_error empty_class "empty/gamma: class folder 'gamma' has no \.png images" train "$work/empty" -m 8
 expect_error unknown_class "manifest/dataset\.json: classes\[1\]: unknown class 'delta'" train "$work/manifest" -m 8
 expect_error m_too_large 'M = 64 measurements exceed the 63 available rows of the N = 64' train "$work/good" -m 64
-expect_error m_zero 'number of measurements M must be at least 1, got 0' train "$work/good" -m 0
+expect_error m_zero '^hcsl: error: --measurements: expected an integer >= 1, got 0$' train "$work/good" -m 0
 expect_error m_missing 'give --measurements M or --fraction F' train "$work/good"
-expect_error m_negative 'at least 1, got -3' train "$work/good" -m -3
-expect_error fraction_bad 'fraction M/N must be in \(0, 1\], got 1\.5' train "$work/good" -f 1.5
+expect_error m_negative '^hcsl: error: --measurements: expected an integer >= 1, got -3$' train "$work/good" -m -3
+expect_error fraction_bad '^hcsl: error: --fraction: expected a number in \(0, 1\], got 1\.5$' train "$work/good" -f 1.5
 expect_error typo_path 'no-such-dir: dataset not found' train "$work/no-such-dir" -m 8
 expect_error idx_no_labels 'needs its labels file \(--labels FILE\)' train "$work/good/alpha/img_0.png" -m 8
-ANY_LINES=1 expect_error bad_trainer '--trainer: sgd not in \{scg,adam\}' train "$work/good" -m 8 --trainer sgd
+expect_error bad_trainer '^hcsl: error: --trainer: expected one of scg, adam, got sgd$' train "$work/good" -m 8 --trainer sgd
 
 # A good run, then test on it, then errors of test.
 if "$hcsl" -q classify train "$work/good" -m 16 --hidden 3 --seed 2 -o "$work/model" >/dev/null 2>"$work/err"; then
@@ -86,11 +86,23 @@ if "$hcsl" -q classify train "$work/good" -m 16 --hidden 3 --seed 2 -o "$work/mo
 else
   echo "FAIL good train: $(cat "$work/err")"; failures=$((failures + 1))
 fi
-# zero padding requested: the 6 x 6 set trains (36 -> 64)
-if "$hcsl" -q classify train "$work/npot" -m 8 --pad --hidden 2 -o "$work/padded" >/dev/null 2>"$work/err"; then
-  echo "ok   --pad"
+# zero padding requested: the 6 x 6 set trains (36 -> 64), and the summary names both N and
+# the padded transform length M/N is taken of.
+if "$hcsl" -q classify train "$work/npot" -m 8 --pad --hidden 2 -o "$work/padded" >"$work/out" 2>"$work/err" &&
+   grep -q 'N = 36 pixels zero-padded to 64, M = 8 (M/N = 8/64 = 0.125, hadamard)' "$work/out"; then
+  echo "ok   --pad: $(cat "$work/out" | head -1)"
 else
-  echo "FAIL --pad: $(cat "$work/err")"; failures=$((failures + 1))
+  echo "FAIL --pad: $(cat "$work/out" "$work/err")"; failures=$((failures + 1))
+fi
+# -v adds timings (stderr); without it there are none.
+if "$hcsl" -q -v classify train "$work/good" -m 16 --hidden 3 -o "$work/verbose" >"$work/out" 2>"$work/err" &&
+   grep -Eq '^hcsl: timings: reading [0-9.]+ s, measuring [0-9.]+ s, training [0-9.]+ s' "$work/err" &&
+   grep -q 'N = 64 pixels, M = 16 (M/N = 0.25, hadamard)' "$work/out" &&
+   "$hcsl" -q classify train "$work/good" -m 16 --hidden 3 -o "$work/quiet" >/dev/null 2>"$work/err2" &&
+   ! grep -q timings "$work/err2"; then
+  echo "ok   -v timings: $(grep timings "$work/err")"
+else
+  echo "FAIL -v timings: $(cat "$work/err" "$work/err2")"; failures=$((failures + 1))
 fi
 
 [ $failures -eq 0 ] && echo "all classify CLI cases passed" || echo "$failures failure(s)"

@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <set>
 
@@ -153,6 +154,74 @@ TEST_CASE("nn.data: IDX images + labels (plain and gzip) and CSV (header, .csv.g
     CHECK(g.classes() == 10);
     CHECK(g.images(2, 0) == 5.0f);  // first row: 0,0,5,13,...
   }
+}
+
+TEST_CASE("nn.data: a non-finite CSV value names the file, line and column") {
+  TempDir t;
+  // Line 1 is a header, line 3 holds the NaN in its third column.
+  write_text(t.path / "nan.csv", "p0,p1,p2,p3,label\n1,2,3,4,0\n5,6,nan,8,1\n0,0,1,1,0\n");
+  CHECK_THROWS_WITH_AS(read_dataset(t.path / "nan.csv"),
+                       doctest::Contains("nan.csv:3: column 3: pixel value 'nan' is not a finite"),
+                       hcsl::ValueError);
+  write_text(t.path / "inf.csv", "1,2,3,4,0\n1,-inf,3,4,1\n");
+  CHECK_THROWS_WITH_AS(read_dataset(t.path / "inf.csv"),
+                       doctest::Contains("inf.csv:2: column 2: pixel value '-inf'"),
+                       hcsl::ValueError);
+  // 1e39 is a finite double but infinite as the float the dataset stores.
+  write_text(t.path / "big.csv", "1,2,3,1e39,0\n1,2,3,4,1\n");
+  CHECK_THROWS_WITH_AS(read_dataset(t.path / "big.csv"),
+                       doctest::Contains("big.csv:1: column 4: pixel value '1e39'"),
+                       hcsl::ValueError);
+  // Labels that read as non-finite numbers are names, so the classes stay sortable.
+  write_text(t.path / "names.csv", "1,2,3,4,nan\n1,2,3,5,1\n1,2,3,6,nan\n");
+  Dataset d = read_dataset(t.path / "names.csv");
+  CHECK(d.class_names == std::vector<std::string>{"1", "nan"});
+  CHECK(d.labels == std::vector<int>{1, 0, 1});
+  // check_finite on any dataset names the source, the sample and the pixel (x, y).
+  d.images(2, 1) = std::numeric_limits<float>::infinity();  // 2 x 2 images: pixel (0, 1)
+  CHECK_THROWS_WITH_AS(check_finite(d), doctest::Contains("names.csv: row 1: pixel (0, 1)"),
+                       hcsl::ValueError);
+}
+
+TEST_CASE("nn.data: an IDX header whose size overflows 64 bits names the file and the dims") {
+  TempDir t;
+  // 65536 images of 2^24 x 2^24 pixels: 2^16 * 2^48 = 2^64 bytes wraps to 0, so a 16-byte file
+  // would pass a size check done modulo 2^64 and then ask for 2^64 bytes of memory.
+  std::vector<unsigned char> img, lab;
+  put32(img, 0x803);
+  put32(img, 65536);
+  put32(img, 1u << 24);
+  put32(img, 1u << 24);
+  put32(lab, 0x801);
+  put32(lab, 65536);
+  lab.resize(8 + 65536, 0);
+  write_bytes(t.path / "huge.idx", img);
+  write_bytes(t.path / "lab.idx", lab);
+  CHECK_THROWS_WITH_AS(read_dataset(t.path / "huge.idx", t.path / "lab.idx"),
+                       doctest::Contains("huge.idx: the IDX header gives 65536 images of "
+                                         "16777216 x 16777216 pixels, more than 2^64 bytes, but "
+                                         "the file has 16 bytes"),
+                       hcsl::IoError);
+  // Without overflow but larger than the file: the byte count the header implies.
+  std::vector<unsigned char> big;
+  put32(big, 0x803);
+  put32(big, 2);
+  put32(big, 1000);
+  put32(big, 1000);
+  write_bytes(t.path / "big.idx", big);
+  CHECK_THROWS_WITH_AS(read_dataset(t.path / "big.idx", t.path / "lab.idx"),
+                       doctest::Contains("2 images of 1000 x 1000 pixels, 2000016 bytes, but the "
+                                         "file has 16 bytes"),
+                       hcsl::IoError);
+  std::vector<unsigned char> empty;
+  put32(empty, 0x803);
+  put32(empty, 2);
+  put32(empty, 0);
+  put32(empty, 5);
+  write_bytes(t.path / "empty.idx", empty);
+  CHECK_THROWS_WITH_AS(read_dataset(t.path / "empty.idx", t.path / "lab.idx"),
+                       doctest::Contains("2 images of 0 x 5 pixels; images need pixels"),
+                       hcsl::IoError);
 }
 
 TEST_CASE(

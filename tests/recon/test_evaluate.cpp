@@ -8,6 +8,8 @@
 
 #include "core/errors.hpp"
 #include "recon/evaluate.hpp"
+#include "scene/vdb_io.hpp"
+#include "tests/test_support.hpp"
 
 using hcsl::ValueError;
 using hcsl::recon::DenseGrid;
@@ -207,6 +209,38 @@ TEST_CASE("evaluate: a size mismatch is a ValueError naming both sizes") {
   CHECK(message.find("32 x 32 x 16") != std::string::npos);
   CHECK(message.find("32 x 32 x 32") != std::string::npos);
   CHECK_THROWS_AS(evaluate(volume, truth, std::vector<hcsl::recon::Structure>{}), ValueError);
+}
+
+TEST_CASE("evaluate: files of different sizes or voxel sizes are an error naming both") {
+  hcsl::test::TempDir t;
+  DenseGrid small({16, 16, 16});
+  small.at(5, 3, 2) = 1.0f;
+  DenseGrid big({32, 32, 32});
+  big.at(10, 6, 4) = 1.0f;
+  hcsl::scene::write_vdb(t.path / "volume.vdb", {{"paper_density", &small}}, 2.0);
+  hcsl::scene::write_vdb(t.path / "truth.vdb", {{"paper", &big}}, 1.0);
+  hcsl::scene::write_vdb(t.path / "truth16.vdb", {{"paper", &small}}, 1.0);
+  hcsl::scene::write_vdb(t.path / "same.vdb", {{"paper", &small}}, 2.0);
+  const std::string volume = (t.path / "volume.vdb").string();
+  const std::string message = error_of(
+      [&] { hcsl::recon::evaluate_files(volume, "", (t.path / "truth.vdb").string(), ""); });
+  CHECK(message.find(volume + " (grid 'paper_density', 16 x 16 x 16 voxels of 2 mm)") !=
+        std::string::npos);
+  CHECK(message.find("the truth grid " + (t.path / "truth.vdb").string() +
+                     " (grid 'paper', 32 x 32 x 32 voxels of 1 mm)") != std::string::npos);
+  CHECK(message.find("differ in size") != std::string::npos);
+  CHECK(message.find("scene") == std::string::npos);
+  // Same size, other voxel size: also refused.
+  CHECK(error_of([&] {
+          hcsl::recon::evaluate_files(volume, "", (t.path / "truth16.vdb").string(), "");
+        }).find("differ in voxel size") != std::string::npos);
+  // Matching grids: compared voxel by voxel, identical here.
+  const auto e = hcsl::recon::evaluate_files(volume, "", (t.path / "same.vdb").string(), "");
+  CHECK(e.volume_grid == "paper_density");
+  CHECK(e.truth_grid == "paper");
+  CHECK(e.voxels == std::array<int, 3>{16, 16, 16});
+  CHECK(e.metrics.relative_l2 == 0.0);
+  CHECK(e.metrics.iou == 1.0);
 }
 
 TEST_CASE("evaluate: non-finite values, NaN thresholds and bad structure voxels are errors") {
