@@ -48,3 +48,11 @@ target_sources(test_core PRIVATE core/test_json_lines.cpp)
 target_sources(test_scene PRIVATE scene/test_vdb_io.cpp)
 add_test(NAME cli.hostile_io
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_hostile_io.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
+
+# Usage errors of every subcommand (tools/cli_options.hpp): exit status 2, one line
+# "hcsl: error: --opt: ...". The patterns file's compilers refuse a band off the DMD.
+add_test(NAME cli.usage
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_usage.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
+target_sources(test_optics PRIVATE ${PROJECT_SOURCE_DIR}/tests/optics/test_pattern_file.cpp)
+target_link_libraries(test_optics PRIVATE fmt::fmt)
+set_tests_properties(cli.usage PROPERTIES TIMEOUT 900)
