@@ -13,6 +13,9 @@ option(HCSL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(HCSL_WARNINGS_AS_ERRORS "Treat warnings as errors in hcsl's own code" OFF)
 option(HCSL_BUILD_TESTS "Build the doctest tests" ON)
 option(HCSL_BUILD_BENCH "Build the bench executables" ON)
+# libFuzzer targets (tests/fuzz/) with ASan + UBSan, clang only, in their own build folder
+# (`make fuzz` -> build-fuzz/). Builds only the fuzz targets and the libraries they need.
+option(HCSL_FUZZ "Build only the libFuzzer targets (clang; ASan + UBSan + libFuzzer)" OFF)
 
 # Warnings for hcsl's own targets (link hcsl_warnings privately).
 add_library(hcsl_warnings INTERFACE)
@@ -22,7 +25,17 @@ if(HCSL_WARNINGS_AS_ERRORS)
   target_compile_options(hcsl_warnings INTERFACE -Werror)
 endif()
 
-if(HCSL_SANITIZE)
+if(HCSL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HCSL_FUZZ needs clang with libFuzzer (Debian: clang, libclang-rt-14-dev): "
+                        "cmake -DCMAKE_CXX_COMPILER=clang++ -DHCSL_FUZZ=ON ... (or `make fuzz`)")
+  endif()
+  # Coverage instrumentation and both sanitizers for everything hcsl compiles; the fuzz
+  # executables add -fsanitize=fuzzer (libFuzzer's main) at link time (tests/fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined -g)
+  add_link_options(-fsanitize=address,undefined)
+elseif(HCSL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
@@ -42,6 +55,16 @@ find_package(embree 3 CONFIG REQUIRED)
 list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")
 find_package(OpenVDB 10 REQUIRED)
 
+if(HCSL_FUZZ)
+  # Only what the fuzz targets link is built (EXCLUDE_FROM_ALL: a library is built when a fuzz
+  # target needs it).
+  foreach(module core optics scene nn)
+    add_subdirectory(${module} EXCLUDE_FROM_ALL)
+  endforeach()
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+
 add_subdirectory(core)
 add_subdirectory(optics)
 add_subdirectory(scene)
@@ -54,6 +77,9 @@ if(HCSL_BUILD_TESTS)
   find_package(doctest CONFIG REQUIRED)
   enable_testing()
   add_subdirectory(tests)
+  # The fuzz harnesses as ordinary executables that replay the seed corpora and every
+  # reproducer (tests/fuzz/corpus), plus the regression tests of the bugs fuzzing found.
+  add_subdirectory(tests/fuzz)
 endif()
 if(HCSL_BUILD_BENCH)
   add_subdirectory(bench)

@@ -23,11 +23,13 @@ double estimate_simulation_bytes(const std::array<int, 3>& voxels, int materials
   double superpixels = static_cast<double>(voxels[1]) * voxels[2];
   double pixels = superpixels * binning * binning;
   // Density grids (float) + the sparse per-stripe basis at its worst (dense rows: index +
-  // weight, 12 B, held twice while it is laid out) + all frames at once (float superpixels while
-  // combining, then the camera's pixels) + one noisy frame per thread in flight.
+  // weight, 12 B, held twice while it is laid out) + the stripe codes + all frames at once (float
+  // superpixels while combining, then the camera's pixels) + one noisy frame per thread in flight.
+  // The stripe codes themselves: one byte per stripe and a vector header per pattern.
   double basis = superpixels * std::min<double>(stripes, voxels[0]) * 12.0 * 2.0;
-  return v * 4.0 * materials + basis + superpixels * 4.0 * patterns + pixels * 4.0 * patterns +
-         pixels * 4.0 * 16.0;
+  double codes = static_cast<double>(patterns) * (stripes + 24.0);
+  return v * 4.0 * materials + basis + codes + superpixels * 4.0 * patterns +
+         pixels * 4.0 * patterns + pixels * 4.0 * 16.0;
 }
 
 namespace {
@@ -83,6 +85,20 @@ void apply_projector_design(const ConfigNode& node, const fs::path& base, Scene&
       set.material_scattering_factors.push_back(optics::integrate(grid, weighted) / total);
     }
   }
+}
+
+// The patterns the projector block asks to generate (sets with "patterns"; sets read from a
+// codes file are counted once read), read before any code is generated so that the up-front
+// memory refusal covers the codes too (2^20 patterns of 2^16 stripes would be 64 GiB).
+int requested_patterns(const ConfigNode& projector) {
+  if (!projector.is_object() || !projector.has("pattern_sets")) return 0;
+  auto sets = projector.child("pattern_sets");
+  if (!sets.is_array()) return 0;  // parse_white_projector names the error
+  std::int64_t patterns = 0;
+  for (const auto& s : sets.elements())
+    if (s.is_object() && !s.has("codes_file") && s.has("patterns"))
+      patterns += s.integer_in("patterns", 1, 1 << 20);
+  return static_cast<int>(std::min<std::int64_t>(patterns, INT32_MAX));
 }
 
 MaterialGrid load_material(const ConfigNode& node, const Volume& volume, const fs::path& base,
@@ -185,24 +201,33 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
   if (materials.empty()) vol.fail_key("materials", "needs at least one material");
 
   fs::path base = path.parent_path();
-  scene.projector = optics::parse_white_projector(root.child("projector"), base.string(),
-                                                  scene.simulation.seed);
+  auto projector = root.child("projector");
+  // Refuse up front what cannot fit, before allocating anything: once with the patterns the
+  // projector block asks for (before the codes are generated), once with the codes read.
+  auto refuse_if_too_large = [&](int stripes, int patterns, int binning) {
+    double need = estimate_simulation_bytes(scene.volume.voxels, static_cast<int>(materials.size()),
+                                            stripes, binning, patterns);
+    double have = static_cast<double>(available_memory_bytes());
+    if (have > 0 && need > have)
+      vol.fail_key("voxels", "a " + std::to_string(voxels[0]) + " x " + std::to_string(voxels[1]) +
+                                 " x " + std::to_string(voxels[2]) + " volume with " +
+                                 std::to_string(patterns) + " patterns needs about " +
+                                 format_bytes(need) + " of memory; this machine has " +
+                                 format_bytes(have) + " available");
+  };
+  const int requested_stripes =
+      projector.is_object() && projector.has("stripes")
+          ? static_cast<int>(projector.integer_in("stripes", 1, 1 << 16))
+          : 1;
+  const int requested = requested_patterns(projector);
   scene.camera = root.has("camera") ? optics::parse_camera(root.child("camera"))
                                     : optics::CameraModel{};
   if (overrides.noise) scene.camera.noise = *overrides.noise;
-
-  // Refuse up front what cannot fit, before allocating anything.
+  refuse_if_too_large(requested_stripes, requested, scene.camera.binning);
+  scene.projector = optics::parse_white_projector(projector, base.string(), scene.simulation.seed);
   int patterns = 0;
   for (const auto& set : scene.projector.pattern_sets) patterns += static_cast<int>(set.codes.size());
-  double need = estimate_simulation_bytes(scene.volume.voxels, static_cast<int>(materials.size()),
-                                          scene.projector.stripes, scene.camera.binning, patterns);
-  double have = static_cast<double>(available_memory_bytes());
-  if (have > 0 && need > have)
-    vol.fail_key("voxels", "a " + std::to_string(voxels[0]) + " x " + std::to_string(voxels[1]) +
-                               " x " + std::to_string(voxels[2]) + " volume with " +
-                               std::to_string(patterns) + " patterns needs about " +
-                               format_bytes(need) + " of memory; this machine has " +
-                               format_bytes(have) + " available");
+  refuse_if_too_large(scene.projector.stripes, patterns, scene.camera.binning);
 
   for (const auto& m : materials) {
     scene.volume.materials.push_back(load_material(m, scene.volume, base, supersampling));

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages hcsl needs to build and test. Idempotent: quiet and
 # quick when everything is already present. Run as root, or with sudo available.
+#   tools/install-deps.sh          what `make test` / `make demo` need
+#   tools/install-deps.sh --fuzz   that, plus clang and libFuzzer for `make fuzz` (CI's fuzz step)
 set -euo pipefail
 
 packages=(
@@ -11,6 +13,14 @@ packages=(
   libglpk-dev
   python3 python3-numpy python3-matplotlib python3-sklearn
 )
+# The libFuzzer build (make fuzz, tools/run-fuzzers.sh): clang 14 and its runtime libraries
+# (libFuzzer, ASan, UBSan).
+fuzz_packages=(clang libclang-rt-14-dev)
+case "${1:-}" in
+  "") ;;
+  --fuzz) packages+=("${fuzz_packages[@]}") ;;
+  *) echo "install-deps: unknown option '$1' (expected nothing or --fuzz)" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do
