@@ -5,6 +5,7 @@ add_library(hcsl_core STATIC
   config.cpp
   json_lines.cpp
   capture.cpp
+  capture_geometry.cpp
   progress.cpp
   log.cpp
   hash.cpp

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <map>
 #include <set>
 
@@ -62,7 +63,8 @@ nlohmann::json to_json(const Capture& c) {
   const auto& g = c.geometry;
   json j;
   j["format"] = kCaptureFormatName;
-  j["version"] = kCaptureFormatVersion;
+  const int version = capture_format_version(c);
+  j["version"] = version;
   j["geometry"] = {{"model", g.model},
                    {"volume_voxels", {g.volume_voxels[0], g.volume_voxels[1], g.volume_voxels[2]}},
                    {"voxel_size_mm", g.voxel_size_mm},
@@ -74,6 +76,7 @@ nlohmann::json to_json(const Capture& c) {
                    {"binning", g.binning},
                    {"frame_width_px", g.frame_width_px},
                    {"frame_height_px", g.frame_height_px}};
+  if (version >= 2) j["geometry"] = calibrated_geometry_json(g);
   const auto& cam = c.camera;
   j["camera"] = {{"noise", cam.noise},
                  {"bits", cam.bits},
@@ -98,6 +101,10 @@ nlohmann::json to_json(const Capture& c) {
                                  {"codes", codes}});
     if (!s.dark_frames.empty()) j["pattern_sets"].back()["dark_frames"] = s.dark_frames;
     if (!s.scattering_factors.empty()) j["pattern_sets"].back()["scattering_factors"] = s.scattering_factors;
+    if (!s.stripe_irradiance_relative.empty())
+      j["pattern_sets"].back()["stripe_irradiance_relative"] = s.stripe_irradiance_relative;
+    if (!s.stripe_scattering_factors.empty())
+      j["pattern_sets"].back()["stripe_scattering_factors"] = s.stripe_scattering_factors;
   }
   j["frames"] = json::array();
   for (const auto& f : c.frames)
@@ -126,13 +133,83 @@ std::string axis_of(const ConfigNode& node, const std::string& key) {
 
 }  // namespace
 
-void validate_capture(const Capture& c, const std::string& source) {
+int capture_format_version(const Capture& c) {
+  if (c.geometry.calibrated || c.geometry.model == "calibrated") return 2;
+  for (const auto& set : c.pattern_sets)
+    if (!set.stripe_irradiance_relative.empty() || !set.stripe_scattering_factors.empty()) return 2;
+  return 1;
+}
+
+void require_aligned_geometry(const Capture& c, const std::string& who) {
+  if (c.geometry.model == "aligned-orthographic" && !c.geometry.calibrated) return;
+  fail((c.directory / "capture.json").string(), "geometry.model",
+       "'" + c.geometry.model + "' (capture format version 2): " + who +
+           " needs 'aligned-orthographic' (version 1: orthographic camera and collimated light "
+           "along the volume axes)");
+}
+
+namespace {
+
+// Version 2: the calibrated geometry and the per-stripe spectra.
+void validate_version2(const Capture& c, const std::string& source) {
   const auto& g = c.geometry;
-  for (int a = 0; a < 3; ++a)
-    if (g.volume_voxels[a] < 1)
-      fail(source, "geometry.volume_voxels", "every entry must be a positive integer");
-  if (!(g.voxel_size_mm > 0.0)) fail(source, "geometry.voxel_size_mm", "must be positive");
-  if (g.binning < 1) fail(source, "geometry.binning", "must be a positive integer");
+  if (g.model != "calibrated" || !g.calibrated) {
+    for (std::size_t s = 0; s < c.pattern_sets.size(); ++s) {
+      const auto& set = c.pattern_sets[s];
+      const char* key = !set.stripe_irradiance_relative.empty()  ? "stripe_irradiance_relative"
+                        : !set.stripe_scattering_factors.empty() ? "stripe_scattering_factors"
+                                                                 : nullptr;
+      if (key)
+        fail(source, "pattern_sets[" + std::to_string(s) + "]." + key,
+             "needs capture format version 2, whose geometry.model is 'calibrated' (the "
+             "geometry is '" +
+                 g.model + "'; hcsl::calibrated_from_aligned converts it)");
+    }
+    if (g.model == "calibrated")
+      fail(source, "geometry.model", "'calibrated' needs the calibrated geometry (none is set)");
+    fail(source, "geometry.model",
+         "'" + g.model + "' with a calibrated geometry set (model must be 'calibrated')");
+  }
+  validate_calibrated_geometry(g, source);
+  const int stripes = g.calibrated->projector.stripes;
+  const std::size_t grids = c.ground_truth ? c.ground_truth->grids.size() : 0;
+  for (std::size_t s = 0; s < c.pattern_sets.size(); ++s) {
+    const auto& set = c.pattern_sets[s];
+    const std::string key = "pattern_sets[" + std::to_string(s) + "]";
+    if (set.stripes != stripes)
+      fail(source, key + ".stripes",
+           std::to_string(set.stripes) + " differs from geometry.projector.stripes (" +
+               std::to_string(stripes) + "): every set has the projector's stripes");
+    const auto& g_s = set.stripe_irradiance_relative;
+    if (!g_s.empty() && static_cast<int>(g_s.size()) != set.stripes)
+      fail(source, key + ".stripe_irradiance_relative",
+           "expected " + std::to_string(set.stripes) + " values (one per stripe), got " +
+               std::to_string(g_s.size()));
+    for (std::size_t i = 0; i < g_s.size(); ++i)
+      if (!(std::isfinite(g_s[i]) && g_s[i] >= 0.0))
+        fail(source, key + ".stripe_irradiance_relative[" + std::to_string(i) + "]",
+             "must be a finite number >= 0");
+    const auto& f = set.stripe_scattering_factors;
+    if (f.empty()) continue;
+    if (!c.ground_truth || f.size() != grids)
+      fail(source, key + ".stripe_scattering_factors",
+           "needs ground_truth and one list per ground-truth grid: expected " +
+               std::to_string(grids) + " lists, got " + std::to_string(f.size()));
+    for (std::size_t gi = 0; gi < f.size(); ++gi) {
+      const std::string item = key + ".stripe_scattering_factors[" + std::to_string(gi) + "]";
+      if (static_cast<int>(f[gi].size()) != set.stripes)
+        fail(source, item,
+             "expected " + std::to_string(set.stripes) + " factors (one per stripe), got " +
+                 std::to_string(f[gi].size()));
+      for (std::size_t i = 0; i < f[gi].size(); ++i)
+        if (!(f[gi][i] >= 0.0 && f[gi][i] <= 1.0))
+          fail(source, item + "[" + std::to_string(i) + "]", "factors must lie in [0, 1]");
+    }
+  }
+}
+
+// Version 1 only: the aligned layout's axes and frame size.
+void validate_version1_geometry(const CaptureGeometry& g, const std::string& source) {
   // Axis names index volume_voxels below: anything but the names read_capture accepts is an error.
   auto check_name = [&](const char* key, const std::string& value,
                         const std::vector<std::string>& allowed) {
@@ -167,6 +244,26 @@ void validate_capture(const Capture& c, const std::string& source) {
     fail(source, "geometry.frame_width_px",
          "expected " + std::to_string(cols) + " (voxels along " + g.frame_cols_axis +
              " x binning), got " + std::to_string(g.frame_width_px));
+}
+
+}  // namespace
+
+void validate_capture(const Capture& c, const std::string& source) {
+  const auto& g = c.geometry;
+  const bool v2 = capture_format_version(c) >= 2;
+  for (int a = 0; a < 3; ++a)
+    if (g.volume_voxels[a] < 1)
+      fail(source, v2 ? "geometry.volume.voxels" : "geometry.volume_voxels",
+           "every entry must be a positive integer");
+  if (!(g.voxel_size_mm > 0.0))
+    fail(source, v2 ? "geometry.volume.voxel_size_mm" : "geometry.voxel_size_mm",
+         "must be positive");
+  if (g.binning < 1)
+    fail(source, v2 ? "geometry.camera.binning" : "geometry.binning", "must be a positive integer");
+  if (v2)
+    validate_version2(c, source);
+  else
+    validate_version1_geometry(g, source);
   if (c.camera.bits < 1 || c.camera.bits > 32) fail(source, "camera.bits", "expected 1..32");
 
   std::map<std::string, std::vector<int>> seen;  // set -> frames per pattern
@@ -185,10 +282,12 @@ void validate_capture(const Capture& c, const std::string& source) {
              "expected " + std::to_string(set.stripes) + " entries (stripes), got " +
                  std::to_string(set.codes[m].size()));
     for (double f : set.scattering_factors)
-      if (!(f >= 0.0 && f <= 1.0)) fail(source, key + ".scattering_factors", "factors must lie in [0, 1]");
+      if (!(f >= 0.0 && f <= 1.0))
+        fail(source, key + ".scattering_factors", "factors must lie in [0, 1]");
     if (!set.scattering_factors.empty() &&
         (!c.ground_truth || set.scattering_factors.size() != c.ground_truth->grids.size()))
-      fail(source, key + ".scattering_factors", "needs ground_truth and one factor per ground-truth grid");
+      fail(source, key + ".scattering_factors",
+           "needs ground_truth and one factor per ground-truth grid");
     seen[set.name].assign(set.codes.size(), 0);
   }
   if (c.pattern_sets.empty()) fail(source, "pattern_sets", "needs at least one pattern set");
@@ -202,8 +301,9 @@ void validate_capture(const Capture& c, const std::string& source) {
            "pattern index " + std::to_string(frame.pattern) + " is out of range: set '" +
                frame.set + "' has " + std::to_string(it->second.size()) + " codes");
     if (++it->second[frame.pattern] > 1)
-      fail(source, key, "pattern " + std::to_string(frame.pattern) + " of set '" + frame.set +
-                            "' has more than one frame");
+      fail(source, key,
+           "pattern " + std::to_string(frame.pattern) + " of set '" + frame.set +
+               "' has more than one frame");
     if (frame.file.empty()) fail(source, key + ".file", "must not be empty");
   }
   std::set<std::string> files;
@@ -215,8 +315,9 @@ void validate_capture(const Capture& c, const std::string& source) {
     for (std::size_t m = 0; m < counts.size(); ++m)
       if (counts[m] == 0)
         fail(source, "frames",
-             "set '" + name + "' has " + std::to_string(counts.size()) + " codes but no frame for pattern " +
-                 std::to_string(m) + " (codes and frames must match one to one)");
+             "set '" + name + "' has " + std::to_string(counts.size()) +
+                 " codes but no frame for pattern " + std::to_string(m) +
+                 " (codes and frames must match one to one)");
 }
 
 void write_capture_json(const fs::path& directory, const Capture& capture) {
@@ -236,28 +337,40 @@ Capture read_capture(const fs::path& directory) {
   if (root.string("format") != kCaptureFormatName)
     root.fail_key("format", std::string("expected \"") + kCaptureFormatName + "\"");
   auto version = root.integer("version");
-  if (version != kCaptureFormatVersion)
-    root.fail_key("version", "this hcsl reads capture format version " +
+  if (version < 1 || version > kCaptureFormatVersion)
+    root.fail_key("version", "this hcsl reads capture format versions 1 and " +
                                  std::to_string(kCaptureFormatVersion) + ", got " +
                                  std::to_string(version));
 
   auto g = root.child("geometry");
-  c.geometry.model = g.choice("model", {"aligned-orthographic"});
-  auto voxels = g.child("volume_voxels").as_integers(3);
-  for (int a = 0; a < 3; ++a) {
-    if (voxels[a] < 1 || voxels[a] > 1 << 16)
-      g.fail_key("volume_voxels", "expected three integers in [1, 65536]");
-    c.geometry.volume_voxels[a] = static_cast<int>(voxels[a]);
+  if (version >= 2) {
+    read_calibrated_geometry(g, c.geometry);
+  } else {
+    if (g.has("model") && g.child("model").is_string() && g.string("model") == "calibrated")
+      g.fail_key("model",
+                 "'calibrated' is capture format version 2; this file says \"version\": 1");
+    c.geometry.model = g.choice("model", {"aligned-orthographic"});
+    for (const char* key : {"volume", "camera", "projector"})
+      if (g.has(key))
+        g.fail_key(key,
+                   "is a version-2 key (geometry.model 'calibrated'); this file says "
+                   "\"version\": 1");
+    auto voxels = g.child("volume_voxels").as_integers(3);
+    for (int a = 0; a < 3; ++a) {
+      if (voxels[a] < 1 || voxels[a] > 1 << 16)
+        g.fail_key("volume_voxels", "expected three integers in [1, 65536]");
+      c.geometry.volume_voxels[a] = static_cast<int>(voxels[a]);
+    }
+    c.geometry.voxel_size_mm = g.number_in("voxel_size_mm", 1e-9, 1e9);
+    c.geometry.light_direction = g.choice("light_direction", kDirections);
+    c.geometry.view_direction = g.choice("view_direction", kDirections);
+    c.geometry.stripe_axis = axis_of(g, "stripe_axis");
+    c.geometry.frame_rows_axis = axis_of(g, "frame_rows_axis");
+    c.geometry.frame_cols_axis = axis_of(g, "frame_cols_axis");
+    c.geometry.binning = static_cast<int>(g.integer_in("binning", 1, 4096));
+    c.geometry.frame_width_px = static_cast<int>(g.integer_in("frame_width_px", 1, 1 << 20));
+    c.geometry.frame_height_px = static_cast<int>(g.integer_in("frame_height_px", 1, 1 << 20));
   }
-  c.geometry.voxel_size_mm = g.number_in("voxel_size_mm", 1e-9, 1e9);
-  c.geometry.light_direction = g.choice("light_direction", kDirections);
-  c.geometry.view_direction = g.choice("view_direction", kDirections);
-  c.geometry.stripe_axis = axis_of(g, "stripe_axis");
-  c.geometry.frame_rows_axis = axis_of(g, "frame_rows_axis");
-  c.geometry.frame_cols_axis = axis_of(g, "frame_cols_axis");
-  c.geometry.binning = static_cast<int>(g.integer_in("binning", 1, 4096));
-  c.geometry.frame_width_px = static_cast<int>(g.integer_in("frame_width_px", 1, 1 << 20));
-  c.geometry.frame_height_px = static_cast<int>(g.integer_in("frame_height_px", 1, 1 << 20));
 
   auto cam = root.child("camera");
   c.camera.noise = cam.boolean("noise");
@@ -285,6 +398,13 @@ Capture read_capture(const fs::path& directory) {
     if (auto dark = s.optional_child("dark_frames"))
       for (const auto& item : dark->elements()) set.dark_frames.push_back(item.as_string());
     if (auto f = s.optional_child("scattering_factors")) set.scattering_factors = f->as_numbers();
+    for (const char* key : {"stripe_irradiance_relative", "stripe_scattering_factors"})
+      if (version < 2 && s.has(key))
+        s.fail_key(key, "is a version-2 key (per-stripe spectra); this file says \"version\": 1");
+    if (auto f = s.optional_child("stripe_irradiance_relative"))
+      set.stripe_irradiance_relative = f->as_numbers();
+    if (auto f = s.optional_child("stripe_scattering_factors"))
+      for (const auto& grid : f->elements()) set.stripe_scattering_factors.push_back(grid.as_numbers());
     auto codes = s.child("codes");
     for (const auto& code : codes.elements()) {
       try {

@@ -1,6 +1,11 @@
-// The capture format, version 1: the contract between the instrument, the digital twin and the
+// The capture format: the contract between the instrument, the digital twin and the
 // reconstruction (docs/capture-format.md documents every field). A capture is a directory with
 // capture.json and one image per pattern (float EXR from the twin, 16-bit PNG from a camera).
+// Version 1: geometry.model "aligned-orthographic" (orthographic camera and collimated light
+// along volume axes). Version 2: geometry.model "calibrated" (posed volume, pinhole or
+// orthographic camera, collimated or divergent projector with a Dove angle;
+// core/capture_geometry.hpp) and optional per-stripe spectra. A v1 file reads and means what it
+// always meant; the writer writes v1 unless the capture needs v2 (capture_format_version).
 #pragma once
 
 #include <array>
@@ -10,17 +15,23 @@
 #include <string>
 #include <vector>
 
+#include "core/capture_geometry.hpp"
 #include "core/image.hpp"
 
 namespace hcsl {
 
 inline constexpr const char* kCaptureFormatName = "hcsl-capture";
-inline constexpr int kCaptureFormatVersion = 1;
+inline constexpr int kCaptureFormatVersion = 2;  // the newest version this hcsl reads and writes
 
 // How the volume, the light and the camera are laid out. Axes are "x", "y", "z"; directions
 // carry a sign ("+z": light travels towards increasing z).
+// model "aligned-orthographic" (version 1): every field but `calibrated` is used.
+// model "calibrated" (version 2): `calibrated` holds the poses and models; volume_voxels,
+// voxel_size_mm, binning, frame_width_px and frame_height_px keep their meaning (the frame is
+// the camera's sensor, width x height px, binning divides both), and the five axis fields are
+// unused (the v2 writer ignores them).
 struct CaptureGeometry {
-  std::string model = "aligned-orthographic";
+  std::string model = "aligned-orthographic";  // or "calibrated" (then `calibrated` is set)
   std::array<int, 3> volume_voxels{0, 0, 0};  // nx, ny, nz
   double voxel_size_mm = 1.0;
   std::string light_direction = "+z";  // projector light travels along this direction
@@ -31,6 +42,7 @@ struct CaptureGeometry {
   int binning = 1;                     // camera pixels per superpixel side (b x b -> 1 voxel)
   int frame_width_px = 0;              // = voxels along frame_cols_axis * binning
   int frame_height_px = 0;             // = voxels along frame_rows_axis * binning
+  std::optional<CalibratedGeometry> calibrated;  // set exactly when model == "calibrated"
 };
 
 // What the camera did; lets a reconstruction subtract the offset and estimate the noise.
@@ -63,6 +75,12 @@ struct PatternSet {
   // grid, the factor on its scattering_per_mm that this set's band sees (a spectral material).
   // The set measures sum_g density_g * scattering_per_mm_g * factor_g * voxel size.
   std::vector<double> scattering_factors;
+  // Version 2 only, optional. Per-stripe spectra: stripe s's lit irradiance divided by the
+  // irradiance behind dn_per_unit_scattering_depth (N values >= 0; empty = all 1), and, per
+  // ground-truth grid, the factor on its scattering_per_mm that stripe s's light sees (one list
+  // of N values in [0, 1] per grid). The frame of code c is D * sum_s c_s g_s B_s.
+  std::vector<double> stripe_irradiance_relative;
+  std::vector<std::vector<double>> stripe_scattering_factors;
 };
 
 struct CaptureFrame {
@@ -102,6 +120,14 @@ struct Capture {
 
   const PatternSet& pattern_set(const std::string& name) const;  // throws ValueError
 };
+
+// The version write_capture_json writes: 2 when the geometry is calibrated or a pattern set has
+// a per-stripe key, else 1 (byte for byte what a version-1 hcsl wrote).
+int capture_format_version(const Capture& capture);
+
+// For code that implements only the aligned-orthographic layout of version 1: throws one
+// ConfigError naming <directory>/capture.json, geometry.model and what `who` needs.
+void require_aligned_geometry(const Capture& capture, const std::string& who);
 
 // Checks a capture's internal consistency (sizes, codes, one frame per pattern, axes).
 // Throws ConfigError naming `source_name` (capture.json's path) and the offending key.

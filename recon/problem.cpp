@@ -56,6 +56,7 @@ void warn(AlignedProblem& problem, const std::string& message) {
 
 AlignedProblem load_aligned_problem(const Capture& c, const std::string& set_name,
                                     const PreprocessOptions& options) {
+  require_aligned_geometry(c, "the aligned reconstruction (recon::load_aligned_problem)");
   require_canonical_geometry(c);
   const PatternSet& set = c.pattern_set(set_name);
   const auto& g = c.geometry;

@@ -41,3 +41,7 @@ add_test(NAME cli.reconstruct
 # Compressive classification (nn/) and the synthetic vehicle data (scene/vehicles/).
 include(${CMAKE_CURRENT_SOURCE_DIR}/nn/tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/scene/vehicles/tests.cmake)
+
+# Capture format version 2 (calibrated geometry, per-stripe spectra), and recon's refusal of it.
+target_sources(test_core PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_v2.cpp)
+target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_v2_recon.cpp)

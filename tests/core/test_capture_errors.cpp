@@ -53,12 +53,12 @@ TEST_CASE("capture: errors in capture.json name the problem") {
     CHECK(e.message() == "expected a string, got a number");
   }
   SUBCASE("a wrong version") {
-    j["version"] = 2;
+    j["version"] = 3;
     std::string text = put_json(dir.path, j);
     auto e = config_error_of([&] { (void)hcsl::read_capture(dir.path); });
     CHECK(e.key_path() == "version");
     CHECK(e.line() == line_of(text, "\"version\""));
-    CHECK(e.message() == "this hcsl reads capture format version 1, got 2");
+    CHECK(e.message() == "this hcsl reads capture format versions 1 and 2, got 3");
   }
   SUBCASE("a wrong format name") {
     j["format"] = "something-else";
