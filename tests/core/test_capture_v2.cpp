@@ -458,7 +458,8 @@ TEST_CASE("capture v2: each bad calibrated capture gives one error naming the ke
     c.pattern_sets[0].stripe_scattering_factors.pop_back();
     auto e = write_error(c);
     CHECK(e.key_path() == "pattern_sets[0].stripe_scattering_factors");
-    CHECK(e.message() == "needs ground_truth and one list per ground-truth grid: expected 2 lists, got 1");
+    CHECK(e.message() ==
+          "needs ground_truth and one list per ground-truth grid: expected 2 lists, got 1");
     Capture c2 = good;
     c2.pattern_sets[0].stripe_scattering_factors[1].push_back(0.5);
     CHECK(write_error(c2).key_path() == "pattern_sets[0].stripe_scattering_factors[1]");
