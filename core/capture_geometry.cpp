@@ -6,6 +6,8 @@
 #include <sstream>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "core/capture.hpp"
 #include "core/config.hpp"
 #include "core/errors.hpp"

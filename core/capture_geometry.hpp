@@ -24,10 +24,10 @@
 //   stripes, z = the light's direction; local origin = position_mm (the exit pupil of a
 //   divergent projector; any point on the central ray of a collimated one). A point with
 //   projector coordinates (X, Y, Z) has pattern-plane coordinates
-//     collimated:  (a, b) = (X, Y);       divergent (Z > 0 only):  (a, b) = (X, Y) T / Z,
+//     collimated: (a1, a2) = (X, Y);     divergent (Z > 0 only): (a1, a2) = (X, Y) T / Z,
 //   T = throw_distance_mm. The Dove prism turns the pattern by 2 theta (theta = dove_angle_deg)
 //   about +z (x towards y), so the stripe coordinate is
-//     s_f = ( a cos 2theta + b sin 2theta) / P + N / 2,   along = -a sin 2theta + b cos 2theta,
+//     s_f = (a1 cos 2theta + a2 sin 2theta) / P + N / 2,  along = -a1 sin 2theta + a2 cos 2theta,
 //   P = stripe_pitch_mm, N = stripes. Stripe s lights s_f in [s, s+1) for s = 0..N-1 (the
 //   central ray passes between stripes N/2 - 1 and N/2 for even N), and |along| <=
 //   stripe_length_mm / 2 when a length is given.
@@ -37,7 +37,7 @@
 #include <optional>
 #include <string>
 
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 namespace hcsl {
 
