@@ -56,3 +56,7 @@ add_test(NAME cli.usage
 target_sources(test_optics PRIVATE ${PROJECT_SOURCE_DIR}/tests/optics/test_pattern_file.cpp)
 target_link_libraries(test_optics PRIVATE fmt::fmt)
 set_tests_properties(cli.usage PROPERTIES TIMEOUT 900)
+
+# Capture format version 2 (calibrated geometry, per-stripe spectra), and recon's refusal of it.
+target_sources(test_core PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_v2.cpp)
+target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_v2_recon.cpp)
