@@ -16,7 +16,9 @@
 #include "optics/stripe_codes.hpp"
 #include "recon/exact_lp.hpp"
 #include "recon/problem.hpp"
-#include "recon/solvers.hpp"
+#include "recon/least_squares.hpp"
+#include "recon/nnls.hpp"
+#include "recon/nonneg_l1.hpp"
 #include "recon/tv.hpp"
 #include "scene/scene_file.hpp"
 #include "twin/stripe_basis.hpp"
@@ -88,7 +90,7 @@ int main(int argc, char** argv) {
   double t_l1 = seconds([&] { fast = recon::solve_nonneg_l1(p.phi, p.y, options, &report); });
   std::printf("  non-negative L1 (fast)            %8.3f s   (%d/%ld rows certified unique, %d by "
               "exact LP)\n",
-              t_l1, report.rows_certified_active_set, static_cast<long>(rows), report.rows_exact_lp);
+              t_l1, report.rows_certified_unique, static_cast<long>(rows), report.rows_exact_lp);
   recon::SolveOptions tv = options;
   tv.tv_weight = 1e-6;
   tv.max_iterations = 300;  // a bounded run: the TV solvers are timed per iteration here
@@ -113,7 +115,7 @@ int main(int argc, char** argv) {
   double gap = 0.0, violation = 0.0;
   int optimal = 0;
   for (int i = 0; i < sample; ++i) {
-    if (exact[i].status != "optimal") continue;
+    if (exact[i].status != recon::LpStatus::kOptimal) continue;
     ++optimal;
     const auto col = fast.col(columns[i]);
     gap = std::max(gap, std::abs(col.sum() - exact[i].objective) / exact[i].objective);
@@ -147,7 +149,7 @@ int main(int argc, char** argv) {
   double t_big = seconds([&] { fast = recon::solve_nonneg_l1(q.phi, q.y, options, &report); });
   std::printf("  256^3 from M = 128: fast L1       %8.3f s   (%.1fx the 128^3 time for 8x the "
               "voxels; %d/%ld certified)\n",
-              t_big, t_big / t_l1, report.rows_certified_active_set, static_cast<long>(q.y.cols()));
+              t_big, t_big / t_l1, report.rows_certified_unique, static_cast<long>(q.y.cols()));
   std::printf("  memory: Y %.1f MiB and X %.1f MiB at 256^3; peak RSS %.0f MiB\n",
               8.0 * static_cast<double>(q.y.size()) / 1048576.0,
               8.0 * static_cast<double>(fast.size()) / 1048576.0, peak_rss_mib());

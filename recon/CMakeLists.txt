@@ -2,6 +2,7 @@
 add_library(hcsl_recon STATIC
   problem.cpp
   least_squares.cpp
+  active_set.cpp
   nnls.cpp
   nonneg_l1.cpp
   exact_lp.cpp
@@ -9,8 +10,11 @@ add_library(hcsl_recon STATIC
   attenuation.cpp
   evaluate.cpp
   figures.cpp
+  operator.cpp
   output.cpp
   reconstruct.cpp
+  reconstruct_report.cpp
+  solver.cpp
 )
 find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
 find_library(GLPK_LIBRARY glpk REQUIRED)

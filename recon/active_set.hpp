@@ -1,7 +1,21 @@
-// Lawson-Hanson non-negative least squares for one row, shared by solve_nnls and the
-// non-negative L1 solver (which certifies the NNLS solution as the L1 optimum when it can).
+// The Lawson-Hanson active-set method (Lawson & Hanson 1974, ch. 23) for the non-negative
+// quadratic programme
+//   min_x 1/2 x^T G x - b^T x   s.t.  x >= 0        (G = Phi^T Phi symmetric positive semidefinite)
+// which is NNLS (b = Phi^T y) and the non-negative lasso (b = Phi^T y - mu w). One kernel serves
+// both (recon/nnls.cpp, recon/nonneg_l1.cpp); the caller supplies the two problem-specific pieces:
+//   descent(x)        the negative gradient b - G x (x is zero off the passive set),
+//   solve_support(P)  the unconstrained minimiser on the support P (G_PP s = b_P, or the
+//                     least-squares solution of Phi_P s = y), |P| entries in the order of P.
+// Iteration: add the zero-set index of the largest descent component above `tolerance` to the
+// passive set, solve on it, and when that solution is not positive step from x towards it until
+// the first passive entry reaches zero (entries below 1e-15 max(1, |s|) count as zero) and drop
+// it. A column that cannot enter (numerically dependent on the support) is excluded. Stops when
+// no zero-set descent component exceeds `tolerance` (converged), or after 3 N + 10 outer steps.
+// A `warm` support (e.g. the neighbouring row's) is tried first: when the solution on it is
+// positive the iteration starts from it, so the result is the same optimum either way.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "recon/problem.hpp"
@@ -9,27 +23,19 @@
 namespace hcsl::recon {
 
 struct ActiveSetResult {
-  Vector x;                // N
+  Vector x;                  // N
   std::vector<int> support;  // passive set (indices with x > 0), increasing
-  double residual = 0.0;   // ||Phi x - y||_2
-  int iterations = 0;
-  bool converged = false;  // KKT: max over the active set of Phi^T (y - Phi x) <= tolerance
+  int iterations = 0;        // outer steps (indices added)
+  bool converged = false;    // KKT: no zero-set descent component above the tolerance
 };
 
-// min ||Phi x - y||_2 s.t. x >= 0 (Lawson & Hanson 1974, ch. 23). Stops when the largest
-// gradient component over the zero set is <= gradient_tolerance, or after 3 N outer steps.
-// Subproblems are solved by a complete orthogonal decomposition of Phi restricted to the
-// support, so dependent columns (duplicate stripes) do not break it.
-// `warm` (optional): a support to try first (e.g. the neighbouring row's); it is accepted only
-// when the least-squares solution on it is positive and satisfies the same KKT test, so the
-// result is the NNLS solution either way.
-ActiveSetResult nnls_row(const Matrix& phi, const Vector& y, double gradient_tolerance,
-                         const std::vector<int>* warm = nullptr);
+struct ActiveSetProblem {
+  Eigen::Index size = 0;  // N
+  std::function<Vector(const Vector& x)> descent;
+  std::function<Vector(const std::vector<int>& support)> solve_support;
+};
 
-// Lagrange multipliers certifying x (support S, Phi x = y) as optimal for
-// min w^T x s.t. Phi x = y, x >= 0: lambda = min-norm solution of Phi_S^T lambda = w_S; returns
-// min_i (w - Phi^T lambda)_i over i not in S (>= -tolerance means optimal) and writes lambda.
-double l1_certificate(const Matrix& phi, const std::vector<int>& support, const Vector& w,
-                      Vector& lambda);
+ActiveSetResult solve_active_set(const ActiveSetProblem& problem, double tolerance,
+                                 const std::vector<int>* warm = nullptr);
 
 }  // namespace hcsl::recon

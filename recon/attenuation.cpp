@@ -57,6 +57,7 @@ Matrix correct_attenuation(const AlignedProblem& problem, const Matrix& first,
       break;
     }
   }
+  local.stop_reason = local.converged ? "converged" : "iteration limit";
   if (report) *report = local;
   return x;
 }

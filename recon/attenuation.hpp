@@ -14,6 +14,7 @@
 #pragma once
 
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "recon/problem.hpp"
@@ -34,6 +35,7 @@ struct AttenuationOptions {
 struct AttenuationReport {
   int iterations = 0;
   bool converged = false;
+  std::string stop_reason;  // "converged", "iteration limit", or why it was abandoned; "" = not run
   int solves = 0;  // weighted re-solves
   std::vector<double> relative_change;  // per iteration
 };

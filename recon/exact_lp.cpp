@@ -19,6 +19,8 @@
 
 #include <tbb/parallel_for.h>
 
+#include "core/errors.hpp"
+
 namespace hcsl::recon {
 namespace {
 
@@ -142,14 +144,15 @@ ExactLpResult solve_l1_lp_exact(const Matrix& phi, const Vector& y, const Vector
   const auto start = std::chrono::steady_clock::now();
   ExactLpResult result;
   result.x = Vector::Zero(phi.cols());
-  auto finish = [&](std::string status) {
-    result.status = std::move(status);
+  auto finish = [&](LpStatus status, std::string error = {}) {
+    result.status = status;
+    result.error = std::move(error);
     result.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;
   };
   if (std::string bad = validate(phi, y, weights, epsilon_inf); !bad.empty())
-    return finish("error: " + bad);
+    return finish(LpStatus::kError, bad);
 
   const Vector w = weights.size() == 0 ? Vector::Ones(phi.cols()) : weights;
   LpData lp;
@@ -181,20 +184,37 @@ ExactLpResult solve_l1_lp_exact(const Matrix& phi, const Vector& y, const Vector
     result.x.setZero();
     std::string msg = guard.message;
     std::replace(msg.begin(), msg.end(), '\n', ' ');
-    return finish("error: GLPK: " + msg);
+    return finish(LpStatus::kError, "GLPK: " + msg);
   }
-  if (out.ret != 0) return finish("error: GLPK solver returned code " + std::to_string(out.ret));
+  if (out.ret != 0) return finish(LpStatus::kError, "GLPK solver returned code " + std::to_string(out.ret));
   switch (out.status) {
     case GLP_OPT:
       result.objective = w.dot(result.x);
-      return finish("optimal");
+      return finish(LpStatus::kOptimal);
     case GLP_NOFEAS:
-      return finish("infeasible");
+      return finish(LpStatus::kInfeasible);
     case GLP_UNBND:
-      return finish("unbounded");
+      return finish(LpStatus::kUnbounded);
     default:
-      return finish("error: GLPK status " + std::to_string(out.status));
+      return finish(LpStatus::kError, "GLPK status " + std::to_string(out.status));
   }
+}
+
+std::string_view to_string(LpStatus status) {
+  switch (status) {
+    case LpStatus::kOptimal: return "optimal";
+    case LpStatus::kInfeasible: return "infeasible";
+    case LpStatus::kUnbounded: return "unbounded";
+    case LpStatus::kError: return "error";
+  }
+  return "error";
+}
+
+LpStatus lp_status_from_string(std::string_view text) {
+  for (LpStatus s : {LpStatus::kOptimal, LpStatus::kInfeasible, LpStatus::kUnbounded, LpStatus::kError})
+    if (to_string(s) == text) return s;
+  throw ValueError("unknown LP status '" + std::string(text) +
+                   "' (expected optimal, infeasible, unbounded or error)");
 }
 
 std::vector<ExactLpResult> solve_l1_lp_exact_rows(const Matrix& phi, const Matrix& y,
@@ -209,7 +229,8 @@ std::vector<ExactLpResult> solve_l1_lp_exact_rows(const Matrix& phi, const Matri
       return;
     }
     results[k].x = Vector::Zero(phi.cols());
-    results[k].status = "error: column " + std::to_string(c) + " out of range (Y has " +
+    results[k].status = LpStatus::kError;
+    results[k].error = "column " + std::to_string(c) + " out of range (Y has " +
                         std::to_string(y.cols()) + " columns)";
   });
   return results;

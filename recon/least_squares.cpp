@@ -1,7 +1,7 @@
-// Minimum-norm least squares: X = pinv(Phi) Y for all rows at once.
+// Minimum-norm least squares (recon/least_squares.hpp).
 #include <chrono>
 
-#include "recon/solvers.hpp"
+#include "recon/least_squares.hpp"
 
 namespace hcsl::recon {
 

@@ -1,24 +1,6 @@
-// Non-negative L1 reconstruction, thesis eq. 11:
-//   min_x w^T x   s.t.  ||Phi x - y||_2 <= epsilon,  x >= 0        (w = 1 unless weighted)
-//
-// Noise-free data (epsilon = 0): the LP  min w^T x s.t. Phi x = y, x >= 0, solved row by row as
-//  1. Lawson-Hanson NNLS, then pruning of entries below 1e-6 max(x) (float32 frames carry
-//     ~6e-8 relative rounding, which NNLS would fit with tiny spurious entries) and a least-squares
-//     re-solve on the pruned support S; accepted when x_S > 0 and ||Phi x - y|| <= tol ||y||.
-//  2. A uniqueness certificate for S: a vector h orthogonal to range(Phi_S) with phi_j^T h > 0
-//     for every column j outside S (Gordan's theorem: then no direction d != 0 with Phi d = 0 and
-//     d >= 0 off S exists, so x is the only feasible point and hence the LP optimum for ANY
-//     weights w >= 0). h depends on S only, so it is searched once per distinct support
-//     (a perceptron on the projected columns) and shared by all rows with that support.
-//  3. Rows without a certificate (or whose NNLS fit fails the residual test) are solved by the
-//     exact LP (GLPK simplex, recon/exact_lp.cpp); the report counts them.
-//
-// Noisy data (epsilon > 0): per row, the non-negative lasso min 1/2 ||Phi x - y||^2 + mu w^T x
-// (an active-set solve, warm-started from the previous mu and the neighbouring row) with mu found
-// by regula falsi on log(mu) so that the residual lies in [1 - 1e-2, 1] epsilon: by strong
-// duality that lasso solution is the constrained optimum. Stopping rule: the residual bracket,
-// or 40 steps. (A batched ADMM with one cached factorisation was measured first and dropped:
-// it needed > 5000 iterations on 32^3 noisy rows; docs/results.md.)
+// Non-negative L1 per row (recon/nonneg_l1.hpp states the method and its stopping rules).
+#include "recon/nonneg_l1.hpp"
+
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -28,16 +10,10 @@
 #include <map>
 #include <mutex>
 
-#include "recon/active_set.hpp"
 #include "recon/exact_lp.hpp"
-#include "recon/solvers.hpp"
+#include "recon/nnls.hpp"
 
 namespace hcsl::recon {
-
-namespace {
-
-
-}  // namespace
 
 namespace {
 
@@ -82,15 +58,20 @@ bool unique_nonnegative_solution(const Matrix& phi, const std::vector<int>& supp
   return false;
 }
 
-// Non-negative lasso for one row: min 1/2 ||Phi x - y||^2 + mu w^T x, x >= 0, by the
-// Lawson-Hanson active set with the shifted gradient Phi^T (y - Phi x) - mu w. Subproblems on the
+// Non-negative lasso for one row: min 1/2 ||Phi x - y||^2 + mu w^T x, x >= 0, on the
+// Lawson-Hanson kernel with the shifted descent Phi^T (y - Phi x) - mu w. Subproblems on the
 // support P solve (Phi_P^T Phi_P) x_P = Phi_P^T y - mu w_P (LDLT; |P| <= M in practice).
 Vector lasso_row(const Matrix& gram, const Vector& phit_y, const Vector& w, double mu,
                  std::vector<int>& support) {
-  const Eigen::Index n = gram.cols();
-  std::vector<char> passive(n, 0);
-  Vector x = Vector::Zero(n);
-  auto solve_support = [&](const std::vector<int>& p) {
+  ActiveSetProblem problem;
+  problem.size = gram.cols();
+  problem.descent = [&](const Vector& x) -> Vector {
+    Vector descent = phit_y - mu * w;
+    for (Eigen::Index i = 0; i < x.size(); ++i)
+      if (x[i] != 0.0) descent -= gram.col(i) * x[i];
+    return descent;
+  };
+  problem.solve_support = [&](const std::vector<int>& p) -> Vector {
     const auto size = static_cast<Eigen::Index>(p.size());
     Matrix sub(size, size);
     Vector rhs(size);
@@ -101,53 +82,10 @@ Vector lasso_row(const Matrix& gram, const Vector& phit_y, const Vector& w, doub
     sub.diagonal().array() += 1e-12 * (sub.diagonal().maxCoeff() + 1e-300);
     return Vector(sub.ldlt().solve(rhs));
   };
-  // Warm start: keep the given support if its solution is positive.
-  if (!support.empty()) {
-    Vector s0 = solve_support(support);
-    if (s0.size() && s0.minCoeff() > 0.0)
-      for (std::size_t c = 0; c < support.size(); ++c) {
-        x[support[c]] = s0[static_cast<Eigen::Index>(c)];
-        passive[support[c]] = 1;
-      }
-  }
   const double tol = 1e-10 * (phit_y.cwiseAbs().maxCoeff() + mu * w.maxCoeff() + 1e-300);
-  const int max_outer = 3 * static_cast<int>(n) + 10;
-  for (int outer = 0; outer < max_outer; ++outer) {
-    Vector gradient = phit_y - mu * w;
-    for (Eigen::Index i = 0; i < n; ++i)
-      if (passive[i]) gradient -= gram.col(i) * x[i];
-    Eigen::Index best = -1;
-    double best_value = tol;
-    for (Eigen::Index i = 0; i < n; ++i)
-      if (!passive[i] && gradient[i] > best_value) best_value = gradient[i], best = i;
-    if (best < 0) break;
-    passive[best] = 1;
-    for (int inner = 0; inner < max_outer; ++inner) {
-      std::vector<int> p;
-      for (Eigen::Index i = 0; i < n; ++i)
-        if (passive[i]) p.push_back(static_cast<int>(i));
-      Vector sol = solve_support(p);
-      if (sol.minCoeff() > 0.0) {
-        x.setZero();
-        for (std::size_t c = 0; c < p.size(); ++c) x[p[c]] = sol[static_cast<Eigen::Index>(c)];
-        break;
-      }
-      double alpha = 1.0;
-      for (std::size_t c = 0; c < p.size(); ++c) {
-        double sc = sol[static_cast<Eigen::Index>(c)], xc = x[p[c]];
-        if (sc <= 0.0) alpha = std::min(alpha, xc / std::max(xc - sc, 1e-300));
-      }
-      for (std::size_t c = 0; c < p.size(); ++c) {
-        x[p[c]] += alpha * (sol[static_cast<Eigen::Index>(c)] - x[p[c]]);
-        if (x[p[c]] <= 0.0) x[p[c]] = 0.0, passive[p[c]] = 0;
-      }
-      if (!passive[best]) break;
-    }
-  }
-  support.clear();
-  for (Eigen::Index i = 0; i < n; ++i)
-    if (x[i] > 0.0) support.push_back(static_cast<int>(i));
-  return x;
+  ActiveSetResult result = solve_active_set(problem, tol, &support);
+  support = std::move(result.support);
+  return result.x;
 }
 
 // min w^T x s.t. ||Phi x - y|| <= epsilon, x >= 0 through the lasso path: the residual of
@@ -296,7 +234,7 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
     std::vector<int> columns(rest.begin(), rest.end());
     auto results = solve_l1_lp_exact_rows(phi, y, columns, 0.0);
     for (std::size_t c = 0; c < columns.size(); ++c)
-      if (results[c].status == "optimal") {
+      if (results[c].status == LpStatus::kOptimal) {
         x.col(columns[c]) = results[c].x;
         solved[static_cast<std::size_t>(columns[c])] = 1;
       }
@@ -304,8 +242,8 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
       // solve_l1_lp_exact_rows minimises the unweighted objective; redo weighted rows one by one.
       tbb::parallel_for(std::size_t{0}, columns.size(), [&](std::size_t c) {
         auto result = solve_l1_lp_exact(phi, y.col(columns[c]), weights->col(columns[c]), 0.0);
-        if (result.status == "optimal") x.col(columns[c]) = result.x;
-        solved[static_cast<std::size_t>(columns[c])] = result.status == "optimal";
+        if (result.status == LpStatus::kOptimal) x.col(columns[c]) = result.x;
+        solved[static_cast<std::size_t>(columns[c])] = result.status == LpStatus::kOptimal;
       });
     }
   } else {
@@ -342,7 +280,7 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
       certified += state[r] != 0;
     }
     report->rows_converged = ok;
-    report->rows_certified_active_set = certified;
+    report->rows_certified_unique = certified;
     report->rows_noisy = equality ? 0 : static_cast<int>(rest.size());
     report->rows_exact_lp = equality ? static_cast<int>(rest.size()) : 0;
     report->iterations = std::max<int>(max_steps, noisy_solves);

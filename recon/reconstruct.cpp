@@ -2,14 +2,19 @@
 
 #include <atomic>
 #include <chrono>
-#include <memory>
 #include <cmath>
+#include <cstdio>
+#include <memory>
 
 #include "core/atomic_file.hpp"
 #include "core/errors.hpp"
 #include "core/progress.hpp"
 #include "recon/evaluate.hpp"
 #include "recon/figures.hpp"
+#include "recon/least_squares.hpp"
+#include "recon/nnls.hpp"
+#include "recon/nonneg_l1.hpp"
+#include "recon/output.hpp"
 #include "recon/tv.hpp"
 #include "scene/vdb_io.hpp"
 
@@ -19,17 +24,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-nlohmann::json report_json(const SolveReport& r) {
-  return {{"solver", r.solver},         {"iterations", r.iterations},
-          {"seconds", r.seconds},       {"max_residual", r.max_residual},
-          {"objective", r.objective},   {"rows", r.rows},
-          {"rows_converged", r.rows_converged},
-          {"rows_certified_unique", r.rows_certified_active_set},
-          {"rows_noisy", r.rows_noisy},   {"rows_exact_lp", r.rows_exact_lp}};
-}
-
 double extinction_ratio(const Capture& c, const ReconstructOptions& o, const std::string& set_name) {
-  if (o.extinction_per_scattering > 0) return o.extinction_per_scattering;
+  if (o.extinction_per_scattering) return *o.extinction_per_scattering;
   // A spectral set (scattering_factors): the ratio of the material its band sees most, whose
   // extinction stays grey while its scattering is scaled by the factor (capture-format.md).
   const auto& f = c.pattern_set(set_name).scattering_factors;
@@ -50,30 +46,75 @@ double extinction_ratio(const Capture& c, const ReconstructOptions& o, const std
   return 1.0;
 }
 
+void require(bool ok, const std::string& what, const std::string& expected, double value) {
+  if (!ok) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%g", value);
+    throw ValueError(what + ": expected " + expected + ", got " + text);
+  }
+}
+
 }  // namespace
 
+std::optional<bool> attenuation_mode_from_string(std::string_view text) {
+  if (text == "auto") return std::nullopt;
+  if (text == "on") return true;
+  if (text == "off") return false;
+  throw ValueError("attenuation correction: unknown mode '" + std::string(text) +
+                   "' (expected auto, on or off)");
+}
+
+std::string_view attenuation_mode_to_string(const std::optional<bool>& mode) {
+  return !mode ? "auto" : *mode ? "on" : "off";
+}
+
+void validate(const ReconstructOptions& o) {
+  if (o.epsilon) require(std::isfinite(*o.epsilon) && *o.epsilon >= 0, "epsilon", "a number >= 0", *o.epsilon);
+  if (o.tolerance)
+    require(std::isfinite(*o.tolerance) && *o.tolerance > 0 && *o.tolerance < 1, "tolerance",
+            "a number in (0, 1)", *o.tolerance);
+  if (o.tv_weight)
+    require(std::isfinite(*o.tv_weight) && *o.tv_weight > 0, "TV weight", "a number > 0", *o.tv_weight);
+  if (o.extinction_per_scattering)
+    require(std::isfinite(*o.extinction_per_scattering) && *o.extinction_per_scattering >= 1,
+            "extinction ratio (sigma_s + sigma_a) / sigma_s", "a number >= 1 (sigma_a >= 0)",
+            *o.extinction_per_scattering);
+  if (o.max_iterations < 1)
+    require(false, "maximum iterations", "an integer >= 1", o.max_iterations);
+}
+
 Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOptions& options) {
-  static const std::vector<std::string> solvers = {"l1", "ls", "nnls", "tv", "tv3d"};
-  if (std::find(solvers.begin(), solvers.end(), options.solver) == solvers.end())
-    throw ValueError("unknown solver '" + options.solver + "' (expected l1, ls, nnls, tv or tv3d)");
+  validate(options);
   std::vector<std::string> names = options.sets;
   if (names.empty())
     for (const auto& s : capture.pattern_sets) names.push_back(s.name);
-  const bool correct =
-      options.attenuation_correction == 1 ||
-      (options.attenuation_correction == -1 &&
-       !(capture.provenance && !capture.provenance->attenuation));
+  bool correct = true;
+  std::string decision;
+  if (options.attenuation_correction) {
+    correct = *options.attenuation_correction;
+    decision = correct ? "on (requested)" : "off (requested)";
+  } else if (capture.provenance && !capture.provenance->attenuation) {
+    correct = false;
+    decision = "auto: off (the capture's provenance says it was simulated without attenuation)";
+  } else {
+    decision = capture.provenance ? "auto: on (the capture's provenance says it is attenuated)"
+                                  : "auto: on (no provenance)";
+  }
 
   Reconstruction out;
-  out.report["capture"] = capture.directory.string();
-  out.report["solver"] = options.solver;
-  out.report["attenuation_correction"] = correct;
-  out.report["sets"] = nlohmann::json::array();
+  out.report.capture = capture.directory.string();
+  out.report.solver = options.solver;
+  out.report.attenuation_correction = correct;
+  out.report.attenuation_decision = decision;
   for (const auto& name : names) {
     auto start = std::chrono::steady_clock::now();
     AlignedProblem problem = load_aligned_problem(capture, name, options.preprocess);
     const double ratio = extinction_ratio(capture, options, name);
-    SolveOptions solve = options.solve;
+    SolveOptions solve;
+    solve.tolerance = options.tolerance.value_or(default_tolerance(options.solver));
+    solve.tv_weight = options.tv_weight.value_or(0.0);
+    solve.max_iterations = options.max_iterations;
+    solve.progress = options.progress;
     // A progress bar on a terminal (silent otherwise); solvers report fractions of their work.
     auto progress = std::make_shared<Progress>("reconstructing " + name, 1000);
     auto shown = std::make_shared<std::atomic<std::int64_t>>(0);
@@ -84,19 +125,21 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
         while (target > before && !shown->compare_exchange_weak(before, target)) {}
         if (target > before) progress->step(target - before);
       };
-    solve.epsilon = options.epsilon >= 0 ? options.epsilon
-                                         : problem.noise_sigma * std::sqrt(problem.patterns());
+    solve.epsilon = options.epsilon.value_or(problem.noise_sigma * std::sqrt(problem.patterns()));
     SolveReport report;
     bool weights_matter = true;
     auto run = [&](const Matrix* weights) -> Matrix {
-      if (options.solver == "ls") return solve_least_squares(problem.phi, problem.y, &report);
-      if (options.solver == "nnls") return solve_nnls(problem.phi, problem.y, solve, &report);
-      if (options.solver == "tv") return solve_tv_rows(problem.phi, problem.y, solve, &report);
-      if (options.solver == "tv3d")
-        return solve_tv3d(problem.phi, problem.y, problem.ny, problem.nz, solve, &report);
+      switch (options.solver) {
+        case Solver::kLeastSquares: return solve_least_squares(problem.phi, problem.y, &report);
+        case Solver::kNnls: return solve_nnls(problem.phi, problem.y, solve, &report);
+        case Solver::kTvRows: return solve_tv_rows(problem.phi, problem.y, solve, &report);
+        case Solver::kTv3d:
+          return solve_tv3d(problem.phi, problem.y, problem.ny, problem.nz, solve, &report);
+        case Solver::kNonnegL1: break;
+      }
       Matrix x = solve_nonneg_l1(problem.phi, problem.y, solve, &report, weights);
       // Certified-unique rows do not depend on the weights: reuse them in the correction loop.
-      if (report.rows_certified_active_set == report.rows) weights_matter = false;
+      if (report.rows_certified_unique == report.rows) weights_matter = false;
       return x;
     };
     Matrix x;
@@ -106,7 +149,8 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
       a.extinction_per_scattering = ratio;
       // Only L1 uses the weights; the other solvers' x' does not depend on them.
       Matrix first = run(nullptr);
-      x = correct_attenuation(problem, first, run, options.solver == "l1" && weights_matter, a,
+      x = correct_attenuation(problem, first, run,
+                              options.solver == Solver::kNonnegL1 && weights_matter, a,
                               &attenuation);
     } else {
       x = run(nullptr);
@@ -122,23 +166,19 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
           1.0 / (capture.ground_truth->scattering_per_mm[0] * problem.voxel_size_mm));
       for (float& v : set.density.values) v *= to_density;
     }
-    double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    set.report = {{"set", name},
-                  {"patterns", problem.patterns()},
-                  {"voxels", {problem.nx, problem.ny, problem.nz}},
-                  {"epsilon", solve.epsilon},
-                  {"noise_sigma", problem.noise_sigma},
-                  {"tolerance", solve.tolerance},
-                  {"solve", report_json(report)},
-                  {"extinction_per_scattering", ratio},
-                  {"attenuation_iterations", attenuation.iterations},
-                  {"attenuation_converged", attenuation.converged},
-                  {"attenuation_weighted_solves", attenuation.solves},
-                  {"attenuation_relative_change", attenuation.relative_change},
-                  {"warnings", problem.warnings},
-                  {"seconds", seconds}};
-    out.report["sets"].push_back(set.report);
+    SetReport r;
+    r.set = name;
+    r.patterns = problem.patterns();
+    r.voxels = {problem.nx, problem.ny, problem.nz};
+    r.epsilon = solve.epsilon;
+    r.noise_sigma = problem.noise_sigma;
+    r.tolerance = solve.tolerance;
+    r.solve = report;
+    r.extinction_per_scattering = ratio;
+    r.attenuation = attenuation;
+    r.warnings = problem.warnings;
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    out.report.sets.push_back(std::move(r));
     out.sets.push_back(std::move(set));
   }
   return out;
@@ -154,7 +194,7 @@ std::string write_reconstruction(const fs::path& out, const Capture& capture,
     if (!s.density.values.empty()) grids.push_back({s.name + "_density", &s.density});
   }
   scene::write_vdb(dir / "volume.vdb", grids, capture.geometry.voxel_size_mm);
-  nlohmann::json report = reconstruction.report;
+  nlohmann::json report = to_json(reconstruction.report);
   std::string table;
   nlohmann::json evaluation = nlohmann::json::array();
   for (std::size_t i = 0; i < reconstruction.sets.size(); ++i) {

@@ -1,42 +1,70 @@
-// hcsl reconstruct: a capture directory -> volumes (one per pattern set), a JSON report and
-// figures. The same path serves captures from the real instrument and from the twin.
+// hcsl reconstruct: a capture directory -> volumes (one per pattern set), a report and figures.
+// The same path serves captures from the real instrument and from the twin. Every choice left
+// open (std::nullopt) is resolved here and recorded in the report:
+//   epsilon                    sigma sqrt(M) from the camera model (recon/problem.hpp)
+//   tolerance                  default_tolerance(solver) (recon/solver.hpp)
+//   tv_weight                  from the noise level (recon/tv.hpp)
+//   attenuation_correction     auto: see attenuation_decision below
+//   extinction_per_scattering  from the capture's ground truth (one material), else 1
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/capture.hpp"
 #include "recon/attenuation.hpp"
-#include "recon/output.hpp"
-#include "recon/solvers.hpp"
+#include "recon/problem.hpp"
+#include "recon/reconstruct_report.hpp"
+#include "recon/solve_options.hpp"
+#include "recon/solver.hpp"
+#include "scene/volume.hpp"
 
 namespace hcsl::recon {
 
 struct ReconstructOptions {
-  std::string solver = "l1";  // l1 | ls | nnls | tv | tv3d
-  double epsilon = -1.0;      // data-fit radius per row; < 0: sigma sqrt(M) from the camera model
-  // Attenuation correction: -1 auto (on unless the capture's provenance says the data were
-  // simulated without attenuation), 0 off, 1 on.
-  int attenuation_correction = -1;
-  double extinction_per_scattering = -1.0;  // < 0: from ground_truth (one material), else 1
-  std::vector<std::string> sets;            // empty: every pattern set
-  SolveOptions solve;
+  Solver solver = Solver::kNonnegL1;
+  std::optional<double> epsilon;    // data-fit radius per row, >= 0
+  std::optional<double> tolerance;  // relative solver tolerance, > 0
+  std::optional<double> tv_weight;  // TV lambda, > 0
+  int max_iterations = 5000;
+  // nullopt = auto: on unless the capture's provenance says the data were simulated without
+  // attenuation.
+  std::optional<bool> attenuation_correction;
+  std::optional<double> extinction_per_scattering;  // (sigma_s + sigma_a) / sigma_s, >= 1
+  std::vector<std::string> sets;                    // empty: every pattern set
   PreprocessOptions preprocess;
-  AttenuationOptions attenuation;
+  AttenuationOptions attenuation;  // its extinction_per_scattering is set per set
+  std::function<void(double fraction_done)> progress;  // empty: a progress bar on a terminal
+};
+
+// "auto" -> nullopt, "on" -> true, "off" -> false; throws ValueError naming the text otherwise.
+std::optional<bool> attenuation_mode_from_string(std::string_view text);
+std::string_view attenuation_mode_to_string(const std::optional<bool>& mode);
+
+// Throws ValueError naming the option and the expected range for a value out of range (NaN
+// included): epsilon >= 0, tolerance > 0, tv_weight > 0, extinction ratio >= 1, finite.
+void validate(const ReconstructOptions& options);
+
+struct ReconstructedSet {
+  std::string name;
+  scene::DenseGrid scattering_depth;  // sigma_s h per voxel
+  scene::DenseGrid density;           // empty when sigma_s is unknown
 };
 
 struct Reconstruction {
   std::vector<ReconstructedSet> sets;
-  nlohmann::json report;  // everything that goes into reconstruction.json
+  ReconstructionReport report;  // to_json(report) is reconstruction.json
 };
 
 Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOptions& options);
 
-// Writes OUT (atomically): volume.vdb, reconstruction.json, figures per set, and, when the
-// capture has a ground truth, evaluation.json. Returns the evaluation table text (empty if none).
+// Writes OUT (atomically): volume.vdb (one float grid per set, scattering depth per voxel, plus
+// "<set>_density" when the material's sigma_s is known), reconstruction.json, the figures of
+// recon/figures.hpp per set, and, when the capture has a ground truth, evaluation.json. Returns
+// the evaluation table text (empty if none).
 std::string write_reconstruction(const std::filesystem::path& out, const Capture& capture,
                                  const Reconstruction& reconstruction, bool overwrite);
 

@@ -52,7 +52,7 @@
 #pragma once
 
 #include "recon/problem.hpp"
-#include "recon/solvers.hpp"
+#include "recon/solve_options.hpp"
 
 namespace hcsl::recon {
 

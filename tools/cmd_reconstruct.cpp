@@ -1,6 +1,7 @@
 // hcsl reconstruct CAPTURE_DIR -o OUT: volumes from a capture (real or simulated).
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "core/capture.hpp"
 #include "core/errors.hpp"
@@ -18,8 +19,8 @@ struct ReconstructArgs {
   std::string solver = "l1";
   std::string epsilon = "auto";
   std::string correction = "auto";
-  double ratio = -1.0;
-  double tolerance = -1.0;  // auto
+  std::optional<double> ratio;      // default: from the capture's ground truth, else 1
+  std::optional<double> tolerance;  // default: recon::default_tolerance(solver)
   double tv_weight = 0.0;
   std::vector<std::string> sets;
   bool overwrite = false;
@@ -31,22 +32,18 @@ void run(const ReconstructArgs& args, const GlobalOptions& global) {
   GlobalScope scope(global);
   Capture capture = read_capture(args.capture);
   recon::ReconstructOptions o;
-  o.solver = args.solver;
+  o.solver = recon::solver_from_string(args.solver);
   if (args.epsilon != "auto") {
     try {
       o.epsilon = std::stod(args.epsilon);
     } catch (const std::exception&) {
       throw ValueError("--epsilon: expected a number or 'auto', got '" + args.epsilon + "'");
     }
-    if (!(o.epsilon >= 0)) throw ValueError("--epsilon must be >= 0");
   }
-  o.attenuation_correction = args.correction == "auto" ? -1 : args.correction == "on" ? 1 : 0;
+  o.attenuation_correction = recon::attenuation_mode_from_string(args.correction);
   o.extinction_per_scattering = args.ratio;
-  // Auto: 1e-6 for the active-set solvers (LP accuracy); 1e-4 for TV, whose ADMM reaches the
-  // same error there (0.125 at 128^3, 10 dB) in 130 instead of 650 iterations (recon/tv.hpp).
-  o.solve.tolerance = args.tolerance > 0 ? args.tolerance
-                      : (args.solver == "tv" || args.solver == "tv3d") ? 1e-4 : 1e-6;
-  o.solve.tv_weight = args.tv_weight;
+  o.tolerance = args.tolerance;
+  if (args.tv_weight != 0.0) o.tv_weight = args.tv_weight;  // 0: from the noise level
   o.sets = args.sets;
   o.preprocess.flat_field = args.flat_field;
   o.preprocess.subtract_dark = !args.no_dark;
@@ -63,11 +60,10 @@ void run(const ReconstructArgs& args, const GlobalOptions& global) {
   }
   recon::Reconstruction r = recon::reconstruct_capture(capture, o);
   std::string table = recon::write_reconstruction(args.out, capture, r, args.overwrite);
-  for (const auto& set : r.report["sets"])
+  for (const auto& set : r.report.sets)
     std::printf("%s: set '%s', %s, %d patterns, %.3f s, max residual %.3g -> %s\n",
-                args.capture.c_str(), set["set"].get<std::string>().c_str(), args.solver.c_str(),
-                set["patterns"].get<int>(), set["seconds"].get<double>(),
-                set["solve"]["max_residual"].get<double>(), args.out.c_str());
+                args.capture.c_str(), set.set.c_str(), args.solver.c_str(), set.patterns,
+                set.seconds, set.solve.max_residual, args.out.c_str());
   if (!table.empty()) std::printf("%s", table.c_str());
 }
 

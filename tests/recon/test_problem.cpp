@@ -9,7 +9,9 @@
 #include "core/capture.hpp"
 #include "core/image.hpp"
 #include "recon/problem.hpp"
-#include "recon/solvers.hpp"
+#include "recon/least_squares.hpp"
+#include "recon/nnls.hpp"
+#include "recon/nonneg_l1.hpp"
 #include "tests/test_support.hpp"
 
 using namespace hcsl;

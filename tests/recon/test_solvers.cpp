@@ -12,7 +12,9 @@
 #include "recon/output.hpp"
 #include "recon/problem.hpp"
 #include "recon/reconstruct.hpp"
-#include "recon/solvers.hpp"
+#include "recon/least_squares.hpp"
+#include "recon/nnls.hpp"
+#include "recon/nonneg_l1.hpp"
 #include "recon/tv.hpp"
 #include "scene/scene_file.hpp"
 #include "scene/vdb_io.hpp"
@@ -73,7 +75,7 @@ TEST_CASE("recon: noise-free 32^3 from M = 24 and 128^3 from M = 64: L1 exact, L
     CHECK(report.rows_converged == report.rows);
     MESSAGE(file << ": L1 error " << relative_error(l1, s.truth) << ", LS error "
                  << relative_error(ls, s.truth) << ", rows certified unique "
-                 << report.rows_certified_active_set << "/" << report.rows);
+                 << report.rows_certified_unique << "/" << report.rows);
   }
 }
 
@@ -93,7 +95,7 @@ TEST_CASE("recon: the fast L1 solver matches the exact LP on 256 sampled rows") 
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const Vector yr = s.problem.y.col(rows[i]);
     const Vector xr = fast.col(rows[i]);
-    if (exact[i].status != "optimal") continue;  // float rounding can make Phi x = y infeasible
+    if (exact[i].status != recon::LpStatus::kOptimal) continue;  // float rounding can make Phi x = y infeasible
     ++compared;
     double gap = std::abs(xr.sum() - exact[i].objective) / std::max(exact[i].objective, 1e-300);
     worst_gap = std::max(worst_gap, gap);

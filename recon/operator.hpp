@@ -1,0 +1,86 @@
+// The measurement operator A: voxels -> measurements, y = A x. Solvers that work on the whole
+// volume (recon/volume_solvers.hpp) see only this interface, as ASTRA/ODL solvers see only a
+// projector; the geometry that produced A stays behind it.
+//
+// Layout (the same for every operator): x holds nx * R voxel values, column-major nx x R, i.e.
+// x[i + nx r] is voxel (i, j, k) with r = k ny + j (recon/problem.hpp); y holds M * R
+// measurements, y[m + M r] is pattern m at superpixel r. Measurements come in `groups` of
+// `group_size()` consecutive entries (one superpixel's M patterns) that share one data-fit ball
+// of eq. 11 (||y_g - (A x)_g|| <= epsilon). Units: scattering depth on both sides.
+//
+// Implementations:
+//   AlignedOperator  I_R (x) Phi: every superpixel row sees one voxel row through the same dense
+//                    M x nx Phi (the aligned v1 geometry). Apply and adjoint are one GEMM each;
+//                    the per-row solvers (recon/nonneg_l1.hpp ...) use phi() directly, keeping
+//                    their certificates and batching.
+//   SparseOperator   any A as an Eigen sparse matrix with float weights (CSR; built, e.g., from
+//                    a v2 capture geometry by ray marching): a pixel's ray crosses voxels of many
+//                    rows. Apply and adjoint run in parallel over fixed row blocks of A and of
+//                    A^T (both stored), so results do not depend on the thread count.
+#pragma once
+
+#include <Eigen/Sparse>
+
+#include "recon/problem.hpp"
+
+namespace hcsl::recon {
+
+class MeasurementOperator {
+ public:
+  virtual ~MeasurementOperator() = default;
+  virtual Eigen::Index measurements() const = 0;  // M R
+  virtual Eigen::Index voxels() const = 0;        // nx R
+  virtual Eigen::Index group_size() const = 0;    // measurements per data-fit ball (M)
+  virtual void apply(const Vector& x, Vector& y) const = 0;    // y = A x
+  virtual void adjoint(const Vector& y, Vector& x) const = 0;  // x = A^T y
+  // ||A||_2: exact where cheap (aligned), else 30 power iterations on A^T A from a fixed start
+  // vector, scaled up by 1 % (an upper estimate is what step sizes need).
+  virtual double norm_estimate() const;
+  virtual Vector gram_diagonal() const = 0;  // diag(A^T A), nx R
+  // Bytes held by the operator (the report names it).
+  virtual std::size_t memory_bytes() const = 0;
+};
+
+class AlignedOperator final : public MeasurementOperator {
+ public:
+  AlignedOperator(Matrix phi, Eigen::Index rows);
+  Eigen::Index measurements() const override { return m_phi.rows() * m_rows; }
+  Eigen::Index voxels() const override { return m_phi.cols() * m_rows; }
+  Eigen::Index group_size() const override { return m_phi.rows(); }
+  void apply(const Vector& x, Vector& y) const override;
+  void adjoint(const Vector& y, Vector& x) const override;
+  double norm_estimate() const override;  // sigma_max(Phi), exact
+  Vector gram_diagonal() const override;
+  std::size_t memory_bytes() const override;
+  const Matrix& phi() const { return m_phi; }
+  Eigen::Index rows() const { return m_rows; }
+
+ private:
+  Matrix m_phi;
+  Eigen::Index m_rows;
+};
+
+using SparseMatrixF = Eigen::SparseMatrix<float, Eigen::RowMajor, std::int64_t>;
+
+class SparseOperator final : public MeasurementOperator {
+ public:
+  // a: (M R) x (nx R); group_size: measurements per data-fit ball.
+  SparseOperator(SparseMatrixF a, Eigen::Index group_size);
+  Eigen::Index measurements() const override { return m_a.rows(); }
+  Eigen::Index voxels() const override { return m_a.cols(); }
+  Eigen::Index group_size() const override { return m_group; }
+  void apply(const Vector& x, Vector& y) const override;
+  void adjoint(const Vector& y, Vector& x) const override;
+  Vector gram_diagonal() const override;
+  std::size_t memory_bytes() const override;
+  const SparseMatrixF& matrix() const { return m_a; }
+
+ private:
+  SparseMatrixF m_a, m_at;  // A and A^T, both row-major
+  Eigen::Index m_group;
+};
+
+// The aligned problem as an explicit sparse matrix I_R (x) Phi (for tests and as a reference).
+SparseMatrixF aligned_as_sparse(const Matrix& phi, Eigen::Index rows);
+
+}  // namespace hcsl::recon
