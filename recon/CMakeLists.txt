@@ -1,6 +1,7 @@
 # Reconstruction: reads capture directories only (never twin/).
 add_library(hcsl_recon STATIC
   problem.cpp
+  pixel_mask.cpp
   least_squares.cpp
   active_set.cpp
   nnls.cpp
@@ -12,6 +13,7 @@ add_library(hcsl_recon STATIC
   figures.cpp
   operator.cpp
   output.cpp
+  volume_solvers.cpp
   reconstruct.cpp
   reconstruct_report.cpp
   solver.cpp

@@ -31,6 +31,20 @@ Matrix attenuation_factors(const Matrix& x, int nx, int ny, int nz, double ratio
   return t;
 }
 
+double max_optical_depth(const Matrix& x, int nx, int ny, int nz, double ratio) {
+  double worst = 0.0;
+  // Line of sight (x, within a column) and light path (z, across columns of one j).
+  for (Eigen::Index r = 0; r < x.cols(); ++r)
+    worst = std::max(worst, ratio * x.col(r).cwiseMax(0.0).sum());
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      double sum = 0.0;
+      for (int k = 0; k < nz; ++k) sum += std::max(0.0, x(i, static_cast<Eigen::Index>(k) * ny + j));
+      worst = std::max(worst, ratio * sum);
+    }
+  return worst;
+}
+
 Matrix correct_attenuation(const AlignedProblem& problem, const Matrix& first,
                            const std::function<Matrix(const Matrix* weights)>& solve,
                            bool weights_matter, const AttenuationOptions& options,
@@ -38,9 +52,29 @@ Matrix correct_attenuation(const AlignedProblem& problem, const Matrix& first,
   Matrix attenuated = first;  // x' of the first pass (t = 1)
   Matrix x = attenuated;
   AttenuationReport local;
+  const double first_norm = std::max(first.norm(), 1e-300);
+  const double y_norm = std::max(problem.y.norm(), 1e-300);
+  auto give_up = [&](const std::string& why) {
+    local.converged = false;
+    local.diverged = true;
+    local.stop_reason = "diverged: " + why;
+    if (report) *report = local;
+    return first;  // the uncorrected solution
+  };
+  int rising = 0;
   for (int it = 1; it <= options.max_iterations; ++it) {
     Matrix t = attenuation_factors(x, problem.nx, problem.ny, problem.nz,
                                    options.extinction_per_scattering);
+    // An implied optical depth beyond the bound: t has (nearly) reached its floor and x = x'/t
+    // would amplify x' by more than exp(bound): no physical solution near this estimate.
+    const double depth = -std::log(t.minCoeff());
+    local.max_optical_depth = std::max(local.max_optical_depth, depth);
+    char text[160];
+    if (!(depth <= options.max_optical_depth)) {
+      std::snprintf(text, sizeof text, "implied optical depth %.3g above the bound %.3g at iteration %d",
+                    depth, options.max_optical_depth, it);
+      return give_up(text);
+    }
     // Re-solve with weights 1/t for the first options.weighted_solves iterations, then reuse x'.
     if (weights_matter && local.solves < options.weighted_solves) {
       Matrix weights = t.cwiseInverse();
@@ -48,13 +82,39 @@ Matrix correct_attenuation(const AlignedProblem& problem, const Matrix& first,
       ++local.solves;
     }
     Matrix next = attenuated.cwiseQuotient(t);
+    if (!next.allFinite()) return give_up("non-finite values at iteration " + std::to_string(it));
+    const double growth = next.norm() / first_norm;
+    if (growth > options.max_growth) {
+      std::snprintf(text, sizeof text, "values grew %.3g-fold over the uncorrected solution at iteration %d",
+                    growth, it);
+      return give_up(text);
+    }
     double change = (next - x).norm() / std::max(next.norm(), 1e-300);
+    // Residual of the attenuated forward model at the new estimate: Phi (t(x) x) - y per row.
+    const Matrix t_next = attenuation_factors(next, problem.nx, problem.ny, problem.nz,
+                                              options.extinction_per_scattering);
+    const double residual = (problem.phi * t_next.cwiseProduct(next) - problem.y).norm() / y_norm;
+    local.relative_residual.push_back(residual);
     x = std::move(next);
     local.iterations = it;
     local.relative_change.push_back(change);
     if (change <= options.tolerance) {
       local.converged = true;
       break;
+    }
+    // Diverging: the change and the residual both rising for several iterations in a row.
+    const std::size_t n = local.relative_change.size();
+    if (n >= 2 && local.relative_change[n - 1] > local.relative_change[n - 2] &&
+        local.relative_residual[n - 1] > local.relative_residual[n - 2])
+      ++rising;
+    else
+      rising = 0;
+    if (rising >= options.rising_limit) {
+      std::snprintf(text, sizeof text,
+                    "the change and the residual rose for %d iterations (residual %.3g at "
+                    "iteration %d)",
+                    rising, residual, it);
+      return give_up(text);
     }
   }
   local.stop_reason = local.converged ? "converged" : "iteration limit";

@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <set>
 
 #include "core/errors.hpp"
 #include "core/log.hpp"
+#include "recon/pixel_mask.hpp"
 #include "optics/stripe_codes.hpp"
 
 namespace hcsl::recon {
@@ -36,14 +38,25 @@ void require_canonical_geometry(const Capture& c) {
                       "frame_cols_axis y");
 }
 
-Image mean_of(const Capture& c, const std::vector<std::string>& files, int binning) {
+// Mean of frames over their valid pixels (recon/pixel_mask.hpp) per superpixel; `valid`: 0 where
+// no frame had a valid pixel. Non-finite pixels are refused (naming the file) unless masked.
+Image mean_of(const Capture& c, const std::vector<std::string>& files, int binning,
+              const PixelPolicy& policy, std::vector<std::uint8_t>& valid) {
   Image sum;
+  std::vector<int> count;
   for (const auto& file : files) {
-    Image binned = bin_superpixels(load_capture_image(c, file), binning);
-    if (sum.data.empty()) sum = Image(binned.width, binned.height, 0.0f);
-    for (std::size_t p = 0; p < sum.data.size(); ++p) sum.data[p] += binned.data[p];
+    MaskedFrame binned =
+        bin_masked(load_capture_image(c, file), binning, policy, (c.directory / file).string());
+    if (sum.data.empty()) {
+      sum = Image(binned.binned.width, binned.binned.height, 0.0f);
+      count.assign(sum.data.size(), 0);
+    }
+    for (std::size_t p = 0; p < sum.data.size(); ++p)
+      if (binned.valid[p]) sum.data[p] += binned.binned.data[p], ++count[p];
   }
-  for (float& v : sum.data) v /= static_cast<float>(files.size());
+  valid.assign(sum.data.size(), 0);
+  for (std::size_t p = 0; p < sum.data.size(); ++p)
+    if (count[p]) sum.data[p] /= static_cast<float>(count[p]), valid[p] = 1;
   return sum;
 }
 
@@ -78,18 +91,30 @@ AlignedProblem load_aligned_problem(const Capture& c, const std::string& set_nam
   const auto& cam = c.camera;
   const std::vector<std::string>& dark_files =
       !set.dark_frames.empty() ? set.dark_frames : c.dark_frames;
+  PixelPolicy policy;
+  policy.mask_non_finite = options.mask_non_finite;
+  policy.censor_saturated = options.censor_saturated;
+  policy.saturation_dn = saturation_level_dn(cam);
   Image dark;
+  std::vector<std::uint8_t> dark_valid;
   double dark_count = 0.0;
-  if (options.subtract_dark && !dark_files.empty()) {
-    dark = mean_of(c, dark_files, g.binning);
-    dark_count = static_cast<double>(dark_files.size());
-  }
   const double dark_level =
       cam.dark_offset_dn +
       cam.gain_dn_per_electron * cam.dark_current_electrons_per_s * set.exposure_s;
+  if (options.subtract_dark && !dark_files.empty()) {
+    dark = mean_of(c, dark_files, g.binning, policy, dark_valid);
+    for (std::size_t p = 0; p < dark.data.size(); ++p)
+      if (!dark_valid[p]) dark.data[p] = static_cast<float>(cam.noise ? dark_level : 0.0);
+    dark_count = static_cast<double>(dark_files.size());
+  }
+  if (options.flat_field && c.flat_frames.empty())
+    throw ValueError((c.directory / "capture.json").string() +
+                     ": flat-field correction was requested but the capture lists no "
+                     "flat_frames");
   Image flat;
-  if (options.flat_field && !c.flat_frames.empty()) {
-    flat = mean_of(c, c.flat_frames, g.binning);
+  if (options.flat_field) {
+    std::vector<std::uint8_t> flat_valid;
+    flat = mean_of(c, c.flat_frames, g.binning, policy, flat_valid);
     double mean = 0.0;
     for (float v : flat.data) mean += v;
     mean /= static_cast<double>(flat.data.size());
@@ -102,19 +127,44 @@ AlignedProblem load_aligned_problem(const Capture& c, const std::string& set_nam
                       "must be positive to convert DN to scattering depth");
   const double to_depth = 1.0 / set.dn_per_unit_scattering_depth;
   problem.y = Matrix::Zero(patterns, rows);
+  problem.valid.assign(static_cast<std::size_t>(patterns) * rows, 1);
   std::vector<char> all_zero(patterns, 0);
+  std::vector<long> saturated(patterns, 0), non_finite(patterns, 0);
+  std::vector<std::string> errors(patterns);
   tbb::parallel_for(0, patterns, [&](int m) {
-    Image frame = bin_superpixels(load_capture_frame(c, frame_of[m]), g.binning);
+    const std::string& file = c.frames[frame_of[m]].file;
+    MaskedFrame frame;
+    try {
+      frame = bin_masked(load_capture_frame(c, frame_of[m]), g.binning, policy,
+                         (c.directory / file).string());
+    } catch (const std::exception& e) {
+      errors[m] = e.what();  // rethrown below, the lowest pattern first (deterministic)
+      return;
+    }
+    saturated[m] = frame.saturated;
+    non_finite[m] = frame.non_finite;
     bool zero = true;
     for (int r = 0; r < rows; ++r) {
-      double v = frame.data[r];
+      double v = frame.binned.data[r];
       zero &= v == 0.0f;
       if (options.subtract_dark) v -= dark.data.empty() ? (cam.noise ? dark_level : 0.0) : dark.data[r];
       if (!flat.data.empty()) v /= flat.data[r];
-      problem.y(m, r) = v * to_depth;
+      problem.y(m, r) = frame.valid[r] ? v * to_depth : 0.0;
+      problem.valid[static_cast<std::size_t>(r) * patterns + m] = frame.valid[r];
     }
     all_zero[m] = zero;
   });
+  for (const auto& e : errors)
+    if (!e.empty()) throw ValueError(e);
+  std::vector<std::string> saturated_frames;
+  for (int m = 0; m < patterns; ++m) {
+    problem.saturated_pixels += saturated[m];
+    problem.non_finite_pixels += non_finite[m];
+    if (saturated[m]) saturated_frames.push_back(c.frames[frame_of[m]].file);
+  }
+  for (std::uint8_t v : problem.valid) problem.missing_measurements += !v;
+  if (std::all_of(problem.valid.begin(), problem.valid.end(), [](auto v) { return v != 0; }))
+    problem.valid.clear();
 
   // Noise of one superpixel measurement (EMVA 1288 at the mean signal), in depth units.
   if (cam.noise) {
@@ -127,6 +177,25 @@ AlignedProblem load_aligned_problem(const Capture& c, const std::string& set_nam
     if (dark_count > 0) var += (pixel_var - k * signal_dn) / (dark_count * g.binning * g.binning);
     problem.noise_sigma = std::sqrt(var) * to_depth;
   }
+
+  if (problem.saturated_pixels) {
+    std::string names;
+    for (std::size_t f = 0; f < saturated_frames.size() && f < 5; ++f)
+      names += (f ? ", " : "") + saturated_frames[f];
+    if (saturated_frames.size() > 5) names += ", ...";
+    char level[32];
+    std::snprintf(level, sizeof level, "%g", policy.saturation_dn);
+    warn(problem, "set '" + set_name + "': " + std::to_string(problem.saturated_pixels) +
+                      " saturated pixel(s) (>= " + level + " DN) in " +
+                      std::to_string(saturated_frames.size()) + " frame(s) (" + names +
+                      ") excluded from the fit");
+  }
+  if (problem.non_finite_pixels)
+    warn(problem, "set '" + set_name + "': " + std::to_string(problem.non_finite_pixels) +
+                      " non-finite pixel(s) masked");
+  if (problem.missing_measurements)
+    warn(problem, "set '" + set_name + "': " + std::to_string(problem.missing_measurements) +
+                      " superpixel measurement(s) have no valid pixel and are excluded");
 
   // Degenerate inputs: valid, but say so.
   std::set<std::string> seen;

@@ -8,6 +8,7 @@
 // other calibration. recon/ reads only the capture directory (never twin/).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -22,7 +23,9 @@ using Vector = Eigen::VectorXd;
 
 struct PreprocessOptions {
   bool subtract_dark = true;   // dark frames (the set's own, else the capture's), else the offset
-  bool flat_field = false;     // divide by the normalised mean flat frame, when the capture has one
+  bool flat_field = false;     // divide by the normalised mean flat frame (the capture must have one)
+  bool mask_non_finite = false;  // exclude NaN/Inf pixels instead of refusing the capture
+  bool censor_saturated = true;  // exclude pixels at the ADC ceiling or the full well
 };
 
 struct AlignedProblem {
@@ -34,14 +37,20 @@ struct AlignedProblem {
   // Standard deviation of one measurement in scattering-depth units, from the camera model
   // (shot + read + quantisation noise at the mean signal level); 0 for an ideal camera.
   double noise_sigma = 0.0;
+  // valid[m + M r] = 0: measurement (m, r) has no valid pixel (recon/pixel_mask.hpp) and is
+  // excluded from the fit (y is 0 there). Empty when every measurement is valid.
+  std::vector<std::uint8_t> valid;
+  long saturated_pixels = 0, non_finite_pixels = 0, missing_measurements = 0;
   std::vector<std::string> warnings;  // e.g. duplicate or all-zero patterns, all-zero frames
 
   int patterns() const { return static_cast<int>(phi.rows()); }
   int rows() const { return ny * nz; }
 };
 
-// Builds Phi and Y for one pattern set. Loads and bins every frame of the set, subtracts the dark
-// level, optionally flat-fields, and divides by dn_per_unit_scattering_depth. Throws
+// Builds Phi and Y for one pattern set. Loads and bins every frame of the set (over its valid
+// pixels, recon/pixel_mask.hpp), subtracts the dark level, optionally flat-fields, and divides by
+// dn_per_unit_scattering_depth. Non-finite pixels are refused naming the file and the pixel
+// unless options.mask_non_finite; flat_field without flat frames is refused. Throws
 // ConfigError/IoError naming the file for a capture that cannot be read; adds warnings (and
 // logs them) for degenerate but valid inputs.
 AlignedProblem load_aligned_problem(const Capture& capture, const std::string& set_name,

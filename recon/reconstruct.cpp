@@ -6,8 +6,11 @@
 #include <cstdio>
 #include <memory>
 
+#include <tbb/parallel_for.h>
+
 #include "core/atomic_file.hpp"
 #include "core/errors.hpp"
+#include "core/log.hpp"
 #include "core/progress.hpp"
 #include "recon/evaluate.hpp"
 #include "recon/figures.hpp"
@@ -17,6 +20,7 @@
 #include "recon/output.hpp"
 #include "recon/tv.hpp"
 #include "scene/vdb_io.hpp"
+#include "scene/volume.hpp"
 
 namespace hcsl::recon {
 
@@ -83,29 +87,48 @@ void validate(const ReconstructOptions& o) {
     require(false, "maximum iterations", "an integer >= 1", o.max_iterations);
 }
 
+double estimate_memory_bytes(const Capture& capture, const ReconstructOptions& options,
+                             const std::string& set_name) {
+  const auto& v = capture.geometry.volume_voxels;
+  const double voxels = static_cast<double>(v[0]) * v[1] * v[2];
+  const double rows = static_cast<double>(v[1]) * v[2];
+  const double patterns = static_cast<double>(capture.pattern_set(set_name).codes.size());
+  // Matrices of the size of X (nx x R doubles) the solver holds at once, besides Y, its fit
+  // copy and the residual (3 of M x R): l1 keeps x, the NNLS pass and supports; TV's ADMM its
+  // iterate, copy, duals and the differences of three directions; the attenuation loop four.
+  double volume_copies = 4.0;
+  if (options.solver == Solver::kTvRows) volume_copies = 10.0;
+  if (options.solver == Solver::kTv3d) volume_copies = 16.0;
+  if (options.attenuation_correction.value_or(true)) volume_copies += 4.0;
+  const double frame = static_cast<double>(capture.geometry.frame_width_px) *
+                       capture.geometry.frame_height_px * sizeof(float);
+  return 8.0 * (3.0 * patterns * rows + volume_copies * voxels) + 4.0 * frame +
+         2.0 * voxels * sizeof(float);  // output grids (scattering depth, density)
+}
+
 Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOptions& options) {
   validate(options);
   std::vector<std::string> names = options.sets;
   if (names.empty())
     for (const auto& s : capture.pattern_sets) names.push_back(s.name);
-  bool correct = true;
-  std::string decision;
-  if (options.attenuation_correction) {
-    correct = *options.attenuation_correction;
-    decision = correct ? "on (requested)" : "off (requested)";
-  } else if (capture.provenance && !capture.provenance->attenuation) {
-    correct = false;
-    decision = "auto: off (the capture's provenance says it was simulated without attenuation)";
-  } else {
-    decision = capture.provenance ? "auto: on (the capture's provenance says it is attenuated)"
-                                  : "auto: on (no provenance)";
+  // Refuse up front what cannot fit, rather than failing with "out of memory" half-way.
+  const std::uint64_t available = scene::available_memory_bytes();
+  for (const auto& name : names) {
+    const double need = estimate_memory_bytes(capture, options, name);
+    if (available > 0 && need > static_cast<double>(available)) {
+      const auto& v = capture.geometry.volume_voxels;
+      throw ValueError((capture.directory / "capture.json").string() + ": reconstructing set '" +
+                       name + "' (" + std::to_string(v[0]) + " x " + std::to_string(v[1]) +
+                       " x " + std::to_string(v[2]) + " voxels, " +
+                       std::to_string(capture.pattern_set(name).codes.size()) +
+                       " patterns) needs about " + scene::format_bytes(need) + ", but only " +
+                       scene::format_bytes(static_cast<double>(available)) + " is available");
+    }
   }
-
   Reconstruction out;
   out.report.capture = capture.directory.string();
   out.report.solver = options.solver;
-  out.report.attenuation_correction = correct;
-  out.report.attenuation_decision = decision;
+  out.report.attenuation_correction = attenuation_mode_to_string(options.attenuation_correction);
   for (const auto& name : names) {
     auto start = std::chrono::steady_clock::now();
     AlignedProblem problem = load_aligned_problem(capture, name, options.preprocess);
@@ -128,32 +151,128 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
     solve.epsilon = options.epsilon.value_or(problem.noise_sigma * std::sqrt(problem.patterns()));
     SolveReport report;
     bool weights_matter = true;
-    auto run = [&](const Matrix* weights) -> Matrix {
+    // Rows with missing measurements (censored pixels): the per-row solvers re-solve them on
+    // their valid measurements alone; the TV solvers, which couple rows, see those measurements
+    // imputed from the row's NNLS fit to its valid ones.
+    const Eigen::Index m_count = problem.patterns();
+    std::vector<Eigen::Index> incomplete;
+    if (!problem.valid.empty())
+      for (Eigen::Index r = 0; r < problem.rows(); ++r)
+        for (Eigen::Index m = 0; m < m_count; ++m)
+          if (!problem.valid[static_cast<std::size_t>(r * m_count + m)]) {
+            incomplete.push_back(r);
+            break;
+          }
+    auto reduced = [&](Eigen::Index r, Matrix& phi_r, Vector& y_r) {
+      std::vector<Eigen::Index> keep;
+      for (Eigen::Index m = 0; m < m_count; ++m)
+        if (problem.valid[static_cast<std::size_t>(r * m_count + m)]) keep.push_back(m);
+      phi_r.resize(static_cast<Eigen::Index>(keep.size()), problem.phi.cols());
+      y_r.resize(static_cast<Eigen::Index>(keep.size()));
+      for (std::size_t k = 0; k < keep.size(); ++k) {
+        phi_r.row(static_cast<Eigen::Index>(k)) = problem.phi.row(keep[k]);
+        y_r[static_cast<Eigen::Index>(k)] = problem.y(keep[k], r);
+      }
+    };
+    const bool coupled = options.solver == Solver::kTvRows || options.solver == Solver::kTv3d;
+    Matrix y_fit = problem.y;
+    if (coupled && !incomplete.empty())
+      tbb::parallel_for(std::size_t{0}, incomplete.size(), [&](std::size_t k) {
+        const Eigen::Index r = incomplete[k];
+        Matrix phi_r;
+        Vector y_r;
+        reduced(r, phi_r, y_r);
+        if (phi_r.rows() == 0) return;
+        ActiveSetResult fit = nnls_row(phi_r, y_r, 1e-12 * (phi_r.norm() * y_r.norm() + 1e-300));
+        const Vector predicted = problem.phi * fit.x;
+        for (Eigen::Index m = 0; m < m_count; ++m)
+          if (!problem.valid[static_cast<std::size_t>(r * m_count + m)]) y_fit(m, r) = predicted[m];
+      });
+    auto solve_rows = [&](const Matrix& phi, const Matrix& y, const SolveOptions& o,
+                          SolveReport* rep, const Matrix* weights) -> Matrix {
       switch (options.solver) {
-        case Solver::kLeastSquares: return solve_least_squares(problem.phi, problem.y, &report);
-        case Solver::kNnls: return solve_nnls(problem.phi, problem.y, solve, &report);
-        case Solver::kTvRows: return solve_tv_rows(problem.phi, problem.y, solve, &report);
-        case Solver::kTv3d:
-          return solve_tv3d(problem.phi, problem.y, problem.ny, problem.nz, solve, &report);
+        case Solver::kLeastSquares: return solve_least_squares(phi, y, rep);
+        case Solver::kNnls: return solve_nnls(phi, y, o, rep);
+        case Solver::kTvRows: return solve_tv_rows(phi, y, o, rep);
+        case Solver::kTv3d: return solve_tv3d(phi, y, problem.ny, problem.nz, o, rep);
         case Solver::kNonnegL1: break;
       }
-      Matrix x = solve_nonneg_l1(problem.phi, problem.y, solve, &report, weights);
+      return solve_nonneg_l1(phi, y, o, rep, weights);
+    };
+    auto run = [&](const Matrix* weights) -> Matrix {
+      Matrix x = solve_rows(problem.phi, y_fit, solve, &report, weights);
       // Certified-unique rows do not depend on the weights: reuse them in the correction loop.
-      if (report.rows_certified_unique == report.rows) weights_matter = false;
+      if (options.solver == Solver::kNonnegL1 && report.rows_certified_unique == report.rows &&
+          incomplete.empty())
+        weights_matter = false;
+      if (coupled || incomplete.empty()) return x;
+      tbb::parallel_for(std::size_t{0}, incomplete.size(), [&](std::size_t k) {
+        const Eigen::Index r = incomplete[k];
+        Matrix phi_r;
+        Vector y_r;
+        reduced(r, phi_r, y_r);
+        if (phi_r.rows() == 0) {
+          x.col(r).setZero();  // nothing measured: the smallest non-negative answer
+          return;
+        }
+        SolveOptions o = solve;
+        o.progress = nullptr;
+        o.epsilon = solve.epsilon * std::sqrt(static_cast<double>(phi_r.rows()) /
+                                              static_cast<double>(m_count));
+        Matrix w_r;
+        if (weights) w_r = weights->col(r);
+        x.col(r) = solve_rows(phi_r, Matrix(y_r), o, nullptr, weights ? &w_r : nullptr).col(0);
+      });
+      double worst = 0.0;
+      for (Eigen::Index r = 0; r < problem.rows(); ++r) {
+        double sq = 0.0;
+        const Vector pred = problem.phi * x.col(r);
+        for (Eigen::Index m = 0; m < m_count; ++m)
+          if (problem.valid[static_cast<std::size_t>(r * m_count + m)])
+            sq += (pred[m] - problem.y(m, r)) * (pred[m] - problem.y(m, r));
+        worst = std::max(worst, std::sqrt(sq));
+      }
+      report.max_residual = worst;
       return x;
     };
-    Matrix x;
+    // Attenuation: requested on/off, or auto (recon/reconstruct.hpp).
+    Matrix x = run(nullptr);
+    bool correct = false;
+    char text[200];
+    std::string decision;
+    if (options.attenuation_correction) {
+      correct = *options.attenuation_correction;
+      decision = correct ? "on (requested)" : "off (requested)";
+    } else if (capture.provenance) {
+      correct = capture.provenance->attenuation;
+      decision = correct ? "auto: on (the provenance says the capture is attenuated)"
+                         : "auto: off (the provenance says the capture was simulated without "
+                           "attenuation)";
+    } else {
+      const double depth =
+          max_optical_depth(x, problem.nx, problem.ny, problem.nz, ratio);
+      correct = depth >= kNegligibleOpticalDepth;
+      std::snprintf(text, sizeof text,
+                    "auto: %s (no provenance; estimated optical depth %.3g %s %g)",
+                    correct ? "on" : "off", depth, correct ? ">=" : "<", kNegligibleOpticalDepth);
+      decision = text;
+    }
+    log_info("set '" + name + "': attenuation correction " + decision);
     AttenuationReport attenuation;
     if (correct) {
       AttenuationOptions a = options.attenuation;
       a.extinction_per_scattering = ratio;
       // Only L1 uses the weights; the other solvers' x' does not depend on them.
-      Matrix first = run(nullptr);
-      x = correct_attenuation(problem, first, run,
+      x = correct_attenuation(problem, x, run,
                               options.solver == Solver::kNonnegL1 && weights_matter, a,
                               &attenuation);
-    } else {
-      x = run(nullptr);
+      if (attenuation.diverged) {
+        const std::string line = "set '" + name + "': attenuation correction abandoned (" +
+                                 attenuation.stop_reason +
+                                 "): keeping the uncorrected reconstruction";
+        log_warning(line);
+        problem.warnings.push_back(line);
+      }
     }
     progress->finish();
     ReconstructedSet set;
@@ -176,7 +295,11 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
     r.solve = report;
     r.extinction_per_scattering = ratio;
     r.attenuation = attenuation;
+    r.attenuation_decision = decision;
     r.warnings = problem.warnings;
+    r.saturated_pixels = problem.saturated_pixels;
+    r.non_finite_pixels = problem.non_finite_pixels;
+    r.missing_measurements = problem.missing_measurements;
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     out.report.sets.push_back(std::move(r));
     out.sets.push_back(std::move(set));

@@ -4,7 +4,7 @@
 //   epsilon                    sigma sqrt(M) from the camera model (recon/problem.hpp)
 //   tolerance                  default_tolerance(solver) (recon/solver.hpp)
 //   tv_weight                  from the noise level (recon/tv.hpp)
-//   attenuation_correction     auto: see attenuation_decision below
+//   attenuation_correction     auto: see ReconstructOptions
 //   extinction_per_scattering  from the capture's ground truth (one material), else 1
 #pragma once
 
@@ -24,14 +24,19 @@
 
 namespace hcsl::recon {
 
+inline constexpr double kNegligibleOpticalDepth = 0.01;
+
 struct ReconstructOptions {
   Solver solver = Solver::kNonnegL1;
   std::optional<double> epsilon;    // data-fit radius per row, >= 0
   std::optional<double> tolerance;  // relative solver tolerance, > 0
   std::optional<double> tv_weight;  // TV lambda, > 0
   int max_iterations = 5000;
-  // nullopt = auto: on unless the capture's provenance says the data were simulated without
-  // attenuation.
+  // nullopt = auto: as the capture's provenance says when it has one (simulated with or without
+  // attenuation); without provenance (a real or foreign capture) on only when the optical depth
+  // estimated from the uncorrected solution, max_optical_depth (recon/attenuation.hpp), is at
+  // least kNegligibleOpticalDepth (below it the correction changes values by < 1 %). The
+  // decision is logged and recorded per set.
   std::optional<bool> attenuation_correction;
   std::optional<double> extinction_per_scattering;  // (sigma_s + sigma_a) / sigma_s, >= 1
   std::vector<std::string> sets;                    // empty: every pattern set
@@ -58,6 +63,12 @@ struct Reconstruction {
   std::vector<ReconstructedSet> sets;
   ReconstructionReport report;  // to_json(report) is reconstruction.json
 };
+
+// Bytes the reconstruction of one set needs at its peak (Y, X and the solver's working copies;
+// an estimate within ~2x). reconstruct_capture refuses a set whose estimate exceeds the memory
+// available (scene::available_memory_bytes), naming both.
+double estimate_memory_bytes(const Capture& capture, const ReconstructOptions& options,
+                             const std::string& set_name);
 
 Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOptions& options);
 

@@ -28,8 +28,13 @@ nlohmann::json to_json(const SetReport& r) {
           {"attenuation_iterations", r.attenuation.iterations},
           {"attenuation_converged", r.attenuation.converged},
           {"attenuation_stop_reason", r.attenuation.stop_reason},
+          {"attenuation_decision", r.attenuation_decision},
+          {"attenuation_max_optical_depth", r.attenuation.max_optical_depth},
           {"attenuation_weighted_solves", r.attenuation.solves},
           {"attenuation_relative_change", r.attenuation.relative_change},
+          {"saturated_pixels", r.saturated_pixels},
+          {"non_finite_pixels", r.non_finite_pixels},
+          {"missing_measurements", r.missing_measurements},
           {"warnings", r.warnings},
           {"seconds", r.seconds}};
 }
@@ -40,7 +45,6 @@ nlohmann::json to_json(const ReconstructionReport& r) {
   return {{"capture", r.capture},
           {"solver", std::string(to_string(r.solver))},
           {"attenuation_correction", r.attenuation_correction},
-          {"attenuation_decision", r.attenuation_decision},
           {"sets", sets}};
 }
 

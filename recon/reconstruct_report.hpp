@@ -25,6 +25,10 @@ struct SetReport {
   SolveReport solve;         // the last solve (the final weighted one when correcting)
   double extinction_per_scattering = 1.0;
   AttenuationReport attenuation;
+  std::string attenuation_decision;  // on/off for this set and why
+  long saturated_pixels = 0;      // censored (recon/pixel_mask.hpp)
+  long non_finite_pixels = 0;     // masked on request
+  long missing_measurements = 0;  // superpixel measurements without a valid pixel
   std::vector<std::string> warnings;
   double seconds = 0.0;
 };
@@ -32,8 +36,8 @@ struct SetReport {
 struct ReconstructionReport {
   std::string capture;  // the capture directory
   Solver solver = Solver::kNonnegL1;
-  bool attenuation_correction = false;  // the decision taken (auto resolved)
-  std::string attenuation_decision;     // why (e.g. "auto: provenance says not attenuated")
+  // The mode asked for: "auto", "on" or "off" (each set's report holds the decision taken).
+  std::string attenuation_correction = "auto";
   std::vector<SetReport> sets;
 };
 

@@ -11,22 +11,7 @@
 //   H_d = alpha D_d X + (1 - alpha) Z_d,  Z_d = soft(H_d + U_d, kappa),  U_d += H_d - Z_d
 //   H_w = alpha X + (1 - alpha) W,        W = max(0, H_w + V),          V += H_w - W
 //
-// Measuring the default lambda (kTvWeightPerSigmaPattern, recon/tv.hpp). Volumes nx x ny x nz
-// of two planes one voxel thick at x = 10 nx / 32 (depth 1, a rectangular hole of about a
-// quarter of its area) and x = 21 nx / 32 (depth 0.6), Y = Phi X + Gaussian noise of sigma set
-// by the SNR of Y, Phi seeded 0/1 Bernoulli(1/2); lambda / sigma swept in factors of 2^(1/4),
-// relative L2 error of solve_tv3d (tolerance 1e-5) against the truth, averaged over 3 seeds
-// (2 for nx >= 64). Best lambda / (sigma M) and the range within 10 % of the best error:
-//   nx x ny x nz   M   SNR   best    10 % range        nx x ny x nz    M  SNR  best   10 % range
-//   32 x 16 x 16   8   10   0.025  [0.009, 0.050]      32 x 16 x 16    8  20  0.030 [0.006, 0.059]
-//   32 x 16 x 16  12   10   0.028  [0.017, 0.040]      32 x 16 x 16   16  20  0.035 [0.021, 0.050]
-//   32 x 16 x 16  16   10   0.035  [0.021, 0.050]      32 x 16 x 16   24  20  0.024 [0.014, 0.033]
-//   32 x 16 x 16  24   10   0.024  [0.014, 0.033]      64 x 32 x 32   16  10  0.030 [0.021, 0.042]
-//   32 x 16 x 16  32   10   0.030  [0.021, 0.035]      64 x 32 x 32   32  10  0.025 [0.018, 0.035]
-//   32 x 16 x 16  48   10   0.024  [0.017, 0.028]      64 x 32 x 32   48  10  0.024 [0.017, 0.033]
-//  128 x 32 x 32  32   10   0.030  [0.025, 0.035]     128 x 32 x 32   64  10  0.021 [0.018, 0.030]
-// Every range contains [0.025, 0.028]; 0.026 is used. In the c sigma sqrt(M) form the best c
-// runs from 0.07 (M = 8) to 0.17 (M = 64) and the 10 % ranges have no common point.
+// The measurement behind the default lambda: docs/results.md ("The default TV weight").
 #include "recon/tv.hpp"
 
 #include <tbb/blocked_range.h>

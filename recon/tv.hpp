@@ -30,12 +30,7 @@
 // solve_tv_rows applies it to every row separately (rows_converged counts the rows that meet it;
 // it stops when all do); solve_tv3d to the Frobenius norms of the whole volume (rows_converged is
 // R or 0). report->iterations is the global iteration count.
-// Iterations measured (two-plane volumes, SNR 10 dB, default lambda; 2 cores): 32 x 16 x 16,
-// M = 24: tv3d 120 / 210 / 310 and tv_rows 280 / 730 / 950 at tol 1e-4 / 1e-6 / 1e-7;
-// 128^3, M = 64: tv3d 130 iterations in 23 s at tol 1e-4 (650 at 1e-6), tv_rows 190 in 7 s.
-// Noise-free data with a tiny lambda converge slowly in the last digits (32 x 16 x 16, tol 1e-4:
-// 100 - 160 iterations with the error already ~1e-4; tol 1e-6: 2000 - 6500; tol 1e-7: up to
-// ~27000): use tol ~1e-5 there.
+// Iterations to tolerance and times: docs/results.md ("TV solvers: iterations").
 //
 // Work is split into fixed blocks of columns (and, for the z transform, of rows) whose size
 // depends on the problem only, run with TBB; reductions add per-block partial sums in block
@@ -71,13 +66,8 @@ Matrix solve_tv3d(const Matrix& phi, const Matrix& y, int ny, int nz, const Solv
 // The lambda used when options.tv_weight == 0, from the noise level sigma of one measurement
 // (scattering-depth units) and the number of patterns M:
 //   lambda = kTvWeightPerSigmaPattern * sigma * M        (0 when sigma <= 0 or M <= 0).
-// Measured (recon/tv.cpp, "Measuring the default lambda"): on seeded two-plane volumes with 0/1
-// Bernoulli(1/2) codes the lambda of least 3-D TV error grows linearly with M at fixed sigma
-// (lambda / (sigma M) = 0.021 - 0.035 over M = 8 ... 64, N = 32 ... 128, SNR 10 and 20 dB),
-// where c sqrt(M) fits no single c: 0.026 sigma M is within 10 % of the best error in all
-// 14 cases measured. (For M well above N, where the problem stops being underdetermined, the
-// classical sigma sqrt(M) scaling of the noise in Phi^T y may take over; not measured beyond
-// M = 1.5 N.)
+// The constant was measured on seeded two-plane volumes (docs/results.md, "The default TV
+// weight"): lambda / (sigma M) of least 3-D TV error lies in 0.021 - 0.035 over 14 cases.
 double default_tv_weight(double noise_sigma, int patterns);
 
 inline constexpr double kTvWeightPerSigmaPattern = 0.026;

@@ -32,6 +32,7 @@ add_test(NAME cli.simulate
 hcsl_add_test_exe(test_recon
   SOURCES recon/test_problem.cpp recon/test_solvers.cpp recon/test_exact_lp.cpp recon/test_tv.cpp
           recon/test_evaluate.cpp recon/test_figures.cpp recon/test_spectral_sets.cpp
+          recon/test_hardening.cpp recon/test_operator.cpp recon/test_attenuation.cpp
   LIBS hcsl_recon hcsl_twin TBB::tbb)
 add_test(NAME cli.optics
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_optics.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})

@@ -26,6 +26,8 @@ struct ReconstructArgs {
   bool overwrite = false;
   bool flat_field = false;
   bool no_dark = false;
+  bool mask_non_finite = false;
+  bool keep_saturated = false;
 };
 
 void run(const ReconstructArgs& args, const GlobalOptions& global) {
@@ -47,6 +49,8 @@ void run(const ReconstructArgs& args, const GlobalOptions& global) {
   o.sets = args.sets;
   o.preprocess.flat_field = args.flat_field;
   o.preprocess.subtract_dark = !args.no_dark;
+  o.preprocess.mask_non_finite = args.mask_non_finite;
+  o.preprocess.censor_saturated = !args.keep_saturated;
   for (const auto& s : o.sets) {  // an unknown set: a clear error now, naming what there is
     bool found = false;
     std::string names;
@@ -99,6 +103,10 @@ void add_reconstruct_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--set", args->sets, "pattern set(s) to reconstruct (default: all)");
   cmd->add_flag("--flat-field", args->flat_field, "divide by the capture's flat frames");
   cmd->add_flag("--no-dark", args->no_dark, "do not subtract dark frames or the camera offset");
+  cmd->add_flag("--mask-non-finite", args->mask_non_finite,
+                "exclude NaN/Inf pixels from the fit (default: refuse the capture)");
+  cmd->add_flag("--keep-saturated", args->keep_saturated,
+                "fit pixels at the ADC ceiling or full well too (default: exclude them)");
   cmd->add_flag("--overwrite", args->overwrite, "replace OUT if it exists");
   cmd->callback([args, &global] { run(*args, global); });
 }
