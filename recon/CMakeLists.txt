@@ -1,7 +1,9 @@
 # Reconstruction: reads capture directories only (never twin/).
 add_library(hcsl_recon STATIC
   problem.cpp
+  pixel_mask.cpp
   least_squares.cpp
+  active_set.cpp
   nnls.cpp
   nonneg_l1.cpp
   exact_lp.cpp
@@ -9,8 +11,12 @@ add_library(hcsl_recon STATIC
   attenuation.cpp
   evaluate.cpp
   figures.cpp
+  operator.cpp
   output.cpp
+  volume_solvers.cpp
   reconstruct.cpp
+  reconstruct_report.cpp
+  solver.cpp
 )
 find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
 find_library(GLPK_LIBRARY glpk REQUIRED)
