@@ -44,6 +44,7 @@ find_package(OpenVDB 10 REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(optics)
+add_subdirectory(geometry)
 add_subdirectory(scene)
 add_subdirectory(twin)
 add_subdirectory(recon)

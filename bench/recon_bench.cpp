@@ -19,7 +19,7 @@
 #include "recon/solvers.hpp"
 #include "recon/tv.hpp"
 #include "scene/scene_file.hpp"
-#include "twin/stripe_basis.hpp"
+#include "twin/aligned_integrator.hpp"
 #include "twin/simulate.hpp"
 
 using namespace hcsl;
@@ -50,7 +50,7 @@ Problem make_problem(scene::Scene s) {
   s.camera.noise = false;
   s.simulation.attenuation = false;
   const auto& codes = s.projector.pattern_sets[0].codes;
-  twin::StripeBasis basis = twin::build_stripe_basis(s.volume, s.projector.stripes, {false});
+  twin::StripeBasis basis = twin::build_aligned_basis(s.volume, s.projector.stripes, {false});
   std::vector<std::vector<float>> frames;
   basis.render_patterns(codes, 1.0, frames);
   Problem p;

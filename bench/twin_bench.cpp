@@ -22,7 +22,7 @@
 
 #include "scene/scene_file.hpp"
 #include "twin/simulate.hpp"
-#include "twin/stripe_basis.hpp"
+#include "twin/aligned_integrator.hpp"
 
 namespace {
 
@@ -72,13 +72,13 @@ int main(int argc, char** argv) {
   hcsl::twin::AlignedOptions options{true};
   hcsl::twin::StripeBasis basis;
   double basis_s = median_seconds(repeats, [&] {
-    basis = hcsl::twin::build_stripe_basis(scene.volume, stripes, options);
+    basis = hcsl::twin::build_aligned_basis(scene.volume, stripes, options);
   });
   double basis_1_s;
   {
     tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
     basis_1_s = median_seconds(repeats, [&] {
-      basis = hcsl::twin::build_stripe_basis(scene.volume, stripes, options);
+      basis = hcsl::twin::build_aligned_basis(scene.volume, stripes, options);
     });
   }
   const auto& codes = scene.projector.pattern_sets[0].codes;

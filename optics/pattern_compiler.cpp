@@ -57,14 +57,23 @@ DmdFrame PatternCompiler::compile(const std::vector<std::uint8_t>& code) const {
   return frame;
 }
 
-std::vector<double> lit_stripe_photon_spectrum(const ProjectorModel& model, const SpectralSelection& band) {
+std::vector<std::vector<double>> lit_stripe_photon_spectra(const ProjectorModel& model, const SpectralSelection& band) {
   PatternCompiler compiler(model, band, band.binary() ? 1 : 8);
   StripeRadiance L = model.project(compiler.compile(std::vector<std::uint8_t>(static_cast<std::size_t>(model.stripes()), 1)));
   std::vector<double> photons = to_photons_per_s_nm(L.grid, L.w_per_nm);
-  std::vector<double> mean(static_cast<std::size_t>(L.grid.count), 0.0);
-  for (int s = 0; s < L.stripes; ++s)
-    for (int k = 0; k < L.grid.count; ++k)
-      mean[static_cast<std::size_t>(k)] += photons[static_cast<std::size_t>(s) * L.grid.count + k] / L.stripes;
+  const auto count = static_cast<std::size_t>(L.grid.count);
+  std::vector<std::vector<double>> out(static_cast<std::size_t>(L.stripes));
+  for (std::size_t s = 0; s < out.size(); ++s)
+    out[s].assign(photons.begin() + static_cast<std::ptrdiff_t>(s * count),
+                  photons.begin() + static_cast<std::ptrdiff_t>((s + 1) * count));
+  return out;
+}
+
+std::vector<double> lit_stripe_photon_spectrum(const ProjectorModel& model, const SpectralSelection& band) {
+  const auto per_stripe = lit_stripe_photon_spectra(model, band);
+  std::vector<double> mean(static_cast<std::size_t>(model.grid().count), 0.0);
+  for (const auto& stripe : per_stripe)
+    for (std::size_t k = 0; k < mean.size(); ++k) mean[k] += stripe[k] / static_cast<double>(per_stripe.size());
   return mean;
 }
 

@@ -23,6 +23,11 @@ struct PatternSetSpec {
   // Per material (scene order): the set's effective scattering factor, the material's
   // scattering spectrum weighted by the set's photon spectrum. Empty = every material grey.
   std::vector<double> material_scattering_factors;
+  // Per stripe, from the full model's L(s, lambda): the lit stripe's irradiance relative to
+  // the set's mean (stripe_irradiance_photons_per_s_mm2), and per material (scene order) the
+  // stripe's own scattering factor. Empty = every stripe gets the set's mean and factors.
+  std::vector<double> stripe_irradiance_relative;
+  std::vector<std::vector<double>> stripe_material_factors;
 };
 
 struct WhiteProjector {

@@ -15,5 +15,5 @@ add_library(hcsl_recon STATIC
 find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
 find_library(GLPK_LIBRARY glpk REQUIRED)
 target_include_directories(hcsl_recon PRIVATE ${GLPK_INCLUDE_DIR})
-target_link_libraries(hcsl_recon PUBLIC hcsl_core hcsl_optics hcsl_scene Eigen3::Eigen TBB::tbb
+target_link_libraries(hcsl_recon PUBLIC hcsl_core hcsl_optics hcsl_geometry hcsl_scene Eigen3::Eigen TBB::tbb
   PRIVATE ${GLPK_LIBRARY} hcsl_warnings)

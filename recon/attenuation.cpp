@@ -5,11 +5,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include "scene/voxel_transmittance.hpp"
+#include "geometry/voxel_transmittance.hpp"
 
 namespace hcsl::recon {
 
-using scene::decay_average;
+using geometry::decay_average;
 
 Matrix attenuation_factors(const Matrix& x, int nx, int ny, int nz, double ratio) {
   Matrix t(nx, static_cast<Eigen::Index>(ny) * nz);

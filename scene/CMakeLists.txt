@@ -4,8 +4,10 @@ add_library(hcsl_scene STATIC
   shapes.cpp
   vdb_io.cpp
   scene_file.cpp
+  simulation_options.cpp
+  rig_file.cpp
 )
-target_link_libraries(hcsl_scene PUBLIC hcsl_core hcsl_optics PRIVATE OpenVDB::openvdb TBB::tbb hcsl_warnings)
+target_link_libraries(hcsl_scene PUBLIC hcsl_core hcsl_optics hcsl_geometry PRIVATE OpenVDB::openvdb TBB::tbb hcsl_warnings)
 
 # Synthetic infrared vehicles (meshes, thermal emission, Embree rendering, dataset writer).
 add_subdirectory(vehicles)

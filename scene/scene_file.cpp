@@ -1,6 +1,8 @@
 #include "scene/scene_file.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <optional>
 #include <tuple>
 
 #include "optics/pattern_compiler.hpp"
@@ -10,6 +12,7 @@
 #include "core/config.hpp"
 #include "core/errors.hpp"
 #include "core/hash.hpp"
+#include "scene/rig_file.hpp"
 #include "scene/shapes.hpp"
 #include "scene/vdb_io.hpp"
 
@@ -18,15 +21,20 @@ namespace hcsl::scene {
 namespace fs = std::filesystem;
 
 double estimate_simulation_bytes(const std::array<int, 3>& voxels, int materials, int stripes,
-                                 int binning, int patterns) {
+                                 std::array<int, 2> superpixel_size, int binning, int patterns,
+                                 Integrator integrator) {
   double v = static_cast<double>(voxels[0]) * voxels[1] * voxels[2];
-  double superpixels = static_cast<double>(voxels[1]) * voxels[2];
+  double superpixels = static_cast<double>(superpixel_size[0]) * superpixel_size[1];
   double pixels = superpixels * binning * binning;
   // Density grids (float) + the sparse per-stripe basis at its worst (dense rows: index +
   // weight, 12 B, held twice while it is laid out) + all frames at once (float superpixels while
   // combining, then the camera's pixels) + one noisy frame per thread in flight.
-  double basis = superpixels * std::min<double>(stripes, voxels[0]) * 12.0 * 2.0;
-  return v * 4.0 * materials + basis + superpixels * 4.0 * patterns + pixels * 4.0 * patterns +
+  // The ray-marcher adds scattering, extinction and light-transmittance floats per voxel; a
+  // pixel's rays may meet every stripe.
+  const double per_voxel = integrator == Integrator::ray_march ? 12.0 : 0.0;
+  const double entries = integrator == Integrator::ray_march ? stripes : std::min<double>(stripes, voxels[0]);
+  double basis = superpixels * entries * 12.0 * 2.0;
+  return v * (4.0 * materials + per_voxel) + basis + superpixels * 4.0 * patterns + pixels * 4.0 * patterns +
          pixels * 4.0 * 16.0;
 }
 
@@ -36,8 +44,9 @@ namespace {
 // behind the white projector: each set's "band" is compiled to DMD frames and projected; the
 // set's stripe irradiance comes from the physics instead of stripe_irradiance_photons_per_s_mm2,
 // and materials with a scattering spectrum get the set's effective scattering factor.
-void apply_projector_design(const ConfigNode& node, const fs::path& base, Scene& scene,
-                            const std::vector<ConfigNode>& material_nodes) {
+// Returns the design's Dove prism angle (nothing without a design or with the prism disabled).
+std::optional<double> apply_projector_design(const ConfigNode& node, const fs::path& base, Scene& scene,
+                                             const std::vector<ConfigNode>& material_nodes) {
   auto sets = node.child("pattern_sets").elements();
   if (!node.has("design")) {
     for (const auto& s : sets)
@@ -49,16 +58,9 @@ void apply_projector_design(const ConfigNode& node, const fs::path& base, Scene&
         material_nodes[i].fail_key(material_nodes[i].has("scattering_spectrum") ? "scattering_spectrum"
                                                                                  : "scattering_spectrum_csv",
                                    "a spectral material needs the full projector model: set projector.design");
-    return;
+    return std::nullopt;
   }
   optics::ProjectorDesign design = optics::load_projector_file(base / node.string("design"));
-  // The Dove prism turns the stripes by twice its angle; the aligned integrator needs them
-  // across the volume's x axis in the canonical order: T(theta)[0][0] = cos(2 theta) = 1
-  // (90 deg would keep the direction but reverse the stripe order).
-  if (design.dove_prism.enabled && optics::dove_image_transform(design.dove_prism.rotation_deg)[0][0] < 1.0 - 1e-12)
-    node.fail_key("design", design.label() + ": dove_prism.rotation_deg = " +
-                                std::to_string(design.dove_prism.rotation_deg) +
-                                " turns the stripes; the aligned integrator needs them across x (rotation 0 or 180)");
   optics::ProjectorModel model(design, scene.projector.stripes);
   const optics::WavelengthGrid& grid = model.grid();
   bool spectral = false;
@@ -66,23 +68,40 @@ void apply_projector_design(const ConfigNode& node, const fs::path& base, Scene&
   for (std::size_t i = 0; i < sets.size(); ++i) {
     optics::SpectralSelection band = optics::parse_spectral_selection(sets[i], "band", base.string());
     auto& set = scene.projector.pattern_sets[i];
-    std::vector<double> photons = optics::lit_stripe_photon_spectrum(model, band);
+    // Per stripe: the lit stripe's photon spectrum L(s, lambda) (crosstalk and band edges
+    // included), its irradiance relative to the set's mean, and each material's factor.
+    const std::vector<std::vector<double>> per_stripe = optics::lit_stripe_photon_spectra(model, band);
+    std::vector<double> photons(static_cast<std::size_t>(grid.count), 0.0);
+    for (const auto& stripe : per_stripe)
+      for (int k = 0; k < grid.count; ++k)
+        photons[static_cast<std::size_t>(k)] += stripe[static_cast<std::size_t>(k)] / static_cast<double>(per_stripe.size());
     set.stripe_irradiance_photons_per_s_mm2 = optics::stripe_photon_irradiance_per_s_mm2(model, photons);
     std::tie(set.band_min_nm, set.band_max_nm) = band.envelope_nm();
+    const double mean = optics::integrate(grid, photons);
+    set.stripe_irradiance_relative.clear();
+    for (const auto& stripe : per_stripe)
+      set.stripe_irradiance_relative.push_back(mean > 0.0 ? optics::integrate(grid, stripe) / mean : 0.0);
     if (!spectral) continue;
-    const double total = optics::integrate(grid, photons);
-    for (const auto& m : scene.volume.materials) {
-      const auto& f = m.material.scattering_spectrum;
-      if (f.empty() || !(total > 0.0)) {
-        set.material_scattering_factors.push_back(1.0);
-        continue;
-      }
-      std::vector<double> weighted(photons.size());
+    // A material's factor: its scattering spectrum weighted by the photon spectrum.
+    auto factor = [&](const optics::SampledSpectrum& f, const std::vector<double>& spectrum) {
+      const double total = optics::integrate(grid, spectrum);
+      if (f.empty() || !(total > 0.0)) return 1.0;
+      std::vector<double> weighted(spectrum.size());
       for (int k = 0; k < grid.count; ++k)
-        weighted[static_cast<std::size_t>(k)] = photons[static_cast<std::size_t>(k)] * std::clamp(f.at(grid.at(k)), 0.0, 1.0);
-      set.material_scattering_factors.push_back(optics::integrate(grid, weighted) / total);
+        weighted[static_cast<std::size_t>(k)] =
+            spectrum[static_cast<std::size_t>(k)] * std::clamp(f.at(grid.at(k)), 0.0, 1.0);
+      return optics::integrate(grid, weighted) / total;
+    };
+    set.stripe_material_factors.clear();
+    for (const auto& m : scene.volume.materials) {
+      set.material_scattering_factors.push_back(factor(m.material.scattering_spectrum, photons));
+      std::vector<double> f;
+      for (const auto& stripe : per_stripe) f.push_back(factor(m.material.scattering_spectrum, stripe));
+      set.stripe_material_factors.push_back(std::move(f));
     }
   }
+  if (!design.dove_prism.enabled) return std::nullopt;
+  return design.dove_prism.rotation_deg;
 }
 
 MaterialGrid load_material(const ConfigNode& node, const Volume& volume, const fs::path& base,
@@ -164,7 +183,11 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
 
   auto sim = root.optional_child("simulation");
   if (sim) {
-    scene.simulation.integrator = sim->choice("integrator", {"aligned"}, "aligned");
+    scene.simulation.integrator =
+        integrator_from_string(sim->choice("integrator", {"aligned", "ray-march"}, "aligned"));
+    scene.simulation.subpixel_samples = static_cast<int>(sim->integer_in("subpixel_samples", 1, 64, 1));
+    scene.simulation.light_transmittance = light_transmittance_from_string(
+        sim->choice("light_transmittance", {"cached-grid", "shadow-ray"}, "cached-grid"));
     scene.simulation.attenuation = sim->boolean("attenuation", true);
     scene.simulation.seed = static_cast<std::uint64_t>(sim->integer_in("seed", 0, INT64_MAX, 1));
     scene.simulation.dark_frames = static_cast<int>(sim->integer_in("dark_frames", 0, 1000, 1));
@@ -191,11 +214,17 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
                                     : optics::CameraModel{};
   if (overrides.noise) scene.camera.noise = *overrides.noise;
 
-  // Refuse up front what cannot fit, before allocating anything.
+  // The rig's geometry, less the Dove angle of a projector design (set below). Then refuse up
+  // front what cannot fit, before allocating anything.
+  const RigInput rig_input{scene.volume.voxels, scene.volume.voxel_size_mm, scene.projector.stripes,
+                           &scene.camera, root.child("projector").has("design")};
+  scene.rig = parse_rig(root, rig_input);
   int patterns = 0;
   for (const auto& set : scene.projector.pattern_sets) patterns += static_cast<int>(set.codes.size());
-  double need = estimate_simulation_bytes(scene.volume.voxels, static_cast<int>(materials.size()),
-                                          scene.projector.stripes, scene.camera.binning, patterns);
+  double need = estimate_simulation_bytes(
+      scene.volume.voxels, static_cast<int>(materials.size()), scene.projector.stripes,
+      {scene.rig.camera.superpixel_columns(), scene.rig.camera.superpixel_rows()}, scene.camera.binning,
+      patterns, scene.simulation.integrator);
   double have = static_cast<double>(available_memory_bytes());
   if (have > 0 && need > have)
     vol.fail_key("voxels", "a " + std::to_string(voxels[0]) + " x " + std::to_string(voxels[1]) +
@@ -210,7 +239,21 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
       if (scene.volume.materials[a].material.name == scene.volume.materials.back().material.name)
         m.fail_key("name", "duplicate material name");
   }
-  apply_projector_design(root.child("projector"), base, scene, materials);
+  if (auto dove = apply_projector_design(root.child("projector"), base, scene, materials))
+    scene.rig.projector.dove_angle_deg = *dove;
+  scene.aligned_layout = geometry::is_aligned_layout(scene.rig);
+  if (scene.simulation.integrator == Integrator::aligned && !scene.aligned_layout) {
+    const std::string why =
+        std::cos(2.0 * scene.rig.projector.dove_angle_deg * M_PI / 180.0) < 1.0 - 1e-12
+            ? "a Dove prism angle (projector.design's dove_prism.rotation_deg or dove_angle_deg) of " +
+                  std::to_string(scene.rig.projector.dove_angle_deg) + " deg turns or reverses the stripes"
+            : "the scene places the volume, camera or projector off the aligned layout";
+    if (sim)
+      sim->fail_key("integrator", "the aligned integrator needs the aligned layout, and " + why +
+                                      ": use \"ray-march\"");
+    root.fail("the aligned integrator (the default) needs the aligned layout, and " + why +
+              ": set simulation.integrator to \"ray-march\"");
+  }
   root.reject_unknown_keys();
   return scene;
 }

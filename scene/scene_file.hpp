@@ -10,18 +10,14 @@
 
 #include "optics/camera.hpp"
 #include "optics/white_projector.hpp"
+#include "geometry/rig.hpp"
+#include "scene/simulation_options.hpp"
 #include "scene/volume.hpp"
 
 namespace hcsl::scene {
 
 inline constexpr int kSceneFormatVersion = 1;
 
-struct SimulationOptions {
-  std::string integrator = "aligned";
-  bool attenuation = true;  // false: dilute approximation (thesis eq. 8)
-  std::uint64_t seed = 1;
-  int dark_frames = 1;  // dark frames written when the camera is noisy
-};
 
 struct Scene {
   std::string name;
@@ -31,6 +27,10 @@ struct Scene {
   Volume volume;
   optics::WhiteProjector projector;
   optics::CameraModel camera;
+  // Where the volume, camera and projector are (the aligned layout unless the scene says
+  // otherwise); aligned_layout tells whether the rig is the aligned one (capture format v1).
+  geometry::Rig rig;
+  bool aligned_layout = true;
   SimulationOptions simulation;
 };
 
@@ -46,9 +46,11 @@ struct SceneOverrides {
 // exceeds what the machine has available.
 Scene load_scene(const std::filesystem::path& path, const SceneOverrides& overrides = {});
 
-// Bytes the aligned simulation of this size needs at its peak (grids, the per-stripe basis at
-// its densest, all frames), used for the up-front refusal.
+// Bytes a simulation of this size needs at its peak (grids, the ray-marcher's coefficient and
+// light grids, the per-stripe basis at its densest, all frames), used for the up-front refusal.
+// `superpixels` = camera superpixel columns x rows.
 double estimate_simulation_bytes(const std::array<int, 3>& voxels, int materials, int stripes,
-                                 int binning, int patterns);
+                                 std::array<int, 2> superpixels, int binning, int patterns,
+                                 Integrator integrator);
 
 }  // namespace hcsl::scene

@@ -21,7 +21,7 @@ hcsl_add_test_exe(test_scene
   SOURCES scene/test_bitmap_font.cpp scene/test_shapes.cpp scene/test_scene_file.cpp
   LIBS hcsl_scene)
 hcsl_add_test_exe(test_twin
-  SOURCES twin/test_aligned.cpp twin/test_full_projector.cpp
+  SOURCES twin/test_aligned.cpp twin/test_full_projector.cpp twin/test_ray_march.cpp
   LIBS hcsl_twin TBB::tbb)
 
 # The command line, end to end: bad input gives one clear error and leaves nothing behind.
@@ -41,3 +41,6 @@ add_test(NAME cli.reconstruct
 # Compressive classification (nn/) and the synthetic vehicle data (scene/vehicles/).
 include(${CMAKE_CURRENT_SOURCE_DIR}/nn/tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/scene/vehicles/tests.cmake)
+hcsl_add_test_exe(test_geometry
+  SOURCES geometry/test_geometry.cpp
+  LIBS hcsl_geometry hcsl_optics)

@@ -12,17 +12,20 @@
 #include "core/progress.hpp"
 #include "core/version.hpp"
 #include "scene/vdb_io.hpp"
+#include "twin/aligned_integrator.hpp"
+#include "twin/ray_march.hpp"
 
 namespace hcsl::twin {
 
 namespace fs = std::filesystem;
 
 namespace {
+// A pixel records radiance times its etendue G (geometry/camera.hpp); single scattering with an
+// isotropic phase function gives radiance E tau_s / (4 pi) per unit scattering depth tau_s.
+// (The aligned rig's orthographic camera has G = (h / b)^2 Omega.)
 double dn_per_depth(const scene::Scene& scene, double exposure_s, double irradiance_photons_per_s_mm2) {
   const auto& cam = scene.camera;
-  double pixel_mm = scene.volume.voxel_size_mm / cam.binning;
-  double photons = irradiance_photons_per_s_mm2 / (4.0 * M_PI) * cam.collection_solid_angle_sr *
-                   pixel_mm * pixel_mm * exposure_s;
+  double photons = irradiance_photons_per_s_mm2 / (4.0 * M_PI) * scene.rig.camera.etendue_mm2_sr() * exposure_s;
   return cam.gain_dn_per_electron * cam.quantum_efficiency * photons;
 }
 }  // namespace
@@ -62,16 +65,6 @@ std::vector<Image> to_frames(std::vector<std::vector<float>>& superpixels, int w
 }
 
 }  // namespace
-
-std::vector<Image> mean_electrons_images(const scene::Scene& scene, const StripeBasis& basis,
-                                         const optics::StripeCodes& codes, double exposure_s,
-                                         bool in_dn) {
-  double electrons_per_depth = dn_per_unit_scattering_depth(scene, exposure_s) /
-                               (in_dn ? 1.0 : scene.camera.gain_dn_per_electron);
-  std::vector<std::vector<float>> superpixels;
-  basis.render_patterns(codes, electrons_per_depth, superpixels);
-  return to_frames(superpixels, basis.width, basis.height, scene.camera.binning);
-}
 
 namespace {
 
@@ -126,7 +119,7 @@ Capture capture_header(const scene::Scene& scene) {
   prov.scene_file = scene.file.string();
   prov.scene_fnv1a64 = scene.file_fnv1a64;
   prov.seed = scene.simulation.seed;
-  prov.integrator = scene.simulation.integrator;
+  prov.integrator = scene::to_string(scene.simulation.integrator);
   prov.attenuation = scene.simulation.attenuation;
   c.provenance = prov;
   return c;
@@ -150,45 +143,61 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
       exposure.push_back(set.exposure_s);
     }
   auto start = std::chrono::steady_clock::now();
-  // The pattern-independent part once, then all patterns in one pass over the basis. Sets that
-  // see spectral materials differently (their bands) get a basis each.
-  std::vector<std::vector<float>> superpixels;
-  std::vector<std::vector<double>> factors;  // distinct per-material factor vectors
-  std::vector<std::size_t> set_basis;        // per set, its index in factors
-  for (const auto& spec : scene.projector.pattern_sets) {
-    auto it = std::find(factors.begin(), factors.end(), spec.material_scattering_factors);
-    set_basis.push_back(static_cast<std::size_t>(it - factors.begin()));
-    if (it == factors.end()) factors.push_back(spec.material_scattering_factors);
+  // The pattern-independent part once per basis, then every pattern in one pass over it. A
+  // grey scene has one basis (all materials); with spectral materials each material gets its
+  // own, and a pattern weights each stripe by its code, its relative irradiance and the
+  // material's factor for that stripe and band (linearity of single scattering in sigma_s).
+  const auto& materials = scene.volume.materials;
+  bool spectral = false;
+  for (const auto& m : materials) spectral = spectral || !m.material.scattering_spectrum.empty();
+  std::vector<std::vector<double>> basis_scales;  // per basis: the scattering scale per material
+  if (!spectral) basis_scales.emplace_back();
+  for (std::size_t m = 0; spectral && m < materials.size(); ++m) {
+    basis_scales.emplace_back(materials.size(), 0.0);
+    basis_scales.back()[m] = 1.0;
   }
-  for (std::size_t b = 0; b < factors.size(); ++b) {
-    AlignedOptions options{scene.simulation.attenuation, factors[b]};
+  std::vector<std::vector<float>> superpixels;
+  for (std::size_t b = 0; b < basis_scales.size(); ++b) {
     auto basis_start = std::chrono::steady_clock::now();
-    StripeBasis basis = build_stripe_basis(scene.volume, scene.projector.stripes, options);
+    StripeBasis basis;
+    if (scene.simulation.integrator == scene::Integrator::aligned) {
+      basis = build_aligned_basis(scene.volume, scene.projector.stripes,
+                                  AlignedOptions{scene.simulation.attenuation, basis_scales[b]});
+    } else {
+      RayMarchOptions options;
+      options.attenuation = scene.simulation.attenuation;
+      options.subpixel_samples = scene.simulation.subpixel_samples;
+      options.light = scene.simulation.light_transmittance;
+      options.scattering_scale = basis_scales[b];
+      RayMarchStats stats;
+      basis = build_ray_march_basis(scene.volume, scene.rig, options, &stats);
+      out.ray_march.camera_rays += stats.camera_rays;
+      out.ray_march.voxel_steps += stats.voxel_steps;
+      out.ray_march.shadow_rays += stats.shadow_rays;
+      out.ray_march.shadow_steps += stats.shadow_steps;
+    }
     out.basis_seconds += seconds_since(basis_start);
     out.basis_nonzeros = std::max(out.basis_nonzeros, basis.nonzeros());
-    if (factors.size() == 1) {
-      basis.render_patterns(codes, scale, superpixels);
-      break;
-    }
-    // Only this basis' sets: render their patterns and put them in capture order.
-    optics::StripeCodes sub_codes;
-    std::vector<double> sub_scale;
-    std::vector<std::size_t> where;
-    std::size_t f = 0;
-    for (std::size_t s = 0; s < scene.projector.pattern_sets.size(); ++s)
-      for (std::size_t m = 0; m < scene.projector.pattern_sets[s].codes.size(); ++m, ++f)
-        if (set_basis[s] == b) {
-          sub_codes.push_back(codes[f]);
-          sub_scale.push_back(scale[f]);
-          where.push_back(f);
+    out.width = basis.width;
+    out.height = basis.height;
+    std::vector<std::vector<float>> weights;
+    for (const auto& set : scene.projector.pattern_sets)
+      for (const auto& code : set.codes) {
+        std::vector<float> w(code.size());
+        for (std::size_t s = 0; s < code.size(); ++s) {
+          double f = code[s];
+          if (!set.stripe_irradiance_relative.empty()) f *= set.stripe_irradiance_relative[s];
+          if (spectral)
+            f *= !set.stripe_material_factors.empty() ? set.stripe_material_factors[b][s]
+                 : !set.material_scattering_factors.empty() ? set.material_scattering_factors[b]
+                                                            : 1.0;
+          w[s] = static_cast<float>(f);
         }
-    std::vector<std::vector<float>> sub;
-    basis.render_patterns(sub_codes, sub_scale, sub);
-    superpixels.resize(codes.size());
-    for (std::size_t i = 0; i < where.size(); ++i) superpixels[where[i]] = std::move(sub[i]);
+        weights.push_back(std::move(w));
+      }
+    basis.render_weighted(weights, scale, superpixels, b > 0);
   }
-  out.frames = to_frames(superpixels, scene.volume.voxels[1], scene.volume.voxels[2],
-                         scene.camera.binning);
+  out.frames = to_frames(superpixels, out.width, out.height, scene.camera.binning);
   out.integrator_seconds = seconds_since(start);
   out.patterns_seconds = out.integrator_seconds - out.basis_seconds;
 
@@ -206,7 +215,7 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
     std::uint64_t dark_id = 1000000000ull;
     for (auto& set : out.capture.pattern_sets)
       for (int d = 0; d < scene.simulation.dark_frames; ++d) {
-        Image zero(out.capture.geometry.frame_width_px, out.capture.geometry.frame_height_px);
+        Image zero(scene.rig.camera.width_px, scene.rig.camera.height_px);
         out.dark_frames.push_back(
             optics::expose(scene.camera, std::move(zero), set.exposure_s, scene.simulation.seed,
                            dark_id++));
@@ -236,6 +245,22 @@ Image truth_projection(const scene::Volume& volume) {
       mip.at(k, j) = static_cast<float>(sum);
     }
   return mip;
+}
+
+// The same for any rig: the ray-marched image with every stripe lit, no attenuation, in
+// scattering depth times the projector's relative irradiance, one value per superpixel.
+Image all_lit_projection(const scene::Scene& scene) {
+  RayMarchOptions options;
+  options.attenuation = false;
+  options.subpixel_samples = scene.simulation.subpixel_samples;
+  const StripeBasis basis = build_ray_march_basis(scene.volume, scene.rig, options);
+  Image image(basis.width, basis.height);
+  for (std::size_t p = 0; p < basis.pixels(); ++p) {
+    double sum = 0.0;
+    for (std::uint32_t e = basis.row_start[p]; e < basis.row_start[p + 1]; ++e) sum += basis.weight[e];
+    image.data[p] = static_cast<float>(sum);
+  }
+  return image;
 }
 
 // Side by side, with a 2-pixel gap, each frame scaled by the common maximum.
@@ -277,7 +302,7 @@ void write_simulated_capture(const scene::Scene& scene, const SimulatedFrames& s
   scene::write_vdb(dir / sim.capture.ground_truth->file, grids, scene.volume.voxel_size_mm);
   Image preview = montage(sim.frames, 4);
   write_png_normalized(dir / "preview.png", preview, 0.0f, std::max(max_value(preview), 1e-30f));
-  Image mip = truth_projection(scene.volume);
+  Image mip = scene.aligned_layout ? truth_projection(scene.volume) : all_lit_projection(scene);
   write_png_normalized(dir / "truth_projection.png", mip, 0.0f, std::max(max_value(mip), 1e-30f));
   write_capture_json(dir, sim.capture);
   staged.commit();

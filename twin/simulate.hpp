@@ -8,6 +8,7 @@
 #include "core/capture.hpp"
 #include "core/image.hpp"
 #include "scene/scene_file.hpp"
+#include "twin/ray_march.hpp"
 #include "twin/stripe_basis.hpp"
 
 namespace hcsl::twin {
@@ -22,6 +23,8 @@ struct SimulatedFrames {
   double patterns_seconds = 0.0;    // combination of the basis with every pattern
   std::size_t basis_nonzeros = 0;
   double camera_seconds = 0.0;      // noise model and dark frames
+  int width = 0, height = 0;        // superpixel columns and rows
+  RayMarchStats ray_march;          // ray-march integrator only
 };
 
 // Ideal DN per unit scattering depth for one pattern set: K eta E Omega A_px t / (4 pi).
@@ -33,13 +36,6 @@ double dn_per_unit_scattering_depth(const scene::Scene& scene, const optics::Pat
 // basis once, then every pattern of every set in one pass over it. Deterministic for a given
 // scene and seed whatever the thread count.
 SimulatedFrames simulate_frames(const scene::Scene& scene);
-
-// Renders the frames of a set of patterns from a basis, in mean photo-electrons per camera pixel
-// (each superpixel's value spread over its b x b pixels); with in_dn, times the gain K: the
-// ideal camera's DN.
-std::vector<Image> mean_electrons_images(const scene::Scene& scene, const StripeBasis& basis,
-                                         const optics::StripeCodes& codes, double exposure_s,
-                                         bool in_dn = false);
 
 // Writes the capture directory atomically: nothing is left at `out_dir` if anything fails.
 // Also writes preview.png (the first frames side by side) and truth_projection.png (the line

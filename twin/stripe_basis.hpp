@@ -1,21 +1,6 @@
-// The aligned integrator (Gu et al. 2008 geometry): orthographic projector and camera along
-// orthogonal volume axes. Light travels along +z from the z = 0 face, stripes are numbered along
-// x, the camera looks along +x from the x = 0 side; superpixel (row k, column j) sees the voxel
-// row (., j, k).
-//
-// Single scattering, thesis eq. 7, per superpixel averaged over its footprint:
-//   I(j,k) = (1/h) int_{kh}^{(k+1)h} dz int_0^{nx h} L(x) sigma_s(x,j,z) exp(-tau1 - tau2) dx
-// For piecewise-constant voxels both transmittances are exponentials inside a voxel, so the
-// integral is exact voxel by voxel: with a = sigma_t h and E(a) = (1 - exp(-a)) / a,
-//   w(i,j,k) = sigma_s h * T1(i,j,k) E(a) * T2(i,j,k) E(a),
-// T1 = exp(-sum_{k'<k} sigma_t h) (light entering the voxel), T2 = exp(-sum_{i'<i} sigma_t h)
-// (towards the camera). One E(a) is the exact path integral through the voxel along x, the other
-// the exact average of the light's decay over the footprint along z. Without attenuation
-// (eq. 8) w = sigma_s h. The phase function is isotropic and the scattering angle fixed
-// (pi/2), so p = 1/(4 pi) is a constant factor applied with the radiometry.
-//
-// The basis B(s, p) = sum_i f(s, i) w(i, p), f = fraction of voxel i covered by stripe s, holds
-// everything that does not depend on the pattern; a pattern's image is sum_s code_s B(s, p).
+// The per-stripe basis of a simulation: B(s, p), the scattering depth superpixel p sees per
+// unit irradiance of stripe s (weighted by the light's and the view's transmittance). Every
+// integrator produces one; a pattern's image is then sum_s code_s B(s, p).
 // B is stored sparse per superpixel (rows of thesis scenes hold a few non-zeros), so a pattern
 // costs O(non-zeros), not O(N x pixels).
 #pragma once
@@ -25,25 +10,14 @@
 #include <vector>
 
 #include "optics/stripe_codes.hpp"
-#include "scene/volume.hpp"
 
 namespace hcsl::twin {
-
-struct AlignedOptions {
-  AlignedOptions(bool attenuation_on = true, std::vector<double> scale = {})
-      : attenuation(attenuation_on), scattering_scale(std::move(scale)) {}
-  bool attenuation = true;
-  // Per material (volume order): the factor on its scattering coefficient for this basis (a
-  // pattern set's band seen by a spectral material); extinction is unchanged (the dye absorbs
-  // what it does not scatter). Empty = 1 for every material.
-  std::vector<double> scattering_scale;
-};
 
 class StripeBasis {
  public:
   int stripes = 0;
-  int width = 0;   // superpixel columns = ny
-  int height = 0;  // superpixel rows = nz
+  int width = 0;   // superpixel columns (aligned: ny)
+  int height = 0;  // superpixel rows (aligned: nz)
   // CSR over superpixels p = row * width + col.
   std::vector<std::uint32_t> row_start;  // size pixels + 1
   std::vector<std::uint32_t> stripe;
@@ -60,11 +34,11 @@ class StripeBasis {
   // The same with one scale per pattern (out[m] is multiplied by scale[m]).
   void render_patterns(const std::vector<std::vector<std::uint8_t>>& codes,
                        const std::vector<double>& scale, std::vector<std::vector<float>>& out) const;
+  // Any per-stripe weights: out[m][p] (+)= scale[m] * sum_s weights[m][s] B(s, p) (a code times
+  // each stripe's relative irradiance and material factor). With accumulate, out must already
+  // hold weights.size() images of pixels() values and the result is added to them.
+  void render_weighted(const std::vector<std::vector<float>>& weights, const std::vector<double>& scale,
+                       std::vector<std::vector<float>>& out, bool accumulate = false) const;
 };
-
-
-StripeBasis build_stripe_basis(const scene::Volume& volume, int stripes,
-                               const AlignedOptions& options);
-
 
 }  // namespace hcsl::twin

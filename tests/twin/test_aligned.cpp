@@ -8,11 +8,11 @@
 #include <random>
 
 #include "twin/simulate.hpp"
-#include "scene/voxel_transmittance.hpp"
-#include "twin/stripe_basis.hpp"
+#include "geometry/voxel_transmittance.hpp"
+#include "twin/aligned_integrator.hpp"
 
 using hcsl::twin::AlignedOptions;
-using hcsl::twin::build_stripe_basis;
+using hcsl::twin::build_aligned_basis;
 using hcsl::twin::StripeBasis;
 namespace scene = hcsl::scene;
 
@@ -92,7 +92,7 @@ TEST_CASE("aligned: homogeneous slab lit by one stripe equals the closed form") 
 
   for (int lit : {xa, 5, xb - 1}) {
     for (bool attenuation : {true, false}) {
-      StripeBasis basis = build_stripe_basis(v, n, AlignedOptions{attenuation});
+      StripeBasis basis = build_aligned_basis(v, n, AlignedOptions{attenuation});
       std::vector<double> image;
       basis.render(one_stripe(n, lit), image);
       for (int k = 0; k < n; ++k) {
@@ -119,7 +119,7 @@ TEST_CASE("aligned: a stripe twice as wide as a voxel integrates over both voxel
   const double h = 1.0, sigma_s = 0.5, sigma_t = 0.5;
   auto v = make_volume({n, 1, 4}, h, sigma_s, 0.0);
   for (auto& d : v.materials[0].density.values) d = 1.0f;
-  StripeBasis basis = build_stripe_basis(v, n / 2, AlignedOptions{true});
+  StripeBasis basis = build_aligned_basis(v, n / 2, AlignedOptions{true});
   std::vector<double> image;
   basis.render(one_stripe(n / 2, 1), image);  // stripe 1 covers x in [2h, 4h]
   for (int k = 0; k < 4; ++k) {
@@ -142,7 +142,7 @@ TEST_CASE("aligned: heterogeneous two-material volume agrees with brute-force eq
   std::vector<double> radiance(6);
   for (auto& r : radiance) r = u(rng);
   for (bool attenuation : {true, false}) {
-    StripeBasis basis = build_stripe_basis(v, 6, AlignedOptions{attenuation});
+    StripeBasis basis = build_aligned_basis(v, 6, AlignedOptions{attenuation});
     std::vector<double> image;
     basis.render(radiance, image);
     double worst = 0.0;
@@ -163,7 +163,7 @@ TEST_CASE("aligned: every stripe lit without attenuation conserves the line inte
   auto v = make_volume({10, 3, 4}, 0.7, 0.9, 0.1);
   for (auto& d : v.materials[0].density.values) d = static_cast<float>(u(rng));
   for (int stripes : {2, 3, 7, 10, 33, 512}) {
-    StripeBasis basis = build_stripe_basis(v, stripes, AlignedOptions{false});
+    StripeBasis basis = build_aligned_basis(v, stripes, AlignedOptions{false});
     std::vector<double> image;
     basis.render(std::vector<double>(stripes, 1.0), image);
     for (int k = 0; k < 4; ++k)
@@ -180,7 +180,7 @@ TEST_CASE("aligned: images are linear in the pattern and zero without density") 
   std::uniform_real_distribution<double> u(0.0, 1.0);
   auto v = make_volume({16, 4, 6}, 1.0, 0.3, 0.2);
   for (auto& d : v.materials[0].density.values) d = static_cast<float>(u(rng));
-  StripeBasis basis = build_stripe_basis(v, 16, AlignedOptions{true});
+  StripeBasis basis = build_aligned_basis(v, 16, AlignedOptions{true});
   std::vector<double> a(16, 0.0), b(16, 0.0), ab(16, 0.0);
   for (int s = 0; s < 16; ++s) (s % 3 == 0 ? a : b)[s] = 1.0, ab[s] = 1.0;
   std::vector<double> ia, ib, iab, i2a;
@@ -195,7 +195,7 @@ TEST_CASE("aligned: images are linear in the pattern and zero without density") 
     CHECK(relative_error(i2a[p], 2.5 * ia[p]) < 1e-12);
   }
   auto empty = make_volume({16, 4, 6}, 1.0, 0.3, 0.2);
-  StripeBasis zero = build_stripe_basis(empty, 16, AlignedOptions{true});
+  StripeBasis zero = build_aligned_basis(empty, 16, AlignedOptions{true});
   CHECK(zero.nonzeros() == 0);
   std::vector<double> iz;
   zero.render(ab, iz);
@@ -235,7 +235,7 @@ TEST_CASE("aligned: frames scale linearly with the stripe irradiance (ideal came
     for (std::size_t p = 0; p < a.frames[f].data.size(); ++p)
       CHECK(b.frames[f].data[p] == doctest::Approx(4.0 * a.frames[f].data[p]).epsilon(1e-6));
   // Ideal DN = dn_per_unit_scattering_depth * basis image, replicated over b x b pixels.
-  StripeBasis basis = build_stripe_basis(s.volume, 8, AlignedOptions{true});
+  StripeBasis basis = build_aligned_basis(s.volume, 8, AlignedOptions{true});
   std::vector<double> depth;
   const auto& code = s.projector.pattern_sets[0].codes[1];
   basis.render(std::vector<double>(code.begin(), code.end()), depth);
@@ -273,7 +273,7 @@ TEST_CASE("aligned: optical depths from 1e-6 to 1e3 give finite, non-negative im
     // Uniform medium: optical depth across the volume along x (and z) = total_depth.
     auto v = make_volume({n, 2, n}, h, total_depth / (n * h) * 0.5, total_depth / (n * h) * 0.5);
     for (auto& d : v.materials[0].density.values) d = 1.0f;
-    StripeBasis basis = build_stripe_basis(v, n, AlignedOptions{true});
+    StripeBasis basis = build_aligned_basis(v, n, AlignedOptions{true});
     std::vector<double> image;
     basis.render(std::vector<double>(n, 1.0), image);
     bool finite = true, non_negative = true;
@@ -285,7 +285,7 @@ TEST_CASE("aligned: optical depths from 1e-6 to 1e3 give finite, non-negative im
     CHECK(image[0] > 0.0);
     if (total_depth <= 1e-3) {
       // Dilute limit: attenuation changes the result by about the optical depth only.
-      StripeBasis dilute = build_stripe_basis(v, n, AlignedOptions{false});
+      StripeBasis dilute = build_aligned_basis(v, n, AlignedOptions{false});
       std::vector<double> id;
       dilute.render(std::vector<double>(n, 1.0), id);
       for (std::size_t p = 0; p < id.size(); ++p)
@@ -306,11 +306,11 @@ TEST_CASE("aligned: stripe counts from 2 to 512 and a single pattern") {
 }
 
 TEST_CASE("aligned: decay_average is stable at the extremes") {
-  CHECK(hcsl::scene::decay_average(0.0) == 1.0);
-  CHECK(hcsl::scene::decay_average(1e-12) == doctest::Approx(1.0));
-  CHECK(hcsl::scene::decay_average(1.0) == doctest::Approx(1.0 - std::exp(-1.0)));
-  CHECK(hcsl::scene::decay_average(1e6) == doctest::Approx(1e-6));
-  CHECK(hcsl::scene::decay_average(1e300) > 0.0);
+  CHECK(hcsl::geometry::decay_average(0.0) == 1.0);
+  CHECK(hcsl::geometry::decay_average(1e-12) == doctest::Approx(1.0));
+  CHECK(hcsl::geometry::decay_average(1.0) == doctest::Approx(1.0 - std::exp(-1.0)));
+  CHECK(hcsl::geometry::decay_average(1e6) == doctest::Approx(1e-6));
+  CHECK(hcsl::geometry::decay_average(1e300) > 0.0);
 }
 
 TEST_CASE("aligned: all-pattern rendering equals pattern-by-pattern rendering") {
@@ -322,7 +322,7 @@ TEST_CASE("aligned: all-pattern rendering equals pattern-by-pattern rendering") 
       d = u(rng) < 0.4 ? 0.0f : static_cast<float>(u(rng));
     auto codes = hcsl::optics::bernoulli_codes(7, stripes, 0.5, 3);
     std::vector<double> scale = {1, 2, 3, 4, 5, 6, 7};
-    StripeBasis basis = build_stripe_basis(v, stripes, AlignedOptions{true});
+    StripeBasis basis = build_aligned_basis(v, stripes, AlignedOptions{true});
     std::vector<std::vector<float>> all;
     basis.render_patterns(codes, scale, all);
     REQUIRE(all.size() == 7);

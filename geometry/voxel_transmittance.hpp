@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-namespace hcsl::scene {
+namespace hcsl::geometry {
 
 // Stable for a -> 0 (E -> 1, series below 1e-8) and finite for any a >= 0.
 inline double decay_average(double a) {
@@ -13,4 +13,4 @@ inline double decay_average(double a) {
   return -std::expm1(-a) / a;
 }
 
-}  // namespace hcsl::scene
+}  // namespace hcsl::geometry

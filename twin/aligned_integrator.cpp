@@ -1,8 +1,6 @@
-// The aligned integrator's inner loop (internal to twin/): walks the voxel rows of a block of y
-// columns plane by plane and hands each superpixel's per-stripe weights B(s, p) to a callback.
-// The physics (exact per-voxel weights for piecewise-constant voxels) is documented in
-// stripe_basis.hpp and docs/twin.md.
-#pragma once
+#include "twin/aligned_integrator.hpp"
+
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <bit>
@@ -11,12 +9,16 @@
 #include <utility>
 #include <vector>
 
-#include "scene/volume.hpp"
-#include "scene/voxel_transmittance.hpp"
-#include "twin/stripe_basis.hpp"
+#include "geometry/voxel_transmittance.hpp"
+
+#include "core/errors.hpp"
 
 namespace hcsl::twin {
 
+namespace {
+
+// Walks the voxel rows of a block of y columns plane by plane and hands each superpixel's
+// per-stripe weights B(s, p) to a callback.
 class AlignedRows {
  public:
   AlignedRows(const scene::Volume& volume, int stripes, const AlignedOptions& options);
@@ -96,7 +98,7 @@ void AlignedRows::walk(int block, Emit&& emit) const {
           // Neighbouring voxels mostly share a density: reuse exp() when a repeats (exact).
           if (a != last_a) {
             last_a = a;
-            last_e = scene::decay_average(a);
+            last_e = geometry::decay_average(a);
             last_q = std::exp(-a);
           }
           const double e = last_e;
@@ -133,6 +135,81 @@ void AlignedRows::walk(int block, Emit&& emit) const {
       }
       emit(j, k, ids.data(), weights.data(), ids.size());
     }
+}
+
+
+AlignedRows::AlignedRows(const scene::Volume& volume, int stripes, const AlignedOptions& options)
+    : m_nx(volume.voxels[0]),
+      m_ny(volume.voxels[1]),
+      m_nz(volume.voxels[2]),
+      m_stripes(stripes),
+      m_h(volume.voxel_size_mm),
+      m_attenuation(options.attenuation),
+      m_one_stripe_per_voxel(stripes == volume.voxels[0]) {
+  if (stripes < 1) throw ValueError("the projector needs at least one stripe");
+  m_coverage.resize(m_nx);
+  for (int i = 0; i < m_nx; ++i) m_coverage[i] = optics::stripe_coverage(i, m_nx, stripes);
+  if (!options.scattering_scale.empty() && options.scattering_scale.size() != volume.materials.size())
+    throw ValueError("scattering_scale needs one factor per material");
+  for (std::size_t i = 0; i < volume.materials.size(); ++i) {
+    const auto& m = volume.materials[i];
+    m_density.push_back(m.density.values.data());
+    m_scattering.push_back(m.material.scattering_per_mm *
+                           (options.scattering_scale.empty() ? 1.0 : options.scattering_scale[i]));
+    m_extinction.push_back(m.material.extinction_per_mm());
+  }
+}
+
+}  // namespace
+
+StripeBasis build_aligned_basis(const scene::Volume& volume, int stripes,
+                               const AlignedOptions& options) {
+  const AlignedRows rows(volume, stripes, options);
+  const int ny = rows.columns(), nz = rows.rows();
+  StripeBasis basis;
+  basis.stripes = stripes;
+  basis.width = ny;
+  basis.height = nz;
+  // Each block keeps its superpixels' entries per column (k-major); they are then laid out in
+  // superpixel order. Results do not depend on the thread count.
+  struct Column {
+    std::vector<std::uint32_t> count;  // entries per superpixel row k
+    std::vector<std::uint32_t> stripe;
+    std::vector<double> weight;
+  };
+  std::vector<Column> columns(ny);
+  for (auto& c : columns) c.count.assign(nz, 0);
+  tbb::parallel_for(0, rows.blocks(), [&](int block) {
+    rows.walk(block, [&](int j, int k, const std::uint32_t* ids, const double* w, std::size_t n) {
+      Column& column = columns[j];
+      column.stripe.insert(column.stripe.end(), ids, ids + n);
+      column.weight.insert(column.weight.end(), w, w + n);
+      column.count[k] = static_cast<std::uint32_t>(n);
+    });
+  });
+
+  basis.row_start.resize(basis.pixels() + 1);
+  std::size_t total = 0;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j) {
+      basis.row_start[static_cast<std::size_t>(k) * ny + j] = static_cast<std::uint32_t>(total);
+      total += columns[j].count[k];
+    }
+  if (total > UINT32_MAX) throw ValueError("stripe basis too large (more than 2^32 entries)");
+  basis.row_start[basis.pixels()] = static_cast<std::uint32_t>(total);
+  basis.stripe.resize(total);
+  basis.weight.resize(total);
+  tbb::parallel_for(0, ny, [&](int j) {
+    std::size_t from = 0;
+    for (int k = 0; k < nz; ++k) {
+      std::size_t to = basis.row_start[static_cast<std::size_t>(k) * ny + j];
+      for (std::uint32_t e = 0; e < columns[j].count[k]; ++e, ++from) {
+        basis.stripe[to + e] = columns[j].stripe[from];
+        basis.weight[to + e] = columns[j].weight[from];
+      }
+    }
+  });
+  return basis;
 }
 
 }  // namespace hcsl::twin

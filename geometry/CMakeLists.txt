@@ -1,0 +1,10 @@
+# Geometry shared by the twin and the reconstruction: poses, rays, boxes, cameras, projectors,
+# voxel traversal.
+add_library(hcsl_geometry STATIC
+  pose.cpp
+  camera.cpp
+  projector.cpp
+  voxel_grid.cpp
+  rig.cpp
+)
+target_link_libraries(hcsl_geometry PUBLIC hcsl_core glm::glm PRIVATE OpenVDB::openvdb hcsl_warnings)

@@ -1,0 +1,282 @@
+#include "twin/ray_march.hpp"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+#include "core/errors.hpp"
+#include "geometry/voxel_transmittance.hpp"
+
+namespace hcsl::twin {
+
+using geometry::Ray;
+using geometry::Vec3;
+
+namespace {
+
+// Per-voxel coefficients (1/mm), x fastest, and the occupancy of 8^3 blocks.
+struct Medium {
+  std::array<int, 3> n{0, 0, 0};
+  std::vector<float> scattering, extinction;
+  geometry::BlockMask mask;
+  std::size_t index(int i, int j, int k) const {
+    return static_cast<std::size_t>(i) +
+           static_cast<std::size_t>(n[0]) * (static_cast<std::size_t>(j) + static_cast<std::size_t>(n[1]) * k);
+  }
+};
+
+Medium make_medium(const scene::Volume& volume, const RayMarchOptions& options) {
+  if (!options.scattering_scale.empty() && options.scattering_scale.size() != volume.materials.size())
+    throw ValueError("scattering_scale needs one factor per material");
+  Medium m;
+  m.n = volume.voxels;
+  const std::size_t count = volume.voxel_count();
+  m.scattering.assign(count, 0.0f);
+  m.extinction.assign(count, 0.0f);
+  for (std::size_t g = 0; g < volume.materials.size(); ++g) {
+    const auto& mat = volume.materials[g];
+    const double s = mat.material.scattering_per_mm *
+                     (options.scattering_scale.empty() ? 1.0 : options.scattering_scale[g]);
+    const double t = mat.material.extinction_per_mm();
+    const float* rho = mat.density.values.data();
+    for (std::size_t v = 0; v < count; ++v) {
+      m.scattering[v] += static_cast<float>(rho[v] * s);
+      m.extinction[v] += static_cast<float>(rho[v] * t);
+    }
+  }
+  m.mask = geometry::BlockMask(m.n, [&](int i, int j, int k) {
+    const std::size_t v = m.index(i, j, k);
+    return m.scattering[v] != 0.0f || m.extinction[v] != 0.0f;
+  });
+  return m;
+}
+
+// Optical depth along a ray from t_min to t_max (empty blocks skipped).
+double optical_depth(const Medium& medium, const geometry::VolumePlacement& placement, const Ray& ray,
+                     double t_min, double t_max, std::vector<geometry::VoxelSegment>& buffer,
+                     std::uint64_t& steps) {
+  buffer.clear();
+  geometry::walk_voxels(placement, &medium.mask, ray, t_min, t_max, buffer);
+  steps += buffer.size();
+  double tau = 0.0;
+  for (const auto& s : buffer) tau += medium.extinction[medium.index(s.i, s.j, s.k)] * (s.t1 - s.t0);
+  return tau;
+}
+
+// The cached light transmittance: per scattering voxel, exp(-tau upstream) E(sigma_t chord).
+std::vector<float> light_transmittance_grid(const Medium& medium, const geometry::Rig& rig,
+                                            std::atomic<std::uint64_t>& rays,
+                                            std::atomic<std::uint64_t>& steps) {
+  std::vector<float> t1(medium.scattering.size(), 0.0f);
+  const double h = rig.volume.voxel_size_mm;
+  tbb::enumerable_thread_specific<std::vector<geometry::VoxelSegment>> buffers;
+  tbb::parallel_for(0, medium.n[2], [&](int k) {
+    auto& buffer = buffers.local();
+    std::uint64_t local_steps = 0, local_rays = 0;
+    for (int j = 0; j < medium.n[1]; ++j)
+      for (int i = 0; i < medium.n[0]; ++i) {
+        const std::size_t v = medium.index(i, j, k);
+        if (medium.scattering[v] == 0.0f) continue;
+        const Vec3 centre = rig.volume.to_world(Vec3(i + 0.5, j + 0.5, k + 0.5) * h);
+        double max_t = 0.0;
+        const Ray ray = rig.projector.towards_source(centre, &max_t);
+        buffer.clear();
+        geometry::walk_voxels(rig.volume, &medium.mask, ray, 0.0, max_t, buffer);
+        ++local_rays;
+        local_steps += buffer.size();
+        double tau = 0.0, chord = 0.0;
+        for (const auto& s : buffer) {
+          if (s.i == i && s.j == j && s.k == k) {
+            chord += s.t1 - s.t0;  // the half chord from the centre to the upstream face
+            continue;
+          }
+          tau += medium.extinction[medium.index(s.i, s.j, s.k)] * (s.t1 - s.t0);
+        }
+        // The full chord through the centre is twice the half chord (a box is symmetric
+        // about its centre).
+        t1[v] = static_cast<float>(std::exp(-tau) *
+                                   geometry::decay_average(medium.extinction[v] * 2.0 * chord));
+      }
+    rays += local_rays;
+    steps += local_steps;
+  });
+  return t1;
+}
+
+struct PixelEntries {
+  std::vector<std::uint32_t> stripe;
+  std::vector<double> weight;
+};
+
+}  // namespace
+
+void check_rig(const scene::Volume& volume, const geometry::Rig& rig) {
+  if (rig.volume.voxels != volume.voxels)
+    throw ValueError("the rig's volume has a different voxel count from the scene's");
+  rig.camera.validate();
+  rig.projector.validate();
+  const geometry::Box box = rig.volume.local_box_mm();
+  const auto corners = rig.volume.world_corners();
+  const geometry::RigidTransform camera_from_world = rig.camera.pose.inverse();
+  if (rig.camera.projection == geometry::CameraProjection::pinhole) {
+    if (box.contains(rig.volume.pose.inverse().point(rig.camera.pose.translation)))
+      throw ValueError("the camera (camera.pose.position_mm) is inside the volume: place it outside");
+  } else {
+    int behind = 0;
+    for (const Vec3& c : corners) behind += camera_from_world.point(c).z < 0.0;
+    if (behind == 8) throw ValueError("the camera sees none of the volume: it lies behind the camera");
+    if (behind > 0)
+      throw ValueError("the orthographic camera's plane (camera.pose.position_mm) cuts the volume: "
+                       "move the camera back along its viewing direction");
+  }
+  const auto& p = rig.projector;
+  if (p.model == geometry::StripeModel::divergent) {
+    if (box.contains(rig.volume.pose.inverse().point(p.pose.translation)))
+      throw ValueError("the divergent projector (its pose's position_mm) is inside the volume: place it outside");
+    const geometry::RigidTransform projector_from_world = p.pose.inverse();
+    for (const Vec3& c : corners)
+      if (!(projector_from_world.point(c).z > 0.0))
+        throw ValueError("part of the volume is behind the divergent projector: it must lie entirely in front");
+  }
+  // Some voxel must be lit: probe a 33^3 lattice of points spanning the volume.
+  const int n = 33;
+  bool lit = false;
+  for (int a = 0; a < n && !lit; ++a)
+    for (int b = 0; b < n && !lit; ++b)
+      for (int c = 0; c < n && !lit; ++c) {
+        const Vec3 f(a / (n - 1.0), b / (n - 1.0), c / (n - 1.0));
+        lit = p.stripe_coordinate(rig.volume.to_world(box.lo + f * (box.hi - box.lo))).has_value();
+      }
+  if (!lit) throw ValueError("the projector lights none of the volume: check its pose, stripe pitch and stripe count");
+}
+
+StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::Rig& rig,
+                                  const RayMarchOptions& options, RayMarchStats* stats) {
+  check_rig(volume, rig);
+  if (options.subpixel_samples < 1 || options.subpixel_samples > 64)
+    throw ValueError("subpixel_samples must be in [1, 64]");
+  const Medium medium = make_medium(volume, options);
+  const int width = rig.camera.superpixel_columns(), height = rig.camera.superpixel_rows();
+  const int stripes = rig.projector.stripes;
+  const int S = options.subpixel_samples;
+  const double b = rig.camera.binning;
+  const bool attenuation = options.attenuation;
+  const bool cached = options.light == scene::LightTransmittance::cached_grid;
+
+  std::atomic<std::uint64_t> shadow_rays{0}, shadow_steps{0}, voxel_steps{0}, hits{0};
+  std::vector<float> t1_grid;
+  if (attenuation && cached) t1_grid = light_transmittance_grid(medium, rig, shadow_rays, shadow_steps);
+
+  std::vector<PixelEntries> pixels(static_cast<std::size_t>(width) * height);
+  struct Scratch {
+    std::vector<geometry::VoxelSegment> segments, shadow;
+    std::vector<geometry::StripePiece> pieces;
+    std::vector<double> per_stripe;
+    std::vector<int> touched;
+  };
+  tbb::enumerable_thread_specific<Scratch> scratch;
+  tbb::parallel_for(0, height, [&](int row) {
+    Scratch& s = scratch.local();
+    s.per_stripe.resize(static_cast<std::size_t>(stripes), 0.0);
+    std::uint64_t local_steps = 0, local_shadow_steps = 0, local_shadow_rays = 0, local_hits = 0;
+    for (int col = 0; col < width; ++col) {
+      for (int sy = 0; sy < S; ++sy)
+        for (int sx = 0; sx < S; ++sx) {
+          const double u = b * (col + (sx + 0.5) / S), v = b * (row + (sy + 0.5) / S);
+          const Ray ray = rig.camera.ray(u, v);
+          s.segments.clear();
+          geometry::walk_voxels(rig.volume, &medium.mask, ray, 0.0, HUGE_VAL, s.segments);
+          if (sx == S / 2 && sy == S / 2 && rig.volume.local_box_mm().intersect(rig.volume.to_local(ray)))
+            ++local_hits;
+          local_steps += s.segments.size();
+          double t2 = 1.0;  // transmittance from the segment's entry back to the camera
+          for (const auto& seg : s.segments) {
+            const std::size_t vox = medium.index(seg.i, seg.j, seg.k);
+            const double sigma_s = medium.scattering[vox];
+            const double sigma_t = attenuation ? medium.extinction[vox] : 0.0;
+            const double length = seg.t1 - seg.t0;
+            if (sigma_s > 0.0 && t2 > 0.0) {
+              s.pieces.clear();
+              rig.projector.segment_coverage(ray.at(seg.t0), ray.at(seg.t1), s.pieces);
+              for (const auto& piece : s.pieces) {
+                const double start = piece.t0 * length, l = (piece.t1 - piece.t0) * length;
+                const Vec3 mid = ray.at(seg.t0 + start + 0.5 * l);
+                double t1 = 1.0;
+                if (attenuation && cached) {
+                  t1 = t1_grid[vox];
+                } else if (attenuation) {
+                  double max_t = 0.0;
+                  const Ray shadow = rig.projector.towards_source(mid, &max_t);
+                  t1 = std::exp(-optical_depth(medium, rig.volume, shadow, 0.0, max_t, s.shadow,
+                                               local_shadow_steps));
+                  ++local_shadow_rays;
+                }
+                const double camera_side = sigma_t > 0.0 ? std::exp(-sigma_t * start) * l *
+                                                               geometry::decay_average(sigma_t * l)
+                                                         : l;
+                const double w = sigma_s * t2 * camera_side * t1 *
+                                 rig.projector.relative_irradiance(mid) / (S * S);
+                if (!(w > 0.0)) continue;
+                const auto st = static_cast<std::size_t>(piece.stripe);
+                if (s.per_stripe[st] == 0.0) s.touched.push_back(piece.stripe);
+                s.per_stripe[st] += w;
+              }
+            }
+            if (sigma_t > 0.0) {
+              t2 *= std::exp(-sigma_t * length);
+              if (t2 < 1e-300) break;  // no light comes back from beyond
+            }
+          }
+        }
+      PixelEntries& out = pixels[static_cast<std::size_t>(row) * width + col];
+      std::sort(s.touched.begin(), s.touched.end());
+      for (int st : s.touched) {
+        const double w = s.per_stripe[static_cast<std::size_t>(st)];
+        if (w > 0.0) {
+          out.stripe.push_back(static_cast<std::uint32_t>(st));
+          out.weight.push_back(w);
+        }
+        s.per_stripe[static_cast<std::size_t>(st)] = 0.0;
+      }
+      s.touched.clear();
+    }
+    voxel_steps += local_steps;
+    shadow_steps += local_shadow_steps;
+    shadow_rays += local_shadow_rays;
+    hits += local_hits;
+  });
+  if (hits.load() == 0)
+    throw ValueError("the camera sees none of the volume: check camera.pose and the volume's pose");
+
+  StripeBasis basis;
+  basis.stripes = stripes;
+  basis.width = width;
+  basis.height = height;
+  basis.row_start.resize(basis.pixels() + 1);
+  std::size_t total = 0;
+  for (std::size_t p = 0; p < pixels.size(); ++p) {
+    basis.row_start[p] = static_cast<std::uint32_t>(total);
+    total += pixels[p].stripe.size();
+    if (total > UINT32_MAX) throw ValueError("stripe basis too large (more than 2^32 entries)");
+  }
+  basis.row_start[pixels.size()] = static_cast<std::uint32_t>(total);
+  basis.stripe.reserve(total);
+  basis.weight.reserve(total);
+  for (auto& p : pixels) {
+    basis.stripe.insert(basis.stripe.end(), p.stripe.begin(), p.stripe.end());
+    basis.weight.insert(basis.weight.end(), p.weight.begin(), p.weight.end());
+    p = PixelEntries();
+  }
+  if (stats) {
+    stats->camera_rays = static_cast<std::uint64_t>(width) * height * S * S;
+    stats->voxel_steps = voxel_steps;
+    stats->shadow_rays = shadow_rays;
+    stats->shadow_steps = shadow_steps;
+  }
+  return basis;
+}
+
+}  // namespace hcsl::twin

@@ -1,0 +1,61 @@
+// The ray-march integrator: single scattering at any pose (a pinhole or orthographic camera, a
+// collimated or divergent projector with Dove-rotated stripes, a volume with any rigid pose).
+//
+// A superpixel p averages, over S x S rays r spread evenly over its footprint, the radiance
+//   I(p) = (1/S^2) sum_r int sigma_s(x) E_rel(x) L(s(x)) T1(x) T2(x) dt,   x = x_r(t),
+// in units of a stripe's nominal irradiance: E_rel is the projector's relative irradiance
+// (1 collimated, inverse square divergent), T2 the transmittance from x back to the camera, T1
+// the transmittance from the light source to x. For piecewise-constant voxels the walk is exact
+// voxel by voxel (OpenVDB's DDA, empty 8^3 blocks skipped): a segment of length l in a voxel
+// of extinction sigma_t is cut where the stripe coordinate crosses a stripe edge (in closed form,
+// geometry/projector.hpp), and a piece [t', t' + l'] of stripe s adds
+//   sigma_s T2(t_in) exp(-sigma_t (t' - t_in)) l' E(sigma_t l') T1 E_rel(mid)     (E(a) = (1-e^-a)/a)
+// to B(s, p): the camera-side decay is integrated exactly. T1 comes from one of
+//   cached-grid: per scattering voxel, once: exp(-tau) of everything upstream of the voxel
+//                (a shadow ray from its centre) times E(sigma_t c), c = the voxel's chord
+//                along the light through its centre: the voxel-average of the light's decay,
+//                exact for light along a volume axis (then this is the aligned integrator's
+//                T1 E(a)); an approximation otherwise (measured in docs/twin.md);
+//   shadow-ray:  a shadow ray from each piece's midpoint (exact at that point; O(l'^2) along
+//                the piece).
+// The phase function is isotropic (1/4pi, applied with the radiometry), as in the aligned
+// integrator; the camera's etendue sets the absolute scale (twin/simulate.cpp).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "geometry/rig.hpp"
+#include "scene/simulation_options.hpp"
+#include "scene/volume.hpp"
+#include "twin/stripe_basis.hpp"
+
+namespace hcsl::twin {
+
+struct RayMarchOptions {
+  bool attenuation = true;
+  int subpixel_samples = 1;  // S: S x S rays per superpixel
+  scene::LightTransmittance light = scene::LightTransmittance::cached_grid;
+  // Per material (volume order): factor on its scattering coefficient; empty = 1 each.
+  std::vector<double> scattering_scale;
+};
+
+struct RayMarchStats {
+  std::uint64_t camera_rays = 0;
+  std::uint64_t voxel_steps = 0;   // voxel segments visited by camera rays
+  std::uint64_t shadow_steps = 0;  // voxel segments visited by shadow rays
+  std::uint64_t shadow_rays = 0;
+};
+
+// Refuses rigs the integrator cannot simulate, naming what is wrong (ValueError): a camera
+// that sees no voxel, a projector that lights none, a camera or divergent projector inside the
+// volume, stripe counts that disagree.
+void check_rig(const scene::Volume& volume, const geometry::Rig& rig);
+
+// The basis over the camera's superpixels (width x height = superpixel columns x rows).
+// Deterministic for any thread count: every superpixel is computed on its own.
+StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::Rig& rig,
+                                  const RayMarchOptions& options, RayMarchStats* stats = nullptr);
+
+}  // namespace hcsl::twin
