@@ -44,3 +44,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/scene/vehicles/tests.cmake)
 hcsl_add_test_exe(test_geometry
   SOURCES geometry/test_geometry.cpp
   LIBS hcsl_geometry hcsl_optics)
+
+# Capture format version 2 (calibrated geometry, per-stripe spectra), and recon's refusal of it.
+target_sources(test_core PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_v2.cpp)
+target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_v2_recon.cpp)
