@@ -14,3 +14,7 @@ add_executable(optics_bench optics_bench.cpp)
 target_link_libraries(optics_bench PRIVATE hcsl_optics TBB::tbb hcsl_warnings)
 target_compile_definitions(optics_bench PRIVATE HCSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(optics_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(raymarch_bench raymarch_bench.cpp)
+target_link_libraries(raymarch_bench PRIVATE hcsl_twin hcsl_scene TBB::tbb hcsl_warnings)
+set_target_properties(raymarch_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -6,5 +6,6 @@ add_library(hcsl_geometry STATIC
   projector.cpp
   voxel_grid.cpp
   rig.cpp
+  capture_rig.cpp
 )
 target_link_libraries(hcsl_geometry PUBLIC hcsl_core glm::glm PRIVATE OpenVDB::openvdb hcsl_warnings)

@@ -185,7 +185,8 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
   if (sim) {
     scene.simulation.integrator =
         integrator_from_string(sim->choice("integrator", {"aligned", "ray-march"}, "aligned"));
-    scene.simulation.subpixel_samples = static_cast<int>(sim->integer_in("subpixel_samples", 1, 64, 1));
+    scene.simulation.subpixel_samples =
+        static_cast<int>(sim->integer_in("subpixel_samples", 1, 64, scene.simulation.subpixel_samples));
     scene.simulation.light_transmittance = light_transmittance_from_string(
         sim->choice("light_transmittance", {"cached-grid", "shadow-ray"}, "cached-grid"));
     scene.simulation.attenuation = sim->boolean("attenuation", true);

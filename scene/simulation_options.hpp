@@ -23,7 +23,9 @@ struct SimulationOptions {
   std::uint64_t seed = 1;
   int dark_frames = 1;  // dark frames written when the camera is noisy
   // Ray-march only.
-  int subpixel_samples = 1;  // S x S camera rays per superpixel
+  // S x S camera rays per superpixel. 2: the all-lit image of the perspective bench scene is
+  // within 0.7 % of S = 8 at 1.5x the cost of S = 1 (2.3 %); docs/ray-march.md.
+  int subpixel_samples = 2;
   LightTransmittance light_transmittance = LightTransmittance::cached_grid;
 };
 

@@ -11,6 +11,7 @@
 #include "core/errors.hpp"
 #include "core/progress.hpp"
 #include "core/version.hpp"
+#include "geometry/capture_rig.hpp"
 #include "scene/vdb_io.hpp"
 #include "twin/aligned_integrator.hpp"
 #include "twin/ray_march.hpp"
@@ -80,6 +81,11 @@ Capture capture_header(const scene::Scene& scene) {
   g.binning = scene.camera.binning;
   g.frame_width_px = scene.volume.voxels[1] * g.binning;
   g.frame_height_px = scene.volume.voxels[2] * g.binning;
+  // Version 2 (calibrated geometry) off the aligned layout, and whenever the projector model
+  // gives per-stripe spectra.
+  bool per_stripe = false;
+  for (const auto& spec : scene.projector.pattern_sets) per_stripe = per_stripe || !spec.stripe_irradiance_relative.empty();
+  if (!scene.aligned_layout || per_stripe) g = geometry::capture_geometry_from_rig(scene.rig);
   const auto& cam = scene.camera;
   c.camera.noise = cam.noise;
   c.camera.bits = cam.noise ? cam.bits : 32;
@@ -98,6 +104,8 @@ Capture capture_header(const scene::Scene& scene) {
     set.band_min_nm = spec.band_min_nm;
     set.band_max_nm = spec.band_max_nm;
     set.scattering_factors = spec.material_scattering_factors;
+    set.stripe_irradiance_relative = spec.stripe_irradiance_relative;
+    set.stripe_scattering_factors = spec.stripe_material_factors;
     set.dn_per_unit_scattering_depth = dn_per_unit_scattering_depth(scene, spec);
     for (std::size_t m = 0; m < spec.codes.size(); ++m) {
       char name[128];
