@@ -67,6 +67,7 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(optics)
+add_subdirectory(geometry)
 add_subdirectory(scene)
 add_subdirectory(vehicles)
 add_subdirectory(twin)

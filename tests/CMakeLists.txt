@@ -22,7 +22,7 @@ hcsl_add_test_exe(test_scene
   SOURCES scene/test_shapes.cpp scene/test_scene_file.cpp
   LIBS hcsl_scene)
 hcsl_add_test_exe(test_twin
-  SOURCES twin/test_aligned.cpp twin/test_full_projector.cpp
+  SOURCES twin/test_aligned.cpp twin/test_full_projector.cpp twin/test_ray_march.cpp
   LIBS hcsl_twin TBB::tbb)
 
 # The command line, end to end: bad input gives one clear error and leaves nothing behind.
@@ -57,6 +57,9 @@ add_test(NAME cli.usage
 target_sources(test_optics PRIVATE ${PROJECT_SOURCE_DIR}/tests/optics/test_pattern_file.cpp)
 target_link_libraries(test_optics PRIVATE fmt::fmt)
 set_tests_properties(cli.usage PROPERTIES TIMEOUT 900)
+hcsl_add_test_exe(test_geometry
+  SOURCES geometry/test_geometry.cpp
+  LIBS hcsl_geometry hcsl_optics)
 
 # Capture format version 2 (calibrated geometry, per-stripe spectra), and recon's refusal of it.
 target_sources(test_core PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_v2.cpp)
