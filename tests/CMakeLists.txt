@@ -22,7 +22,8 @@ hcsl_add_test_exe(test_scene
   LIBS hcsl_scene)
 hcsl_add_test_exe(test_twin
   SOURCES twin/test_aligned.cpp twin/test_full_projector.cpp twin/test_ray_march.cpp
-  LIBS hcsl_twin TBB::tbb)
+          twin/test_volume_render_check.cpp
+  LIBS hcsl_twin TBB::tbb OpenVDB::openvdb)
 
 # The command line, end to end: bad input gives one clear error and leaves nothing behind.
 add_test(NAME cli.errors
