@@ -170,7 +170,9 @@ std::string host_name() {
   return buffer;
 }
 
-std::string marker_text() { return "hcsl output directory\nhost: " + host_name() + "\n"; }
+std::string marker_text() {
+  return "hcsl output directory\nhost: " + host_name() + "\n";
+}
 
 bool has_marker(const fs::path& dir) {
   std::error_code ec;
@@ -210,10 +212,10 @@ void check_directory_target(const fs::path& path, bool overwrite) {
                   "is a symbolic link; hcsl neither follows nor replaces links with its outputs "
                   "(give the real path or another name)");
   if (!fs::is_directory(st))
-    throw IoError(name,
-                  std::string("is ") + (fs::is_regular_file(st) ? "a file" : "not a regular file") +
-                      ", not a directory hcsl wrote; hcsl replaces only its own output "
-                      "directories (remove it yourself or choose another name)");
+    throw IoError(name, std::string("is ") +
+                            (fs::is_regular_file(st) ? "a file" : "not a regular file") +
+                            ", not a directory hcsl wrote; hcsl replaces only its own output "
+                            "directories (remove it yourself or choose another name)");
   if (fs::is_empty(path, ec)) return;
   if (!overwrite)
     throw IoError(name,
@@ -326,8 +328,9 @@ void check_not_an_input(const fs::path& target, bool directory) {
   if (!fs::exists(fs::symlink_status(target, ec))) return;
   for (const fs::path& input : inputs) {
     if (fs::equivalent(input, target, ec))
-      throw IoError(target.string(), "is an input of this run; hcsl never replaces its own inputs "
-                                     "(choose another output)");
+      throw IoError(target.string(),
+                    "is an input of this run; hcsl never replaces its own inputs "
+                    "(choose another output)");
     if (!directory) continue;
     for (fs::path p = input.parent_path(); !p.empty(); p = p.parent_path()) {
       if (fs::equivalent(p, target, ec))
@@ -410,7 +413,8 @@ void write_atomically(const fs::path& path, const std::function<void(const fs::p
 void write_text_file(const fs::path& path, const std::string& text) {
   write_atomically(path, [&](const fs::path& tmp) {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw IoError(path.string(), std::string("cannot open for writing: ") + std::strerror(errno));
+    if (!out)
+      throw IoError(path.string(), std::string("cannot open for writing: ") + std::strerror(errno));
     errno = 0;
     out.write(text.data(), static_cast<std::streamsize>(text.size()));
     out.close();

@@ -5,13 +5,14 @@
 #include <openvdb/io/Stream.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <iterator>
 #include <fstream>
 #include <istream>
+#include <iterator>
 #include <mutex>
 #include <streambuf>
 
@@ -53,7 +54,7 @@ class MemoryBuffer : public std::streambuf {
  protected:
   pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode) override {
     const off_type size = egptr() - eback();
-    const off_type base = dir == std::ios_base::beg ? 0
+    const off_type base = dir == std::ios_base::beg   ? 0
                           : dir == std::ios_base::cur ? gptr() - eback()
                                                       : size;
     const off_type target = base + off;
@@ -119,8 +120,8 @@ class VdbLayoutCheck {
       const std::int64_t blocks = instance && block_pos == 0 ? end_pos : block_pos;
       if (grid_pos != static_cast<std::int64_t>(m_pos) || blocks < grid_pos || end_pos < blocks)
         fail(at, where + " has inconsistent offsets (grid " + std::to_string(grid_pos) +
-                     ", blocks " + std::to_string(block_pos) + ", end " +
-                     std::to_string(end_pos) + ")");
+                     ", blocks " + std::to_string(block_pos) + ", end " + std::to_string(end_pos) +
+                     ")");
       if (end_pos > size)
         fail(at, "truncated: " + where + " ends at byte " + std::to_string(end_pos) +
                      " but the file has " + std::to_string(size) + " bytes");
@@ -152,13 +153,12 @@ class VdbLayoutCheck {
   std::size_t m_checksum_at = std::string::npos;
 
  private:
-
   std::size_t limit() const { return std::min(m_limit, m_bytes.size()); }
   std::size_t remaining() const { return m_pos < limit() ? limit() - m_pos : 0; }
 
   [[noreturn]] void fail(std::size_t at, const std::string& what) const {
-    throw IoError(m_path.string(), "corrupt OpenVDB file at byte " + std::to_string(at) + ": " +
-                                       what);
+    throw IoError(m_path.string(),
+                  "corrupt OpenVDB file at byte " + std::to_string(at) + ": " + what);
   }
 
   void skip(std::size_t n, const std::string& what) {
@@ -197,8 +197,8 @@ class VdbLayoutCheck {
       const std::string type = string("a type in the " + what, kMaxNameBytes);
       const auto bytes = read_pod<std::uint32_t>("a value size in the " + what);
       if (bytes > kMaxMetadataBytes || bytes > remaining())
-        fail(m_pos - 4, "a value in the " + what + " claims " + std::to_string(bytes) +
-                            " bytes (" + std::to_string(remaining()) + " remain)");
+        fail(m_pos - 4, "a value in the " + what + " claims " + std::to_string(bytes) + " bytes (" +
+                            std::to_string(remaining()) + " remain)");
       if (what == "file metadata" && name == kChecksumKey && type == "string" && bytes == 16)
         m_checksum_at = m_pos;
       m_pos += bytes;
@@ -253,7 +253,8 @@ openvdb::GridPtrVecPtr read_all(const std::filesystem::path& path) {
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
   if (ec) throw IoError(path.string(), "cannot read its size: " + ec.message());
   if (size > kMaxVdbFileBytes)
-    throw IoError(path.string(), "is " + std::to_string(size) + " bytes; hcsl reads .vdb files of at most " +
+    throw IoError(path.string(), "is " + std::to_string(size) +
+                                     " bytes; hcsl reads .vdb files of at most " +
                                      std::to_string(kMaxVdbFileBytes) + " bytes");
   register_input(path);
   std::string bytes;
@@ -308,8 +309,9 @@ void write_vdb(const std::filesystem::path& path, const std::vector<NamedGrid>& 
     grid->setTransform(transform);
     grid->setGridClass(openvdb::GRID_FOG_VOLUME);
     grid->insertMeta("unit_of_length", openvdb::StringMetadata(unit.name));
-    grid->insertMeta("hcsl_voxels", openvdb::Vec3IMetadata(openvdb::Vec3i(
-                                        named.grid->size[0], named.grid->size[1], named.grid->size[2])));
+    grid->insertMeta("hcsl_voxels",
+                     openvdb::Vec3IMetadata(openvdb::Vec3i(named.grid->size[0], named.grid->size[1],
+                                                           named.grid->size[2])));
     auto accessor = grid->getAccessor();
     const DenseGrid& g = *named.grid;
     for (int k = 0; k < g.size[2]; ++k)
@@ -323,18 +325,29 @@ void write_vdb(const std::filesystem::path& path, const std::vector<NamedGrid>& 
   openvdb::MetaMap file_meta;
   file_meta.insertMeta(kChecksumKey, openvdb::StringMetadata(std::string(16, '0')));
   write_atomically(path, [&](const std::filesystem::path& tmp) {
+    int write_errno = 0;
     try {
+      errno = 0;
       openvdb::io::File file(tmp.string());
       file.write(out, file_meta);
       file.close();
+      write_errno = errno;
     } catch (const std::exception& e) {
-      throw IoError(path.string(), std::string("cannot write OpenVDB file: ") + bounded_text(e.what()));
+      throw IoError(path.string(),
+                    std::string("cannot write OpenVDB file: ") + bounded_text(e.what()));
     }
     // Fill in the checksum placeholder.
     std::fstream io(tmp, std::ios::in | std::ios::out | std::ios::binary);
     std::string bytes((std::istreambuf_iterator<char>(io)), std::istreambuf_iterator<char>());
     VdbLayoutCheck layout(path, bytes);
-    layout.run();
+    try {
+      layout.run();  // OpenVDB does not check its writes: a full disk shows up here
+    } catch (const IoError&) {
+      throw IoError(path.string(),
+                    std::string("write failed: the file written is incomplete") +
+                        (write_errno ? std::string(" (") + std::strerror(write_errno) + ")"
+                                     : std::string(" (is the disk full?)")));
+    }
     if (!io || layout.m_checksum_at == std::string::npos)
       throw IoError(path.string(), "cannot write OpenVDB file: its checksum could not be placed");
     const std::string sum = hex64(fnv1a64(bytes.substr(layout.m_grids_at)));

@@ -1,7 +1,8 @@
 // Reading and writing density grids as OpenVDB files (one float grid per material). The grid's
 // index space is the voxel index: VDB voxel (i, j, k) is voxel (i, j, k) of the volume; its
 // transform carries the voxel size in mm and puts voxel centres at (i + 1/2) h, so world
-// coordinates are hcsl's mm coordinates (voxel i covers [i h, (i+1) h]). OpenVDB is kept out of this header.
+// coordinates are hcsl's mm coordinates (voxel i covers [i h, (i+1) h]). OpenVDB is kept out of
+// this header.
 #pragma once
 
 #include <cstddef>

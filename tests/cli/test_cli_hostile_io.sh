@@ -108,8 +108,8 @@ check_cli_error "-o onto a symlinked directory" "^hcsl: error: $work/d4/caplink:
 mkdir -p "$work/d6"
 check_cli_error "-o ''" "^hcsl: error: '': the output path is empty" "$work/d6/none" "$work/d6" -- \
   "$hcsl" -q simulate "$scene32" -o ''
-# A file-size limit makes every write past 64 KiB fail (EFBIG), as a full disk would.
-msg=$(cd "$work/d6" && (ulimit -f 64; trap '' XFSZ; "$hcsl" -q simulate "$scene32" -o "$work/d6/out" 2>&1 >/dev/null))
+# A file-size limit makes every write past 8 KiB fail (EFBIG), as a full disk would.
+msg=$(cd "$work/d6" && (ulimit -f 8; trap '' XFSZ; "$hcsl" -q simulate "$scene32" -o "$work/d6/out" 2>&1 >/dev/null))
 rc=$?
 if [ $rc -ne 0 ] && printf '%s' "$msg" | grep -q "^hcsl: error: $work/d6/out/" &&
   ! printf '%s' "$msg" | grep -q '\.tmp-' && [ ! -e "$work/d6/out" ] && ! ls -a "$work/d6" | grep -q '\.tmp-'; then

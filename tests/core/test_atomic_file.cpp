@@ -23,7 +23,6 @@ using hcsl::test::TempDir;
 
 namespace {
 
-
 void touch(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
@@ -193,7 +192,8 @@ TEST_CASE("StagedDirectory refuses an existing target unless told to overwrite")
                        (final_path.string() + ": is not a directory hcsl wrote (it has no "
                                               ".hcsl-output marker); hcsl replaces only its own "
                                               "output directories (remove it yourself or choose "
-                                              "another name)").c_str(),
+                                              "another name)")
+                           .c_str(),
                        hcsl::IoError);
   touch(final_path / hcsl::kOutputMarker, "hcsl output directory\n");
   {
@@ -242,7 +242,8 @@ std::string error_of(const std::function<void()>& f) {
 
 }  // namespace
 
-TEST_CASE("atomic_file: a device node, a FIFO and a directory are never replaced by a file output") {
+TEST_CASE(
+    "atomic_file: a device node, a FIFO and a directory are never replaced by a file output") {
   TempDir dir;
   // /dev/null is a character device: no temporary is created beside it and it stays a device.
   if (fs::is_character_file("/dev/null")) {
@@ -258,15 +259,18 @@ TEST_CASE("atomic_file: a device node, a FIFO and a directory are never replaced
   CHECK(fs::is_fifo(fs::symlink_status(fifo)));
   fs::create_directory(dir.path / "sub");
   CHECK(error_of([&] { hcsl::write_text_file(dir.path / "sub", "x"); }) ==
-        (dir.path / "sub").string() + ": is a directory; a file output replaces only a regular file");
+        (dir.path / "sub").string() +
+            ": is a directory; a file output replaces only a regular file");
   CHECK(fs::is_empty(dir.path / "sub"));
   CHECK(dir.entries().size() == 2);  // no temporaries
   // A directory output onto a file or a FIFO.
   touch(dir.path / "file", "f");
-  CHECK(error_of([&] { hcsl::StagedDirectory s(dir.path / "file", true); })
-            .find(": is a file, not a directory hcsl wrote") != std::string::npos);
-  CHECK(error_of([&] { hcsl::StagedDirectory s(fifo, true); })
-            .find(": is not a regular file, not a directory hcsl wrote") != std::string::npos);
+  CHECK(error_of([&] {
+          hcsl::StagedDirectory s(dir.path / "file", true);
+        }).find(": is a file, not a directory hcsl wrote") != std::string::npos);
+  CHECK(error_of([&] {
+          hcsl::StagedDirectory s(fifo, true);
+        }).find(": is not a regular file, not a directory hcsl wrote") != std::string::npos);
   CHECK(hcsl::read_text_file(dir.path / "file") == "f");
 }
 
@@ -282,8 +286,9 @@ TEST_CASE("atomic_file: symbolic links are neither followed nor replaced") {
   CHECK(hcsl::read_text_file(dir.path / "target.txt") == "target");
   // A dangling link too.
   fs::create_symlink("nowhere", dir.path / "dangling");
-  CHECK(error_of([&] { hcsl::write_text_file(dir.path / "dangling", "x"); })
-            .find("is a symbolic link") != std::string::npos);
+  CHECK(error_of([&] {
+          hcsl::write_text_file(dir.path / "dangling", "x");
+        }).find("is a symbolic link") != std::string::npos);
   CHECK(!fs::exists(dir.path / "nowhere"));
   // A directory output onto a link to an hcsl directory.
   {
@@ -291,8 +296,9 @@ TEST_CASE("atomic_file: symbolic links are neither followed nor replaced") {
     staged.commit();
   }
   fs::create_directory_symlink("real", dir.path / "dirlink");
-  CHECK(error_of([&] { hcsl::StagedDirectory s(dir.path / "dirlink", true); })
-            .find("dirlink: is a symbolic link") != std::string::npos);
+  CHECK(error_of([&] {
+          hcsl::StagedDirectory s(dir.path / "dirlink", true);
+        }).find("dirlink: is a symbolic link") != std::string::npos);
   CHECK(fs::is_symlink(dir.path / "dirlink"));
   CHECK(dir.entries().size() == 5);
 }
@@ -306,11 +312,13 @@ TEST_CASE("atomic_file: inputs of the run are never replaced, outside a run they
     hcsl::RunInputs run;
     CHECK(hcsl::read_text_file(scene) == "{}");
     CHECK(error_of([&] { hcsl::write_text_file(scene, "replaced"); }) ==
-          scene.string() + ": is an input of this run; hcsl never replaces its own inputs "
-                           "(choose another output)");
+          scene.string() +
+              ": is an input of this run; hcsl never replaces its own inputs "
+              "(choose another output)");
     // The same file under another name (a hard link) is the same input.
-    CHECK(error_of([&] { hcsl::write_text_file(dir.path / "hard.json", "x"); })
-              .find("is an input of this run") != std::string::npos);
+    CHECK(error_of([&] {
+            hcsl::write_text_file(dir.path / "hard.json", "x");
+          }).find("is an input of this run") != std::string::npos);
     // A directory output onto the input file, or onto the directory holding it.
     CHECK(error_of([&] { hcsl::StagedDirectory s(scene, true); }).find("is an input of this run") !=
           std::string::npos);
@@ -369,9 +377,9 @@ TEST_CASE("atomic_file: a write error inside a staging directory names the final
   fs::create_directory(staged.staging() / "frames");
   const std::string message = error_of([&] {
     hcsl::write_atomically(staged.staging() / "frames" / "f.exr", [&](const fs::path& tmp) {
-      throw hcsl::IoError((staged.staging() / "frames" / "f.exr").string(),
-                          "cannot write EXR: error writing " + tmp.string() +
-                              ": No space left on device");
+      throw hcsl::IoError(
+          (staged.staging() / "frames" / "f.exr").string(),
+          "cannot write EXR: error writing " + tmp.string() + ": No space left on device");
     });
   });
   const std::string final_file = (out / "frames" / "f.exr").string();
@@ -404,8 +412,8 @@ TEST_CASE("atomic_file: stale staging of a dead process is removed, a live one's
   auto names = dir.entries();
   std::sort(names.begin(), names.end());
   CHECK(names == std::vector<std::string>{".file.json.tmp-" + dead + "-1",
-                                          ".old.tmp-" + alive + "-3",
-                                          ".other.tmp-" + dead + "-2", "run.tmp-" + dead + "-4"});
+                                          ".old.tmp-" + alive + "-3", ".other.tmp-" + dead + "-2",
+                                          "run.tmp-" + dead + "-4"});
   // A StagedDirectory into the same parent does the same housekeeping.
   fs::create_directory(dir.path / (".run.tmp-" + dead + "-9"));
   { hcsl::StagedDirectory staged(dir.path / "run", false); }

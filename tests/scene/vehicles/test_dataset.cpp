@@ -76,8 +76,8 @@ TEST_CASE("vehicles: chips: the layout and counts and dataset.json are exactly a
   std::vector<std::string> top;
   for (const auto& e : fs::directory_iterator(out)) top.push_back(e.path().filename().string());
   std::sort(top.begin(), top.end());
-  CHECK(top == std::vector<std::string>{"compact_sedan", "dataset.json", "full_size_pickup",
-                                        "mid_size_pickup"});
+  CHECK(top == std::vector<std::string>{".hcsl-output", "compact_sedan", "dataset.json",
+                                        "full_size_pickup", "mid_size_pickup"});
   const int expected[3] = {5, 3, 2};
   int listed = 0;
   for (int c = 0; c < 3; ++c) {
@@ -117,7 +117,7 @@ TEST_CASE(
     write_vehicle_dataset(o, tmp.path / "t2", false);
   }
   const auto a = read_tree(tmp.path / "t1"), b = read_tree(tmp.path / "t2");
-  CHECK(a.size() == 11);
+  CHECK(a.size() == 12);  // 10 images, dataset.json and the .hcsl-output marker
   CHECK(a == b);
   o.seed = 12;
   write_vehicle_dataset(o, tmp.path / "t3", false);
@@ -194,6 +194,10 @@ TEST_CASE("vehicles: bad input gives one clear error and leaves nothing behind")
   CHECK_THROWS_AS(write_vehicle_dataset(small_chips(), out, false), IoError);
   CHECK(fs::exists(out / "keep.txt"));
   CHECK(no_leftovers(tmp.path));
+  // Not a directory hcsl wrote (no .hcsl-output marker): refused even with --overwrite.
+  CHECK_THROWS_AS(write_vehicle_dataset(small_chips(), out, true), IoError);
+  CHECK(fs::exists(out / "keep.txt"));
+  test::write_text(out / ".hcsl-output", "hcsl output directory\n");
   write_vehicle_dataset(small_chips(), out, true);
   CHECK(!fs::exists(out / "keep.txt"));
   CHECK(fs::exists(out / "dataset.json"));
