@@ -89,7 +89,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (argc > 2 || (argc == 2 && argv[1][0] == '-')) {
-    std::fprintf(stderr, "nn_bench: error: unexpected argument '%s' (usage: nn_bench [DATASET_DIR])\n",
+    std::fprintf(stderr,
+                 "nn_bench: error: unexpected argument '%s' (usage: nn_bench [DATASET_DIR])\n",
                  argv[argc > 2 ? 2 : 1]);
     return 2;
   }

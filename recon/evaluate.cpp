@@ -247,7 +247,8 @@ FileEvaluation evaluate_files(const std::filesystem::path& volume_path,
                      "; evaluate compares them voxel by voxel, so they must match");
   out.voxels = t.voxels;
   out.voxel_size_mm = t.voxel_size_mm;
-  const DenseGrid truth = scene::read_vdb_grid(truth_path, out.truth_grid, t.voxels, t.voxel_size_mm);
+  const DenseGrid truth =
+      scene::read_vdb_grid(truth_path, out.truth_grid, t.voxels, t.voxel_size_mm);
   const DenseGrid volume =
       scene::read_vdb_grid(volume_path, out.volume_grid, t.voxels, t.voxel_size_mm);
   out.metrics = evaluate(volume, truth, threshold);

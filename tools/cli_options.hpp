@@ -65,10 +65,18 @@ struct Interval {
   bool min_open = false, max_open = false;
 };
 Range number_in(const Interval& interval);
-inline Range finite_number() { return number_in({}); }
-inline Range number_at_least(double min) { return number_in({min, Interval{}.max, false, false}); }
-inline Range number_above(double min) { return number_in({min, Interval{}.max, true, false}); }
-inline Range number_between(double min, double max) { return number_in({min, max, false, false}); }
+inline Range finite_number() {
+  return number_in({});
+}
+inline Range number_at_least(double min) {
+  return number_in({min, Interval{}.max, false, false});
+}
+inline Range number_above(double min) {
+  return number_in({min, Interval{}.max, true, false});
+}
+inline Range number_between(double min, double max) {
+  return number_in({min, max, false, false});
+}
 
 // The range, or the word itself ("a finite number >= 0 or auto").
 Range or_word(const Range& range, const std::string& word);

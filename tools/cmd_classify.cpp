@@ -88,9 +88,10 @@ void add_common(CLI::App* cmd, CommonArgs& a) {
   with_range(cmd->add_option("--epochs", a.epochs, "maximum training epochs"),
              integer_at_least<int>(1))
       ->capture_default_str();
-  with_range(cmd->add_option("--max-fail", a.max_fail,
-                             "validation failures in a row before stopping (default 6 scg, 20 adam)"),
-             integer_at_least<int>(1));
+  with_range(
+      cmd->add_option("--max-fail", a.max_fail,
+                      "validation failures in a row before stopping (default 6 scg, 20 adam)"),
+      integer_at_least<int>(1));
   with_range(cmd->add_option("--min-grad", a.min_grad, "stop when |grad| <= this"),
              number_at_least(0.0))
       ->capture_default_str();
@@ -157,8 +158,9 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// "N = 64 pixels, M = 16 (M/N = 0.25, hadamard)"; with zero padding N is the transform length and
-// both counts are named: "N = 784 pixels zero-padded to 1024, M = 32 (M/N = 32/1024 = 0.03125, ...)".
+// "N = 64 pixels, M = 16 (M/N = 0.25, hadamard)". With zero padding M/N is taken of the
+// transform length and both counts are named: "N = 784 pixels zero-padded to 1024, M = 32
+// (M/N = 32/1024 = 0.03125, hadamard)".
 std::string measurement_summary(const nn::MeasurementSpec& spec) {
   const std::int64_t n = nn::Measurement(spec).n();
   const double ratio = static_cast<double>(spec.measurements) / static_cast<double>(n);
@@ -321,9 +323,9 @@ void add_classify_command(CLI::App& app, const GlobalOptions& global) {
   auto* m_opt = with_range(
       train->add_option("-m,--measurements", ta->measurements, "number of measurements M"),
       integer_at_least<std::int64_t>(1));
-  auto* f_opt = with_range(train->add_option("-f,--fraction", ta->fraction,
-                                             "measurement fraction M/N (M = round(F N))"),
-                           number_in({0.0, 1.0, true, false}));
+  auto* f_opt = with_range(
+      train->add_option("-f,--fraction", ta->fraction, "measurement fraction M/N (M = round(F N))"),
+      number_in({0.0, 1.0, true, false}));
   m_opt->excludes(f_opt);
   with_range(train->add_option("--hidden", ta->hidden, "hidden tansig neurons"),
              integer_at_least<int>(1))
@@ -380,8 +382,9 @@ void add_classify_command(CLI::App& app, const GlobalOptions& global) {
   with_range(sweep->add_option("--hidden", sa->hidden, "hidden sizes"), integer_at_least<int>(1))
       ->delimiter(',')
       ->capture_default_str();
-  with_range(sweep->add_option("--snr-db", sa->snr_db, "test SNRs in dB (clean is always included)"),
-             finite_number())
+  with_range(
+      sweep->add_option("--snr-db", sa->snr_db, "test SNRs in dB (clean is always included)"),
+      finite_number())
       ->delimiter(',');
   with_range(sweep->add_option("--noise-domain", sa->noise_domain, "image (thesis) or detector"),
              one_of({"image", "detector"}))

@@ -32,7 +32,7 @@ struct DatasetArgs {
 
 std::vector<int> parse_counts(const std::string& text) {
   const std::string expected =
-      "expected 3 comma-separated whole numbers from 0 to 1000000 like 196,86,82, got " + text;
+      "expected 3 comma-separated whole numbers from 0 to 1000000 like 196,86,82, got " + (text.empty() ? std::string("''") : text);
   std::vector<int> counts;
   std::stringstream in(text);
   std::string item;
@@ -41,7 +41,8 @@ std::vector<int> parse_counts(const std::string& text) {
     if (!integer_in(0, 1000000).test(value).empty()) throw UsageError("--counts", expected);
     counts.push_back(std::stoi(value));
   }
-  if (counts.size() != static_cast<std::size_t>(veh::kVehicleClassCount)) throw UsageError("--counts", expected);
+  if (counts.size() != static_cast<std::size_t>(veh::kVehicleClassCount))
+    throw UsageError("--counts", expected);
   return counts;
 }
 
@@ -109,57 +110,94 @@ void add_dataset_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option(
       "--counts", args->counts,
       "images per class, in class order: full_size_pickup,compact_sedan,mid_size_pickup");
-  with_range(cmd->add_option("--per-class", args->per_class, "the same number of images for every class"),
-             integer_in(1, 1000000));
-  with_range(cmd->add_option("--size", o.size,
-                  "image side in px, a power of two (video: the height; width = 4 x height); "
-                  "default 64 (chips, video), 256 (composite)"), power_of_two_in(8, 4096));
-  with_range(cmd->add_option("--pixel-m", o.pixel_size_m,
-                  "pixel size in metres (default: 7.04 m / size for chips, 9.6 m / size for video, "
-                  "28.16 m / size for composites)"), number_above(0.0));
-  with_range(cmd->add_option("--seed", o.seed, "random seed"), integer_at_least<std::uint64_t>(0))->capture_default_str();
-  with_range(cmd->add_option("--supersampling", o.supersampling, "s x s rays per pixel (anti-aliasing)"), integer_in(1, 16))
+  with_range(
+      cmd->add_option("--per-class", args->per_class, "the same number of images for every class"),
+      integer_in(1, 1000000));
+  with_range(
+      cmd->add_option("--size", o.size,
+                      "image side in px, a power of two (video: the height; width = 4 x height); "
+                      "default 64 (chips, video), 256 (composite)"),
+      power_of_two_in(8, 4096));
+  with_range(cmd->add_option(
+                 "--pixel-m", o.pixel_size_m,
+                 "pixel size in metres (default: 7.04 m / size for chips, 9.6 m / size for video, "
+                 "28.16 m / size for composites)"),
+             number_above(0.0));
+  with_range(cmd->add_option("--seed", o.seed, "random seed"), integer_at_least<std::uint64_t>(0))
       ->capture_default_str();
-  with_range(cmd->add_option("--elevation", o.elevation_deg, "camera elevation above the horizon, degrees"), number_between(10.0, 90.0))
+  with_range(
+      cmd->add_option("--supersampling", o.supersampling, "s x s rays per pixel (anti-aliasing)"),
+      integer_in(1, 16))
       ->capture_default_str();
-  with_range(cmd->add_option("--elevation-jitter", o.elevation_jitter_deg, "uniform +- degrees per image"), number_between(0.0, 80.0))
+  with_range(cmd->add_option("--elevation", o.elevation_deg,
+                             "camera elevation above the horizon, degrees"),
+             number_between(10.0, 90.0))
       ->capture_default_str();
-  with_range(cmd->add_option("--scale-jitter", o.scale_jitter, "pixel size x (1 +- this), uniform"), number_between(0.0, 0.2))
+  with_range(
+      cmd->add_option("--elevation-jitter", o.elevation_jitter_deg, "uniform +- degrees per image"),
+      number_between(0.0, 80.0))
       ->capture_default_str();
-  with_range(cmd->add_option("--dims-jitter", o.dims_jitter, "vehicle length/width/height x (1 +- this)"), number_between(0.0, 0.2))
+  with_range(cmd->add_option("--scale-jitter", o.scale_jitter, "pixel size x (1 +- this), uniform"),
+             number_between(0.0, 0.2))
+      ->capture_default_str();
+  with_range(
+      cmd->add_option("--dims-jitter", o.dims_jitter, "vehicle length/width/height x (1 +- this)"),
+      number_between(0.0, 0.2))
       ->capture_default_str();
   with_range(cmd->add_option("--temp-jitter-k", o.thermal.part_sigma_k,
-                  "per-part temperature sigma, K (hood and exhaust: --engine-jitter-k)"), number_at_least(0.0))
+                             "per-part temperature sigma, K (hood and exhaust: --engine-jitter-k)"),
+             number_at_least(0.0))
       ->capture_default_str();
   with_range(cmd->add_option("--engine-jitter-k", o.thermal.engine_sigma_k,
-                  "hood/exhaust temperature sigma, K"), number_at_least(0.0))
+                             "hood/exhaust temperature sigma, K"),
+             number_at_least(0.0))
       ->capture_default_str();
   with_range(cmd->add_option("--ambient-jitter-k", o.thermal.ambient_sigma_k,
-                  "common temperature offset sigma per vehicle, K"), number_at_least(0.0))
+                             "common temperature offset sigma per vehicle, K"),
+             number_at_least(0.0))
       ->capture_default_str();
-  with_range(cmd->add_option("--ground-k", o.ground.temperature_k, "mean ground temperature, K"), number_above(0.0))
+  with_range(cmd->add_option("--ground-k", o.ground.temperature_k, "mean ground temperature, K"),
+             number_above(0.0))
       ->capture_default_str();
-  with_range(cmd->add_option("--ground-amplitude-k", o.ground.amplitude_k, "ground texture amplitude, K"), number_at_least(0.0))
+  with_range(
+      cmd->add_option("--ground-amplitude-k", o.ground.amplitude_k, "ground texture amplitude, K"),
+      number_at_least(0.0))
       ->capture_default_str();
   with_range(cmd->add_option("--sky-k", o.sky_temperature_k,
-                  "sky temperature reflected by surfaces, K (0: none)"), number_at_least(0.0))
+                             "sky temperature reflected by surfaces, K (0: none)"),
+             number_at_least(0.0))
       ->capture_default_str();
-  with_range(cmd->add_option("--band", args->band, "spectral band LO HI in micrometres (default 8 14)"), number_above(0.0))
+  with_range(
+      cmd->add_option("--band", args->band, "spectral band LO HI in micrometres (default 8 14)"),
+      number_above(0.0))
       ->expected(2);
-  with_range(cmd->add_option("--netd-mk", o.netd_mk, "sensor NETD in mK (temporal Gaussian noise; 0: clean)"), number_at_least(0.0))
+  with_range(cmd->add_option("--netd-mk", o.netd_mk,
+                             "sensor NETD in mK (temporal Gaussian noise; 0: clean)"),
+             number_at_least(0.0))
       ->capture_default_str();
-  with_range(cmd->add_option("--snr-db", args->snr_db,
-                  "Gaussian noise at this SNR in dB on the stored values (replaces --netd-mk)"), finite_number());
-  with_range(cmd->add_option("--fpn-mk", o.fpn_mk, "fixed-pattern offset noise in mK (video, composite)"), number_at_least(0.0))
+  with_range(
+      cmd->add_option("--snr-db", args->snr_db,
+                      "Gaussian noise at this SNR in dB on the stored values (replaces --netd-mk)"),
+      finite_number());
+  with_range(
+      cmd->add_option("--fpn-mk", o.fpn_mk, "fixed-pattern offset noise in mK (video, composite)"),
+      number_at_least(0.0))
       ->capture_default_str();
-  with_range(cmd->add_option("--translate", o.translate_px, "composites: random shift of the vehicle, +- px"), number_at_least(0.0))
+  with_range(cmd->add_option("--translate", o.translate_px,
+                             "composites: random shift of the vehicle, +- px"),
+             number_at_least(0.0))
       ->capture_default_str();
   with_range(cmd->add_option("--occlusion", o.occlusion,
-                  "composites: fraction of the vehicle hidden by an occluder (0..0.9)"), number_between(0.0, 0.9))
+                             "composites: fraction of the vehicle hidden by an occluder (0..0.9)"),
+             number_between(0.0, 0.9))
       ->capture_default_str();
-  with_range(cmd->add_option("--vehicles", o.vehicles_per_image, "composites: vehicles per image (same class)"), integer_in(1, 8))
+  with_range(cmd->add_option("--vehicles", o.vehicles_per_image,
+                             "composites: vehicles per image (same class)"),
+             integer_in(1, 8))
       ->capture_default_str();
-  with_range(cmd->add_option("--frames-per-lap", o.frames_per_lap, "video: frames per lap of the route"), integer_at_least<int>(8))
+  with_range(
+      cmd->add_option("--frames-per-lap", o.frames_per_lap, "video: frames per lap of the route"),
+      integer_at_least<int>(8))
       ->capture_default_str();
   cmd->add_option("-o,--output", args->out, "data set directory to write")->required();
   cmd->add_flag("--overwrite", args->overwrite, "replace OUT_DIR if it exists");

@@ -21,8 +21,8 @@ struct EvaluateArgs {
 
 void run(const EvaluateArgs& args, const GlobalOptions& global) {
   GlobalScope scope(global);
-  const recon::FileEvaluation e = recon::evaluate_files(args.volume, args.grid, args.truth,
-                                                        args.truth_grid, args.threshold.value_or(-1.0));
+  const recon::FileEvaluation e = recon::evaluate_files(
+      args.volume, args.grid, args.truth, args.truth_grid, args.threshold.value_or(-1.0));
   std::printf("%s (grid '%s') against %s (grid '%s'):\n%s", args.volume.c_str(),
               e.volume_grid.c_str(), args.truth.c_str(), e.truth_grid.c_str(),
               recon::metrics_table(e.metrics).c_str());

@@ -23,7 +23,8 @@ using hcsl::test::write_text;
 
 namespace {
 
-const std::string kProjector = std::string(HCSL_SOURCE_DIR) + "/scenes/optics/thesis-projector.json";
+const std::string kProjector =
+    std::string(HCSL_SOURCE_DIR) + "/scenes/optics/thesis-projector.json";
 
 std::string patterns_json(const std::string& second_band) {
   return fmt::format(
@@ -66,7 +67,8 @@ TEST_CASE("pattern file: a band entirely off the DMD is an error naming file, se
       make_pattern_compilers(pf, model),
       doctest::Contains(fmt::format("above.json: pattern_sets[1] 'far': band {:g}-inf nm passes no "
                                     "mirror: {}",
-                                    above, span)),
+                                    above, span)
+                            .c_str()),
       hcsl::ValueError);
 
   // Below the span.
@@ -74,9 +76,10 @@ TEST_CASE("pattern file: a band entirely off the DMD is an error naming file, se
   write_text(t.path / "below.json",
              patterns_json(fmt::format(R"({{ "min_nm": 300, "max_nm": {:g} }})", below)));
   pf = load_pattern_file(t.path / "below.json");
-  CHECK_THROWS_WITH_AS(make_pattern_compilers(pf, model),
-                       doctest::Contains(fmt::format("band 300-{:g} nm passes no mirror", below)),
-                       hcsl::ValueError);
+  CHECK_THROWS_WITH_AS(
+      make_pattern_compilers(pf, model),
+      doctest::Contains(fmt::format("band 300-{:g} nm passes no mirror", below).c_str()),
+      hcsl::ValueError);
 
   // Overlapping the span's blue end by 20 nm: compiles, and its frames light mirrors.
   const double overlap = std::floor(lo + 20.0);

@@ -50,17 +50,17 @@ expect_error() {
   check_cli_error "$name" "$pattern" "$out" "$work" -- "$hcsl" -q dataset vehicles "$@" -o "$out"
 }
 
-expect_error unknown_kind "unknown dataset kind 'movie'; expected chips, video or composite" --kind movie
-expect_error zero_size '--size must be positive \(got 0\)' --size 0
-expect_error odd_size '--size must be a power of two' --size 48
-expect_error short_counts '--counts needs 3 numbers .*got 2' --counts 196,86
-expect_error negative_count '--counts must not be negative' --counts 5,-1,3
-expect_error text_counts '--counts must be comma-separated whole numbers' --counts a,b,c
-expect_error negative_per_class '--per-class must be positive \(got -3\)' --per-class -3
-expect_error empty_counts '--counts must be comma-separated whole numbers' --counts ''
+expect_error unknown_kind '^hcsl: error: --kind: expected one of chips, video, composite, got movie$' --kind movie
+expect_error zero_size '^hcsl: error: --size: expected a power of two from 8 to 4096, got 0$' --size 0
+expect_error odd_size '^hcsl: error: --size: expected a power of two from 8 to 4096, got 48$' --size 48
+expect_error short_counts '^hcsl: error: --counts: expected 3 comma-separated whole numbers .*got 196,86$' --counts 196,86
+expect_error negative_count '^hcsl: error: --counts: expected 3 comma-separated whole numbers from 0 .*got 5,-1,3$' --counts 5,-1,3
+expect_error text_counts '^hcsl: error: --counts: expected 3 comma-separated whole numbers .*got a,b,c$' --counts a,b,c
+expect_error negative_per_class '^hcsl: error: --per-class: expected an integer from 1 to 1000000, got -3$' --per-class -3
+expect_error empty_counts "^hcsl: error: --counts: expected 3 comma-separated whole numbers .*got ''$" --counts ''
 expect_error both_counts 'either --counts or --per-class' --counts 1,2,3 --per-class 4
-expect_error occlusion_on_chips '--occlusion applies to composites only' --occlusion 0.3
-expect_error too_much_occlusion '--occlusion must be a fraction from 0 to 0.9' --kind composite --occlusion 1.5
+expect_error occlusion_on_chips '^hcsl: error: --occlusion: applies to composites only' --occlusion 0.3
+expect_error too_much_occlusion '^hcsl: error: --occlusion: expected a number in \[0, 0.9\], got 1.5$' --kind composite --occlusion 1.5
 expect_error tiny_pixels 'too small for a .* m vehicle' --pixel-m 0.05
 
 # An existing result is not replaced without --overwrite.
