@@ -129,7 +129,8 @@ int capture_format_version(const Capture& capture);
 // ConfigError naming <directory>/capture.json, geometry.model and what `who` needs.
 void require_aligned_geometry(const Capture& capture, const std::string& who);
 
-// Checks a capture's internal consistency (sizes, codes, one frame per pattern, axes).
+// Checks a capture's internal consistency (sizes, codes, one frame per pattern, axes; in
+// version 2 the poses, models and per-stripe sizes, core/capture_geometry.hpp).
 // Throws ConfigError naming `source_name` (capture.json's path) and the offending key.
 void validate_capture(const Capture& capture, const std::string& source_name);
 
