@@ -132,7 +132,7 @@ int main(int argc, char** argv) {
       ClassifierConfig c;
       c.fraction = 0.1;
       c.hidden = 10;
-      c.trainer = trainer;
+      c.trainer = trainer_from_string(trainer);
       c.seed = 1;
       auto t0 = Clock::now();
       TrainOutput out = train_classifier(d, c);

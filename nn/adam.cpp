@@ -29,9 +29,10 @@ TrainRecord train_adam(const MlpShape& shape, const Eigen::VectorXd& w0, const E
     rec.epochs = epoch;
     rec.final_grad_norm = grad.norm();
     // No performance goal for Adam (-inf); the other rules as SCG's.
-    if (const char* stop = training_stop_reason(perf, rec.final_grad_norm, -HUGE_VAL, o.min_grad,
-                                                static_cast<bool>(validation), val_fail, o.max_fail, epoch, o.epochs)) {
-      rec.stop_reason = stop;
+    if (const auto stop = training_stop_reason(perf, rec.final_grad_norm, -HUGE_VAL, o.min_grad,
+                                               static_cast<bool>(validation), val_fail, o.max_fail,
+                                               epoch, o.epochs)) {
+      rec.stop_reason = *stop;
       break;
     }
     rng.shuffle(order);

@@ -10,6 +10,14 @@ namespace fs = std::filesystem;
 
 namespace hcsl::nn {
 
+std::string to_string(Trainer trainer) { return trainer == Trainer::adam ? "adam" : "scg"; }
+
+Trainer trainer_from_string(const std::string& name) {
+  if (name == "scg") return Trainer::scg;
+  if (name == "adam") return Trainer::adam;
+  throw ValueError("unknown trainer '" + name + "' (expected scg or adam)");
+}
+
 MeasurementSpec measurement_spec(const ClassifierConfig& c, std::int64_t pixels) {
   MeasurementSpec s;
   s.pixels = pixels;
@@ -57,17 +65,15 @@ NetworkFit fit_network(const Eigen::MatrixXd& y, const std::vector<int>& labels,
   Validation validation;
   if (!split.validation.empty())
     validation = [&](const Eigen::VectorXd& w) { return crossentropy(shape, w, xv, tv); };
-  if (config.trainer == "scg") {
+  if (config.trainer == Trainer::scg) {
     Objective objective = [&](const Eigen::VectorXd& w, Eigen::VectorXd* g) {
       return crossentropy(shape, w, x, t, g);
     };
     fit.record = train_scg(objective, fit.network.w, config.scg, validation);
-  } else if (config.trainer == "adam") {
+  } else {
     AdamOptions a = config.adam;
     a.seed = config.seed;
     fit.record = train_adam(shape, fit.network.w, x, t, a, validation);
-  } else {
-    throw ValueError("unknown trainer '" + config.trainer + "' (expected scg or adam)");
   }
   fit.network.w = fit.record.w;
   return fit;
@@ -123,10 +129,10 @@ TrainOutput train_classifier(const Dataset& data, const ClassifierConfig& config
                 {{"test_accuracy", out.smashed_test.accuracy()},
                  {"test_confusion", out.smashed_test.json()}}},
                {"training",
-                {{"trainer", config.trainer},
+                {{"trainer", to_string(config.trainer)},
                  {"epochs", r.epochs},
                  {"best_epoch", r.best_epoch},
-                 {"stop_reason", r.stop_reason},
+                 {"stop_reason", to_string(r.stop_reason)},
                  {"best_train_crossentropy", r.best_perf},
                  {"best_validation_crossentropy", r.best_vperf},
                  {"final_gradient_norm", r.final_grad_norm},

@@ -21,6 +21,11 @@
 
 namespace hcsl::nn {
 
+// The network trainer: Matlab's trainscg (full batch) or minibatch Adam.
+enum class Trainer { scg, adam };
+std::string to_string(Trainer trainer);               // "scg", "adam"
+Trainer trainer_from_string(const std::string& name);  // ValueError naming the choices
+
 struct ClassifierConfig {
   MeasurementKind kind = MeasurementKind::hadamard;
   bool exclude_dc = true;
@@ -28,7 +33,7 @@ struct ClassifierConfig {
   std::int64_t measurements = 0;  // M; when 0, round(fraction * N)
   double fraction = 0.0;
   int hidden = 10;
-  std::string trainer = "scg";  // "scg" or "adam"
+  Trainer trainer = Trainer::scg;
   ScgOptions scg;
   AdamOptions adam;
   // One seed for everything random, each use on its own stream: the measurement permutations,
@@ -44,7 +49,7 @@ struct NetworkFit {
   Normalizer normalizer;
   Mlp network;
   TrainRecord record;
-  std::string trainer;
+  Trainer trainer = Trainer::scg;
 };
 
 // Trains the network on measurements y (features x samples): normaliser fit on split.train,

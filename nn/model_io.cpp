@@ -144,8 +144,8 @@ Classifier read_model(const fs::path& dir) {
     m.split.test = j.at("split").at("test").get<std::vector<std::int64_t>>();
     key = "metrics";
     m.metrics = j.value("metrics", nlohmann::json::object());
-    m.fit.trainer =
-        m.metrics.contains("training") ? m.metrics["training"].value("trainer", "") : "";
+    key = "metrics.training.trainer";
+    m.fit.trainer = trainer_from_string(m.metrics.at("training").at("trainer").get<std::string>());
     // The smashed filter's training measurements.
     fs::path sf = dir / "smashed_filter.csv";
     std::string text = read_text_file(sf);

@@ -5,14 +5,26 @@
 
 namespace hcsl::nn {
 
-const char* training_stop_reason(double perf, double grad_norm, double goal, double min_grad,
-                                 bool validating, int val_fail, int max_fail, int epoch, int epochs) {
-  if (!std::isfinite(perf) || !std::isfinite(grad_norm)) return "not finite";
-  if (perf <= goal) return "goal";
-  if (grad_norm <= min_grad) return "min_grad";
-  if (validating && val_fail >= max_fail) return "max_fail";
-  if (epoch >= epochs) return "epochs";
-  return nullptr;
+std::string to_string(StopReason reason) {
+  switch (reason) {
+    case StopReason::not_finite: return "not finite";
+    case StopReason::goal: return "goal";
+    case StopReason::min_grad: return "min_grad";
+    case StopReason::max_fail: return "max_fail";
+    case StopReason::epochs: return "epochs";
+  }
+  return "epochs";
+}
+
+std::optional<StopReason> training_stop_reason(double perf, double grad_norm, double goal,
+                                               double min_grad, bool validating, int val_fail,
+                                               int max_fail, int epoch, int epochs) {
+  if (!std::isfinite(perf) || !std::isfinite(grad_norm)) return StopReason::not_finite;
+  if (perf <= goal) return StopReason::goal;
+  if (grad_norm <= min_grad) return StopReason::min_grad;
+  if (validating && val_fail >= max_fail) return StopReason::max_fail;
+  if (epoch >= epochs) return StopReason::epochs;
+  return std::nullopt;
 }
 
 TrainRecord train_scg(const Objective& objective, const Eigen::VectorXd& w0, const ScgOptions& o,
@@ -38,9 +50,10 @@ TrainRecord train_scg(const Objective& objective, const Eigen::VectorXd& w0, con
     rec.epochs = epoch;
     rec.final_grad_norm = grad_norm;
     // Stopping criteria, checked before each iteration as trainscg does.
-    if (const char* stop = training_stop_reason(perf, grad_norm, o.goal, o.min_grad, static_cast<bool>(validation),
-                                                val_fail, o.max_fail, epoch, o.epochs)) {
-      rec.stop_reason = stop;
+    if (const auto stop = training_stop_reason(perf, grad_norm, o.goal, o.min_grad,
+                                               static_cast<bool>(validation), val_fail, o.max_fail,
+                                               epoch, o.epochs)) {
+      rec.stop_reason = *stop;
       break;
     }
     // 1. second-order information: s = (grad E(w + sigma_k p) - grad E(w)) / sigma_k

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,10 +34,16 @@ struct ScgStep {  // one iteration (epoch), for tests and the training record
   Eigen::VectorXd w;  // weights after the iteration (only with keep_trace)
 };
 
-// The stopping rules both trainers check before each epoch, in trainscg's order: a non-finite
-// performance or gradient, the goal, min_grad, max_fail validation failures, the epoch limit.
-// Returns the reason, or nullptr to go on.
-const char* training_stop_reason(double perf, double grad_norm, double goal, double min_grad,
+// Why training stopped: a non-finite performance or gradient, the performance goal, the
+// gradient norm at or under min_grad, max_fail validation failures in a row, the epoch limit.
+enum class StopReason { not_finite, goal, min_grad, max_fail, epochs };
+// "not finite", "goal", "min_grad", "max_fail", "epochs" (the names of the training record).
+std::string to_string(StopReason reason);
+
+// The one early-stopping rule of both trainers (SCG and Adam), checked before each epoch in
+// trainscg's order: non-finite, goal, min_grad, max_fail (only when validating), epochs.
+// Returns the reason, or nullopt to go on.
+std::optional<StopReason> training_stop_reason(double perf, double grad_norm, double goal, double min_grad,
                                  bool validating, int val_fail, int max_fail, int epoch, int epochs);
 
 struct TrainRecord {
@@ -44,7 +51,7 @@ struct TrainRecord {
   int epochs = 0;     // iterations run
   int best_epoch = 0;
   double best_perf = 0.0, best_vperf = 0.0, final_grad_norm = 0.0;
-  std::string stop_reason;  // "min_grad", "max_fail", "epochs", "goal", "not finite"
+  StopReason stop_reason = StopReason::epochs;
   std::vector<ScgStep> trace;
 };
 

@@ -98,7 +98,7 @@ nlohmann::json sweep_json(const std::vector<SweepRow>& rows, const SweepConfig& 
   nlohmann::json j;
   j["format"] = "hcsl-classify-sweep";
   j["version"] = 1;
-  j["trainer"] = config.base.trainer;
+  j["trainer"] = to_string(config.base.trainer);
   j["measurement_kind"] = to_string(config.base.kind);
   j["noise_domain"] = to_string(config.noise_domain);
   j["snr_definition"] = "10 log10(mean(s^2) / sigma^2) per sample";

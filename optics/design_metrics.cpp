@@ -37,7 +37,7 @@ DesignReport evaluate_design(const ProjectorDesign& design) {
   DesignSummary& s = report.summary;
   DesignCurves& c = report.curves;
 
-  const double axis_um = dmd.dispersion_axis == "columns" ? dmd.width_um() : dmd.height_um();
+  const double axis_um = dmd.dispersion_axis == DispersionAxis::columns ? dmd.width_um() : dmd.height_um();
   const double half_axis_mm = 0.5e-3 * axis_um;
   s.dmd_axis_mm = 2.0 * half_axis_mm;
   s.band_on_dmd_min_nm = model.wavelength_at_position_nm(-half_axis_mm);
@@ -65,7 +65,7 @@ DesignReport evaluate_design(const ProjectorDesign& design) {
                       std::cos(diffract(g, centre_nm, g.order).angle_rad) * disp_nm_per_um;
 
   // Stripes along the slit axis: lit extent / max(line spacing, blur FWHM (sqrt 3 R for a disc)).
-  const double slit_axis_um = dmd.dispersion_axis == "columns" ? dmd.height_um() : dmd.width_um();
+  const double slit_axis_um = dmd.dispersion_axis == DispersionAxis::columns ? dmd.height_um() : dmd.width_um();
   const double lit_um = std::min(slit_axis_um, design.slit_height_mm * 1e3 * f_ratio);
   std::vector<double> blurs;
 

@@ -8,6 +8,12 @@
 
 namespace hcsl::optics {
 
+// Which array axis carries wavelength: columns (along x, 912 columns, 9.85 mm) or rows (along
+// y, 1140 rows, 6.16 mm). The other axis is the slit (stripe) axis.
+enum class DispersionAxis { columns, rows };
+std::string to_string(DispersionAxis axis);
+DispersionAxis dispersion_axis_from_string(const std::string& name);  // ValueError
+
 struct Dmd {
   int columns = 912;
   int rows = 1140;
@@ -16,9 +22,7 @@ struct Dmd {
   double window_transmission = 0.96;   // per pass through the window (420-700 nm)
   double mirror_reflectivity = 0.89;   // aluminium
   double diffraction_efficiency = 0.86;  // the array acts as a blazed grating
-  // Which array axis carries wavelength: "columns" (along x, 912 columns, 9.85 mm) or
-  // "rows" (along y, 1140 rows, 6.16 mm). The other axis is the slit (stripe) axis.
-  std::string dispersion_axis = "columns";
+  DispersionAxis dispersion_axis = DispersionAxis::columns;
   // Tilt of the array out of the achromat's focal plane about the hinge (y) axis, deg: a mirror
   // at x (from the centre) sits x sin(tilt) out of focus. 0 = the array is the focal plane.
   double array_tilt_deg = 0.0;

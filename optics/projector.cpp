@@ -186,7 +186,7 @@ double ProjectorModel::defocus_blur_um(double wavelength_nm, double position_mm)
   double defocus_um = d.achromat.focal_shift_um(wavelength_nm);
   const double tilt = std::sin(d.dmd.array_tilt_deg * kPi / 180.0);
   if (tilt != 0.0) {
-    if (d.dmd.dispersion_axis == "columns") {
+    if (d.dmd.dispersion_axis == DispersionAxis::columns) {
       defocus_um += position_mm * 1e3 * tilt;  // the array's x axis carries wavelength
     } else {
       // x is the slit axis: the defocus varies from stripe to stripe; the model (per

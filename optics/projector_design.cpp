@@ -107,7 +107,8 @@ ProjectorDesign parse(const ConfigNode& root, const std::string& base_dir) {
     d.dmd.window_transmission = m->number_in("window_transmission", 0.0, 1.0, 0.96);
     d.dmd.mirror_reflectivity = m->number_in("mirror_reflectivity", 0.0, 1.0, 0.89);
     d.dmd.diffraction_efficiency = m->number_in("diffraction_efficiency", 0.0, 1.0, 0.86);
-    d.dmd.dispersion_axis = m->choice("dispersion_axis", {"columns", "rows"}, "columns");
+    d.dmd.dispersion_axis =
+        dispersion_axis_from_string(m->choice("dispersion_axis", {"columns", "rows"}, "columns"));
     d.dmd.array_tilt_deg = m->number_in("array_tilt_deg", -45.0, 45.0, 0.0);
     d.center_wavelength_nm = m->number_in("center_wavelength_nm", 0.0, 5000.0, 0.0);
   }

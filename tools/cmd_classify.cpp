@@ -93,7 +93,7 @@ nn::ClassifierConfig config_of(const CommonArgs& a) {
   c.kind = nn::measurement_kind_from_string(a.kind);
   c.exclude_dc = !a.keep_dc;
   c.zero_pad = a.pad;
-  c.trainer = a.trainer;
+  c.trainer = nn::trainer_from_string(a.trainer);
   c.seed = a.seed;
   c.split.stratified = a.stratified;
   c.scg.epochs = c.adam.epochs = a.epochs;
@@ -161,7 +161,7 @@ void run_train(const TrainArgs& a, const GlobalOptions& global) {
       nn::to_string(spec.kind).c_str());
   std::printf("network %d-%d-%d trained by %s: %d epochs, stop: %s (best epoch %d)\n",
               out.model.fit.network.shape.inputs, out.model.fit.network.shape.hidden,
-              out.model.fit.network.shape.outputs, c.trainer.c_str(),
+              out.model.fit.network.shape.outputs, nn::to_string(c.trainer).c_str(),
               m["training"]["epochs"].get<int>(),
               m["training"]["stop_reason"].get<std::string>().c_str(),
               m["training"]["best_epoch"].get<int>());

@@ -4,9 +4,12 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <random>
 
+#include "core/errors.hpp"
 #include "nn/adam.hpp"
+#include "nn/classifier.hpp"
 #include "nn/mlp.hpp"
 #include "nn/normalize.hpp"
 #include "nn/scg.hpp"
@@ -126,7 +129,7 @@ TEST_CASE(
     // exact line search on a quadratic: Delta = 1
     CHECK(rec.trace[static_cast<std::size_t>(k)].delta_ratio == doctest::Approx(1.0).epsilon(1e-4));
   }
-  CHECK(rec.stop_reason == "min_grad");
+  CHECK(rec.stop_reason == StopReason::min_grad);
   CHECK(rec.final_grad_norm <= 1e-6);
   CHECK(rec.epochs >= n - 1);
   CHECK(rec.epochs <= n + 3);  // ~n steps (exact arithmetic: n)
@@ -152,7 +155,7 @@ TEST_CASE(
   o.keep_trace = true;
   o.goal = -1;
   TrainRecord rec = train_scg(rosen, Eigen::Vector2d(-1.2, 1.0), o);
-  CHECK(rec.stop_reason == "min_grad");
+  CHECK(rec.stop_reason == StopReason::min_grad);
   CHECK((rec.w - Eigen::Vector2d(1, 1)).norm() < 1e-5);
   bool had_failure = false;
   for (const auto& s : rec.trace) had_failure |= !s.success;
@@ -175,7 +178,7 @@ TEST_CASE("nn.train: XOR: a 2-4-2 network trained by SCG classifies all four poi
   net.w = rec.w;
   CHECK(net.predict(x) == labels);
   CHECK(rec.best_perf < 0.01);
-  CHECK(rec.stop_reason != "not finite");
+  CHECK(rec.stop_reason != StopReason::not_finite);
   // Adam reaches the same
   Mlp net2(s);
   nguyen_widrow_init(net2, 1);
@@ -211,7 +214,7 @@ TEST_CASE("nn.train: early stopping returns the best-validation weights and stop
   ScgOptions o;
   o.keep_trace = true;
   TrainRecord rec = train_scg(obj, net.w, o, val);
-  CHECK(rec.stop_reason == "max_fail");
+  CHECK(rec.stop_reason == StopReason::max_fail);
   REQUIRE(rec.trace.size() == static_cast<std::size_t>(rec.epochs));
   // the returned weights are those of the best validation epoch
   CHECK(val(rec.w) == doctest::Approx(rec.best_vperf));
@@ -235,4 +238,22 @@ TEST_CASE(
   Eigen::MatrixXd outside(3, 1);
   outside << 9, 0, -2;
   CHECK(n.apply(outside)(0, 0) == doctest::Approx(3.0));  // no clipping, as mapminmax
+}
+
+TEST_CASE("nn.train: trainer and stop-reason names read and write, unknown trainers are refused") {
+  for (Trainer t : {Trainer::scg, Trainer::adam}) CHECK(trainer_from_string(to_string(t)) == t);
+  CHECK(to_string(Trainer::adam) == "adam");
+  CHECK_THROWS_WITH_AS(trainer_from_string("lbfgs"),
+                       doctest::Contains("'lbfgs' (expected scg or adam)"), hcsl::ValueError);
+  CHECK(to_string(StopReason::not_finite) == "not finite");
+  CHECK(to_string(StopReason::max_fail) == "max_fail");
+  // The one rule, in trainscg's order: non-finite before goal before min_grad before max_fail
+  // (only when validating) before the epoch limit.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  CHECK(training_stop_reason(nan, 0.0, 1.0, 1.0, true, 9, 6, 9, 5) == StopReason::not_finite);
+  CHECK(training_stop_reason(0.5, 0.0, 1.0, 1.0, true, 9, 6, 9, 5) == StopReason::goal);
+  CHECK(training_stop_reason(2.0, 0.5, 1.0, 1.0, true, 9, 6, 9, 5) == StopReason::min_grad);
+  CHECK(training_stop_reason(2.0, 2.0, 1.0, 1.0, true, 9, 6, 9, 5) == StopReason::max_fail);
+  CHECK(training_stop_reason(2.0, 2.0, 1.0, 1.0, false, 9, 6, 9, 5) == StopReason::epochs);
+  CHECK_FALSE(training_stop_reason(2.0, 2.0, 1.0, 1.0, true, 5, 6, 4, 5).has_value());
 }

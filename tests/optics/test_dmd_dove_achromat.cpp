@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/errors.hpp"
 #include "optics/achromat.hpp"
 #include "optics/dmd.hpp"
 #include "optics/dove_prism.hpp"
@@ -41,9 +42,19 @@ TEST_CASE("dmd: DLP4500 diamond layout, extents and logical <-> physical round t
   CHECK(dmd.dispersion_lines() == 1824);
   CHECK(dmd.slit_lines() == 1140);
   CHECK(dmd.dispersion_line(5, 10) == 21);
-  dmd.dispersion_axis = "rows";
+  dmd.dispersion_axis = hcsl::optics::DispersionAxis::rows;
   CHECK(dmd.dispersion_lines() == 1140);
   CHECK(dmd.slit_line(5, 10) == 21);
+}
+
+TEST_CASE("dmd: the dispersion axis reads and writes its two names, others are refused") {
+  using hcsl::optics::DispersionAxis;
+  for (DispersionAxis a : {DispersionAxis::columns, DispersionAxis::rows})
+    CHECK(hcsl::optics::dispersion_axis_from_string(hcsl::optics::to_string(a)) == a);
+  CHECK(hcsl::optics::to_string(DispersionAxis::rows) == "rows");
+  CHECK_THROWS_WITH_AS(hcsl::optics::dispersion_axis_from_string("diagonal"),
+                       doctest::Contains("'diagonal' (expected columns or rows)"),
+                       hcsl::ValueError);
 }
 
 TEST_CASE("dove prism: rotating by theta turns stripes by 2 theta, twice is the identity") {
