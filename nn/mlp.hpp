@@ -1,6 +1,6 @@
 // The 2-layer pattern-recognition network of the thesis (Matlab patternnet): inputs ->
 // hidden (tansig = tanh) -> softmax outputs, performance crossentropy
-//   E = sum(-t .* log(y)) / numel(t)          (mean over classes x samples, nn-facts.md)
+//   E = sum(-t .* log(y)) / numel(t)          (mean over classes x samples, Matlab's crossentropy)
 // All parameters live in one vector w = [W1 (H x D, column-major), b1 (H), W2 (C x H), b2 (C)]
 // so that the trainers see a plain function of w. Samples are matrix columns; forward and
 // backward passes are Eigen matrix products over the whole batch.

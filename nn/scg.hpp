@@ -1,4 +1,4 @@
-// Scaled conjugate gradient (Moller 1993) exactly as Matlab's trainscg runs it (nn-facts.md):
+// Scaled conjugate gradient (Moller 1993) exactly as Matlab's trainscg runs it:
 // second-order step from a finite-difference Hessian-vector product, a Levenberg-Marquardt-like
 // scale lambda adjusted by the comparison parameter Delta, restart every N iterations (N = the
 // number of weights), validation early stopping returning the best-validation weights.

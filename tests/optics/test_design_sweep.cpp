@@ -42,7 +42,7 @@ TEST_CASE("sweep: 300/mm fits 400-750 nm at f = 75 mm, not at f = 100 mm, figure
   CHECK(f100->goal_span_mm == doctest::Approx(10.7).epsilon(0.01));
   CHECK(f100->dmd_axis_mm == doctest::Approx(9.85).epsilon(0.002));
   // Band per mirror line p d cos(beta) / (m f): 0.355 nm per column and 0.178 nm per row at
-  // f = 100 mm (optics-facts.md; the centre wavelength here is 562 nm, not 550, hence 1 %).
+  // f = 100 mm (at 550 nm; the centre wavelength here is 562 nm, hence 1 %).
   CHECK(f100->nm_per_column_pitch == doctest::Approx(0.355).epsilon(0.01));
   CHECK(f100->nm_per_row_pitch == doctest::Approx(0.178).epsilon(0.01));
   // Slit-limited bandwidth w cos(alpha) d / (m f_collimator): 50 um, f1 = 50 mm, 300/mm: 3.3 nm

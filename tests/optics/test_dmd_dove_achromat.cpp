@@ -1,7 +1,7 @@
 // The DMD's diamond geometry (logical <-> physical round trips, extents), the Dove prism
 // (rotation by twice the prism angle, involution, L/H for N-BK7, Fresnel transmission) and the
 // achromat (paraxial trace of the Thorlabs AC254-100-A prescription against its published focal
-// lengths and the focal shifts in optics-facts.md).
+// lengths and its chromatic focal shifts).
 #include <doctest/doctest.h>
 
 #include <cmath>

@@ -1,5 +1,5 @@
-// Grating equation, dispersion and efficiency against the closed forms and the table in
-// shared/reference/optics-facts.md; Planck and the halogen lamp against Wien's displacement law,
+// Grating equation, dispersion and efficiency against the closed forms and the published
+// efficiency table of the grating; Planck and the halogen lamp against Wien's displacement law,
 // the Stefan-Boltzmann law and the sheet's relative photon fluxes at 3000 K.
 #include <doctest/doctest.h>
 

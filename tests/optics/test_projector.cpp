@@ -210,7 +210,7 @@ TEST_CASE("projector: a tilted DMD adds the defocus x sin(tilt) where the light 
     const double expected = std::abs(model.position_mm(1, k)) * 1e3 * s * d.beam_diameter_mm() / d.achromat.focal_length_mm;
     CHECK(model.blur_diameter_um(k) == doctest::Approx(expected).epsilon(1e-9));
   }
-  // Across the 9.85 mm axis that is about +/- 1 mm out of focus (optics-facts.md).
+  // Across the 9.85 mm axis that is about +/- 1 mm out of focus (the array tilt of this design).
   CHECK(0.5 * d.dmd.width_um() * s * 1e-3 == doctest::Approx(1.02).epsilon(0.01));
   // Stripes spread into their neighbours more at the ends than at the centre.
   ProjectorDesign flat = d;
