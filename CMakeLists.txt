@@ -61,6 +61,10 @@ if(HCSL_FUZZ)
   foreach(module core optics scene nn)
     add_subdirectory(${module} EXCLUDE_FROM_ALL)
   endforeach()
+  # UBSan reports TBB's sentinel-pointer casts in the one file that includes OpenVDB.
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/scene/vdb_io.cpp DIRECTORY scene
+    PROPERTIES COMPILE_OPTIONS
+    "-fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/tests/fuzz/ubsan-ignorelist.txt")
   add_subdirectory(tests/fuzz)
   return()
 endif()

@@ -15,9 +15,17 @@ struct ConfigSource {
   std::string name;
   nlohmann::json document;
   JsonLineIndex lines;
-  // Object key path -> keys asked for by a getter (present or not). An object appears here once
-  // any getter touched it; only those objects are checked for unknown keys.
-  std::map<std::string, std::set<std::string>> asked;
+  // Each object reached through a getter -> its key path and the keys asked for (present or
+  // not). Only objects here are checked for unknown keys. Keyed by the object itself: a key
+  // path is ambiguous ("a.b" is also the member "a.b" of the root) and may not resolve back.
+  struct Asked {
+    std::string path;
+    std::set<std::string> keys;
+  };
+  std::map<const nlohmann::json*, Asked> asked;
+  void reach(const nlohmann::json* object, const std::string& path) {
+    asked.try_emplace(object, Asked{path, {}});
+  }
 };
 
 std::string json_type_name(const nlohmann::json& value) {
@@ -148,7 +156,10 @@ void ConfigNode::require_object() const {
   if (!m_value->is_object()) fail("expected an object, got " + json_type_name(*m_value));
 }
 
-void ConfigNode::note_key(const std::string& key) const { m_source->asked[m_path].insert(key); }
+void ConfigNode::note_key(const std::string& key) const {
+  m_source->reach(m_value, m_path);
+  m_source->asked.at(m_value).keys.insert(key);
+}
 
 bool ConfigNode::has(const std::string& key) const {
   require_object();
@@ -174,7 +185,7 @@ ConfigNode ConfigNode::member_node(const std::string& key) const {
 
 ConfigNode ConfigNode::child(const std::string& key) const {
   ConfigNode node = member_node(key);
-  if (node.m_value->is_object()) m_source->asked[node.m_path];  // reached: checked for unknowns
+  if (node.m_value->is_object()) m_source->reach(node.m_value, node.m_path);  // checked for unknowns
   return node;
 }
 
@@ -227,7 +238,7 @@ std::vector<ConfigNode> ConfigNode::elements() const {
   out.reserve(m_value->size());
   for (std::size_t i = 0; i < m_value->size(); ++i) {
     ConfigNode node(m_source, &(*m_value)[i], append_index(m_path, i));
-    if (node.m_value->is_object()) m_source->asked[node.m_path];
+    if (node.m_value->is_object()) m_source->reach(node.m_value, node.m_path);
     out.push_back(std::move(node));
   }
   return out;
@@ -317,25 +328,16 @@ std::int64_t ConfigNode::integer_in(const std::string& key, std::int64_t lo, std
 }
 
 void ConfigNode::reject_unknown_keys() const {
-  for (const auto& [object_path, known] : m_source->asked) {
-    const nlohmann::json* object = &m_source->document;
-    if (!object_path.empty()) {
-      // Re-resolve the object from its path through the document's own JSON pointer.
-      nlohmann::json::json_pointer pointer;
-      std::string part;
-      for (std::size_t i = 0; i <= object_path.size(); ++i) {
-        char c = i < object_path.size() ? object_path[i] : '.';
-        if (c == '.' || c == '[' || c == ']') {
-          if (!part.empty()) pointer /= part;
-          part.clear();
-        } else {
-          part += c;
-        }
-      }
-      // Array indices arrive as numeric parts; json_pointer handles them for arrays.
-      if (!m_source->document.contains(pointer)) continue;
-      object = &m_source->document.at(pointer);
-    }
+  // In key path order (objects sharing a path: by address), so the first unknown key reported
+  // is stable.
+  std::vector<std::pair<const nlohmann::json*, const ConfigSource::Asked*>> objects;
+  for (const auto& [object, asked] : m_source->asked) objects.emplace_back(object, &asked);
+  std::sort(objects.begin(), objects.end(), [](const auto& a, const auto& b) {
+    return a.second->path != b.second->path ? a.second->path < b.second->path : a.first < b.first;
+  });
+  for (const auto& [object, asked] : objects) {
+    const std::string& object_path = asked->path;
+    const std::set<std::string>& known = asked->keys;
     if (!object->is_object()) continue;
     for (const auto& item : object->items()) {
       if (known.count(item.key())) continue;

@@ -288,8 +288,10 @@ Dataset read_csv(const fs::path& path) {
     std::sort(distinct.begin(), distinct.end());
     distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
     for (double v : distinct) {
-      std::string name =
-          v == std::floor(v) ? std::to_string(static_cast<long long>(v)) : std::to_string(v);
+      // Integral labels print as integers; beyond 2^53 a cast to long long could overflow (UB).
+      std::string name = v == std::floor(v) && std::fabs(v) < 9.0e15
+                             ? std::to_string(static_cast<long long>(v))
+                             : std::to_string(v);
       d.class_names.push_back(name);
     }
     for (double v : values)

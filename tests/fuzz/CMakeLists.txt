@@ -31,6 +31,7 @@ foreach(target ${HCSL_FUZZ_TARGETS})
 endforeach()
 
 if(NOT HCSL_FUZZ)
+  include(doctest)  # its discovery script variable is directory-scoped (tests/ is a sibling)
   hcsl_add_test_exe(test_fuzz
     SOURCES test_fuzz_regressions.cpp
     LIBS hcsl_scene hcsl_nn)

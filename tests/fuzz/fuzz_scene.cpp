@@ -82,6 +82,12 @@ const std::filesystem::path& scene_path() {
 
 }  // namespace
 
+// One-time setup (scratch tree, paper.vdb, OpenVDB's registries) outside the 1 s per input.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  (void)scene_path();
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto& path = scene_path();
   if (!within_harness_limits(data, size)) return 0;

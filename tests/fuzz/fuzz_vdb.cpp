@@ -7,6 +7,16 @@
 #include "scene/vdb_io.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 
+// One-time setup (OpenVDB's registries, through a read of a missing file) outside the 1 s per
+// input.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  try {
+    (void)hcsl::scene::vdb_grid_names(hcsl::fuzz::ScratchDir::path() / "missing.vdb");
+  } catch (const hcsl::Error&) {
+  }
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto path = hcsl::fuzz::ScratchDir::path() / "grids.vdb";
   hcsl::fuzz::write_bytes(path, data, size);
