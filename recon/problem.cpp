@@ -10,19 +10,25 @@
 
 #include "core/errors.hpp"
 #include "core/log.hpp"
+#include "geometry/capture_rig.hpp"
 #include "recon/pixel_mask.hpp"
 #include "optics/stripe_codes.hpp"
 
 namespace hcsl::recon {
 
-Matrix measurement_matrix(const std::vector<std::vector<std::uint8_t>>& codes, int nx) {
+Matrix measurement_matrix(const std::vector<std::vector<std::uint8_t>>& codes, int nx,
+                          const std::vector<double>& stripe_weight) {
   if (codes.empty()) throw ValueError("no stripe codes");
   const int stripes = static_cast<int>(codes[0].size());
+  if (!stripe_weight.empty() && static_cast<int>(stripe_weight.size()) != stripes)
+    throw ValueError("one stripe weight per stripe expected");
   Matrix phi = Matrix::Zero(static_cast<Eigen::Index>(codes.size()), nx);
   for (int i = 0; i < nx; ++i)
-    for (const auto& [s, f] : optics::stripe_coverage(i, nx, stripes))
+    for (const auto& [s, f] : optics::stripe_coverage(i, nx, stripes)) {
+      const double w = stripe_weight.empty() ? f : f * stripe_weight[static_cast<std::size_t>(s)];
       for (std::size_t m = 0; m < codes.size(); ++m)
-        if (codes[m][s]) phi(static_cast<Eigen::Index>(m), i) += f;
+        if (codes[m][s]) phi(static_cast<Eigen::Index>(m), i) += w;
+    }
   return phi;
 }
 
@@ -69,8 +75,15 @@ void warn(AlignedProblem& problem, const std::string& message) {
 
 AlignedProblem load_aligned_problem(const Capture& c, const std::string& set_name,
                                     const PreprocessOptions& options) {
-  require_aligned_geometry(c, "the aligned reconstruction (recon::load_aligned_problem)");
-  require_canonical_geometry(c);
+  // A calibrated (v2) capture whose rig is the aligned layout (e.g. one that carries per-stripe
+  // spectra) is reconstructed as an aligned one.
+  if (c.geometry.calibrated) {
+    int stripes = c.pattern_sets.empty() ? 1 : c.pattern_sets[0].stripes;
+    if (!geometry::is_aligned_layout(geometry::rig_from_capture(c.geometry, stripes)))
+      require_aligned_geometry(c, "the aligned reconstruction (recon::load_aligned_problem)");
+  } else {
+    require_canonical_geometry(c);
+  }
   const PatternSet& set = c.pattern_set(set_name);
   const auto& g = c.geometry;
   AlignedProblem problem;
@@ -79,7 +92,8 @@ AlignedProblem load_aligned_problem(const Capture& c, const std::string& set_nam
   problem.ny = g.volume_voxels[1];
   problem.nz = g.volume_voxels[2];
   problem.voxel_size_mm = g.voxel_size_mm;
-  problem.phi = measurement_matrix(set.codes, problem.nx);
+  // Each stripe at its own irradiance (per-stripe spectra of a v2 capture; empty = all equal).
+  problem.phi = measurement_matrix(set.codes, problem.nx, set.stripe_irradiance_relative);
   const int patterns = static_cast<int>(set.codes.size());
   const int rows = problem.ny * problem.nz;
 

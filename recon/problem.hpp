@@ -56,7 +56,9 @@ struct AlignedProblem {
 AlignedProblem load_aligned_problem(const Capture& capture, const std::string& set_name,
                                     const PreprocessOptions& options = {});
 
-// Phi from codes: Phi(m, i) = sum_s code_m[s] f(s, i), f = fraction of voxel i covered by stripe s.
-Matrix measurement_matrix(const std::vector<std::vector<std::uint8_t>>& codes, int nx);
+// Phi from codes: Phi(m, i) = sum_s code_m[s] g_s f(s, i), f = fraction of voxel i covered by
+// stripe s, g_s = the stripe's relative irradiance (empty: 1 for every stripe).
+Matrix measurement_matrix(const std::vector<std::vector<std::uint8_t>>& codes, int nx,
+                          const std::vector<double>& stripe_weight = {});
 
 }  // namespace hcsl::recon

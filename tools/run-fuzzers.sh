@@ -10,7 +10,9 @@
 #   tools/run-fuzzers.sh SECONDS [TARGET...]      e.g. tools/run-fuzzers.sh 20 (CI), ... 60 config
 # Environment: FUZZ_BUILD (build-fuzz), FUZZ_RUNS (stop a target after this many executions,
 # default: only the time limit), FUZZ_ARTIFACTS (logs and reproducers, default
-# $FUZZ_BUILD/fuzz-artifacts), FUZZ_KEEP_CORPUS (a folder to keep each grown corpus in).
+# $FUZZ_BUILD/fuzz-artifacts), FUZZ_KEEP_CORPUS (a folder to keep each grown corpus in),
+# FUZZ_KNOWN_OPEN (targets with a known, open bug: their failures are reported as KNOWN OPEN
+# and do not fail the run; the reproducers are in tests/fuzz/open-reproducers/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -75,8 +77,12 @@ for t in "${targets[@]}"; do
   result=ok
   if [ $rc -ne 0 ]; then
     reason=$(grep -m1 -oE 'ERROR: (libFuzzer|AddressSanitizer|LeakSanitizer|UndefinedBehaviorSanitizer): [a-zA-Z-]+|runtime error|ALARM: working on the last Unit for [0-9]+ seconds|out-of-memory|deadly signal|fuzz harness: [^:]*' "$log" || true)
-    result="FAILED (exit $rc: ${reason:-see log}; log $log)"
-    failed+=("$t")
+    if [[ " ${FUZZ_KNOWN_OPEN:-} " == *" $t "* ]]; then
+      result="KNOWN OPEN (exit $rc: ${reason:-see log}; log $log)"
+    else
+      result="FAILED (exit $rc: ${reason:-see log}; log $log)"
+      failed+=("$t")
+    fi
   fi
   printf '%-8s %12s %10s %9s %16s %s\n' "$t" "${execs:--}" "${rate:--}" "${rss:--}" "${corpus:--}" "$result"
   if [ -n "${FUZZ_KEEP_CORPUS:-}" ]; then

@@ -45,8 +45,10 @@ TEST_CASE("scene file: the memory estimate counts one byte per stripe and patter
   // Same volume, 2^10 more patterns of 2^16 stripes: the estimate grows by at least the codes'
   // 2^10 x 2^16 bytes (and the frames), so the refusal above is not an accident of frame sizes.
   const std::array<int, 3> voxels{4, 4, 4};
-  const double a = hcsl::scene::estimate_simulation_bytes(voxels, 1, 65536, 1, 1);
-  const double b = hcsl::scene::estimate_simulation_bytes(voxels, 1, 65536, 1, 1 + 1024);
+  const double a = hcsl::scene::estimate_simulation_bytes(voxels, 1, 65536, {4, 4}, 1, 1,
+                                                           hcsl::scene::Integrator::aligned);
+  const double b = hcsl::scene::estimate_simulation_bytes(voxels, 1, 65536, {4, 4}, 1, 1 + 1024,
+                                                           hcsl::scene::Integrator::aligned);
   CHECK(b - a >= 1024.0 * 65536.0);
   CHECK(b - a <= 1024.0 * (65536.0 + 24.0 + 16.0 * 4.0 * 2.0));
 }
