@@ -73,7 +73,8 @@ int main(int argc, char** argv) {
       std::printf("usage: raymarch_bench [PERSPECTIVE.json] [ALIGNED.json] [repeats]\n");
       return 0;
     }
-  const std::string perspective = argc > 1 ? argv[1] : "scenes/bench/perspective-two-planes-128.json";
+  const std::string perspective =
+      argc > 1 ? argv[1] : "scenes/bench/perspective-two-planes-128.json";
   const std::string aligned = argc > 2 ? argv[2] : "scenes/thesis/bw-two-planes-128.json";
   const int repeats = argc > 3 ? std::max(1, std::atoi(argv[3])) : 5;
   using namespace hcsl;
@@ -83,19 +84,24 @@ int main(int argc, char** argv) {
     scene::Scene s = scene::load_scene(perspective, quiet);
     int patterns = 0;
     for (const auto& set : s.projector.pattern_sets) patterns += static_cast<int>(set.codes.size());
-    std::printf("perspective scene %s: %d x %d x %d voxels, %d x %d superpixels, %d patterns, attenuation on\n",
-                perspective.c_str(), s.volume.voxels[0], s.volume.voxels[1], s.volume.voxels[2],
-                s.rig.camera.superpixel_columns(), s.rig.camera.superpixel_rows(), patterns);
-    for (auto light : {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray}) {
+    std::printf(
+        "perspective scene %s: %d x %d x %d voxels, %d x %d superpixels, %d patterns, attenuation "
+        "on\n",
+        perspective.c_str(), s.volume.voxels[0], s.volume.voxels[1], s.volume.voxels[2],
+        s.rig.camera.superpixel_columns(), s.rig.camera.superpixel_rows(), patterns);
+    for (auto light :
+         {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray}) {
       s.simulation.light_transmittance = light;
       twin::SimulatedFrames f;
       const double t = median_seconds(repeats, [&] { f = twin::simulate_frames(s); });
-      std::printf("  %-11s simulate_frames %.3f s median (basis %.3f s, patterns %.3f s); %.3g camera rays/s, "
-                  "%.3g voxel steps/s (%.3g shadow steps), %zu basis entries\n",
-                  scene::to_string(light), t, f.basis_seconds, f.patterns_seconds,
-                  static_cast<double>(f.ray_march.camera_rays) / f.basis_seconds,
-                  static_cast<double>(f.ray_march.voxel_steps + f.ray_march.shadow_steps) / f.basis_seconds,
-                  static_cast<double>(f.ray_march.shadow_steps), f.basis_nonzeros);
+      std::printf(
+          "  %-11s simulate_frames %.3f s median (basis %.3f s, patterns %.3f s); %.3g camera "
+          "rays/s, "
+          "%.3g voxel steps/s (%.3g shadow steps), %zu basis entries\n",
+          scene::to_string(light), t, f.basis_seconds, f.patterns_seconds,
+          static_cast<double>(f.ray_march.camera_rays) / f.basis_seconds,
+          static_cast<double>(f.ray_march.voxel_steps + f.ray_march.shadow_steps) / f.basis_seconds,
+          static_cast<double>(f.ray_march.shadow_steps), f.basis_nonzeros);
     }
 
     scene::Scene a = scene::load_scene(aligned, quiet);
@@ -103,8 +109,10 @@ int main(int argc, char** argv) {
     const double t_aligned = median_seconds(repeats, [&] { fa = twin::simulate_frames(a); });
     a.simulation.integrator = scene::Integrator::ray_march;
     const double t_march = median_seconds(repeats, [&] { fr = twin::simulate_frames(a); });
-    std::printf("aligned scene %s: aligned integrator %.3f s, ray-march %.3f s (ratio %.2f); frames differ by %.2e (relative L2)\n",
-                aligned.c_str(), t_aligned, t_march, t_march / t_aligned, frames_l2(fr.frames, fa.frames));
+    std::printf(
+        "aligned scene %s: aligned integrator %.3f s, ray-march %.3f s (ratio %.2f); frames differ "
+        "by %.2e (relative L2)\n",
+        aligned.c_str(), t_aligned, t_march, t_march / t_aligned, frames_l2(fr.frames, fa.frames));
 
     std::printf("sub-pixel samples on the perspective scene (cached-grid; reference S = 8):\n");
     twin::RayMarchOptions o;
@@ -114,22 +122,27 @@ int main(int argc, char** argv) {
     for (int S : {1, 2, 4}) {
       o.subpixel_samples = S;
       std::vector<double> lit;
-      const double t = median_seconds(repeats, [&] { lit = all_lit(twin::build_ray_march_basis(s.volume, s.rig, o)); });
-      std::printf("  S = %d: basis %.3f s, all-lit image differs from S = 8 by %.3e\n", S, t, relative_l2(lit, reference));
+      const double t = median_seconds(
+          repeats, [&] { lit = all_lit(twin::build_ray_march_basis(s.volume, s.rig, o)); });
+      std::printf("  S = %d: basis %.3f s, all-lit image differs from S = 8 by %.3e\n", S, t,
+                  relative_l2(lit, reference));
     }
     std::printf("light transmittance on the perspective scene (reference: shadow rays, S = 4):\n");
     o.subpixel_samples = 4;
     o.light = scene::LightTransmittance::shadow_ray;
     const auto shadow_reference = all_lit(twin::build_ray_march_basis(s.volume, s.rig, o));
-    for (auto light : {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray}) {
+    for (auto light :
+         {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray}) {
       o.light = light;
       o.subpixel_samples = 1;
       std::vector<double> lit;
-      const double t = median_seconds(repeats, [&] { lit = all_lit(twin::build_ray_march_basis(s.volume, s.rig, o)); });
+      const double t = median_seconds(
+          repeats, [&] { lit = all_lit(twin::build_ray_march_basis(s.volume, s.rig, o)); });
       o.subpixel_samples = 4;
       const auto lit4 = all_lit(twin::build_ray_march_basis(s.volume, s.rig, o));
-      std::printf("  %-11s S = 1: basis %.3f s, differs by %.3e; S = 4 differs by %.3e\n", scene::to_string(light), t,
-                  relative_l2(lit, shadow_reference), relative_l2(lit4, shadow_reference));
+      std::printf("  %-11s S = 1: basis %.3f s, differs by %.3e; S = 4 differs by %.3e\n",
+                  scene::to_string(light), t, relative_l2(lit, shadow_reference),
+                  relative_l2(lit4, shadow_reference));
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "raymarch_bench: %s\n", e.what());

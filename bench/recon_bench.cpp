@@ -15,10 +15,10 @@
 
 #include "optics/stripe_codes.hpp"
 #include "recon/exact_lp.hpp"
-#include "recon/problem.hpp"
 #include "recon/least_squares.hpp"
 #include "recon/nnls.hpp"
 #include "recon/nonneg_l1.hpp"
+#include "recon/problem.hpp"
 #include "recon/tv.hpp"
 #include "scene/scene_file.hpp"
 #include "twin/aligned_integrator.hpp"
@@ -75,8 +75,8 @@ int main(int argc, char** argv) {
   scene::Scene s = scene::load_scene(path);
   Problem p = make_problem(s);
   const auto rows = p.y.cols();
-  std::printf("recon_bench: %s, %d x %d x %d voxels, M = %d, %ld rows, %d threads\n",
-              path.c_str(), s.volume.voxels[0], p.ny, p.nz, static_cast<int>(p.phi.rows()),
+  std::printf("recon_bench: %s, %d x %d x %d voxels, M = %d, %ld rows, %d threads\n", path.c_str(),
+              s.volume.voxels[0], p.ny, p.nz, static_cast<int>(p.phi.rows()),
               static_cast<long>(rows), threads);
 
   recon::SolveOptions options;
@@ -88,16 +88,19 @@ int main(int argc, char** argv) {
   std::printf("  NNLS (Lawson-Hanson)              %8.3f s\n", t_nnls);
   Matrix fast;
   double t_l1 = seconds([&] { fast = recon::solve_nonneg_l1(p.phi, p.y, options, &report); });
-  std::printf("  non-negative L1 (fast)            %8.3f s   (%d/%ld rows certified unique, %d by "
-              "exact LP)\n",
-              t_l1, report.rows_certified_unique, static_cast<long>(rows), report.rows_exact_lp);
+  std::printf(
+      "  non-negative L1 (fast)            %8.3f s   (%d/%ld rows certified unique, %d by "
+      "exact LP)\n",
+      t_l1, report.rows_certified_unique, static_cast<long>(rows), report.rows_exact_lp);
   recon::SolveOptions tv = options;
   tv.tv_weight = 1e-6;
   tv.max_iterations = 300;  // a bounded run: the TV solvers are timed per iteration here
   double t_tv = seconds([&] { x = recon::solve_tv_rows(p.phi, p.y, tv, &report); });
-  std::printf("  TV per row (300 iterations max)    %8.3f s   (%d iterations)\n", t_tv, report.iterations);
+  std::printf("  TV per row (300 iterations max)    %8.3f s   (%d iterations)\n", t_tv,
+              report.iterations);
   double t_tv3 = seconds([&] { x = recon::solve_tv3d(p.phi, p.y, p.ny, p.nz, tv, &report); });
-  std::printf("  3-D TV (300 iterations max)       %8.3f s   (%d iterations)\n", t_tv3, report.iterations);
+  std::printf("  3-D TV (300 iterations max)       %8.3f s   (%d iterations)\n", t_tv3,
+              report.iterations);
 
   // Exact LP on a seeded sample of rows.
   std::mt19937 rng(1);
@@ -119,11 +122,12 @@ int main(int argc, char** argv) {
     ++optimal;
     const auto col = fast.col(columns[i]);
     gap = std::max(gap, std::abs(col.sum() - exact[i].objective) / exact[i].objective);
-    violation = std::max(violation, (p.phi * col - p.y.col(columns[i])).norm() /
-                                        p.y.col(columns[i]).norm());
+    violation = std::max(violation,
+                         (p.phi * col - p.y.col(columns[i])).norm() / p.y.col(columns[i]).norm());
   }
-  std::printf("  exact LP (GLPK simplex) per row   %8.3f ms  (1 thread; %d of %d sampled rows optimal)\n",
-              1e3 * per_row_1, optimal, sample);
+  std::printf(
+      "  exact LP (GLPK simplex) per row   %8.3f ms  (1 thread; %d of %d sampled rows optimal)\n",
+      1e3 * per_row_1, optimal, sample);
   std::printf("  exact LP, whole volume (extrap.)  %8.3f s   (%d threads)\n", whole_lp, threads);
   std::printf("  fast L1 speed-up over exact LP    %8.1fx\n", whole_lp / t_l1);
   std::printf("  objective gap on the sample       %8.2e   (relative; constraint violation %.2e)\n",
@@ -147,9 +151,10 @@ int main(int argc, char** argv) {
   big.projector.pattern_sets[0].codes = optics::bernoulli_codes(128, 256, 0.5, 7);
   Problem q = make_problem(big);
   double t_big = seconds([&] { fast = recon::solve_nonneg_l1(q.phi, q.y, options, &report); });
-  std::printf("  256^3 from M = 128: fast L1       %8.3f s   (%.1fx the 128^3 time for 8x the "
-              "voxels; %d/%ld certified)\n",
-              t_big, t_big / t_l1, report.rows_certified_unique, static_cast<long>(q.y.cols()));
+  std::printf(
+      "  256^3 from M = 128: fast L1       %8.3f s   (%.1fx the 128^3 time for 8x the "
+      "voxels; %d/%ld certified)\n",
+      t_big, t_big / t_l1, report.rows_certified_unique, static_cast<long>(q.y.cols()));
   std::printf("  memory: Y %.1f MiB and X %.1f MiB at 256^3; peak RSS %.0f MiB\n",
               8.0 * static_cast<double>(q.y.size()) / 1048576.0,
               8.0 * static_cast<double>(fast.size()) / 1048576.0, peak_rss_mib());

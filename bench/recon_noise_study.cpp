@@ -4,19 +4,19 @@
 // 20 log10(rms(Y_clean) / rms(Y - Y_clean)) of the reconstruction's own measurements.
 // Prints CSV: snr_db,irradiance_scale,solver,relative_l2,seconds
 // Usage: recon_noise_study [SCENE.json (default scenes/thesis/bw-two-planes-32.json)]
+#include <unistd.h>
 #include <chrono>
-#include <functional>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <unistd.h>
+#include <functional>
 
 #include "core/capture.hpp"
-#include "recon/output.hpp"
-#include "recon/problem.hpp"
 #include "recon/least_squares.hpp"
 #include "recon/nnls.hpp"
 #include "recon/nonneg_l1.hpp"
+#include "recon/output.hpp"
+#include "recon/problem.hpp"
 #include "recon/tv.hpp"
 #include "scene/scene_file.hpp"
 #include "twin/simulate.hpp"
@@ -42,7 +42,8 @@ int main(int argc, char** argv) {
   o.attenuation = false;
   scene::Scene base = scene::load_scene(path, o);
   const auto& m = base.volume.materials[0];
-  const Matrix truth = recon::from_grid(m.density) * (m.material.scattering_per_mm * base.volume.voxel_size_mm);
+  const Matrix truth =
+      recon::from_grid(m.density) * (m.material.scattering_per_mm * base.volume.voxel_size_mm);
   scene::Scene clean = base;
   clean.camera.noise = false;
   const Matrix y_clean = capture_problem(clean, tmp / "clean").y;
@@ -70,7 +71,8 @@ int main(int argc, char** argv) {
       auto t = std::chrono::steady_clock::now();
       Matrix x = run.solve();
       double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-      std::printf("%.2f,%g,%s,%.5g,%.3f\n", snr, scale, run.name, (x - truth).norm() / truth.norm(), sec);
+      std::printf("%.2f,%g,%s,%.5g,%.3f\n", snr, scale, run.name, (x - truth).norm() / truth.norm(),
+                  sec);
       std::fflush(stdout);
     }
   }

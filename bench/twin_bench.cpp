@@ -21,8 +21,8 @@
 #include <vector>
 
 #include "scene/scene_file.hpp"
-#include "twin/simulate.hpp"
 #include "twin/aligned_integrator.hpp"
+#include "twin/simulate.hpp"
 
 namespace {
 
@@ -63,23 +63,22 @@ int main(int argc, char** argv) {
   const int threads = tbb::info::default_concurrency();
 
   std::printf("twin_bench: %s\n", path.c_str());
-  std::printf("  volume %d x %d x %d, %d materials, N = %d stripes, M = %d patterns, binning %d, "
-              "%d threads, median of %d runs\n",
-              v[0], v[1], v[2], static_cast<int>(scene.volume.materials.size()), stripes, patterns,
-              scene.camera.binning, threads, repeats);
+  std::printf(
+      "  volume %d x %d x %d, %d materials, N = %d stripes, M = %d patterns, binning %d, "
+      "%d threads, median of %d runs\n",
+      v[0], v[1], v[2], static_cast<int>(scene.volume.materials.size()), stripes, patterns,
+      scene.camera.binning, threads, repeats);
   std::printf("  scene load + voxelisation (once)       %9.4f s\n", load_s);
 
   hcsl::twin::AlignedOptions options{true};
   hcsl::twin::StripeBasis basis;
-  double basis_s = median_seconds(repeats, [&] {
-    basis = hcsl::twin::build_aligned_basis(scene.volume, stripes, options);
-  });
+  double basis_s = median_seconds(
+      repeats, [&] { basis = hcsl::twin::build_aligned_basis(scene.volume, stripes, options); });
   double basis_1_s;
   {
     tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
-    basis_1_s = median_seconds(repeats, [&] {
-      basis = hcsl::twin::build_aligned_basis(scene.volume, stripes, options);
-    });
+    basis_1_s = median_seconds(
+        repeats, [&] { basis = hcsl::twin::build_aligned_basis(scene.volume, stripes, options); });
   }
   const auto& codes = scene.projector.pattern_sets[0].codes;
   std::vector<double> image;
@@ -121,8 +120,8 @@ int main(int argc, char** argv) {
 
   double bandwidth = memcpy_bandwidth_bytes_per_s();
   double pixels = static_cast<double>(basis.pixels()) * scene.camera.binning * scene.camera.binning;
-  double min_bytes = voxels * 4.0 * static_cast<double>(scene.volume.materials.size()) +
-                     pixels * 4.0 * patterns;
+  double min_bytes =
+      voxels * 4.0 * static_cast<double>(scene.volume.materials.size()) + pixels * 4.0 * patterns;
   double estimate_s = min_bytes / bandwidth;
 
   std::printf("  basis (pattern-independent)            %9.4f s   (%zu non-zeros, %.1f per row)\n",

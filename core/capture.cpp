@@ -52,7 +52,9 @@ namespace {
 const std::vector<std::string> kAxes = {"x", "y", "z"};
 const std::vector<std::string> kDirections = {"+x", "-x", "+y", "-y", "+z", "-z"};
 
-int axis_index(const std::string& axis) { return axis[axis.size() - 1] - 'x'; }
+int axis_index(const std::string& axis) {
+  return axis[axis.size() - 1] - 'x';
+}
 
 [[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& msg) {
   throw ConfigError(source, 0, key, msg);
@@ -100,7 +102,8 @@ nlohmann::json to_json(const Capture& c) {
                                  {"dn_per_unit_scattering_depth", s.dn_per_unit_scattering_depth},
                                  {"codes", codes}});
     if (!s.dark_frames.empty()) j["pattern_sets"].back()["dark_frames"] = s.dark_frames;
-    if (!s.scattering_factors.empty()) j["pattern_sets"].back()["scattering_factors"] = s.scattering_factors;
+    if (!s.scattering_factors.empty())
+      j["pattern_sets"].back()["scattering_factors"] = s.scattering_factors;
     if (!s.stripe_irradiance_relative.empty())
       j["pattern_sets"].back()["stripe_irradiance_relative"] = s.stripe_irradiance_relative;
     if (!s.stripe_scattering_factors.empty())
@@ -120,9 +123,9 @@ nlohmann::json to_json(const Capture& c) {
   }
   if (c.provenance) {
     const auto& p = *c.provenance;
-    j["provenance"] = {{"hcsl_version", p.hcsl_version}, {"scene_file", p.scene_file},
+    j["provenance"] = {{"hcsl_version", p.hcsl_version},   {"scene_file", p.scene_file},
                        {"scene_fnv1a64", p.scene_fnv1a64}, {"seed", p.seed},
-                       {"integrator", p.integrator}, {"attenuation", p.attenuation}};
+                       {"integrator", p.integrator},       {"attenuation", p.attenuation}};
   }
   return j;
 }
@@ -404,7 +407,8 @@ Capture read_capture(const fs::path& directory) {
     if (auto f = s.optional_child("stripe_irradiance_relative"))
       set.stripe_irradiance_relative = f->as_numbers();
     if (auto f = s.optional_child("stripe_scattering_factors"))
-      for (const auto& grid : f->elements()) set.stripe_scattering_factors.push_back(grid.as_numbers());
+      for (const auto& grid : f->elements())
+        set.stripe_scattering_factors.push_back(grid.as_numbers());
     auto codes = s.child("codes");
     for (const auto& code : codes.elements()) {
       try {
@@ -438,9 +442,10 @@ Capture read_capture(const fs::path& directory) {
       if (!t->has(key)) continue;
       auto values = t->child(key).as_numbers();
       if (values.size() != truth.grids.size())
-        t->fail_key(key, "expected one value per grid (" + std::to_string(truth.grids.size()) + ")");
+        t->fail_key(key,
+                    "expected one value per grid (" + std::to_string(truth.grids.size()) + ")");
       (std::string(key) == "scattering_per_mm" ? truth.scattering_per_mm
-                                                : truth.absorption_per_mm) = values;
+                                               : truth.absorption_per_mm) = values;
     }
     c.ground_truth = truth;
   }

@@ -32,7 +32,7 @@ inline constexpr int kCaptureFormatVersion = 2;  // the newest version this hcsl
 // unused (the v2 writer ignores them).
 struct CaptureGeometry {
   std::string model = "aligned-orthographic";  // or "calibrated" (then `calibrated` is set)
-  std::array<int, 3> volume_voxels{0, 0, 0};  // nx, ny, nz
+  std::array<int, 3> volume_voxels{0, 0, 0};   // nx, ny, nz
   double voxel_size_mm = 1.0;
   std::string light_direction = "+z";  // projector light travels along this direction
   std::string view_direction = "+x";   // camera line of sight (from camera into the volume)
@@ -60,9 +60,9 @@ struct CaptureCamera {
 // One set of patterns sharing a spectral band (black-and-white captures have one set).
 struct PatternSet {
   std::string name;
-  int stripes = 0;                            // N
+  int stripes = 0;                               // N
   std::vector<std::vector<std::uint8_t>> codes;  // M codes of N entries, 0 or 1
-  double band_min_nm = 0.0;                   // spectral band; 0 and 0 = full (white)
+  double band_min_nm = 0.0;                      // spectral band; 0 and 0 = full (white)
   double band_max_nm = 0.0;
   double exposure_s = 0.0;
   // Ideal DN that one superpixel records when a fully lit stripe crosses a unit scattering

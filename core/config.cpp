@@ -30,15 +30,22 @@ struct ConfigSource {
 
 std::string json_type_name(const nlohmann::json& value) {
   switch (value.type()) {
-    case nlohmann::json::value_t::null: return "null";
-    case nlohmann::json::value_t::object: return "an object";
-    case nlohmann::json::value_t::array: return "an array";
-    case nlohmann::json::value_t::string: return "a string";
-    case nlohmann::json::value_t::boolean: return "a boolean";
+    case nlohmann::json::value_t::null:
+      return "null";
+    case nlohmann::json::value_t::object:
+      return "an object";
+    case nlohmann::json::value_t::array:
+      return "an array";
+    case nlohmann::json::value_t::string:
+      return "a string";
+    case nlohmann::json::value_t::boolean:
+      return "a boolean";
     case nlohmann::json::value_t::number_integer:
     case nlohmann::json::value_t::number_unsigned:
-    case nlohmann::json::value_t::number_float: return "a number";
-    default: return "an unsupported value";
+    case nlohmann::json::value_t::number_float:
+      return "a number";
+    default:
+      return "an unsupported value";
   }
 }
 
@@ -135,9 +142,13 @@ ConfigNode ConfigNode::parse(const std::string& text, const std::string& name) {
   return ConfigNode(std::move(source), root, "");
 }
 
-const std::string& ConfigNode::file_name() const { return m_source->name; }
+const std::string& ConfigNode::file_name() const {
+  return m_source->name;
+}
 
-int ConfigNode::line() const { return m_source->lines.line(m_path); }
+int ConfigNode::line() const {
+  return m_source->lines.line(m_path);
+}
 
 int ConfigNode::line_of(const std::string& key) const {
   const int line = m_source->lines.line(append_key(m_path, key));
@@ -185,7 +196,8 @@ ConfigNode ConfigNode::member_node(const std::string& key) const {
 
 ConfigNode ConfigNode::child(const std::string& key) const {
   ConfigNode node = member_node(key);
-  if (node.m_value->is_object()) m_source->reach(node.m_value, node.m_path);  // checked for unknowns
+  if (node.m_value->is_object())
+    m_source->reach(node.m_value, node.m_path);  // checked for unknowns
   return node;
 }
 
@@ -194,9 +206,15 @@ std::optional<ConfigNode> ConfigNode::optional_child(const std::string& key) con
   return child(key);
 }
 
-bool ConfigNode::is_object() const { return m_value->is_object(); }
-bool ConfigNode::is_array() const { return m_value->is_array(); }
-bool ConfigNode::is_string() const { return m_value->is_string(); }
+bool ConfigNode::is_object() const {
+  return m_value->is_object();
+}
+bool ConfigNode::is_array() const {
+  return m_value->is_array();
+}
+bool ConfigNode::is_string() const {
+  return m_value->is_string();
+}
 
 double ConfigNode::as_number() const {
   if (!m_value->is_number()) fail("expected a number, got " + json_type_name(*m_value));
@@ -264,7 +282,9 @@ std::vector<std::int64_t> ConfigNode::as_integers(std::size_t expected_size) con
   return out;
 }
 
-double ConfigNode::number(const std::string& key) const { return member_node(key).as_number(); }
+double ConfigNode::number(const std::string& key) const {
+  return member_node(key).as_number();
+}
 double ConfigNode::number(const std::string& key, double fallback) const {
   return has(key) ? number(key) : fallback;
 }
@@ -274,7 +294,9 @@ std::int64_t ConfigNode::integer(const std::string& key) const {
 std::int64_t ConfigNode::integer(const std::string& key, std::int64_t fallback) const {
   return has(key) ? integer(key) : fallback;
 }
-bool ConfigNode::boolean(const std::string& key) const { return member_node(key).as_boolean(); }
+bool ConfigNode::boolean(const std::string& key) const {
+  return member_node(key).as_boolean();
+}
 bool ConfigNode::boolean(const std::string& key, bool fallback) const {
   return has(key) ? boolean(key) : fallback;
 }

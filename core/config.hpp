@@ -1,8 +1,9 @@
 // Reading JSON configuration files (scene files, capture.json) with typed getters that name the
 // file, the line and the key path in every error, and that reject unknown keys:
 //   scenes/x.json:12: volume.planes[1].thickness_mm: expected a number, got a string
-// Usage: auto root = ConfigNode::load_file(path); ... read everything ...; root.reject_unknown_keys();
-// Every key asked for (even an optional one that was absent) counts as known for its object.
+// Usage: auto root = ConfigNode::load_file(path); ... read everything ...;
+// root.reject_unknown_keys(); Every key asked for (even an optional one that was absent) counts as
+// known for its object.
 #pragma once
 
 #include <cstdint>

@@ -79,8 +79,8 @@ bool png_write_rows(std::FILE* fp, png_uint_32 w, png_uint_32 h, int bits, png_b
     return false;
   }
   png_init_io(png, fp);
-  png_set_IHDR(png, info, w, h, bits, color_type, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, w, h, bits, color_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   png_write_image(png, rows);
   png_write_end(png, nullptr);
@@ -254,7 +254,8 @@ void write_png(const fs::path& path, const Image& image, int bits) {
   });
 }
 
-void write_png_rgb8(const fs::path& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
+void write_png_rgb8(const fs::path& path, int width, int height,
+                    const std::vector<std::uint8_t>& rgb) {
   if (width <= 0 || height <= 0 || rgb.size() != static_cast<std::size_t>(width) * height * 3)
     throw ValueError(path.string() + ": an RGB image needs width x height x 3 bytes");
   std::vector<png_bytep> rows(static_cast<std::size_t>(height));
@@ -262,12 +263,14 @@ void write_png_rgb8(const fs::path& path, int width, int height, const std::vect
     rows[r] = const_cast<png_bytep>(rgb.data() + r * static_cast<std::size_t>(width) * 3);
   write_atomically(path, [&](const fs::path& tmp) {
     FilePtr fp(std::fopen(tmp.c_str(), "wb"), &std::fclose);
-    if (!fp) throw IoError(path.string(), "cannot open for writing: " + std::string(std::strerror(errno)));
+    if (!fp)
+      throw IoError(path.string(), "cannot open for writing: " + std::string(std::strerror(errno)));
     PngError err;
-    if (!png_write_rows(fp.get(), static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8,
-                        rows.data(), &err, PNG_COLOR_TYPE_RGB))
+    if (!png_write_rows(fp.get(), static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),
+                        8, rows.data(), &err, PNG_COLOR_TYPE_RGB))
       throw IoError(path.string(), std::string("cannot write PNG: ") + err.message);
-    if (std::fclose(fp.release()) != 0) throw IoError(path.string(), "cannot write PNG: close failed");
+    if (std::fclose(fp.release()) != 0)
+      throw IoError(path.string(), "cannot write PNG: close failed");
   });
 }
 

@@ -43,6 +43,7 @@ void write_png_rgb8(const std::filesystem::path& path, int width, int height,
 Image read_frame(const std::filesystem::path& path);
 
 // Writes a preview PNG: values mapped linearly from [lo, hi] to [0, 255] (8-bit).
-void write_png_normalized(const std::filesystem::path& path, const Image& image, float lo, float hi);
+void write_png_normalized(const std::filesystem::path& path, const Image& image, float lo,
+                          float hi);
 
 }  // namespace hcsl

@@ -23,8 +23,14 @@ void log_info(const std::string& message) {
   std::fprintf(stderr, "hcsl: %s\n", message.c_str());
 }
 
-void set_verbose(bool verbose) { g_verbose = verbose; }
-bool is_verbose() { return g_verbose; }
-int warning_count() { return g_warnings; }
+void set_verbose(bool verbose) {
+  g_verbose = verbose;
+}
+bool is_verbose() {
+  return g_verbose;
+}
+int warning_count() {
+  return g_warnings;
+}
 
 }  // namespace hcsl

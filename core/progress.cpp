@@ -9,7 +9,9 @@ namespace {
 std::atomic<bool> g_enabled{true};
 }
 
-void Progress::set_enabled(bool enabled) { g_enabled = enabled; }
+void Progress::set_enabled(bool enabled) {
+  g_enabled = enabled;
+}
 
 Progress::Progress(std::string label, std::int64_t total)
     : m_label(std::move(label)),
@@ -18,7 +20,9 @@ Progress::Progress(std::string label, std::int64_t total)
       m_start(std::chrono::steady_clock::now()),
       m_last_draw(m_start) {}
 
-Progress::~Progress() { finish(); }
+Progress::~Progress() {
+  finish();
+}
 
 void Progress::step(std::int64_t count) {
   std::int64_t done = m_done += count;

@@ -23,7 +23,9 @@ glm::dvec2 CameraGeometry::principal_point() const {
 
 namespace {
 
-double radial_factor(double r2, double k1, double k2) { return 1.0 + r2 * (k1 + k2 * r2); }
+double radial_factor(double r2, double k1, double k2) {
+  return 1.0 + r2 * (k1 + k2 * r2);
+}
 
 // Normalised undistorted coordinates from distorted ones: fixed-point iteration of
 // x_n = x_d / (1 + k1 r_n^2 + k2 r_n^2), which converges for the mild distortion of
@@ -47,7 +49,8 @@ Ray CameraGeometry::ray(double u, double v) const {
     return r;
   }
   const double scale = pixel_pitch_um * 1e-3 / focal_length_mm;
-  const glm::dvec2 n = undistort(glm::dvec2((u - c.x) * scale, (v - c.y) * scale), radial_k1, radial_k2);
+  const glm::dvec2 n =
+      undistort(glm::dvec2((u - c.x) * scale, (v - c.y) * scale), radial_k1, radial_k2);
   r.origin = pose.translation;
   r.direction = glm::normalize(pose.vector(Vec3(n.x, n.y, 1.0)));
   return r;
@@ -79,7 +82,8 @@ double CameraGeometry::etendue_mm2_sr() const {
 void CameraGeometry::validate() const {
   auto positive = [](double v, const char* name) {
     if (!(v > 0.0) || !std::isfinite(v))
-      throw ValueError(std::string(name) + " must be a finite number > 0, got " + std::to_string(v));
+      throw ValueError(std::string(name) + " must be a finite number > 0, got " +
+                       std::to_string(v));
   };
   if (width_px < 1 || height_px < 1) throw ValueError("width_px and height_px must be >= 1");
   if (binning < 1 || width_px % binning != 0 || height_px % binning != 0)
@@ -95,7 +99,8 @@ void CameraGeometry::validate() const {
     positive(pixel_pitch_at_object_um, "pixel_pitch_at_object_um");
     positive(collection_solid_angle_sr, "collection_solid_angle_sr");
   }
-  if (principal_point_px && (!std::isfinite(principal_point_px->x) || !std::isfinite(principal_point_px->y)))
+  if (principal_point_px &&
+      (!std::isfinite(principal_point_px->x) || !std::isfinite(principal_point_px->y)))
     throw ValueError("principal_point_px must be finite");
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(pose.translation[a])) throw ValueError("position_mm must be finite");

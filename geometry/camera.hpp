@@ -6,8 +6,8 @@
 // (c, r) covers [c, c+1) x [r, r+1). `binning` b groups b x b pixels into one superpixel.
 //
 // Pinhole: the normalised image coordinates of a direction d (camera frame, d.z > 0) are
-//   x_n = d.x / d.z, y_n = d.y / d.z; distorted x_d = x_n (1 + k1 r^2 + k2 r^4), r^2 = x_n^2 + y_n^2
-//   u = c_x + x_d f / p,  v = c_y + y_d f / p          (f focal length, p pixel pitch)
+//   x_n = d.x / d.z, y_n = d.y / d.z; distorted x_d = x_n (1 + k1 r^2 + k2 r^4), r^2 = x_n^2 +
+//   y_n^2 u = c_x + x_d f / p,  v = c_y + y_d f / p          (f focal length, p pixel pitch)
 // Orthographic (telecentric): every pixel sees along +z, from the point
 //   ((u - c_x) q, (v - c_y) q, 0) in the camera frame (q = pixel pitch at the object).
 //

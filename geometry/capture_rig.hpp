@@ -12,7 +12,8 @@ namespace hcsl::geometry {
 // The rig a capture describes. `stripes`: the pattern sets' N; `collection_solid_angle_sr`:
 // what an aligned-orthographic (v1) capture does not record (it only sets the absolute
 // radiometry, which a capture carries in dn_per_unit_scattering_depth).
-Rig rig_from_capture(const CaptureGeometry& geometry, int stripes, double collection_solid_angle_sr = 1e-3);
+Rig rig_from_capture(const CaptureGeometry& geometry, int stripes,
+                     double collection_solid_angle_sr = 1e-3);
 
 // The calibrated (version 2) geometry of a rig.
 CaptureGeometry capture_geometry_from_rig(const Rig& rig);

@@ -9,7 +9,9 @@
 
 namespace hcsl::geometry {
 
-const char* to_string(StripeModel m) { return m == StripeModel::divergent ? "divergent" : "collimated"; }
+const char* to_string(StripeModel m) {
+  return m == StripeModel::divergent ? "divergent" : "collimated";
+}
 
 StripeModel stripe_model_from_string(const std::string& text) {
   if (text == "collimated") return StripeModel::collimated;
@@ -101,7 +103,8 @@ void ProjectorGeometry::segment_coverage(const Vec3& a, const Vec3& b,
   Fractional s{qa.x, qb.x - qa.x, 1.0, 0.0}, y{qa.y, qb.y - qa.y, 1.0, 0.0};
   if (model == StripeModel::divergent) {
     // Only the part in front of the pinhole; z is affine in t.
-    const double za = qa.z, dz = qb.z - qa.z, eps = 1e-9 * std::max(1.0, std::abs(za) + std::abs(qb.z));
+    const double za = qa.z, dz = qb.z - qa.z,
+                 eps = 1e-9 * std::max(1.0, std::abs(za) + std::abs(qb.z));
     if (za <= eps && qb.z <= eps) return;
     if (za <= eps) t0 = (eps - za) / dz;
     if (qb.z <= eps) t1 = (eps - za) / dz;
@@ -112,7 +115,8 @@ void ProjectorGeometry::segment_coverage(const Vec3& a, const Vec3& b,
   // s in stripe units: divide by the pitch, shift by N/2 (applied to the bounds instead).
   const double half = 0.5 * stripes * stripe_pitch_mm;
   if (!clip(s, -half, half, t0, t1)) return;
-  if (stripe_length_mm && !clip(y, -0.5 * *stripe_length_mm, 0.5 * *stripe_length_mm, t0, t1)) return;
+  if (stripe_length_mm && !clip(y, -0.5 * *stripe_length_mm, 0.5 * *stripe_length_mm, t0, t1))
+    return;
   auto stripe_at = [&](double t) { return s.at(t) / stripe_pitch_mm + 0.5 * stripes; };
   const double u0 = stripe_at(t0), u1 = stripe_at(t1);
   const int first = std::clamp(static_cast<int>(std::floor(std::min(u0, u1))), 0, stripes - 1);
@@ -138,7 +142,8 @@ void ProjectorGeometry::segment_coverage(const Vec3& a, const Vec3& b,
 void ProjectorGeometry::validate() const {
   auto positive = [](double v, const char* name) {
     if (!(v > 0.0) || !std::isfinite(v))
-      throw ValueError(std::string(name) + " must be a finite number > 0, got " + std::to_string(v));
+      throw ValueError(std::string(name) + " must be a finite number > 0, got " +
+                       std::to_string(v));
   };
   if (stripes < 1) throw ValueError("stripes must be >= 1");
   positive(stripe_pitch_mm, "stripe_pitch_mm");

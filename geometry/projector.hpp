@@ -42,8 +42,8 @@ struct ProjectorGeometry {
   StripeModel model = StripeModel::collimated;
   int stripes = 0;
   double stripe_pitch_mm = 1.0;
-  double throw_distance_mm = 0.0;           // divergent only
-  std::optional<double> stripe_length_mm;   // unbounded when empty
+  double throw_distance_mm = 0.0;          // divergent only
+  std::optional<double> stripe_length_mm;  // unbounded when empty
   double dove_angle_deg = 0.0;
   RigidTransform pose;  // world <- projector
 

@@ -35,7 +35,9 @@ Rig aligned_rig(const std::array<int, 3>& voxels, double voxel_size_mm, int stri
 
 namespace {
 
-bool close(double a, double b, double tol) { return std::abs(a - b) <= tol * std::max({1.0, std::abs(a), std::abs(b)}); }
+bool close(double a, double b, double tol) {
+  return std::abs(a - b) <= tol * std::max({1.0, std::abs(a), std::abs(b)});
+}
 
 bool same_rotation(const Mat3& a, const Mat3& b, double tol) {
   for (int c = 0; c < 3; ++c)
@@ -55,7 +57,8 @@ bool is_aligned_layout(const Rig& rig, double tol) {
   for (int a = 0; a < 3; ++a)
     if (!close(rig.volume.pose.translation[a], 0.0, tol)) return false;
   if (c.projection != CameraProjection::orthographic || c.width_px != ref.camera.width_px ||
-      c.height_px != ref.camera.height_px || !close(c.pixel_pitch_at_object_um, ref.camera.pixel_pitch_at_object_um, tol) ||
+      c.height_px != ref.camera.height_px ||
+      !close(c.pixel_pitch_at_object_um, ref.camera.pixel_pitch_at_object_um, tol) ||
       !same_rotation(c.pose.rotation, ref.camera.pose.rotation, tol))
     return false;
   // The sensor centre must see the volume's centre line (the camera may sit anywhere along x
@@ -63,14 +66,17 @@ bool is_aligned_layout(const Rig& rig, double tol) {
   const glm::dvec2 pp = c.principal_point();
   if (!close(pp.x, 0.5 * c.width_px, tol) || !close(pp.y, 0.5 * c.height_px, tol)) return false;
   if (!close(c.pose.translation.y, ref.camera.pose.translation.y, tol) ||
-      !close(c.pose.translation.z, ref.camera.pose.translation.z, tol) || !(c.pose.translation.x <= 0.0))
+      !close(c.pose.translation.z, ref.camera.pose.translation.z, tol) ||
+      !(c.pose.translation.x <= 0.0))
     return false;
-  if (p.model != StripeModel::collimated || !close(p.stripe_pitch_mm, ref.projector.stripe_pitch_mm, tol) ||
+  if (p.model != StripeModel::collimated ||
+      !close(p.stripe_pitch_mm, ref.projector.stripe_pitch_mm, tol) ||
       !same_rotation(p.pose.rotation, ref.projector.pose.rotation, tol) || p.stripe_length_mm)
     return false;
   // The Dove angle must leave the stripes in place: cos 2 theta = 1.
   if (!close(std::cos(2.0 * p.dove_angle_deg * M_PI / 180.0), 1.0, tol)) return false;
-  return close(p.pose.translation.x, ref.projector.pose.translation.x, tol) && p.pose.translation.z <= 0.0;
+  return close(p.pose.translation.x, ref.projector.pose.translation.x, tol) &&
+         p.pose.translation.z <= 0.0;
 }
 
 }  // namespace hcsl::geometry

@@ -21,7 +21,8 @@ std::array<Vec3, 8> VolumePlacement::world_corners() const {
   std::array<Vec3, 8> c;
   const Vec3 hi = local_box_mm().hi;
   for (int n = 0; n < 8; ++n)
-    c[static_cast<std::size_t>(n)] = to_world(Vec3(n & 1 ? hi.x : 0.0, n & 2 ? hi.y : 0.0, n & 4 ? hi.z : 0.0));
+    c[static_cast<std::size_t>(n)] =
+        to_world(Vec3(n & 1 ? hi.x : 0.0, n & 2 ? hi.y : 0.0, n & 4 ? hi.z : 0.0));
   return c;
 }
 
@@ -72,7 +73,8 @@ void walk_voxels(const VolumePlacement& volume, const BlockMask* mask, const Ray
   do {
     const double a = coarse.time(), b = std::min(coarse.next(), t1);
     const openvdb::Coord& c = coarse.voxel();  // the block's first voxel
-    const int bi = c[0] >> BlockMask::kLog2, bj = c[1] >> BlockMask::kLog2, bk = c[2] >> BlockMask::kLog2;
+    const int bi = c[0] >> BlockMask::kLog2, bj = c[1] >> BlockMask::kLog2,
+              bk = c[2] >> BlockMask::kLog2;
     if (b > a && c[0] >= 0 && c[1] >= 0 && c[2] >= 0 && bi < blocks[0] && bj < blocks[1] &&
         bk < blocks[2] && mask->occupied_block(bi, bj, bk)) {
       const std::array<int, 3> lo{c[0], c[1], c[2]};

@@ -43,7 +43,8 @@ class BlockMask {
   bool occupied_block(int bi, int bj, int bk) const {
     return m_bits[static_cast<std::size_t>(bi) +
                   static_cast<std::size_t>(m_blocks[0]) *
-                      (static_cast<std::size_t>(bj) + static_cast<std::size_t>(m_blocks[1]) * bk)] != 0;
+                      (static_cast<std::size_t>(bj) +
+                       static_cast<std::size_t>(m_blocks[1]) * bk)] != 0;
   }
   bool empty() const { return m_bits.empty(); }
 

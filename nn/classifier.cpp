@@ -10,7 +10,9 @@ namespace fs = std::filesystem;
 
 namespace hcsl::nn {
 
-std::string to_string(Trainer trainer) { return trainer == Trainer::adam ? "adam" : "scg"; }
+std::string to_string(Trainer trainer) {
+  return trainer == Trainer::adam ? "adam" : "scg";
+}
 
 Trainer trainer_from_string(const std::string& name) {
   if (name == "scg") return Trainer::scg;

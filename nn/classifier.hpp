@@ -23,7 +23,7 @@ namespace hcsl::nn {
 
 // The network trainer: Matlab's trainscg (full batch) or minibatch Adam.
 enum class Trainer { scg, adam };
-std::string to_string(Trainer trainer);               // "scg", "adam"
+std::string to_string(Trainer trainer);                // "scg", "adam"
 Trainer trainer_from_string(const std::string& name);  // ValueError naming the choices
 
 struct ClassifierConfig {

@@ -10,8 +10,8 @@
 
 #include "core/errors.hpp"
 #include "core/hash.hpp"
-#include "nn/fwht.hpp"
 #include "core/random.hpp"
+#include "nn/fwht.hpp"
 
 namespace hcsl::nn {
 

@@ -7,11 +7,16 @@ namespace hcsl::nn {
 
 std::string to_string(StopReason reason) {
   switch (reason) {
-    case StopReason::not_finite: return "not finite";
-    case StopReason::goal: return "goal";
-    case StopReason::min_grad: return "min_grad";
-    case StopReason::max_fail: return "max_fail";
-    case StopReason::epochs: return "epochs";
+    case StopReason::not_finite:
+      return "not finite";
+    case StopReason::goal:
+      return "goal";
+    case StopReason::min_grad:
+      return "min_grad";
+    case StopReason::max_fail:
+      return "max_fail";
+    case StopReason::epochs:
+      return "epochs";
   }
   return "epochs";
 }
@@ -50,9 +55,9 @@ TrainRecord train_scg(const Objective& objective, const Eigen::VectorXd& w0, con
     rec.epochs = epoch;
     rec.final_grad_norm = grad_norm;
     // Stopping criteria, checked before each iteration as trainscg does.
-    if (const auto stop = training_stop_reason(perf, grad_norm, o.goal, o.min_grad,
-                                               static_cast<bool>(validation), val_fail, o.max_fail,
-                                               epoch, o.epochs)) {
+    if (const auto stop =
+            training_stop_reason(perf, grad_norm, o.goal, o.min_grad, static_cast<bool>(validation),
+                                 val_fail, o.max_fail, epoch, o.epochs)) {
       rec.stop_reason = *stop;
       break;
     }

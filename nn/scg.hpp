@@ -43,8 +43,9 @@ std::string to_string(StopReason reason);
 // The one early-stopping rule of both trainers (SCG and Adam), checked before each epoch in
 // trainscg's order: non-finite, goal, min_grad, max_fail (only when validating), epochs.
 // Returns the reason, or nullopt to go on.
-std::optional<StopReason> training_stop_reason(double perf, double grad_norm, double goal, double min_grad,
-                                 bool validating, int val_fail, int max_fail, int epoch, int epochs);
+std::optional<StopReason> training_stop_reason(double perf, double grad_norm, double goal,
+                                               double min_grad, bool validating, int val_fail,
+                                               int max_fail, int epoch, int epochs);
 
 struct TrainRecord {
   Eigen::VectorXd w;  // best-validation weights (final weights without a validation set)

@@ -18,7 +18,8 @@ ParaxialFocus paraxial_focus(const DoubletPrescription& lens, double wavelength_
   nu -= y * (n2 - n1) / lens.r2_mm;
   y += lens.t2_mm * nu / n2;
   nu -= y * (1.0 - n2) / lens.r3_mm;
-  if (nu >= 0.0) throw ValueError("achromat prescription: the doublet does not focus (not positive)");
+  if (nu >= 0.0)
+    throw ValueError("achromat prescription: the doublet does not focus (not positive)");
   return {1.0 / -nu, y / -nu};
 }
 
@@ -28,7 +29,8 @@ double Achromat::focal_shift_um(double wavelength_nm) const {
     return focal_shift_table_um.at(wavelength_nm) - focal_shift_table_um.at(focus_wavelength_nm);
   const double scale = focal_length_mm / paraxial_focus(prescription, 587.6).efl_mm;
   return (paraxial_focus(prescription, wavelength_nm).bfl_mm -
-          paraxial_focus(prescription, focus_wavelength_nm).bfl_mm) * scale * 1e3;
+          paraxial_focus(prescription, focus_wavelength_nm).bfl_mm) *
+         scale * 1e3;
 }
 
 double Achromat::blur_diameter_um(double wavelength_nm, double beam_diameter_mm) const {

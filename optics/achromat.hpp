@@ -24,9 +24,9 @@ struct ParaxialFocus {
 ParaxialFocus paraxial_focus(const DoubletPrescription& lens, double wavelength_nm);
 
 struct Achromat {
-  double focal_length_mm = 100.0;     // the design focal length f
-  double focus_wavelength_nm = 550.0; // the DMD sits at this wavelength's focus
-  double transmission = 0.98;         // per pass (AR-coated; an assumption unless measured)
+  double focal_length_mm = 100.0;      // the design focal length f
+  double focus_wavelength_nm = 550.0;  // the DMD sits at this wavelength's focus
+  double transmission = 0.98;          // per pass (AR-coated; an assumption unless measured)
   // Chromatic focal shift model: "prescription" (the doublet scaled to focal_length_mm: a
   // scaled lens has proportionally scaled focal shifts), "table" (shift_um vs nm, for this very
   // lens) or "ideal" (no chromatic shift).

@@ -13,7 +13,8 @@ constexpr int kChannelOfGroup[3] = {1, 0, 2};  // G, R, B
 
 std::vector<std::uint8_t> pack_bit_planes(const std::vector<const DmdFrame*>& frames) {
   if (frames.empty() || frames.size() > static_cast<std::size_t>(kPatternsPerVideoFrame))
-    throw ValueError(fmt::format("a 24-bit video frame packs 1 to 24 binary patterns, got {}", frames.size()));
+    throw ValueError(
+        fmt::format("a 24-bit video frame packs 1 to 24 binary patterns, got {}", frames.size()));
   const int rows = frames.front()->rows, columns = frames.front()->columns;
   const std::size_t pixels = static_cast<std::size_t>(rows) * columns;
   std::vector<std::uint8_t> rgb(pixels * 3, 0);
@@ -30,7 +31,8 @@ std::vector<std::uint8_t> pack_bit_planes(const std::vector<const DmdFrame*>& fr
 }
 
 DmdFrame unpack_bit_plane(const std::vector<std::uint8_t>& rgb, int rows, int columns, int plane) {
-  if (plane < 0 || plane >= kPatternsPerVideoFrame) throw ValueError(fmt::format("bit plane {} is not in 0..23", plane));
+  if (plane < 0 || plane >= kPatternsPerVideoFrame)
+    throw ValueError(fmt::format("bit plane {} is not in 0..23", plane));
   const std::size_t pixels = static_cast<std::size_t>(rows) * columns;
   if (rgb.size() != 3 * pixels) throw ValueError("bit-plane unpacking: wrong byte count");
   DmdFrame f;

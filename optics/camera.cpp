@@ -10,7 +10,9 @@
 
 namespace hcsl::optics {
 
-double CameraModel::saturation_dn() const { return std::ldexp(1.0, bits) - 1.0; }
+double CameraModel::saturation_dn() const {
+  return std::ldexp(1.0, bits) - 1.0;
+}
 
 CameraModel parse_camera(const ConfigNode& node) {
   CameraModel c;
@@ -18,7 +20,8 @@ CameraModel parse_camera(const ConfigNode& node) {
   c.noise = node.boolean("noise", c.noise);
   c.bits = static_cast<int>(node.integer_in("bits", 1, 24, c.bits));
   c.quantum_efficiency = node.number_in("quantum_efficiency", 0.0, 1.0, c.quantum_efficiency);
-  c.gain_dn_per_electron = node.number_in("gain_dn_per_electron", 1e-9, 1e6, c.gain_dn_per_electron);
+  c.gain_dn_per_electron =
+      node.number_in("gain_dn_per_electron", 1e-9, 1e6, c.gain_dn_per_electron);
   c.full_well_electrons = node.number_in("full_well_electrons", 1.0, 1e12, c.full_well_electrons);
   c.dark_offset_dn = node.number_in("dark_offset_dn", 0.0, 1e9, c.dark_offset_dn);
   c.read_noise_electrons = node.number_in("read_noise_electrons", 0.0, 1e9, c.read_noise_electrons);
@@ -29,8 +32,8 @@ CameraModel parse_camera(const ConfigNode& node) {
   return c;
 }
 
-Image expose(const CameraModel& camera, Image mean_electrons, double exposure_s,
-             std::uint64_t seed, std::uint64_t frame_id) {
+Image expose(const CameraModel& camera, Image mean_electrons, double exposure_s, std::uint64_t seed,
+             std::uint64_t frame_id) {
   const double k = camera.gain_dn_per_electron;
   if (!camera.noise) {
     for (float& v : mean_electrons.data) v = static_cast<float>(k * v);

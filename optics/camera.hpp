@@ -23,7 +23,7 @@ struct CameraModel {
   double quantum_efficiency = 0.5;    // eta, electrons per photon
   double gain_dn_per_electron = 0.1;  // K
   double full_well_electrons = 30000.0;
-  double dark_offset_dn = 16.0;      // mu_y.dark
+  double dark_offset_dn = 16.0;        // mu_y.dark
   double read_noise_electrons = 12.0;  // sigma_d
   double dark_current_electrons_per_s = 50.0;
   // Solid angle the lens collects from each scattering point (sr), for an orthographic
@@ -42,7 +42,7 @@ CameraModel parse_camera(const ConfigNode& node);
 // from the stream Rng(seed, f, r) (core/random.hpp), so the result does not depend on the thread
 // count; the Poisson and normal samplers are the standard library's.
 // Takes the image by value: pass it with std::move to convert in place.
-Image expose(const CameraModel& camera, Image mean_electrons, double exposure_s,
-             std::uint64_t seed, std::uint64_t frame_id);
+Image expose(const CameraModel& camera, Image mean_electrons, double exposure_s, std::uint64_t seed,
+             std::uint64_t frame_id);
 
 }  // namespace hcsl::optics

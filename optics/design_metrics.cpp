@@ -37,12 +37,14 @@ DesignReport evaluate_design(const ProjectorDesign& design) {
   DesignSummary& s = report.summary;
   DesignCurves& c = report.curves;
 
-  const double axis_um = dmd.dispersion_axis == DispersionAxis::columns ? dmd.width_um() : dmd.height_um();
+  const double axis_um =
+      dmd.dispersion_axis == DispersionAxis::columns ? dmd.width_um() : dmd.height_um();
   const double half_axis_mm = 0.5e-3 * axis_um;
   s.dmd_axis_mm = 2.0 * half_axis_mm;
   s.band_on_dmd_min_nm = model.wavelength_at_position_nm(-half_axis_mm);
   s.band_on_dmd_max_nm = model.wavelength_at_position_nm(half_axis_mm);
-  if (s.band_on_dmd_min_nm > s.band_on_dmd_max_nm) std::swap(s.band_on_dmd_min_nm, s.band_on_dmd_max_nm);
+  if (s.band_on_dmd_min_nm > s.band_on_dmd_max_nm)
+    std::swap(s.band_on_dmd_min_nm, s.band_on_dmd_max_nm);
 
   const double f_mm = design.achromat.focal_length_mm;
   auto position = [&](double nm) {
@@ -65,7 +67,8 @@ DesignReport evaluate_design(const ProjectorDesign& design) {
                       std::cos(diffract(g, centre_nm, g.order).angle_rad) * disp_nm_per_um;
 
   // Stripes along the slit axis: lit extent / max(line spacing, blur FWHM (sqrt 3 R for a disc)).
-  const double slit_axis_um = dmd.dispersion_axis == DispersionAxis::columns ? dmd.height_um() : dmd.width_um();
+  const double slit_axis_um =
+      dmd.dispersion_axis == DispersionAxis::columns ? dmd.height_um() : dmd.width_um();
   const double lit_um = std::min(slit_axis_um, design.slit_height_mm * 1e3 * f_ratio);
   std::vector<double> blurs;
 
@@ -89,8 +92,11 @@ DesignReport evaluate_design(const ProjectorDesign& design) {
     }
     if (nm < design.band_min_nm - 1e-9 || nm > design.band_max_nm + 1e-9) continue;
     Diffraction d = diffract(g, nm, g.order);
-    const double disp = d.evanescent ? 0.0 : linear_dispersion_nm_per_mm(g, nm, g.order, f_mm) * 1e-3;
-    const double w = d.evanescent ? 0.0 : design.slit_width_um * f_ratio * std::cos(alpha) / std::cos(d.angle_rad);
+    const double disp =
+        d.evanescent ? 0.0 : linear_dispersion_nm_per_mm(g, nm, g.order, f_mm) * 1e-3;
+    const double w = d.evanescent
+                         ? 0.0
+                         : design.slit_width_um * f_ratio * std::cos(alpha) / std::cos(d.angle_rad);
     const double b = model.blur_diameter_um(k);
     blurs.push_back(b);
     const double thr = first_on ? t1 : 0.0;
@@ -107,7 +113,8 @@ DesignReport evaluate_design(const ProjectorDesign& design) {
     thr_sum += thr;
     thr_min = std::min(thr_min, thr);
     ++in_band;
-    if (first_on && c.resolution_nm.back() > 0.0) s.spectral_channels += grid.step_nm / c.resolution_nm.back();
+    if (first_on && c.resolution_nm.back() > 0.0)
+      s.spectral_channels += grid.step_nm / c.resolution_nm.back();
     s.power_w += phi * thr * slit_fraction * grid.step_nm;
     s.blur_limited_max_nm = std::max(s.blur_limited_max_nm, b * disp);
   }
@@ -116,7 +123,9 @@ DesignReport evaluate_design(const ProjectorDesign& design) {
   s.throughput_mean = in_band ? thr_sum / in_band : 0.0;
   s.throughput_min = in_band ? thr_min : 0.0;
   s.resolution_median_nm = median(c.resolution_nm);
-  s.resolution_max_nm = c.resolution_nm.empty() ? 0.0 : *std::max_element(c.resolution_nm.begin(), c.resolution_nm.end());
+  s.resolution_max_nm = c.resolution_nm.empty()
+                            ? 0.0
+                            : *std::max_element(c.resolution_nm.begin(), c.resolution_nm.end());
   const double spatial_um = std::max(dmd.line_spacing_um(), std::sqrt(3.0) * 0.5 * median(blurs));
   s.stripes = static_cast<int>(std::floor(lit_um / spatial_um));
   return report;

@@ -40,8 +40,8 @@ SweepSpec load_sweep(const std::filesystem::path& path);
 struct SweepResult {
   std::vector<DesignOverrides> designs;  // the parameter values of each design
   std::vector<DesignReport> reports;
-  std::vector<std::size_t> ranking;      // design indices, best first
-  double seconds = 0.0;                  // evaluation time (parallel over designs)
+  std::vector<std::size_t> ranking;  // design indices, best first
+  double seconds = 0.0;              // evaluation time (parallel over designs)
 };
 
 SweepResult run_sweep(const SweepSpec& spec);

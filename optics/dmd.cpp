@@ -17,13 +17,25 @@ DispersionAxis dispersion_axis_from_string(const std::string& name) {
   throw ValueError("unknown dispersion axis '" + name + "' (expected columns or rows)");
 }
 
-double Dmd::line_spacing_um() const { return pitch_um / std::numbers::sqrt2; }
-double Dmd::column_pitch_um() const { return pitch_um * std::numbers::sqrt2; }
-double Dmd::width_um() const { return (columns + 0.5) * column_pitch_um(); }
-double Dmd::height_um() const { return rows * line_spacing_um(); }
+double Dmd::line_spacing_um() const {
+  return pitch_um / std::numbers::sqrt2;
+}
+double Dmd::column_pitch_um() const {
+  return pitch_um * std::numbers::sqrt2;
+}
+double Dmd::width_um() const {
+  return (columns + 0.5) * column_pitch_um();
+}
+double Dmd::height_um() const {
+  return rows * line_spacing_um();
+}
 
-int Dmd::dispersion_lines() const { return dispersion_axis == DispersionAxis::columns ? 2 * columns : rows; }
-int Dmd::slit_lines() const { return dispersion_axis == DispersionAxis::columns ? rows : 2 * columns; }
+int Dmd::dispersion_lines() const {
+  return dispersion_axis == DispersionAxis::columns ? 2 * columns : rows;
+}
+int Dmd::slit_lines() const {
+  return dispersion_axis == DispersionAxis::columns ? rows : 2 * columns;
+}
 
 int Dmd::dispersion_line(int row, int column) const {
   return dispersion_axis == DispersionAxis::columns ? 2 * column + (row & 1) : row;

@@ -19,18 +19,18 @@ struct Dmd {
   int rows = 1140;
   double pitch_um = 7.637;
   double fill_factor = 0.92;
-  double window_transmission = 0.96;   // per pass through the window (420-700 nm)
-  double mirror_reflectivity = 0.89;   // aluminium
+  double window_transmission = 0.96;     // per pass through the window (420-700 nm)
+  double mirror_reflectivity = 0.89;     // aluminium
   double diffraction_efficiency = 0.86;  // the array acts as a blazed grating
   DispersionAxis dispersion_axis = DispersionAxis::columns;
   // Tilt of the array out of the achromat's focal plane about the hinge (y) axis, deg: a mirror
   // at x (from the centre) sits x sin(tilt) out of focus. 0 = the array is the focal plane.
   double array_tilt_deg = 0.0;
 
-  double line_spacing_um() const;   // p / sqrt 2
-  double column_pitch_um() const;   // sqrt 2 p (one column to the next, same row)
-  double width_um() const;          // x extent of the array
-  double height_um() const;         // y extent
+  double line_spacing_um() const;  // p / sqrt 2
+  double column_pitch_um() const;  // sqrt 2 p (one column to the next, same row)
+  double width_um() const;         // x extent of the array
+  double height_um() const;        // y extent
   // Number of mirror lines along each axis: 2 * columns along x, rows along y.
   int dispersion_lines() const;
   int slit_lines() const;

@@ -6,7 +6,9 @@
 namespace hcsl::optics {
 
 namespace {
-double rad(double d) { return d * std::numbers::pi / 180.0; }
+double rad(double d) {
+  return d * std::numbers::pi / 180.0;
+}
 }  // namespace
 
 Mat2 dove_image_transform(double rotation_deg) {

@@ -10,7 +10,8 @@ namespace hcsl::optics {
 double Glass::index(double wavelength_nm) const {
   const double l2 = (wavelength_nm * 1e-3) * (wavelength_nm * 1e-3);
   double n2 = 1.0;
-  for (int i = 0; i < 3; ++i) n2 += b[static_cast<std::size_t>(i)] * l2 / (l2 - c_um2[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < 3; ++i)
+    n2 += b[static_cast<std::size_t>(i)] * l2 / (l2 - c_um2[static_cast<std::size_t>(i)]);
   return std::sqrt(n2);
 }
 

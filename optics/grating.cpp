@@ -6,7 +6,9 @@
 namespace hcsl::optics {
 
 namespace {
-double deg(double d) { return d * std::numbers::pi / 180.0; }
+double deg(double d) {
+  return d * std::numbers::pi / 180.0;
+}
 double sinc(double x) {
   if (std::abs(x) < 1e-12) return 1.0;
   const double px = std::numbers::pi * x;

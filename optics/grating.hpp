@@ -11,9 +11,9 @@ namespace hcsl::optics {
 
 struct Grating {
   double grooves_per_mm = 300.0;
-  double incidence_deg = 0.0;          // alpha, from the grating normal
-  int order = 1;                       // the order the projector uses
-  double blaze_wavelength_nm = 530.0;  // scalar-blaze peak of the first order
+  double incidence_deg = 0.0;                       // alpha, from the grating normal
+  int order = 1;                                    // the order the projector uses
+  double blaze_wavelength_nm = 530.0;               // scalar-blaze peak of the first order
   SampledSpectrum measured_first_order_efficiency;  // optional table; replaces the blaze model
 
   double period_nm() const { return 1e6 / grooves_per_mm; }

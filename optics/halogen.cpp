@@ -30,14 +30,15 @@ constexpr std::array<DeVosBand, 8> kBands{{
 }  // namespace
 
 double tungsten_emissivity_de_vos(double wavelength_nm, double temperature_k) {
-  if (wavelength_nm < kHalogenMinWavelengthNm || wavelength_nm > kHalogenMaxWavelengthNm) return 0.0;
+  if (wavelength_nm < kHalogenMinWavelengthNm || wavelength_nm > kHalogenMaxWavelengthNm)
+    return 0.0;
   const double dt = (temperature_k - 2200.0) / 1000.0;
   for (const auto& band : kBands) {
     if (wavelength_nm >= band.upper_nm) continue;
     const auto& k = band.k;
     const double dl = (wavelength_nm - k[0]) * 1e-3;
-    const double eps = k[1] + k[2] * dt + (k[3] + k[4] * dt + k[5] * dt * dt) * dl +
-                       (k[6] + k[7] * dt) * dl * dl;
+    const double eps =
+        k[1] + k[2] * dt + (k[3] + k[4] * dt + k[5] * dt * dt) * dl + (k[6] + k[7] * dt) * dl * dl;
     return std::clamp(eps, 0.0, 1.0);
   }
   return 0.0;
@@ -54,7 +55,8 @@ double halogen_radiance_w_per_m2_sr_nm(const HalogenSource& source, double wavel
   if (eps <= 0.0) return 0.0;
   const double r = source.recycling_factor;
   eps = eps / (1.0 - r * (1.0 - eps));  // light reflected back onto the filament is re-emitted
-  double radiance = planck_radiance_w_per_m2_sr_nm(wavelength_nm, source.filament_temperature_k) * eps;
+  double radiance =
+      planck_radiance_w_per_m2_sr_nm(wavelength_nm, source.filament_temperature_k) * eps;
   if (source.quartz_envelope) radiance *= quartz_envelope_transmission(wavelength_nm);
   if (!source.fiber_transmission.empty())
     radiance *= std::clamp(source.fiber_transmission.at(wavelength_nm), 0.0, 1.0);

@@ -9,11 +9,14 @@
 
 namespace hcsl::optics {
 
-PatternCompiler::PatternCompiler(const ProjectorModel& model, const SpectralSelection& selection, int bits)
+PatternCompiler::PatternCompiler(const ProjectorModel& model, const SpectralSelection& selection,
+                                 int bits)
     : m_model(model), m_bits(bits) {
-  if (bits != 1 && bits != 8) throw ValueError(fmt::format("DMD frames are 1- or 8-bit, got {} bits", bits));
+  if (bits != 1 && bits != 8)
+    throw ValueError(fmt::format("DMD frames are 1- or 8-bit, got {} bits", bits));
   if (bits == 1 && !selection.binary())
-    throw ValueError("an arbitrary spectrum needs 8-bit frames (bits = 8); binary frames pass bands");
+    throw ValueError(
+        "an arbitrary spectrum needs 8-bit frames (bits = 8); binary frames pass bands");
   const Dmd& dmd = model.design().dmd;
   const std::size_t n = static_cast<std::size_t>(dmd.rows) * dmd.columns;
   m_stripe.assign(n, -1);
@@ -67,9 +70,11 @@ DmdFrame PatternCompiler::compile(const std::vector<std::uint8_t>& code) const {
   return frame;
 }
 
-std::vector<std::vector<double>> lit_stripe_photon_spectra(const ProjectorModel& model, const SpectralSelection& band) {
+std::vector<std::vector<double>> lit_stripe_photon_spectra(const ProjectorModel& model,
+                                                           const SpectralSelection& band) {
   PatternCompiler compiler(model, band, band.binary() ? 1 : 8);
-  StripeRadiance L = model.project(compiler.compile(std::vector<std::uint8_t>(static_cast<std::size_t>(model.stripes()), 1)));
+  StripeRadiance L = model.project(
+      compiler.compile(std::vector<std::uint8_t>(static_cast<std::size_t>(model.stripes()), 1)));
   std::vector<double> photons = to_photons_per_s_nm(L.grid, L.w_per_nm);
   const auto count = static_cast<std::size_t>(L.grid.count);
   std::vector<std::vector<double>> out(static_cast<std::size_t>(L.stripes));
@@ -79,15 +84,18 @@ std::vector<std::vector<double>> lit_stripe_photon_spectra(const ProjectorModel&
   return out;
 }
 
-std::vector<double> lit_stripe_photon_spectrum(const ProjectorModel& model, const SpectralSelection& band) {
+std::vector<double> lit_stripe_photon_spectrum(const ProjectorModel& model,
+                                               const SpectralSelection& band) {
   const auto per_stripe = lit_stripe_photon_spectra(model, band);
   std::vector<double> mean(static_cast<std::size_t>(model.grid().count), 0.0);
   for (const auto& stripe : per_stripe)
-    for (std::size_t k = 0; k < mean.size(); ++k) mean[k] += stripe[k] / static_cast<double>(per_stripe.size());
+    for (std::size_t k = 0; k < mean.size(); ++k)
+      mean[k] += stripe[k] / static_cast<double>(per_stripe.size());
   return mean;
 }
 
-double stripe_photon_irradiance_per_s_mm2(const ProjectorModel& model, const std::vector<double>& photons_per_s_nm) {
+double stripe_photon_irradiance_per_s_mm2(const ProjectorModel& model,
+                                          const std::vector<double>& photons_per_s_nm) {
   const double per_stripe = integrate(model.grid(), photons_per_s_nm);
   const auto& d = model.design();
   return per_stripe / (d.field_width_mm / model.stripes() * d.stripe_length_mm);

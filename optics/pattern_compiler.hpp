@@ -51,11 +51,14 @@ DecodedFrame decode_frame(const ProjectorModel& model, const DmdFrame& frame);
 // The photon spectrum of a lit stripe for a band: every stripe ON with that band, projected,
 // photons / (s nm) averaged over the stripes, on the model's grid. The aligned twin's stripes are
 // ideal (no crosstalk), so it takes this mean; docs/optics.md states what that leaves out.
-std::vector<double> lit_stripe_photon_spectrum(const ProjectorModel& model, const SpectralSelection& band);
+std::vector<double> lit_stripe_photon_spectrum(const ProjectorModel& model,
+                                               const SpectralSelection& band);
 // The same per stripe: [stripe][wavelength index], photons / (s nm), every stripe lit.
-std::vector<std::vector<double>> lit_stripe_photon_spectra(const ProjectorModel& model, const SpectralSelection& band);
+std::vector<std::vector<double>> lit_stripe_photon_spectra(const ProjectorModel& model,
+                                                           const SpectralSelection& band);
 // Its irradiance on the scene, photons / (s mm^2): integrated over wavelength, over the stripe's
 // area (field_width_mm / N x stripe_length_mm).
-double stripe_photon_irradiance_per_s_mm2(const ProjectorModel& model, const std::vector<double>& photons_per_s_nm);
+double stripe_photon_irradiance_per_s_mm2(const ProjectorModel& model,
+                                          const std::vector<double>& photons_per_s_nm);
 
 }  // namespace hcsl::optics

@@ -2,7 +2,8 @@
 //   { "projector": "../optics/thesis-projector.json", "stripes": 64, "bits": 1, "seed": 1,
 //     "pattern_sets": [ { "name": "red", "patterns": 64, "probability": 0.5,
 //                         "band": { "min_nm": 610 }, "exposure_s": 0.01 },
-//                       { "name": "cyan", "codes_file": "codes.txt", "band": { "max_nm": 570 } } ] }
+//                       { "name": "cyan", "codes_file": "codes.txt", "band": { "max_nm": 570 } } ]
+//                       }
 // Pattern sets are those of the scene files (optics/white_projector.hpp) plus a "band"
 // (optics/spectral_selection.hpp).
 #pragma once

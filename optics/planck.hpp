@@ -7,10 +7,10 @@
 
 namespace hcsl::optics {
 
-inline constexpr double kPlanckJs = 6.62607015e-34;       // h, J s
-inline constexpr double kSpeedOfLightMPerS = 299792458.0;  // c, m/s
-inline constexpr double kBoltzmannJPerK = 1.380649e-23;    // k, J/K
-inline constexpr double kStefanBoltzmann = 5.670374419e-8; // sigma, W / (m^2 K^4)
+inline constexpr double kPlanckJs = 6.62607015e-34;            // h, J s
+inline constexpr double kSpeedOfLightMPerS = 299792458.0;      // c, m/s
+inline constexpr double kBoltzmannJPerK = 1.380649e-23;        // k, J/K
+inline constexpr double kStefanBoltzmann = 5.670374419e-8;     // sigma, W / (m^2 K^4)
 inline constexpr double kWienDisplacementMK = 2.897771955e-3;  // b, m K
 
 // Spectral radiance in W / (m^2 sr nm). Finite for every T >= 0 and wavelength > 0

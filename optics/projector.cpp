@@ -31,15 +31,15 @@ struct DiscQuadrature {
     }
   }
 };
-const std::array<DiscQuadrature, 6> kDiscTables = {DiscQuadrature(8),  DiscQuadrature(16), DiscQuadrature(32),
-                                                   DiscQuadrature(64), DiscQuadrature(128), DiscQuadrature(256)};
+const std::array<DiscQuadrature, 6> kDiscTables = {DiscQuadrature(8),   DiscQuadrature(16),
+                                                   DiscQuadrature(32),  DiscQuadrature(64),
+                                                   DiscQuadrature(128), DiscQuadrature(256)};
 // Node spacing is about pi R / (n + 1); ask for at most half the smoothing width.
 const DiscQuadrature& disc_for(double radius, double smoothing) {
   for (const auto& q : kDiscTables)
     if (kPi * radius / static_cast<double>(q.t.size() + 1) <= 0.5 * smoothing) return q;
   return kDiscTables.back();
 }
-
 
 // Cumulative of the diamond's profile w(x) = 2 (h - |x|) on [-h, h] (area 2 h^2).
 double diamond_cumulative(double x, double h) {
@@ -52,7 +52,8 @@ double diamond_cumulative(double x, double h) {
 // The slit rect (unit integral, width w) seen through the diamond profile.
 double rect_through_diamond(double offset_um, double w, double h) {
   if (w < 1e-9) return std::max(0.0, 2.0 * (h - std::abs(offset_um)));
-  return (diamond_cumulative(offset_um + 0.5 * w, h) - diamond_cumulative(offset_um - 0.5 * w, h)) / w;
+  return (diamond_cumulative(offset_um + 0.5 * w, h) - diamond_cumulative(offset_um - 0.5 * w, h)) /
+         w;
 }
 
 }  // namespace
@@ -79,7 +80,8 @@ double StripeRadiance::total_power_w() const {
   return sum;
 }
 
-std::vector<double> to_photons_per_s_nm(const WavelengthGrid& grid, const std::vector<double>& w_per_nm) {
+std::vector<double> to_photons_per_s_nm(const WavelengthGrid& grid,
+                                        const std::vector<double>& w_per_nm) {
   std::vector<double> out(w_per_nm.size());
   for (std::size_t i = 0; i < out.size(); ++i) {
     const double nm = grid.at(static_cast<int>(i % static_cast<std::size_t>(grid.count)));
@@ -152,10 +154,11 @@ void ProjectorModel::build_wavelength_tables() {
     const double filter = d.filter_transmission_at(nm);
     // Every stage but the DMD fill factor (carried by the mirror profile); two passes through
     // the grating, the achromat and the DMD window.
-    const double common = d.collimator_transmission * d.achromat.transmission * d.achromat.transmission *
-                          d.dmd.window_transmission * d.dmd.window_transmission *
-                          d.dmd.mirror_reflectivity * d.dmd.diffraction_efficiency *
-                          d.lens2_transmission * dove * d.cylindrical_transmission * filter;
+    const double common = d.collimator_transmission * d.achromat.transmission *
+                          d.achromat.transmission * d.dmd.window_transmission *
+                          d.dmd.window_transmission * d.dmd.mirror_reflectivity *
+                          d.dmd.diffraction_efficiency * d.lens2_transmission * dove *
+                          d.cylindrical_transmission * filter;
     for (int order : {m, 2 * m}) {
       Diffraction r = diffract(g, nm, order);
       if (r.evanescent) continue;
@@ -163,9 +166,11 @@ void ProjectorModel::build_wavelength_tables() {
       if (std::abs(turn) >= 0.49 * kPi) continue;  // leaves the achromat sideways
       const double eta = efficiency(g, nm, order);
       const double position_mm = f_mm * std::tan(turn);
-      const double slit_image_width_um = d.slit_width_um * f_ratio * std::cos(alpha) / std::cos(r.angle_rad);
+      const double slit_image_width_um =
+          d.slit_width_um * f_ratio * std::cos(alpha) / std::cos(r.angle_rad);
       const double blur_um = defocus_blur_um(nm, position_mm);
-      if (order == m) m_blur_um[k] = blur_um;  // the return pass' spatial blur uses the first order's
+      if (order == m)
+        m_blur_um[k] = blur_um;  // the return pass' spatial blur uses the first order's
       auto weights = m_frames ? line_weights(position_mm * 1e3, slit_image_width_um, blur_um)
                               : std::vector<LineWeight>{};
       if (order == m) {
@@ -206,10 +211,12 @@ std::vector<ProjectorModel::LineWeight> ProjectorModel::line_weights(double u_um
   const double s = dmd.line_spacing_um();
   const double centre_line = u_um / s + 0.5 * (dmd.dispersion_lines() - 1);
   const int lo = std::max(0, static_cast<int>(std::floor(centre_line - reach / s)));
-  const int hi = std::min(dmd.dispersion_lines() - 1, static_cast<int>(std::ceil(centre_line + reach / s)));
+  const int hi =
+      std::min(dmd.dispersion_lines() - 1, static_cast<int>(std::ceil(centre_line + reach / s)));
   std::vector<LineWeight> out;
   for (int line = lo; line <= hi; ++line) {
-    const double q = mirror_line_response(dmd.dispersion_line_position_um(line) - u_um, w_um, blur_um, h);
+    const double q =
+        mirror_line_response(dmd.dispersion_line_position_um(line) - u_um, w_um, blur_um, h);
     if (q > 0.0) out.push_back({line, q / m_slit_image_height_um});
   }
   return out;
@@ -232,7 +239,8 @@ double ProjectorModel::wavelength_at_position_nm(double position_mm) const {
 
 double ProjectorModel::mirror_wavelength_nm(int row, int column) const {
   const Dmd& dmd = m_design.dmd;
-  return wavelength_at_position_nm(dmd.dispersion_line_position_um(dmd.dispersion_line(row, column)) * 1e-3);
+  return wavelength_at_position_nm(
+      dmd.dispersion_line_position_um(dmd.dispersion_line(row, column)) * 1e-3);
 }
 
 DmdFrame ProjectorModel::white_frame() const {
@@ -244,7 +252,8 @@ DmdFrame ProjectorModel::white_frame() const {
 }
 
 StripeRadiance ProjectorModel::project(const DmdFrame& frame) const {
-  if (!m_frames) throw ValueError("ProjectorModel built for per-wavelength tables only cannot project frames");
+  if (!m_frames)
+    throw ValueError("ProjectorModel built for per-wavelength tables only cannot project frames");
   const Dmd& dmd = m_design.dmd;
   if (frame.rows != dmd.rows || frame.columns != dmd.columns ||
       frame.value.size() != static_cast<std::size_t>(frame.rows) * frame.columns)
@@ -259,7 +268,8 @@ StripeRadiance ProjectorModel::project(const DmdFrame& frame) const {
       if (v == 0.0f) continue;
       const int s = stripe_of(r, c);
       if (s < 0) continue;
-      hist[static_cast<std::size_t>(s) * lines + dmd.dispersion_line(r, c)] += std::clamp(v, 0.0f, 1.0f);
+      hist[static_cast<std::size_t>(s) * lines + dmd.dispersion_line(r, c)] +=
+          std::clamp(v, 0.0f, 1.0f);
     }
   StripeRadiance out;
   out.grid = m_design.grid;
@@ -287,12 +297,14 @@ StripeRadiance ProjectorModel::project(const DmdFrame& frame) const {
     for (int j = -reach; j <= reach; ++j) {
       double share = 0.0;
       for (std::size_t i = 0; i < disc.t.size(); ++i)
-        share += disc.c[i] * std::max(0.0, 1.0 - std::abs(radius_um * disc.t[i] / stripe_height_um - j));
+        share +=
+            disc.c[i] * std::max(0.0, 1.0 - std::abs(radius_um * disc.t[i] / stripe_height_um - j));
       if (share <= 0.0) continue;
       for (int s = 0; s < m_stripes; ++s) {
         const int target = s + j;
         if (target < 0 || target >= m_stripes) continue;
-        out.w_per_nm[static_cast<std::size_t>(target) * n + kk] += share * column[static_cast<std::size_t>(s)];
+        out.w_per_nm[static_cast<std::size_t>(target) * n + kk] +=
+            share * column[static_cast<std::size_t>(s)];
       }
     }
   }

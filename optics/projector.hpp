@@ -32,13 +32,16 @@ struct StripeRadiance {
   WavelengthGrid grid;
   int stripes = 0;
   std::vector<double> w_per_nm;  // [stripe * grid.count + wavelength index]
-  double at(int stripe, int k) const { return w_per_nm[static_cast<std::size_t>(stripe) * grid.count + k]; }
+  double at(int stripe, int k) const {
+    return w_per_nm[static_cast<std::size_t>(stripe) * grid.count + k];
+  }
   double stripe_power_w(int stripe) const;  // integral over wavelength
   double total_power_w() const;
 };
 
 // Converts W/nm to photons / (s nm) at each wavelength.
-std::vector<double> to_photons_per_s_nm(const WavelengthGrid& grid, const std::vector<double>& w_per_nm);
+std::vector<double> to_photons_per_s_nm(const WavelengthGrid& grid,
+                                        const std::vector<double>& w_per_nm);
 
 class ProjectorModel {
  public:
@@ -59,8 +62,12 @@ class ProjectorModel {
   // DMD fill factor (which the mirror profile carries), DMD position of each order (mm from
   // the centre; NaN-free: evanescent orders get position HUGE_VAL and throughput 0).
   const std::vector<double>& slit_power_w_per_nm() const { return m_slit_power; }
-  const std::vector<double>& throughput(int order) const { return order == 2 ? m_throughput2 : m_throughput1; }
-  double position_mm(int order, int k) const { return (order == 2 ? m_position2 : m_position1)[static_cast<std::size_t>(k)]; }
+  const std::vector<double>& throughput(int order) const {
+    return order == 2 ? m_throughput2 : m_throughput1;
+  }
+  double position_mm(int order, int k) const {
+    return (order == 2 ? m_position2 : m_position1)[static_cast<std::size_t>(k)];
+  }
   double center_angle_rad() const { return m_center_angle; }
   // Defocus blur diameter on the DMD for the first order (chromatic focal shift, plus the array
   // tilt's x sin(tilt) where the light lands), um.
@@ -95,7 +102,8 @@ class ProjectorModel {
   int m_first_line = 0;
   double m_center_angle = 0.0;
   double m_slit_image_height_um = 0.0;
-  std::vector<double> m_slit_power, m_throughput1, m_throughput2, m_position1, m_position2, m_blur_um;
+  std::vector<double> m_slit_power, m_throughput1, m_throughput2, m_position1, m_position2,
+      m_blur_um;
   std::vector<std::vector<LineWeight>> m_weights1, m_weights2;  // per wavelength
   std::vector<int> m_line_lit;  // per slit line: 1 if under the slit image
 };

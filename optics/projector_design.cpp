@@ -10,7 +10,8 @@
 namespace hcsl::optics {
 
 double ProjectorDesign::accepted_numerical_aperture() const {
-  return std::min(source_numerical_aperture, 0.5 * collimator_diameter_mm / collimator_focal_length_mm);
+  return std::min(source_numerical_aperture,
+                  0.5 * collimator_diameter_mm / collimator_focal_length_mm);
 }
 
 double ProjectorDesign::source_radiance_w_per_m2_sr_nm(double nm) const {
@@ -55,7 +56,8 @@ ProjectorDesign parse(const ConfigNode& root, const std::string& base_dir) {
       if (d.measured_source_radiance.empty())
         s->fail_key("type", "\"table\" needs radiance_csv (wavelength_nm, W / (m^2 sr nm))");
     }
-    d.source.filament_temperature_k = s->number_in("filament_temperature_k", 1000.0, 3700.0, 3000.0);
+    d.source.filament_temperature_k =
+        s->number_in("filament_temperature_k", 1000.0, 3700.0, 3000.0);
     d.source.recycling_factor = s->number_in("recycling_factor", 0.0, 0.99, 0.5);
     d.source.quartz_envelope = s->boolean("quartz_envelope", true);
     d.source.fiber_transmission = optional_table(*s, "fiber_transmission_csv", base_dir);
@@ -75,7 +77,8 @@ ProjectorDesign parse(const ConfigNode& root, const std::string& base_dir) {
     d.grating.grooves_per_mm = g->number_in("grooves_per_mm", 1.0, 1e4, 300.0);
     d.grating.incidence_deg = g->number_in("incidence_deg", -89.0, 89.0, 0.0);
     d.grating.order = static_cast<int>(g->integer_in("order", -5, 5, 1));
-    if (d.grating.order == 0) g->fail_key("order", "the projector needs a diffracted order (not 0)");
+    if (d.grating.order == 0)
+      g->fail_key("order", "the projector needs a diffracted order (not 0)");
     d.grating.blaze_wavelength_nm = g->number_in("blaze_wavelength_nm", 100.0, 5000.0, 530.0);
     d.grating.measured_first_order_efficiency = optional_table(*g, "efficiency_csv", base_dir);
   }
@@ -83,7 +86,8 @@ ProjectorDesign parse(const ConfigNode& root, const std::string& base_dir) {
     d.achromat.focal_length_mm = a->number_in("focal_length_mm", 1.0, 1e4, 100.0);
     d.achromat.focus_wavelength_nm = a->number_in("focus_wavelength_nm", 300.0, 2000.0, 550.0);
     d.achromat.transmission = a->number_in("transmission", 0.0, 1.0, 0.98);
-    d.achromat.chromatic_model = a->choice("chromatic_model", {"prescription", "table", "ideal"}, "prescription");
+    d.achromat.chromatic_model =
+        a->choice("chromatic_model", {"prescription", "table", "ideal"}, "prescription");
     if (auto p = a->optional_child("prescription")) {
       auto& rx = d.achromat.prescription;
       rx.r1_mm = p->number("r1_mm", rx.r1_mm);
@@ -112,7 +116,8 @@ ProjectorDesign parse(const ConfigNode& root, const std::string& base_dir) {
     d.dmd.array_tilt_deg = m->number_in("array_tilt_deg", -45.0, 45.0, 0.0);
     d.center_wavelength_nm = m->number_in("center_wavelength_nm", 0.0, 5000.0, 0.0);
   }
-  if (auto l = root.optional_child("lens2")) d.lens2_transmission = l->number_in("transmission", 0.0, 1.0, 0.98);
+  if (auto l = root.optional_child("lens2"))
+    d.lens2_transmission = l->number_in("transmission", 0.0, 1.0, 0.98);
   if (auto p = root.optional_child("dove_prism")) {
     d.dove_prism.enabled = p->boolean("enabled", true);
     d.dove_prism.rotation_deg = p->number_in("rotation_deg", -360.0, 360.0, 0.0);
@@ -165,7 +170,8 @@ ProjectorDesign parse_projector(const nlohmann::json& document, const std::strin
   return parse(root, base_dir);
 }
 
-ProjectorDesign load_projector_file(const std::filesystem::path& path, const DesignOverrides& overrides) {
+ProjectorDesign load_projector_file(const std::filesystem::path& path,
+                                    const DesignOverrides& overrides) {
   if (overrides.empty()) {
     ConfigNode root = ConfigNode::load_file(path);
     return parse(root, path.parent_path().string());

@@ -14,7 +14,8 @@ namespace hcsl::optics {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-SpectralSelection from_intervals(std::vector<std::pair<double, double>> iv, const std::string& what) {
+SpectralSelection from_intervals(std::vector<std::pair<double, double>> iv,
+                                 const std::string& what) {
   for (const auto& [lo, hi] : iv)
     if (!(hi > lo) || std::isnan(lo) || std::isnan(hi))
       throw ValueError(what + ": a band needs min_nm < max_nm");
@@ -62,7 +63,9 @@ std::pair<double, double> SpectralSelection::envelope_nm() const {
   return {lo, std::min(hi, kOpenBandMaxNm)};  // capture.json keeps finite numbers
 }
 
-SpectralSelection full_band() { return {}; }
+SpectralSelection full_band() {
+  return {};
+}
 
 SpectralSelection band_between(double min_nm, double max_nm) {
   return from_intervals({{min_nm, max_nm}}, "band");
@@ -114,7 +117,8 @@ SpectralSelection parse_spectral_selection(const ConfigNode& node, const std::st
     } else if (b.has("spectrum_csv")) {
       s.weights = read_spectrum_csv(std::filesystem::path(base_dir) / b.string("spectrum_csv"));
     } else {
-      b.fail("expected one of min_nm/max_nm, bands_nm, centers_nm + width_nm, spectrum, spectrum_csv");
+      b.fail(
+          "expected one of min_nm/max_nm, bands_nm, centers_nm + width_nm, spectrum, spectrum_csv");
     }
     for (double w : s.weights.value)
       if (w < 0.0 || w > 1.0) b.fail("spectrum weights must lie in [0, 1] (1 = every mirror on)");

@@ -39,7 +39,8 @@ double max_optical_depth(const Matrix& x, int nx, int ny, int nz, double ratio) 
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       double sum = 0.0;
-      for (int k = 0; k < nz; ++k) sum += std::max(0.0, x(i, static_cast<Eigen::Index>(k) * ny + j));
+      for (int k = 0; k < nz; ++k)
+        sum += std::max(0.0, x(i, static_cast<Eigen::Index>(k) * ny + j));
       worst = std::max(worst, ratio * sum);
     }
   return worst;
@@ -71,8 +72,9 @@ Matrix correct_attenuation(const AlignedProblem& problem, const Matrix& first,
     local.max_optical_depth = std::max(local.max_optical_depth, depth);
     char text[160];
     if (!(depth <= options.max_optical_depth)) {
-      std::snprintf(text, sizeof text, "implied optical depth %.3g above the bound %.3g at iteration %d",
-                    depth, options.max_optical_depth, it);
+      std::snprintf(text, sizeof text,
+                    "implied optical depth %.3g above the bound %.3g at iteration %d", depth,
+                    options.max_optical_depth, it);
       return give_up(text);
     }
     // Re-solve with weights 1/t for the first options.weighted_solves iterations, then reuse x'.
@@ -85,8 +87,9 @@ Matrix correct_attenuation(const AlignedProblem& problem, const Matrix& first,
     if (!next.allFinite()) return give_up("non-finite values at iteration " + std::to_string(it));
     const double growth = next.norm() / first_norm;
     if (growth > options.max_growth) {
-      std::snprintf(text, sizeof text, "values grew %.3g-fold over the uncorrected solution at iteration %d",
-                    growth, it);
+      std::snprintf(text, sizeof text,
+                    "values grew %.3g-fold over the uncorrected solution at iteration %d", growth,
+                    it);
       return give_up(text);
     }
     double change = (next - x).norm() / std::max(next.norm(), 1e-300);

@@ -3,10 +3,10 @@
 // stops changing.
 //
 // With the aligned geometry the measured row is y_r = Phi diag(t_r) x_r, where
-// t(i, r) = T1 E(a) T2 E(a) is the exact attenuation factor of voxel i (docs/twin.md; a = sigma_t h,
-// T1 from the light's entry face along z, T2 towards the camera along x). Substituting
-// x' = t x gives the unattenuated problem Phi x' = y with weights 1/t in the L1 objective, so
-// every solver of solvers.hpp serves unchanged, and x = x' / t.
+// t(i, r) = T1 E(a) T2 E(a) is the exact attenuation factor of voxel i (docs/twin.md; a = sigma_t
+// h, T1 from the light's entry face along z, T2 towards the camera along x). Substituting x' = t x
+// gives the unattenuated problem Phi x' = y with weights 1/t in the L1 objective, so every solver
+// of solvers.hpp serves unchanged, and x = x' / t.
 //
 // sigma_t is estimated from the scattering estimate: sigma_t h = ratio * x, ratio =
 // (sigma_s + sigma_a) / sigma_s of the material (from the capture's ground_truth block when it
@@ -23,8 +23,8 @@ namespace hcsl::recon {
 
 struct AttenuationOptions {
   double extinction_per_scattering = 1.0;  // ratio above
-  int max_iterations = 100;  // 4x-dense thesis target: 45 iterations to 1e-6
-  double tolerance = 1e-6;  // stop when ||x_n - x_{n-1}|| <= tolerance ||x_n||
+  int max_iterations = 100;                // 4x-dense thesis target: 45 iterations to 1e-6
+  double tolerance = 1e-6;                 // stop when ||x_n - x_{n-1}|| <= tolerance ||x_n||
   // Weighted re-solves (with weights 1/t) before x' is reused for the remaining fixed-point
   // iterations (one is as accurate as six on the thesis captures: docs/results.md). Rows
   // certified unique never need one.
@@ -39,10 +39,10 @@ struct AttenuationReport {
   int iterations = 0;
   bool converged = false;
   std::string stop_reason;  // "converged", "iteration limit", or why it was abandoned; "" = not run
-  int solves = 0;  // weighted re-solves
-  bool diverged = false;                 // abandoned: the result is the uncorrected solution
-  double max_optical_depth = 0.0;        // largest -ln t seen
-  std::vector<double> relative_change;   // per iteration
+  int solves = 0;           // weighted re-solves
+  bool diverged = false;    // abandoned: the result is the uncorrected solution
+  double max_optical_depth = 0.0;         // largest -ln t seen
+  std::vector<double> relative_change;    // per iteration
   std::vector<double> relative_residual;  // ||Phi (t x) - y|| / ||y|| per iteration
 };
 

@@ -186,7 +186,8 @@ ExactLpResult solve_l1_lp_exact(const Matrix& phi, const Vector& y, const Vector
     std::replace(msg.begin(), msg.end(), '\n', ' ');
     return finish(LpStatus::kError, "GLPK: " + msg);
   }
-  if (out.ret != 0) return finish(LpStatus::kError, "GLPK solver returned code " + std::to_string(out.ret));
+  if (out.ret != 0)
+    return finish(LpStatus::kError, "GLPK solver returned code " + std::to_string(out.ret));
   switch (out.status) {
     case GLP_OPT:
       result.objective = w.dot(result.x);
@@ -202,16 +203,21 @@ ExactLpResult solve_l1_lp_exact(const Matrix& phi, const Vector& y, const Vector
 
 std::string_view to_string(LpStatus status) {
   switch (status) {
-    case LpStatus::kOptimal: return "optimal";
-    case LpStatus::kInfeasible: return "infeasible";
-    case LpStatus::kUnbounded: return "unbounded";
-    case LpStatus::kError: return "error";
+    case LpStatus::kOptimal:
+      return "optimal";
+    case LpStatus::kInfeasible:
+      return "infeasible";
+    case LpStatus::kUnbounded:
+      return "unbounded";
+    case LpStatus::kError:
+      return "error";
   }
   return "error";
 }
 
 LpStatus lp_status_from_string(std::string_view text) {
-  for (LpStatus s : {LpStatus::kOptimal, LpStatus::kInfeasible, LpStatus::kUnbounded, LpStatus::kError})
+  for (LpStatus s :
+       {LpStatus::kOptimal, LpStatus::kInfeasible, LpStatus::kUnbounded, LpStatus::kError})
     if (to_string(s) == text) return s;
   throw ValueError("unknown LP status '" + std::string(text) +
                    "' (expected optimal, infeasible, unbounded or error)");
@@ -231,7 +237,7 @@ std::vector<ExactLpResult> solve_l1_lp_exact_rows(const Matrix& phi, const Matri
     results[k].x = Vector::Zero(phi.cols());
     results[k].status = LpStatus::kError;
     results[k].error = "column " + std::to_string(c) + " out of range (Y has " +
-                        std::to_string(y.cols()) + " columns)";
+                       std::to_string(y.cols()) + " columns)";
   });
   return results;
 }

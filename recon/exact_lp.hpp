@@ -21,7 +21,7 @@ struct ExactLpResult {
   Vector x;              // optimal x (size N); zeros if not optimal
   double objective = 0;  // w^T x
   LpStatus status = LpStatus::kError;
-  std::string error;     // what went wrong when status is kError
+  std::string error;  // what went wrong when status is kError
   double seconds = 0;
 };
 

@@ -9,8 +9,8 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
-#include "core/errors.hpp"
 #include "core/bitmap_font.hpp"
+#include "core/errors.hpp"
 
 namespace hcsl::recon {
 namespace fs = std::filesystem;
@@ -462,7 +462,8 @@ void write_3d_view(const fs::path& path, const DenseGrid& grid, double threshold
             1, static_cast<int>(std::ceil(std::max(std::abs(c_q - c_p), std::abs(r_q - r_p)))));
         for (int s = 0; s <= steps; ++s) {
           const double t = static_cast<double>(s) / steps;
-          const double d = (1 - t) * glm::dot(p, views[v].forward) + t * glm::dot(q, views[v].forward);
+          const double d =
+              (1 - t) * glm::dot(p, views[v].forward) + t * glm::dot(q, views[v].forward);
           panel.plot(static_cast<int>(std::lround(r_p + t * (r_q - r_p))),
                      static_cast<int>(std::lround(c_p + t * (c_q - c_p))), d - 0.5, kBoxOutline);
         }

@@ -14,7 +14,8 @@ namespace {
 
 Matrix columns_of(const Matrix& phi, const std::vector<int>& columns) {
   Matrix out(phi.rows(), static_cast<Eigen::Index>(columns.size()));
-  for (std::size_t c = 0; c < columns.size(); ++c) out.col(static_cast<Eigen::Index>(c)) = phi.col(columns[c]);
+  for (std::size_t c = 0; c < columns.size(); ++c)
+    out.col(static_cast<Eigen::Index>(c)) = phi.col(columns[c]);
   return out;
 }
 
@@ -47,12 +48,14 @@ Matrix solve_nnls(const Matrix& phi, const Matrix& y, const SolveOptions& option
       x.col(r) = result.x;
       converged += result.converged;
       int it = result.iterations, prev = max_iterations.load();
-      while (it > prev && !max_iterations.compare_exchange_weak(prev, it)) {}
+      while (it > prev && !max_iterations.compare_exchange_weak(prev, it)) {
+      }
     } else {
       ++converged;
     }
     int d = ++done;
-    if (options.progress && d % 1024 == 0) options.progress(static_cast<double>(d) / static_cast<double>(rows));
+    if (options.progress && d % 1024 == 0)
+      options.progress(static_cast<double>(d) / static_cast<double>(rows));
   });
   if (report) {
     report->solver = "nnls";

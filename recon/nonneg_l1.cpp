@@ -182,7 +182,8 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
       }
       ActiveSetResult nnls = nnls_row(phi, yr, 1e-3 * tol * phi_norm * ynorm, &previous);
       int steps = nnls.iterations, prev = max_steps.load();
-      while (steps > prev && !max_steps.compare_exchange_weak(prev, steps)) {}
+      while (steps > prev && !max_steps.compare_exchange_weak(prev, steps)) {
+      }
       x.col(r) = nnls.x;
       previous = nnls.support;
       if (!equality) continue;
@@ -207,7 +208,8 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
       previous = supports[r];
     }
     long d = done += end - block * kBlock;
-    if (options.progress) options.progress(0.5 * static_cast<double>(d) / static_cast<double>(rows));
+    if (options.progress)
+      options.progress(0.5 * static_cast<double>(d) / static_cast<double>(rows));
   });
 
   // Uniqueness certificates, once per distinct support.
@@ -262,7 +264,8 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
         x.col(r) = l1_ball_row(phi, gram, y.col(r), w, options.epsilon, support, mu, solves);
         solved[static_cast<std::size_t>(r)] = 1;
         int prev = max_solves.load();
-        while (solves > prev && !max_solves.compare_exchange_weak(prev, solves)) {}
+        while (solves > prev && !max_solves.compare_exchange_weak(prev, solves)) {
+        }
       }
       long d = noisy_done += std::min(count, (block + 1) * kBlock) - block * kBlock;
       if (options.progress)

@@ -49,7 +49,8 @@ double MeasurementOperator::norm_estimate() const {
   return 1.01 * std::sqrt(lambda);
 }
 
-AlignedOperator::AlignedOperator(Matrix phi, Eigen::Index rows) : m_phi(std::move(phi)), m_rows(rows) {
+AlignedOperator::AlignedOperator(Matrix phi, Eigen::Index rows)
+    : m_phi(std::move(phi)), m_rows(rows) {
   if (rows < 0) throw ValueError("AlignedOperator: negative row count");
 }
 
@@ -61,7 +62,8 @@ void AlignedOperator::apply(const Vector& x, Vector& y) const {
 }
 
 void AlignedOperator::adjoint(const Vector& y, Vector& x) const {
-  if (y.size() != measurements()) throw ValueError("AlignedOperator::adjoint: y has the wrong size");
+  if (y.size() != measurements())
+    throw ValueError("AlignedOperator::adjoint: y has the wrong size");
   x.resize(voxels());
   Eigen::Map<Matrix>(x.data(), m_phi.cols(), m_rows).noalias() =
       m_phi.transpose() * Eigen::Map<const Matrix>(y.data(), m_phi.rows(), m_rows);
@@ -126,7 +128,8 @@ SparseMatrixF aligned_as_sparse(const Matrix& phi, Eigen::Index rows) {
     for (Eigen::Index m = 0; m < phi.rows(); ++m)
       for (Eigen::Index i = 0; i < phi.cols(); ++i)
         if (phi(m, i) != 0.0)
-          entries.emplace_back(m + phi.rows() * r, i + phi.cols() * r, static_cast<float>(phi(m, i)));
+          entries.emplace_back(m + phi.rows() * r, i + phi.cols() * r,
+                               static_cast<float>(phi(m, i)));
   SparseMatrixF a(phi.rows() * rows, phi.cols() * rows);
   a.setFromTriplets(entries.begin(), entries.end());
   return a;

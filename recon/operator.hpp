@@ -28,9 +28,9 @@ namespace hcsl::recon {
 class MeasurementOperator {
  public:
   virtual ~MeasurementOperator() = default;
-  virtual Eigen::Index measurements() const = 0;  // M R
-  virtual Eigen::Index voxels() const = 0;        // nx R
-  virtual Eigen::Index group_size() const = 0;    // measurements per data-fit ball (M)
+  virtual Eigen::Index measurements() const = 0;               // M R
+  virtual Eigen::Index voxels() const = 0;                     // nx R
+  virtual Eigen::Index group_size() const = 0;                 // measurements per data-fit ball (M)
   virtual void apply(const Vector& x, Vector& y) const = 0;    // y = A x
   virtual void adjoint(const Vector& y, Vector& x) const = 0;  // x = A^T y
   // ||A||_2: exact where cheap (aligned), else 30 power iterations on A^T A from a fixed start

@@ -11,7 +11,8 @@ double saturation_level_dn(const CaptureCamera& camera) {
   if (!camera.noise) return 0.0;
   double level = camera.bits >= 1 && camera.bits < 53 ? std::ldexp(1.0, camera.bits) - 1.0 : 0.0;
   if (camera.full_well_electrons > 0) {
-    const double full = camera.dark_offset_dn + camera.gain_dn_per_electron * camera.full_well_electrons;
+    const double full =
+        camera.dark_offset_dn + camera.gain_dn_per_electron * camera.full_well_electrons;
     level = level > 0 ? std::min(level, full) : full;
   }
   return level;
@@ -45,7 +46,10 @@ MaskedFrame bin_masked(const Image& frame, int binning, const PixelPolicy& polic
               std::snprintf(text, sizeof text,
                             ": pixel (row %d, column %d) is %s (frames must be finite; the "
                             "mask-non-finite option excludes such pixels)",
-                            row, col, std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf");
+                            row, col,
+                            std::isnan(v) ? "nan"
+                            : v > 0       ? "inf"
+                                          : "-inf");
               throw ValueError(file + text);
             }
             ++out.non_finite;

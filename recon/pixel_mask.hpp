@@ -24,7 +24,7 @@ namespace hcsl::recon {
 struct PixelPolicy {
   bool mask_non_finite = false;
   bool censor_saturated = true;
-  double saturation_dn = 0.0;                   // 0: no ceiling (ideal frames)
+  double saturation_dn = 0.0;                       // 0: no ceiling (ideal frames)
   const std::vector<std::uint8_t>* dead = nullptr;  // width x height, row-major, or null
 };
 
@@ -32,8 +32,8 @@ struct PixelPolicy {
 double saturation_level_dn(const CaptureCamera& camera);
 
 struct MaskedFrame {
-  Image binned;                       // superpixel means over valid pixels (0 where none)
-  std::vector<std::uint8_t> valid;    // per superpixel: 1 = at least one valid pixel
+  Image binned;                     // superpixel means over valid pixels (0 where none)
+  std::vector<std::uint8_t> valid;  // per superpixel: 1 = at least one valid pixel
   long non_finite = 0, saturated = 0, dead = 0;  // excluded pixels by reason
 };
 

@@ -11,8 +11,8 @@
 #include "core/errors.hpp"
 #include "core/log.hpp"
 #include "geometry/capture_rig.hpp"
-#include "recon/pixel_mask.hpp"
 #include "optics/stripe_codes.hpp"
+#include "recon/pixel_mask.hpp"
 
 namespace hcsl::recon {
 
@@ -113,9 +113,9 @@ AlignedProblem load_aligned_problem(const Capture& c, const std::string& set_nam
   Image dark;
   std::vector<std::uint8_t> dark_valid;
   double dark_count = 0.0;
-  const double dark_level =
-      cam.dark_offset_dn +
-      cam.gain_dn_per_electron * cam.dark_current_electrons_per_s * set.exposure_s;
+  const double dark_level = cam.dark_offset_dn + cam.gain_dn_per_electron *
+                                                     cam.dark_current_electrons_per_s *
+                                                     set.exposure_s;
   if (options.subtract_dark && !dark_files.empty()) {
     dark = mean_of(c, dark_files, g.binning, policy, dark_valid);
     for (std::size_t p = 0; p < dark.data.size(); ++p)
@@ -162,7 +162,8 @@ AlignedProblem load_aligned_problem(const Capture& c, const std::string& set_nam
     for (int r = 0; r < rows; ++r) {
       double v = frame.binned.data[r];
       zero &= v == 0.0f;
-      if (options.subtract_dark) v -= dark.data.empty() ? (cam.noise ? dark_level : 0.0) : dark.data[r];
+      if (options.subtract_dark)
+        v -= dark.data.empty() ? (cam.noise ? dark_level : 0.0) : dark.data[r];
       if (!flat.data.empty()) v /= flat.data[r];
       problem.y(m, r) = frame.valid[r] ? v * to_depth : 0.0;
       problem.valid[static_cast<std::size_t>(r) * patterns + m] = frame.valid[r];

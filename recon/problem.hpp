@@ -22,8 +22,8 @@ using Matrix = Eigen::MatrixXd;  // column-major: one column per row r
 using Vector = Eigen::VectorXd;
 
 struct PreprocessOptions {
-  bool subtract_dark = true;   // dark frames (the set's own, else the capture's), else the offset
-  bool flat_field = false;     // divide by the normalised mean flat frame (the capture must have one)
+  bool subtract_dark = true;  // dark frames (the set's own, else the capture's), else the offset
+  bool flat_field = false;  // divide by the normalised mean flat frame (the capture must have one)
   bool mask_non_finite = false;  // exclude NaN/Inf pixels instead of refusing the capture
   bool censor_saturated = true;  // exclude pixels at the ADC ceiling or the full well
 };

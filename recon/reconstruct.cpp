@@ -28,7 +28,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-double extinction_ratio(const Capture& c, const ReconstructOptions& o, const std::string& set_name) {
+double extinction_ratio(const Capture& c, const ReconstructOptions& o,
+                        const std::string& set_name) {
   if (o.extinction_per_scattering) return *o.extinction_per_scattering;
   // A spectral set (scattering_factors): the ratio of the material its band sees most, whose
   // extinction stays grey while its scattering is scaled by the factor (capture-format.md).
@@ -44,7 +45,8 @@ double extinction_ratio(const Capture& c, const ReconstructOptions& o, const std
   }
   if (c.ground_truth && c.ground_truth->scattering_per_mm.size() == 1 &&
       c.ground_truth->scattering_per_mm[0] > 0) {
-    double sa = c.ground_truth->absorption_per_mm.empty() ? 0.0 : c.ground_truth->absorption_per_mm[0];
+    double sa =
+        c.ground_truth->absorption_per_mm.empty() ? 0.0 : c.ground_truth->absorption_per_mm[0];
     return (c.ground_truth->scattering_per_mm[0] + sa) / c.ground_truth->scattering_per_mm[0];
   }
   return 1.0;
@@ -73,12 +75,14 @@ std::string_view attenuation_mode_to_string(const std::optional<bool>& mode) {
 }
 
 void validate(const ReconstructOptions& o) {
-  if (o.epsilon) require(std::isfinite(*o.epsilon) && *o.epsilon >= 0, "epsilon", "a number >= 0", *o.epsilon);
+  if (o.epsilon)
+    require(std::isfinite(*o.epsilon) && *o.epsilon >= 0, "epsilon", "a number >= 0", *o.epsilon);
   if (o.tolerance)
     require(std::isfinite(*o.tolerance) && *o.tolerance > 0 && *o.tolerance < 1, "tolerance",
             "a number in (0, 1)", *o.tolerance);
   if (o.tv_weight)
-    require(std::isfinite(*o.tv_weight) && *o.tv_weight > 0, "TV weight", "a number > 0", *o.tv_weight);
+    require(std::isfinite(*o.tv_weight) && *o.tv_weight > 0, "TV weight", "a number > 0",
+            *o.tv_weight);
   if (o.extinction_per_scattering)
     require(std::isfinite(*o.extinction_per_scattering) && *o.extinction_per_scattering >= 1,
             "extinction ratio (sigma_s + sigma_a) / sigma_s", "a number >= 1 (sigma_a >= 0)",
@@ -118,8 +122,8 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
     if (available > 0 && need > static_cast<double>(available)) {
       const auto& v = capture.geometry.volume_voxels;
       throw ValueError((capture.directory / "capture.json").string() + ": reconstructing set '" +
-                       name + "' (" + std::to_string(v[0]) + " x " + std::to_string(v[1]) +
-                       " x " + std::to_string(v[2]) + " voxels, " +
+                       name + "' (" + std::to_string(v[0]) + " x " + std::to_string(v[1]) + " x " +
+                       std::to_string(v[2]) + " voxels, " +
                        std::to_string(capture.pattern_set(name).codes.size()) +
                        " patterns) needs about " + scene::format_bytes(need) + ", but only " +
                        scene::format_bytes(static_cast<double>(available)) + " is available");
@@ -145,7 +149,8 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
       solve.progress = [progress, shown](double fraction) {
         auto target = static_cast<std::int64_t>(std::min(1.0, fraction) * 1000.0);
         std::int64_t before = shown->load();
-        while (target > before && !shown->compare_exchange_weak(before, target)) {}
+        while (target > before && !shown->compare_exchange_weak(before, target)) {
+        }
         if (target > before) progress->step(target - before);
       };
     solve.epsilon = options.epsilon.value_or(problem.noise_sigma * std::sqrt(problem.patterns()));
@@ -191,11 +196,16 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
     auto solve_rows = [&](const Matrix& phi, const Matrix& y, const SolveOptions& o,
                           SolveReport* rep, const Matrix* weights) -> Matrix {
       switch (options.solver) {
-        case Solver::kLeastSquares: return solve_least_squares(phi, y, rep);
-        case Solver::kNnls: return solve_nnls(phi, y, o, rep);
-        case Solver::kTvRows: return solve_tv_rows(phi, y, o, rep);
-        case Solver::kTv3d: return solve_tv3d(phi, y, problem.ny, problem.nz, o, rep);
-        case Solver::kNonnegL1: break;
+        case Solver::kLeastSquares:
+          return solve_least_squares(phi, y, rep);
+        case Solver::kNnls:
+          return solve_nnls(phi, y, o, rep);
+        case Solver::kTvRows:
+          return solve_tv_rows(phi, y, o, rep);
+        case Solver::kTv3d:
+          return solve_tv3d(phi, y, problem.ny, problem.nz, o, rep);
+        case Solver::kNonnegL1:
+          break;
       }
       return solve_nonneg_l1(phi, y, o, rep, weights);
     };
@@ -217,8 +227,8 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
         }
         SolveOptions o = solve;
         o.progress = nullptr;
-        o.epsilon = solve.epsilon * std::sqrt(static_cast<double>(phi_r.rows()) /
-                                              static_cast<double>(m_count));
+        o.epsilon = solve.epsilon *
+                    std::sqrt(static_cast<double>(phi_r.rows()) / static_cast<double>(m_count));
         Matrix w_r;
         if (weights) w_r = weights->col(r);
         x.col(r) = solve_rows(phi_r, Matrix(y_r), o, nullptr, weights ? &w_r : nullptr).col(0);
@@ -249,8 +259,7 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
                          : "auto: off (the provenance says the capture was simulated without "
                            "attenuation)";
     } else {
-      const double depth =
-          max_optical_depth(x, problem.nx, problem.ny, problem.nz, ratio);
+      const double depth = max_optical_depth(x, problem.nx, problem.ny, problem.nz, ratio);
       correct = depth >= kNegligibleOpticalDepth;
       std::snprintf(text, sizeof text,
                     "auto: %s (no provenance; estimated optical depth %.3g %s %g)",
@@ -263,9 +272,8 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
       AttenuationOptions a = options.attenuation;
       a.extinction_per_scattering = ratio;
       // Only L1 uses the weights; the other solvers' x' does not depend on them.
-      x = correct_attenuation(problem, x, run,
-                              options.solver == Solver::kNonnegL1 && weights_matter, a,
-                              &attenuation);
+      x = correct_attenuation(
+          problem, x, run, options.solver == Solver::kNonnegL1 && weights_matter, a, &attenuation);
       if (attenuation.diverged) {
         const std::string line = "set '" + name + "': attenuation correction abandoned (" +
                                  attenuation.stop_reason +
@@ -334,15 +342,19 @@ std::string write_reconstruction(const fs::path& out, const Capture& capture,
       const auto& info = *capture.ground_truth;
       scene::DenseGrid truth(capture.geometry.volume_voxels);
       for (std::size_t g = 0; g < info.grids.size(); ++g) {
-        scene::DenseGrid d = scene::read_vdb_grid(capture.directory / info.file, info.grids[g],
-                                                  capture.geometry.volume_voxels, capture.geometry.voxel_size_mm);
-        const float w = static_cast<float>(info.scattering_per_mm[g] * factors[g] * capture.geometry.voxel_size_mm);
+        scene::DenseGrid d =
+            scene::read_vdb_grid(capture.directory / info.file, info.grids[g],
+                                 capture.geometry.volume_voxels, capture.geometry.voxel_size_mm);
+        const float w = static_cast<float>(info.scattering_per_mm[g] * factors[g] *
+                                           capture.geometry.voxel_size_mm);
         for (std::size_t v = 0; v < d.values.size(); ++v) truth.values[v] += w * d.values[v];
       }
       Metrics metrics = evaluate(s.scattering_depth, truth);
-      evaluation.push_back({{"set", s.name}, {"truth_grid", "scattering depth seen by the band"},
+      evaluation.push_back({{"set", s.name},
+                            {"truth_grid", "scattering depth seen by the band"},
                             {"metrics", nlohmann::json::parse(metrics_json(metrics))}});
-      table += "set '" + s.name + "' against the scattering depth its band sees:\n" + metrics_table(metrics);
+      table += "set '" + s.name + "' against the scattering depth its band sees:\n" +
+               metrics_table(metrics);
       continue;
     }
     // Ground truth: the set's own grid when there is one per set, else the first.
@@ -353,7 +365,8 @@ std::string write_reconstruction(const fs::path& out, const Capture& capture,
           scene::read_vdb_grid(capture.directory / truth_info.file, truth_info.grids[g],
                                capture.geometry.volume_voxels, capture.geometry.voxel_size_mm);
       Metrics metrics = evaluate(s.density, truth);
-      evaluation.push_back({{"set", s.name}, {"truth_grid", truth_info.grids[g]},
+      evaluation.push_back({{"set", s.name},
+                            {"truth_grid", truth_info.grids[g]},
                             {"metrics", nlohmann::json::parse(metrics_json(metrics))}});
       table += "set '" + s.name + "' against truth grid '" + truth_info.grids[g] + "':\n" +
                metrics_table(metrics);

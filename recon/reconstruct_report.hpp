@@ -22,13 +22,13 @@ struct SetReport {
   double epsilon = 0.0;      // data-fit radius per row (scattering depth)
   double noise_sigma = 0.0;  // one measurement, scattering depth
   double tolerance = 0.0;
-  SolveReport solve;         // the last solve (the final weighted one when correcting)
+  SolveReport solve;  // the last solve (the final weighted one when correcting)
   double extinction_per_scattering = 1.0;
   AttenuationReport attenuation;
   std::string attenuation_decision;  // on/off for this set and why
-  long saturated_pixels = 0;      // censored (recon/pixel_mask.hpp)
-  long non_finite_pixels = 0;     // masked on request
-  long missing_measurements = 0;  // superpixel measurements without a valid pixel
+  long saturated_pixels = 0;         // censored (recon/pixel_mask.hpp)
+  long non_finite_pixels = 0;        // masked on request
+  long missing_measurements = 0;     // superpixel measurements without a valid pixel
   std::vector<std::string> warnings;
   double seconds = 0.0;
 };

@@ -22,11 +22,11 @@ struct SolveOptions {
 };
 
 struct SolveReport {
-  std::string solver;           // the algorithm, e.g. "nonneg-l1", "tv3d"
-  int iterations = 0;           // maximum over rows (or the global count for coupled solvers)
+  std::string solver;  // the algorithm, e.g. "nonneg-l1", "tv3d"
+  int iterations = 0;  // maximum over rows (or the global count for coupled solvers)
   double seconds = 0.0;
-  double max_residual = 0.0;    // max_r ||Phi x_r - y_r||_2
-  double objective = 0.0;       // sum over rows of the solver's objective
+  double max_residual = 0.0;  // max_r ||Phi x_r - y_r||_2
+  double objective = 0.0;     // sum over rows of the solver's objective
   int rows_converged = 0;
   int rows = 0;
   int rows_certified_unique = 0;  // nonneg-l1: rows whose NNLS solution is the unique LP point

@@ -13,11 +13,16 @@ constexpr Solver kSolvers[] = {Solver::kNonnegL1, Solver::kLeastSquares, Solver:
 
 std::string_view to_string(Solver solver) {
   switch (solver) {
-    case Solver::kNonnegL1: return "l1";
-    case Solver::kLeastSquares: return "ls";
-    case Solver::kNnls: return "nnls";
-    case Solver::kTvRows: return "tv";
-    case Solver::kTv3d: return "tv3d";
+    case Solver::kNonnegL1:
+      return "l1";
+    case Solver::kLeastSquares:
+      return "ls";
+    case Solver::kNnls:
+      return "nnls";
+    case Solver::kTvRows:
+      return "tv";
+    case Solver::kTv3d:
+      return "tv3d";
   }
   return "l1";
 }

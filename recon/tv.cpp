@@ -36,8 +36,8 @@ namespace {
 
 using Index = Eigen::Index;
 
-constexpr int kCheckEvery = 10;          // iterations between convergence checks
-constexpr double kRelaxation = 1.6;      // ADMM over-relaxation
+constexpr int kCheckEvery = 10;            // iterations between convergence checks
+constexpr double kRelaxation = 1.6;        // ADMM over-relaxation
 constexpr double kToleranceFloor = 1e-13;  // rounding floor of the relative criteria
 constexpr int kMaxRhoUpdates = 40;
 constexpr double kRhoUpdateRatio = 5.0;  // rebalance when the residual ratio leaves [1/5, 5]
@@ -77,9 +77,8 @@ void path_laplacian_eigen(Index n, Matrix& vectors, Vector& values) {
     const double scale = q == 0 ? std::sqrt(1.0 / nn) : std::sqrt(2.0 / nn);
     const double dq = static_cast<double>(q);
     for (Index j = 0; j < n; ++j)
-      vectors(j, q) =
-          scale * std::cos(std::numbers::pi * dq * (2.0 * static_cast<double>(j) + 1.0) /
-                           (2.0 * nn));
+      vectors(j, q) = scale * std::cos(std::numbers::pi * dq *
+                                       (2.0 * static_cast<double>(j) + 1.0) / (2.0 * nn));
     values(q) = 2.0 - 2.0 * std::cos(std::numbers::pi * dq / nn);
   }
 }
@@ -135,8 +134,15 @@ double distance(const ColumnSums& s, double tol) {
 class TvAdmm {
  public:
   TvAdmm(const Matrix& phi, const Matrix& y, Index ny, Index nz, bool coupled, double lambda)
-      : m_phi(phi), m_y(y), m_nx(phi.cols()), m_ny(ny), m_nz(nz), m_rows(y.cols()),
-        m_coupled(coupled), m_has_y(coupled && ny > 1), m_has_z(coupled && nz > 1),
+      : m_phi(phi),
+        m_y(y),
+        m_nx(phi.cols()),
+        m_ny(ny),
+        m_nz(nz),
+        m_rows(y.cols()),
+        m_coupled(coupled),
+        m_has_y(coupled && ny > 1),
+        m_has_z(coupled && nz > 1),
         m_lambda(lambda) {
     m_cols.n = m_rows;
     m_cols.size = std::clamp<Index>(4096 / std::max<Index>(m_nx, 1), 8, 256);
@@ -221,8 +227,7 @@ class TvAdmm {
         options.progress(progress);
       }
       if (converged) break;
-      if (rho_updates < kMaxRhoUpdates && iteration < max_iterations / 2 &&
-          rebalance_rho(total))
+      if (rho_updates < kMaxRhoUpdates && iteration < max_iterations / 2 && rebalance_rho(total))
         ++rho_updates;
     }
     if (options.progress) options.progress(1.0);
@@ -500,8 +505,7 @@ class TvAdmm {
   // the fewest iterations overall. Returns whether a rho changed.
   bool rebalance_rho(const ColumnSums& total) {
     auto factor = [](double primal, double primal_ref, double dual, double dual_ref) {
-      if (!(primal > 0.0) || !(primal_ref > 0.0) || !(dual > 0.0) || !(dual_ref > 0.0))
-        return 1.0;
+      if (!(primal > 0.0) || !(primal_ref > 0.0) || !(dual > 0.0) || !(dual_ref > 0.0)) return 1.0;
       const double ratio = std::sqrt(std::sqrt(primal / primal_ref) / std::sqrt(dual / dual_ref));
       if (!std::isfinite(ratio) || (ratio < kRhoUpdateRatio && ratio > 1.0 / kRhoUpdateRatio))
         return 1.0;
@@ -567,9 +571,9 @@ class TvAdmm {
 
   Matrix m_hessian, m_phity;
   Vector m_eigenvalues;
-  Matrix m_inverse;                // per row: (Phi^T Phi + rho (I + Lx))^-1
-  Matrix m_vectors, m_vectors_t;   // coupled: its eigenvectors
-  Matrix m_cy, m_cz;               // DCT-II bases along y and z
+  Matrix m_inverse;               // per row: (Phi^T Phi + rho (I + Lx))^-1
+  Matrix m_vectors, m_vectors_t;  // coupled: its eigenvectors
+  Matrix m_cy, m_cz;              // DCT-II bases along y and z
   Matrix m_cy_t, m_cz_t;
   Vector m_by, m_bz;
 
@@ -645,8 +649,8 @@ Matrix solve_tv3d(const Matrix& phi, const Matrix& y, int ny, int nz, const Solv
                   SolveReport* report) {
   check_inputs(phi, y, options, "solve_tv3d");
   if (ny < 0 || nz < 0 || static_cast<Index>(ny) * nz != y.cols())
-    throw ValueError("solve_tv3d: Y has " + std::to_string(y.cols()) + " rows, ny * nz = " +
-                     std::to_string(ny) + " * " + std::to_string(nz));
+    throw ValueError("solve_tv3d: Y has " + std::to_string(y.cols()) +
+                     " rows, ny * nz = " + std::to_string(ny) + " * " + std::to_string(nz));
   return solve(phi, y, ny, nz, true, options, report);
 }
 

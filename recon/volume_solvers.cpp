@@ -14,10 +14,12 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-void check_sizes(const MeasurementOperator& a, const Vector& y, const Vector* x0, const char* name) {
+void check_sizes(const MeasurementOperator& a, const Vector& y, const Vector* x0,
+                 const char* name) {
   if (y.size() != a.measurements())
     throw ValueError(std::string(name) + ": y has " + std::to_string(y.size()) +
-                     " entries, the operator " + std::to_string(a.measurements()) + " measurements");
+                     " entries, the operator " + std::to_string(a.measurements()) +
+                     " measurements");
   if (x0 && x0->size() != a.voxels())
     throw ValueError(std::string(name) + ": the warm start has the wrong size");
   if (!y.allFinite()) throw ValueError(std::string(name) + ": non-finite measurements");
@@ -31,7 +33,8 @@ void finish(SolveReport* report, const char* solver, const MeasurementOperator& 
   a.apply(x, ax);
   const Eigen::Index g = a.group_size(), groups = a.measurements() / g;
   double worst = 0.0;
-  for (Eigen::Index r = 0; r < groups; ++r) worst = std::max(worst, (ax - y).segment(r * g, g).norm());
+  for (Eigen::Index r = 0; r < groups; ++r)
+    worst = std::max(worst, (ax - y).segment(r * g, g).norm());
   report->solver = solver;
   report->iterations = iterations;
   report->rows = static_cast<int>(groups);
@@ -78,7 +81,8 @@ Vector solve_cgls(const MeasurementOperator& a, const Vector& y, const SolveOpti
     measure = std::sqrt(gamma) / scale;
     if (options.progress && it % 10 == 0) options.progress(static_cast<double>(it) / max_it);
   }
-  finish(report, "cgls", a, x, y, it, measure, measure <= options.tolerance, x.squaredNorm(), start);
+  finish(report, "cgls", a, x, y, it, measure, measure <= options.tolerance, x.squaredNorm(),
+         start);
   return x;
 }
 
@@ -124,7 +128,8 @@ Vector solve_nnls_fista(const MeasurementOperator& a, const Vector& y, const Sol
     if (measure <= options.tolerance) break;
     if (options.progress && it % 10 == 0) options.progress(static_cast<double>(it) / max_it);
   }
-  finish(report, "nnls-fista", a, x, y, it, measure, measure <= options.tolerance, objective, start);
+  finish(report, "nnls-fista", a, x, y, it, measure, measure <= options.tolerance, objective,
+         start);
   return x;
 }
 

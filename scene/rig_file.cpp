@@ -22,13 +22,17 @@ Vec3 vec3(const ConfigNode& node, const std::string& key) {
 geometry::RigidTransform parse_pose(const ConfigNode& node, const Vec3& centre_offset_mm) {
   if (!node.is_object()) node.fail("expected a pose object (position_mm and an orientation)");
   geometry::RigidTransform pose;
-  const int orientations = node.has("look_at_mm") + node.has("rotation") + node.has("rotation_axis");
+  const int orientations =
+      node.has("look_at_mm") + node.has("rotation") + node.has("rotation_axis");
   if (orientations > 1)
     node.fail("give one orientation: look_at_mm (+ up), rotation, or rotation_axis + rotation_deg");
   const bool centred = node.has("centre_mm");
   if (centred && node.has("position_mm")) node.fail("give position_mm or centre_mm, not both");
-  if (centred && centre_offset_mm == Vec3(0.0)) node.fail_key("centre_mm", "only a volume pose takes centre_mm");
-  const Vec3 where = centred ? vec3(node, "centre_mm") : node.has("position_mm") ? vec3(node, "position_mm") : Vec3(0.0);
+  if (centred && centre_offset_mm == Vec3(0.0))
+    node.fail_key("centre_mm", "only a volume pose takes centre_mm");
+  const Vec3 where = centred                   ? vec3(node, "centre_mm")
+                     : node.has("position_mm") ? vec3(node, "position_mm")
+                                               : Vec3(0.0);
   if (node.has("look_at_mm")) {
     const Vec3 up = node.has("up") ? vec3(node, "up") : Vec3(0.0, 0.0, 1.0);
     try {
@@ -63,8 +67,9 @@ geometry::RigidTransform parse_pose(const ConfigNode& node, const Vec3& centre_o
 }
 
 geometry::Rig parse_rig(const ConfigNode& root, const RigInput& in) {
-  geometry::Rig rig = geometry::aligned_rig(in.voxels, in.voxel_size_mm, in.stripes, in.camera->binning,
-                                            in.camera->collection_solid_angle_sr);
+  geometry::Rig rig =
+      geometry::aligned_rig(in.voxels, in.voxel_size_mm, in.stripes, in.camera->binning,
+                            in.camera->collection_solid_angle_sr);
   const Vec3 half_size = 0.5 * Vec3(in.voxels[0], in.voxels[1], in.voxels[2]) * in.voxel_size_mm;
   auto volume = root.child("volume");
   if (auto pose = volume.optional_child("pose")) rig.volume.pose = parse_pose(*pose, half_size);
@@ -72,7 +77,8 @@ geometry::Rig parse_rig(const ConfigNode& root, const RigInput& in) {
   if (auto camera = root.optional_child("camera")) {
     auto& c = rig.camera;
     if (camera->has("model")) {
-      c.projection = geometry::camera_projection_from_string(camera->choice("model", {"pinhole", "orthographic"}));
+      c.projection = geometry::camera_projection_from_string(
+          camera->choice("model", {"pinhole", "orthographic"}));
       if (c.projection == geometry::CameraProjection::pinhole || camera->has("width_px")) {
         c.width_px = static_cast<int>(camera->integer_in("width_px", 1, 1 << 16));
         c.height_px = static_cast<int>(camera->integer_in("height_px", 1, 1 << 16));
@@ -84,7 +90,8 @@ geometry::Rig parse_rig(const ConfigNode& root, const RigInput& in) {
         c.radial_k1 = camera->number_in("radial_k1", -10.0, 10.0, 0.0);
         c.radial_k2 = camera->number_in("radial_k2", -10.0, 10.0, 0.0);
       } else {
-        c.pixel_pitch_at_object_um = camera->number_in("pixel_pitch_at_object_um", 1e-3, 1e9, c.pixel_pitch_at_object_um);
+        c.pixel_pitch_at_object_um =
+            camera->number_in("pixel_pitch_at_object_um", 1e-3, 1e9, c.pixel_pitch_at_object_um);
       }
       if (camera->has("principal_point_px")) {
         const auto p = camera->child("principal_point_px").as_numbers(2);
@@ -102,14 +109,18 @@ geometry::Rig parse_rig(const ConfigNode& root, const RigInput& in) {
   auto projector = root.child("projector");
   auto& p = rig.projector;
   if (auto g = projector.optional_child("geometry")) {
-    p.model = geometry::stripe_model_from_string(g->choice("model", {"collimated", "divergent"}, "collimated"));
+    p.model = geometry::stripe_model_from_string(
+        g->choice("model", {"collimated", "divergent"}, "collimated"));
     p.stripe_pitch_mm = g->number_in("stripe_pitch_mm", 1e-9, 1e9, p.stripe_pitch_mm);
-    if (p.model == geometry::StripeModel::divergent) p.throw_distance_mm = g->number_in("throw_distance_mm", 1e-6, 1e9);
-    if (g->has("stripe_length_mm")) p.stripe_length_mm = g->number_in("stripe_length_mm", 1e-9, 1e9);
+    if (p.model == geometry::StripeModel::divergent)
+      p.throw_distance_mm = g->number_in("throw_distance_mm", 1e-6, 1e9);
+    if (g->has("stripe_length_mm"))
+      p.stripe_length_mm = g->number_in("stripe_length_mm", 1e-9, 1e9);
     if (g->has("dove_angle_deg")) {
       if (in.design_sets_dove_angle)
-        g->fail_key("dove_angle_deg", "the projector design's dove_prism.rotation_deg sets the Dove angle; "
-                                      "remove one of the two");
+        g->fail_key("dove_angle_deg",
+                    "the projector design's dove_prism.rotation_deg sets the Dove angle; "
+                    "remove one of the two");
       p.dove_angle_deg = g->number_in("dove_angle_deg", -360.0, 360.0);
     }
     if (auto pose = g->optional_child("pose")) p.pose = parse_pose(*pose, Vec3(0.0));

@@ -24,7 +24,7 @@ struct RigInput {
   double voxel_size_mm = 1.0;
   int stripes = 0;
   const optics::CameraModel* camera = nullptr;  // binning and collection solid angle
-  bool design_sets_dove_angle = false;  // a projector design's Dove prism sets it (later)
+  bool design_sets_dove_angle = false;          // a projector design's Dove prism sets it (later)
 };
 
 // Reads volume.pose, the camera's geometry keys and projector.geometry from `root`; validates

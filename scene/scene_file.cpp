@@ -32,7 +32,8 @@ double estimate_simulation_bytes(const std::array<int, 3>& voxels, int materials
   // camera's pixels) + one noisy frame per thread in flight. The ray-marcher adds scattering,
   // extinction and light-transmittance floats per voxel; a pixel's rays may meet every stripe.
   const double per_voxel = integrator == Integrator::ray_march ? 12.0 : 0.0;
-  const double entries = integrator == Integrator::ray_march ? stripes : std::min<double>(stripes, voxels[0]);
+  const double entries =
+      integrator == Integrator::ray_march ? stripes : std::min<double>(stripes, voxels[0]);
   double basis = superpixels * entries * 12.0 * 2.0;
   double codes = static_cast<double>(patterns) * (stripes + 24.0);
   return v * (4.0 * materials + per_voxel) + basis + codes + superpixels * 4.0 * patterns +
@@ -46,42 +47,51 @@ namespace {
 // set's stripe irradiance comes from the physics instead of stripe_irradiance_photons_per_s_mm2,
 // and materials with a scattering spectrum get the set's effective scattering factor.
 // Returns the design's Dove prism angle (nothing without a design or with the prism disabled).
-std::optional<double> apply_projector_design(const ConfigNode& node, const fs::path& base, Scene& scene,
+std::optional<double> apply_projector_design(const ConfigNode& node, const fs::path& base,
+                                             Scene& scene,
                                              const std::vector<ConfigNode>& material_nodes) {
   auto sets = node.child("pattern_sets").elements();
   if (!node.has("design")) {
     for (const auto& s : sets)
       if (s.has("band"))
-        s.fail_key("band", "a spectral band needs the full projector model: set projector.design to a "
-                           "projector file (e.g. ../optics/thesis-projector.json)");
+        s.fail_key("band",
+                   "a spectral band needs the full projector model: set projector.design to a "
+                   "projector file (e.g. ../optics/thesis-projector.json)");
     for (std::size_t i = 0; i < material_nodes.size(); ++i)
       if (!scene.volume.materials[i].material.scattering_spectrum.empty())
-        material_nodes[i].fail_key(material_nodes[i].has("scattering_spectrum") ? "scattering_spectrum"
-                                                                                 : "scattering_spectrum_csv",
-                                   "a spectral material needs the full projector model: set projector.design");
+        material_nodes[i].fail_key(
+            material_nodes[i].has("scattering_spectrum") ? "scattering_spectrum"
+                                                         : "scattering_spectrum_csv",
+            "a spectral material needs the full projector model: set projector.design");
     return std::nullopt;
   }
   optics::ProjectorDesign design = optics::load_projector_file(base / node.string("design"));
   optics::ProjectorModel model(design, scene.projector.stripes);
   const optics::WavelengthGrid& grid = model.grid();
   bool spectral = false;
-  for (const auto& m : scene.volume.materials) spectral = spectral || !m.material.scattering_spectrum.empty();
+  for (const auto& m : scene.volume.materials)
+    spectral = spectral || !m.material.scattering_spectrum.empty();
   for (std::size_t i = 0; i < sets.size(); ++i) {
-    optics::SpectralSelection band = optics::parse_spectral_selection(sets[i], "band", base.string());
+    optics::SpectralSelection band =
+        optics::parse_spectral_selection(sets[i], "band", base.string());
     auto& set = scene.projector.pattern_sets[i];
     // Per stripe: the lit stripe's photon spectrum L(s, lambda) (crosstalk and band edges
     // included), its irradiance relative to the set's mean, and each material's factor.
-    const std::vector<std::vector<double>> per_stripe = optics::lit_stripe_photon_spectra(model, band);
+    const std::vector<std::vector<double>> per_stripe =
+        optics::lit_stripe_photon_spectra(model, band);
     std::vector<double> photons(static_cast<std::size_t>(grid.count), 0.0);
     for (const auto& stripe : per_stripe)
       for (int k = 0; k < grid.count; ++k)
-        photons[static_cast<std::size_t>(k)] += stripe[static_cast<std::size_t>(k)] / static_cast<double>(per_stripe.size());
-    set.stripe_irradiance_photons_per_s_mm2 = optics::stripe_photon_irradiance_per_s_mm2(model, photons);
+        photons[static_cast<std::size_t>(k)] +=
+            stripe[static_cast<std::size_t>(k)] / static_cast<double>(per_stripe.size());
+    set.stripe_irradiance_photons_per_s_mm2 =
+        optics::stripe_photon_irradiance_per_s_mm2(model, photons);
     std::tie(set.band_min_nm, set.band_max_nm) = band.envelope_nm();
     const double mean = optics::integrate(grid, photons);
     set.stripe_irradiance_relative.clear();
     for (const auto& stripe : per_stripe)
-      set.stripe_irradiance_relative.push_back(mean > 0.0 ? optics::integrate(grid, stripe) / mean : 0.0);
+      set.stripe_irradiance_relative.push_back(mean > 0.0 ? optics::integrate(grid, stripe) / mean
+                                                          : 0.0);
     if (!spectral) continue;
     // A material's factor: its scattering spectrum weighted by the photon spectrum.
     auto factor = [&](const optics::SampledSpectrum& f, const std::vector<double>& spectrum) {
@@ -97,7 +107,8 @@ std::optional<double> apply_projector_design(const ConfigNode& node, const fs::p
     for (const auto& m : scene.volume.materials) {
       set.material_scattering_factors.push_back(factor(m.material.scattering_spectrum, photons));
       std::vector<double> f;
-      for (const auto& stripe : per_stripe) f.push_back(factor(m.material.scattering_spectrum, stripe));
+      for (const auto& stripe : per_stripe)
+        f.push_back(factor(m.material.scattering_spectrum, stripe));
       set.stripe_material_factors.push_back(std::move(f));
     }
   }
@@ -140,12 +151,14 @@ MaterialGrid load_material(const ConfigNode& node, const Volume& volume, const f
         node.fail_key("scattering_spectrum", e.what());
       }
     } else {
-      m.material.scattering_spectrum = optics::read_spectrum_csv(base / node.string("scattering_spectrum_csv"));
+      m.material.scattering_spectrum =
+          optics::read_spectrum_csv(base / node.string("scattering_spectrum_csv"));
     }
     for (double f : m.material.scattering_spectrum.value)
       if (f < 0.0 || f > 1.0)
-        node.fail_key(node.has("scattering_spectrum") ? "scattering_spectrum" : "scattering_spectrum_csv",
-                      "factors must lie in [0, 1] (1 = scatters like the grey material)");
+        node.fail_key(
+            node.has("scattering_spectrum") ? "scattering_spectrum" : "scattering_spectrum_csv",
+            "factors must lie in [0, 1] (1 = scatters like the grey material)");
   }
   auto density = node.child("density");
   if (!density.is_object()) density.fail("expected an object with \"shapes\" or \"vdb\"");
@@ -200,8 +213,8 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
   if (sim) {
     scene.simulation.integrator =
         integrator_from_string(sim->choice("integrator", {"aligned", "ray-march"}, "aligned"));
-    scene.simulation.subpixel_samples =
-        static_cast<int>(sim->integer_in("subpixel_samples", 1, 64, scene.simulation.subpixel_samples));
+    scene.simulation.subpixel_samples = static_cast<int>(
+        sim->integer_in("subpixel_samples", 1, 64, scene.simulation.subpixel_samples));
     scene.simulation.light_transmittance = light_transmittance_from_string(
         sim->choice("light_transmittance", {"cached-grid", "shadow-ray"}, "cached-grid"));
     scene.simulation.attenuation = sim->boolean("attenuation", true);
@@ -227,9 +240,11 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
   auto projector = root.child("projector");
   // Refuse up front what cannot fit, before allocating anything: once with the patterns the
   // projector block asks for (before the codes are generated), once with the codes read.
-  auto refuse_if_too_large = [&](int stripes, int patterns, int binning, std::array<int, 2> superpixels) {
-    double need = estimate_simulation_bytes(scene.volume.voxels, static_cast<int>(materials.size()),
-                                            stripes, superpixels, binning, patterns, scene.simulation.integrator);
+  auto refuse_if_too_large = [&](int stripes, int patterns, int binning,
+                                 std::array<int, 2> superpixels) {
+    double need =
+        estimate_simulation_bytes(scene.volume.voxels, static_cast<int>(materials.size()), stripes,
+                                  superpixels, binning, patterns, scene.simulation.integrator);
     double have = static_cast<double>(available_memory_bytes());
     if (have > 0 && need > have)
       vol.fail_key("voxels", "a " + std::to_string(voxels[0]) + " x " + std::to_string(voxels[1]) +
@@ -238,13 +253,12 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
                                  format_bytes(need) + " of memory; this machine has " +
                                  format_bytes(have) + " available");
   };
-  const int requested_stripes =
-      projector.is_object() && projector.has("stripes")
-          ? static_cast<int>(projector.integer_in("stripes", 1, 1 << 16))
-          : 1;
+  const int requested_stripes = projector.is_object() && projector.has("stripes")
+                                    ? static_cast<int>(projector.integer_in("stripes", 1, 1 << 16))
+                                    : 1;
   const int requested = requested_patterns(projector);
-  scene.camera = root.has("camera") ? optics::parse_camera(root.child("camera"))
-                                    : optics::CameraModel{};
+  scene.camera =
+      root.has("camera") ? optics::parse_camera(root.child("camera")) : optics::CameraModel{};
   if (overrides.noise) scene.camera.noise = *overrides.noise;
   refuse_if_too_large(requested_stripes, requested, scene.camera.binning, {voxels[1], voxels[2]});
   scene.projector = optics::parse_white_projector(projector, base.string(), scene.simulation.seed);
@@ -253,7 +267,8 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
                            &scene.camera, projector.has("design")};
   scene.rig = parse_rig(root, rig_input);
   int patterns = 0;
-  for (const auto& set : scene.projector.pattern_sets) patterns += static_cast<int>(set.codes.size());
+  for (const auto& set : scene.projector.pattern_sets)
+    patterns += static_cast<int>(set.codes.size());
   refuse_if_too_large(scene.projector.stripes, patterns, scene.camera.binning,
                       {scene.rig.camera.superpixel_columns(), scene.rig.camera.superpixel_rows()});
 
@@ -269,8 +284,10 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
   if (scene.simulation.integrator == Integrator::aligned && !scene.aligned_layout) {
     const std::string why =
         std::cos(2.0 * scene.rig.projector.dove_angle_deg * M_PI / 180.0) < 1.0 - 1e-12
-            ? "a Dove prism angle (projector.design's dove_prism.rotation_deg or dove_angle_deg) of " +
-                  std::to_string(scene.rig.projector.dove_angle_deg) + " deg turns or reverses the stripes"
+            ? "a Dove prism angle (projector.design's dove_prism.rotation_deg or dove_angle_deg) "
+              "of " +
+                  std::to_string(scene.rig.projector.dove_angle_deg) +
+                  " deg turns or reverses the stripes"
             : "the scene places the volume, camera or projector off the aligned layout";
     if (sim)
       sim->fail_key("integrator", "the aligned integrator needs the aligned layout, and " + why +

@@ -8,16 +8,15 @@
 #include <optional>
 #include <string>
 
+#include "geometry/rig.hpp"
 #include "optics/camera.hpp"
 #include "optics/white_projector.hpp"
-#include "geometry/rig.hpp"
 #include "scene/simulation_options.hpp"
 #include "scene/volume.hpp"
 
 namespace hcsl::scene {
 
 inline constexpr int kSceneFormatVersion = 1;
-
 
 struct Scene {
   std::string name;

@@ -5,15 +5,17 @@
 #include <cmath>
 #include <functional>
 
-#include "core/errors.hpp"
 #include "core/bitmap_font.hpp"
+#include "core/errors.hpp"
 
 namespace hcsl::scene {
 namespace {
 
 using Vec3 = std::array<double, 3>;
 
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+double dot(const Vec3& a, const Vec3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 
 Vec3 unit(int axis) {
   Vec3 v{0, 0, 0};

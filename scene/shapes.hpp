@@ -24,11 +24,11 @@ struct Glyphs {
 };
 
 struct Plane {
-  int normal_axis = 0;            // 0 = x, 1 = y, 2 = z (before tilt)
-  double position_mm = 0.0;       // centre coordinate along the normal axis
+  int normal_axis = 0;       // 0 = x, 1 = y, 2 = z (before tilt)
+  double position_mm = 0.0;  // centre coordinate along the normal axis
   double thickness_mm = 1.0;
   double density = 1.0;
-  double tilt_deg = 0.0;          // rotation of the normal about tilt_axis
+  double tilt_deg = 0.0;  // rotation of the normal about tilt_axis
   int tilt_axis = 1;
   std::array<double, 2> size_mm{0.0, 0.0};  // in-plane extent (u, v); 0 = unbounded
   std::string glyph_mode = "cut";           // "cut" or "fill"

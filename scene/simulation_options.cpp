@@ -4,7 +4,9 @@
 
 namespace hcsl::scene {
 
-const char* to_string(Integrator i) { return i == Integrator::ray_march ? "ray-march" : "aligned"; }
+const char* to_string(Integrator i) {
+  return i == Integrator::ray_march ? "ray-march" : "aligned";
+}
 
 Integrator integrator_from_string(const std::string& text) {
   if (text == "aligned") return Integrator::aligned;

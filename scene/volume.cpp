@@ -7,8 +7,7 @@
 namespace hcsl::scene {
 
 DenseGrid::DenseGrid(std::array<int, 3> voxels, float fill)
-    : size(voxels),
-      values(static_cast<std::size_t>(voxels[0]) * voxels[1] * voxels[2], fill) {}
+    : size(voxels), values(static_cast<std::size_t>(voxels[0]) * voxels[1] * voxels[2], fill) {}
 
 std::uint64_t available_memory_bytes() {
   std::ifstream in("/proc/meminfo");

@@ -4,13 +4,13 @@
 // integrator is exact for.
 #pragma once
 
-#include "optics/spectrum.hpp"
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
+#include "optics/spectrum.hpp"
 
 namespace hcsl::scene {
 

@@ -7,10 +7,10 @@
 
 #include "core/errors.hpp"
 #include "core/log.hpp"
-#include "vehicles/dataset_writer.hpp"
 #include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
 #include "tools/global_scope.hpp"
+#include "vehicles/dataset_writer.hpp"
 
 namespace hcsl::tools {
 
@@ -32,7 +32,8 @@ struct DatasetArgs {
 
 std::vector<int> parse_counts(const std::string& text) {
   const std::string expected =
-      "expected 3 comma-separated whole numbers from 0 to 1000000 like 196,86,82, got " + (text.empty() ? std::string("''") : text);
+      "expected 3 comma-separated whole numbers from 0 to 1000000 like 196,86,82, got " +
+      (text.empty() ? std::string("''") : text);
   std::vector<int> counts;
   std::stringstream in(text);
   std::string item;

@@ -28,10 +28,9 @@ struct DemoArgs {
 void run(const DemoArgs& args, const GlobalOptions& global) {
   GlobalScope scope(global);
   namespace fs = std::filesystem;
-  const std::vector<std::string> scenes = {"thesis/bw-two-planes-32.json",
-                                           "thesis/bw-two-planes-128.json",
-                                           "gu2008/ec-cv-slabs.json",
-                                           "thesis/red-cyan-planes-32.json"};
+  const std::vector<std::string> scenes = {
+      "thesis/bw-two-planes-32.json", "thesis/bw-two-planes-128.json", "gu2008/ec-cv-slabs.json",
+      "thesis/red-cyan-planes-32.json"};
   struct Row {
     std::string name;
     std::string voxels;
@@ -54,13 +53,15 @@ void run(const DemoArgs& args, const GlobalOptions& global) {
     fs::path recon_dir = fs::path(args.out) / s.name / "reconstruction";
     recon::write_reconstruction(recon_dir, capture, r, true);
     auto t2 = std::chrono::steady_clock::now();
-    nlohmann::json evaluation = nlohmann::json::parse(read_text_file(recon_dir / "evaluation.json"));
+    nlohmann::json evaluation =
+        nlohmann::json::parse(read_text_file(recon_dir / "evaluation.json"));
     const auto& v = s.volume.voxels;
     for (const auto& e : evaluation) {  // one row per pattern set (spectral scenes have several)
       const std::string set = e["set"].get<std::string>();
       const auto& ps = capture.pattern_set(set);
-      rows.push_back({evaluation.size() > 1 ? s.name + ":" + set : s.name, std::to_string(v[0]) + "^3",
-                      static_cast<int>(ps.codes.size()), std::chrono::duration<double>(t1 - t0).count(),
+      rows.push_back({evaluation.size() > 1 ? s.name + ":" + set : s.name,
+                      std::to_string(v[0]) + "^3", static_cast<int>(ps.codes.size()),
+                      std::chrono::duration<double>(t1 - t0).count(),
                       std::chrono::duration<double>(t2 - t1).count(), e["metrics"]});
     }
     std::printf("%s: capture %s, reconstruction %s\n", s.name.c_str(), capture_dir.c_str(),
@@ -72,7 +73,9 @@ void run(const DemoArgs& args, const GlobalOptions& global) {
     std::string structures;
     for (const auto& st : row.metrics["structures"])
       structures += (structures.empty() ? "" : ", ") +
-                    std::to_string(static_cast<int>(std::lround(100.0 * st["fraction_recovered"].get<double>()))) + " %";
+                    std::to_string(static_cast<int>(
+                        std::lround(100.0 * st["fraction_recovered"].get<double>()))) +
+                    " %";
     std::printf("%-26s %7s %4d %9.2f %9.2f %9.2e %8.1f %6.3f  %s\n", row.name.c_str(),
                 row.voxels.c_str(), row.patterns, row.simulate_s, row.reconstruct_s,
                 row.metrics["relative_l2"].get<double>(), row.metrics["psnr_db"].get<double>(),
@@ -86,8 +89,9 @@ void run(const DemoArgs& args, const GlobalOptions& global) {
 
 void add_demo_command(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<DemoArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "demo", "the thesis' experiments end to end (black-and-white and red/cyan): simulate, reconstruct, evaluate");
+  CLI::App* cmd = app.add_subcommand("demo",
+                                     "the thesis' experiments end to end (black-and-white and "
+                                     "red/cyan): simulate, reconstruct, evaluate");
   cmd->add_option("-o,--output", args->out, "output directory")->capture_default_str();
   cmd->add_option("--scenes", args->scenes, "folder holding thesis/ and gu2008/ scene files")
       ->capture_default_str();

@@ -33,7 +33,8 @@ void run(const EvaluateArgs& args, const GlobalOptions& global) {
 
 void add_evaluate_command(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<EvaluateArgs>();
-  CLI::App* cmd = app.add_subcommand("evaluate", "compare a reconstructed volume with the ground truth");
+  CLI::App* cmd =
+      app.add_subcommand("evaluate", "compare a reconstructed volume with the ground truth");
   cmd->add_option("volume", args->volume, "reconstructed .vdb (e.g. OUT/volume.vdb)")->required();
   cmd->add_option("--truth", args->truth, "ground-truth .vdb (e.g. CAPTURE/truth.vdb)")->required();
   cmd->add_option("--grid", args->grid, "grid of the volume (default: the first *_density grid)");

@@ -4,10 +4,10 @@
 #include <tbb/parallel_for.h>
 
 #include <chrono>
-#include <tuple>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -39,15 +39,17 @@ struct PatternsArgs {
 std::string write_packed(const fs::path& dir, const std::vector<optics::DmdFrame>& frames,
                          const std::vector<std::string>& labels) {
   fs::create_directories(dir / "dmd-24bit");
-  std::string list = "# 24-bit video frames for LightCrafter pattern sequence mode: file bit_plane dmd_frame\n"
-                     "# bit planes in DLPC350 order: 0-7 = G0-G7, 8-15 = R0-R7, 16-23 = B0-B7\n";
+  std::string list =
+      "# 24-bit video frames for LightCrafter pattern sequence mode: file bit_plane dmd_frame\n"
+      "# bit planes in DLPC350 order: 0-7 = G0-G7, 8-15 = R0-R7, 16-23 = B0-B7\n";
   const std::size_t per = static_cast<std::size_t>(optics::kPatternsPerVideoFrame);
   const std::size_t groups = (frames.size() + per - 1) / per;
   tbb::parallel_for(std::size_t{0}, groups, [&](std::size_t g) {
     std::vector<const optics::DmdFrame*> group;
-    for (std::size_t k = g * per; k < std::min(frames.size(), (g + 1) * per); ++k) group.push_back(&frames[k]);
-    write_png_rgb8(dir / "dmd-24bit" / fmt::format("video_{:04d}.png", g), frames[0].columns, frames[0].rows,
-                   optics::pack_bit_planes(group));
+    for (std::size_t k = g * per; k < std::min(frames.size(), (g + 1) * per); ++k)
+      group.push_back(&frames[k]);
+    write_png_rgb8(dir / "dmd-24bit" / fmt::format("video_{:04d}.png", g), frames[0].columns,
+                   frames[0].rows, optics::pack_bit_planes(group));
   });
   for (std::size_t k = 0; k < frames.size(); ++k)
     list += fmt::format("dmd-24bit/video_{:04d}.png {} {}\n", k / per, k % per, labels[k]);
@@ -73,7 +75,8 @@ void run_decode(const PatternsArgs& args, const optics::PatternFile& pf) {
   optics::ProjectorModel model(pf.design, pf.stripes);
   int bits = 8;
   Image img = read_png(args.decode, &bits);
-  if (bits != 8) throw ValueError(args.decode + ": expected an 8-bit DMD frame (as hcsl patterns writes)");
+  if (bits != 8)
+    throw ValueError(args.decode + ": expected an 8-bit DMD frame (as hcsl patterns writes)");
   optics::DecodedFrame d;
   try {
     d = optics::decode_frame(model, from_image(img));
@@ -87,7 +90,8 @@ void run_decode(const PatternsArgs& args, const optics::PatternFile& pf) {
     const auto& bands = d.passbands_nm[static_cast<std::size_t>(s)];
     if (bands.empty()) continue;
     std::string text;
-    for (const auto& [a, b] : bands) text += fmt::format("{}{:.1f}-{:.1f}", text.empty() ? "" : ", ", a, b);
+    for (const auto& [a, b] : bands)
+      text += fmt::format("{}{:.1f}-{:.1f}", text.empty() ? "" : ", ", a, b);
     std::printf("  stripe %3d: %s nm\n", s, text.c_str());
   }
 }
@@ -148,13 +152,15 @@ void run_patterns(const PatternsArgs& args, const GlobalOptions& global) {
     for (const auto& j : jobs) labels.push_back("dmd/" + j.name);
     write_text_file(out.staging() / "video_frames.txt", write_packed(out.staging(), kept, labels));
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const std::size_t total = jobs.size();
   write_text_file(out.staging() / "frames.txt", list);
   write_capture_json(out.staging(), skeleton);
   out.commit();
   std::printf(
-      "%zu DMD frames (%d stripes, %d-bit, %d mirror lines per stripe) -> %s/dmd; frames.txt; capture.json "
+      "%zu DMD frames (%d stripes, %d-bit, %d mirror lines per stripe) -> %s/dmd; frames.txt; "
+      "capture.json "
       "skeleton (camera frames go to frames/, fill in geometry and camera)\n",
       total, pf.stripes, pf.bits, model.lines_per_stripe(), args.out.c_str());
   log_info(fmt::format("compiling and writing {:.3f} s ({:.2f} ms per frame)", seconds,
@@ -165,19 +171,26 @@ void run_patterns(const PatternsArgs& args, const GlobalOptions& global) {
 
 void add_patterns_command(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<PatternsArgs>();
-  CLI::App* cmd = app.add_subcommand("patterns", "compile stripe codes and spectral bands into DMD frames");
+  CLI::App* cmd =
+      app.add_subcommand("patterns", "compile stripe codes and spectral bands into DMD frames");
   cmd->footer(
       "Writes OUT: dmd/<set>_<mmmm>.png (912 x 1140, 8-bit gray, 0/255 for binary frames, the\n"
-      "DLP4500's diamond layout), frames.txt (display order) and capture.json, the skeleton of the\n"
+      "DLP4500's diamond layout), frames.txt (display order) and capture.json, the skeleton of "
+      "the\n"
       "capture an acquisition fills in (camera frames listed as frames/<set>_<mmmm>.png).\n"
       "Example: hcsl patterns scenes/optics/red-cyan-patterns.json -o out/patterns\n"
-      "         hcsl patterns scenes/optics/red-cyan-patterns.json --decode out/patterns/dmd/red_0000.png");
-  cmd->add_option("patterns", args->file, "patterns file (JSON), e.g. scenes/optics/red-cyan-patterns.json")->required();
+      "         hcsl patterns scenes/optics/red-cyan-patterns.json --decode "
+      "out/patterns/dmd/red_0000.png");
+  cmd->add_option("patterns", args->file,
+                  "patterns file (JSON), e.g. scenes/optics/red-cyan-patterns.json")
+      ->required();
   cmd->add_option("-o,--output", args->out, "output directory");
-  cmd->add_option("--decode", args->decode, "print which stripes and wavelengths this DMD frame passes");
-  cmd->add_flag("--pack-24bit", args->pack_24bit,
-                "also pack the binary frames 24 per 24-bit RGB video frame (dmd-24bit/, video_frames.txt) "
-                "for the LightCrafter's pattern sequence mode over HDMI");
+  cmd->add_option("--decode", args->decode,
+                  "print which stripes and wavelengths this DMD frame passes");
+  cmd->add_flag(
+      "--pack-24bit", args->pack_24bit,
+      "also pack the binary frames 24 per 24-bit RGB video frame (dmd-24bit/, video_frames.txt) "
+      "for the LightCrafter's pattern sequence mode over HDMI");
   cmd->add_flag("--overwrite", args->overwrite, "replace OUT if it exists");
   cmd->callback([args, &global] {
     if (args->out.empty() && args->decode.empty())

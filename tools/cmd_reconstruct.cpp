@@ -82,7 +82,8 @@ void add_reconstruct_command(CLI::App& app, const GlobalOptions& global) {
       "capture names the material), reconstruction.json, slices_{x,y,z}.png, mip_x.png,\n"
       "view3d.png, and evaluation.json when the capture has a ground truth.\n"
       "Example: hcsl reconstruct out/bw-two-planes-32 -o out/bw32-recon");
-  cmd->add_option("capture", args->capture, "capture directory (capture.json + frames)")->required();
+  cmd->add_option("capture", args->capture, "capture directory (capture.json + frames)")
+      ->required();
   cmd->add_option("-o,--output", args->out, "output directory")->required();
   with_range(cmd->add_option("--solver", args->solver,
                              "l1 (non-negative L1, thesis eq. 11), ls, nnls, tv (per row), tv3d"),

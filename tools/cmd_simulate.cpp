@@ -57,13 +57,15 @@ void run_simulate(const SimulateArgs& args, const GlobalOptions& global) {
 
 void add_simulate_command(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<SimulateArgs>();
-  CLI::App* cmd = app.add_subcommand("simulate", "simulate a capture of a scene with the digital twin");
+  CLI::App* cmd =
+      app.add_subcommand("simulate", "simulate a capture of a scene with the digital twin");
   cmd->footer(
       "Writes CAPTURE_DIR: capture.json, frames/*.exr (one per pattern, camera DN), dark frames\n"
       "(noisy camera), truth.vdb (the ground-truth densities), preview.png and\n"
       "truth_projection.png. Nothing is left at CAPTURE_DIR if the run fails.\n"
       "Example: hcsl simulate scenes/thesis/bw-two-planes-32.json -o out/bw32 --no-noise");
-  cmd->add_option("scene", args->scene, "scene file (JSON), e.g. scenes/thesis/bw-two-planes-32.json")
+  cmd->add_option("scene", args->scene,
+                  "scene file (JSON), e.g. scenes/thesis/bw-two-planes-32.json")
       ->required();
   cmd->add_option("-o,--output", args->out, "capture directory to write")->required();
   cmd->add_flag("--no-noise", args->no_noise, "ideal linear camera (overrides camera.noise)");

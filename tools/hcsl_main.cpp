@@ -15,8 +15,9 @@
 #include "tools/commands.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"hcsl: hyperspectral compressive structured light - digital twin, "
-               "reconstruction and classification."};
+  CLI::App app{
+      "hcsl: hyperspectral compressive structured light - digital twin, "
+      "reconstruction and classification."};
   app.set_version_flag("--version", std::string("hcsl ") + hcsl::kVersion);
   app.require_subcommand(1);
   app.fallthrough();

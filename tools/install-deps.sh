@@ -3,6 +3,7 @@
 # quick when everything is already present. Run as root, or with sudo available.
 #   tools/install-deps.sh          what `make test` / `make demo` need
 #   tools/install-deps.sh --fuzz   that, plus clang and libFuzzer for `make fuzz` (CI's fuzz step)
+#   tools/install-deps.sh --format clang-format only (CI's formatting check)
 set -euo pipefail
 
 packages=(
@@ -19,7 +20,8 @@ fuzz_packages=(clang libclang-rt-14-dev)
 case "${1:-}" in
   "") ;;
   --fuzz) packages+=("${fuzz_packages[@]}") ;;
-  *) echo "install-deps: unknown option '$1' (expected nothing or --fuzz)" >&2; exit 2 ;;
+  --format) packages=(clang-format) ;;
+  *) echo "install-deps: unknown option '$1' (expected nothing, --fuzz or --format)" >&2; exit 2 ;;
 esac
 
 missing=()

@@ -33,7 +33,8 @@ bool run_python_script(const char* script, const std::vector<std::string>& args,
   std::fputs(script, pipe);
   const int status = pclose(pipe);
   if (status != 0) {
-    *why = "python3 exited with status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : status) +
+    *why = "python3 exited with status " +
+           std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : status) +
            " (is python3-matplotlib installed?)";
     return false;
   }

@@ -137,7 +137,6 @@ void AlignedRows::walk(int block, Emit&& emit) const {
     }
 }
 
-
 AlignedRows::AlignedRows(const scene::Volume& volume, int stripes, const AlignedOptions& options)
     : m_nx(volume.voxels[0]),
       m_ny(volume.voxels[1]),
@@ -149,7 +148,8 @@ AlignedRows::AlignedRows(const scene::Volume& volume, int stripes, const Aligned
   if (stripes < 1) throw ValueError("the projector needs at least one stripe");
   m_coverage.resize(m_nx);
   for (int i = 0; i < m_nx; ++i) m_coverage[i] = optics::stripe_coverage(i, m_nx, stripes);
-  if (!options.scattering_scale.empty() && options.scattering_scale.size() != volume.materials.size())
+  if (!options.scattering_scale.empty() &&
+      options.scattering_scale.size() != volume.materials.size())
     throw ValueError("scattering_scale needs one factor per material");
   for (std::size_t i = 0; i < volume.materials.size(); ++i) {
     const auto& m = volume.materials[i];
@@ -163,7 +163,7 @@ AlignedRows::AlignedRows(const scene::Volume& volume, int stripes, const Aligned
 }  // namespace
 
 StripeBasis build_aligned_basis(const scene::Volume& volume, int stripes,
-                               const AlignedOptions& options) {
+                                const AlignedOptions& options) {
   const AlignedRows rows(volume, stripes, options);
   const int ny = rows.columns(), nz = rows.rows();
   StripeBasis basis;

@@ -36,6 +36,7 @@ struct AlignedOptions {
 };
 
 // The aligned integrator: the basis for the aligned layout (superpixels = ny x nz voxel rows).
-StripeBasis build_aligned_basis(const scene::Volume& volume, int stripes, const AlignedOptions& options);
+StripeBasis build_aligned_basis(const scene::Volume& volume, int stripes,
+                                const AlignedOptions& options);
 
 }  // namespace hcsl::twin

@@ -24,12 +24,14 @@ struct Medium {
   geometry::BlockMask mask;
   std::size_t index(int i, int j, int k) const {
     return static_cast<std::size_t>(i) +
-           static_cast<std::size_t>(n[0]) * (static_cast<std::size_t>(j) + static_cast<std::size_t>(n[1]) * k);
+           static_cast<std::size_t>(n[0]) *
+               (static_cast<std::size_t>(j) + static_cast<std::size_t>(n[1]) * k);
   }
 };
 
 Medium make_medium(const scene::Volume& volume, const RayMarchOptions& options) {
-  if (!options.scattering_scale.empty() && options.scattering_scale.size() != volume.materials.size())
+  if (!options.scattering_scale.empty() &&
+      options.scattering_scale.size() != volume.materials.size())
     throw ValueError("scattering_scale needs one factor per material");
   Medium m;
   m.n = volume.voxels;
@@ -55,14 +57,15 @@ Medium make_medium(const scene::Volume& volume, const RayMarchOptions& options) 
 }
 
 // Optical depth along a ray from t_min to t_max (empty blocks skipped).
-double optical_depth(const Medium& medium, const geometry::VolumePlacement& placement, const Ray& ray,
-                     double t_min, double t_max, std::vector<geometry::VoxelSegment>& buffer,
-                     std::uint64_t& steps) {
+double optical_depth(const Medium& medium, const geometry::VolumePlacement& placement,
+                     const Ray& ray, double t_min, double t_max,
+                     std::vector<geometry::VoxelSegment>& buffer, std::uint64_t& steps) {
   buffer.clear();
   geometry::walk_voxels(placement, &medium.mask, ray, t_min, t_max, buffer);
   steps += buffer.size();
   double tau = 0.0;
-  for (const auto& s : buffer) tau += medium.extinction[medium.index(s.i, s.j, s.k)] * (s.t1 - s.t0);
+  for (const auto& s : buffer)
+    tau += medium.extinction[medium.index(s.i, s.j, s.k)] * (s.t1 - s.t0);
   return tau;
 }
 
@@ -123,23 +126,29 @@ void check_rig(const scene::Volume& volume, const geometry::Rig& rig) {
   const geometry::RigidTransform camera_from_world = rig.camera.pose.inverse();
   if (rig.camera.projection == geometry::CameraProjection::pinhole) {
     if (box.contains(rig.volume.pose.inverse().point(rig.camera.pose.translation)))
-      throw ValueError("the camera (camera.pose.position_mm) is inside the volume: place it outside");
+      throw ValueError(
+          "the camera (camera.pose.position_mm) is inside the volume: place it outside");
   } else {
     int behind = 0;
     for (const Vec3& c : corners) behind += camera_from_world.point(c).z < 0.0;
-    if (behind == 8) throw ValueError("the camera sees none of the volume: it lies behind the camera");
+    if (behind == 8)
+      throw ValueError("the camera sees none of the volume: it lies behind the camera");
     if (behind > 0)
-      throw ValueError("the orthographic camera's plane (camera.pose.position_mm) cuts the volume: "
-                       "move the camera back along its viewing direction");
+      throw ValueError(
+          "the orthographic camera's plane (camera.pose.position_mm) cuts the volume: "
+          "move the camera back along its viewing direction");
   }
   const auto& p = rig.projector;
   if (p.model == geometry::StripeModel::divergent) {
     if (box.contains(rig.volume.pose.inverse().point(p.pose.translation)))
-      throw ValueError("the divergent projector (its pose's position_mm) is inside the volume: place it outside");
+      throw ValueError(
+          "the divergent projector (its pose's position_mm) is inside the volume: place it "
+          "outside");
     const geometry::RigidTransform projector_from_world = p.pose.inverse();
     for (const Vec3& c : corners)
       if (!(projector_from_world.point(c).z > 0.0))
-        throw ValueError("part of the volume is behind the divergent projector: it must lie entirely in front");
+        throw ValueError(
+            "part of the volume is behind the divergent projector: it must lie entirely in front");
   }
   // Some voxel must be lit: probe a 33^3 lattice of points spanning the volume.
   const int n = 33;
@@ -150,7 +159,9 @@ void check_rig(const scene::Volume& volume, const geometry::Rig& rig) {
         const Vec3 f(a / (n - 1.0), b / (n - 1.0), c / (n - 1.0));
         lit = p.stripe_coordinate(rig.volume.to_world(box.lo + f * (box.hi - box.lo))).has_value();
       }
-  if (!lit) throw ValueError("the projector lights none of the volume: check its pose, stripe pitch and stripe count");
+  if (!lit)
+    throw ValueError(
+        "the projector lights none of the volume: check its pose, stripe pitch and stripe count");
 }
 
 StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::Rig& rig,
@@ -168,7 +179,8 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
 
   std::atomic<std::uint64_t> shadow_rays{0}, shadow_steps{0}, voxel_steps{0}, hits{0};
   std::vector<float> t1_grid;
-  if (attenuation && cached) t1_grid = light_transmittance_grid(medium, rig, shadow_rays, shadow_steps);
+  if (attenuation && cached)
+    t1_grid = light_transmittance_grid(medium, rig, shadow_rays, shadow_steps);
 
   std::vector<PixelEntries> pixels(static_cast<std::size_t>(width) * height);
   struct Scratch {
@@ -189,7 +201,8 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
           const Ray ray = rig.camera.ray(u, v);
           s.segments.clear();
           geometry::walk_voxels(rig.volume, &medium.mask, ray, 0.0, HUGE_VAL, s.segments);
-          if (sx == S / 2 && sy == S / 2 && rig.volume.local_box_mm().intersect(rig.volume.to_local(ray)))
+          if (sx == S / 2 && sy == S / 2 &&
+              rig.volume.local_box_mm().intersect(rig.volume.to_local(ray)))
             ++local_hits;
           local_steps += s.segments.size();
           double t2 = 1.0;  // transmittance from the segment's entry back to the camera

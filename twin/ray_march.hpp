@@ -9,7 +9,8 @@
 // voxel by voxel (OpenVDB's DDA, empty 8^3 blocks skipped): a segment of length l in a voxel
 // of extinction sigma_t is cut where the stripe coordinate crosses a stripe edge (in closed form,
 // geometry/projector.hpp), and a piece [t', t' + l'] of stripe s adds
-//   sigma_s T2(t_in) exp(-sigma_t (t' - t_in)) l' E(sigma_t l') T1 E_rel(mid)     (E(a) = (1-e^-a)/a)
+//   sigma_s T2(t_in) exp(-sigma_t (t' - t_in)) l' E(sigma_t l') T1 E_rel(mid)     (E(a) =
+//   (1-e^-a)/a)
 // to B(s, p): the camera-side decay is integrated exactly. T1 comes from one of
 //   cached-grid: per scattering voxel, once: exp(-tau) of everything upstream of the voxel
 //                (a shadow ray from its centre) times E(sigma_t c), c = the voxel's chord

@@ -24,9 +24,11 @@ namespace {
 // A pixel records radiance times its etendue G (geometry/camera.hpp); single scattering with an
 // isotropic phase function gives radiance E tau_s / (4 pi) per unit scattering depth tau_s.
 // (The aligned rig's orthographic camera has G = (h / b)^2 Omega.)
-double dn_per_depth(const scene::Scene& scene, double exposure_s, double irradiance_photons_per_s_mm2) {
+double dn_per_depth(const scene::Scene& scene, double exposure_s,
+                    double irradiance_photons_per_s_mm2) {
   const auto& cam = scene.camera;
-  double photons = irradiance_photons_per_s_mm2 / (4.0 * M_PI) * scene.rig.camera.etendue_mm2_sr() * exposure_s;
+  double photons =
+      irradiance_photons_per_s_mm2 / (4.0 * M_PI) * scene.rig.camera.etendue_mm2_sr() * exposure_s;
   return cam.gain_dn_per_electron * cam.quantum_efficiency * photons;
 }
 }  // namespace
@@ -36,8 +38,9 @@ double dn_per_unit_scattering_depth(const scene::Scene& scene, double exposure_s
 }
 
 double dn_per_unit_scattering_depth(const scene::Scene& scene, const optics::PatternSetSpec& set) {
-  const double e = set.stripe_irradiance_photons_per_s_mm2 > 0.0 ? set.stripe_irradiance_photons_per_s_mm2
-                                                                 : scene.projector.stripe_irradiance_photons_per_s_mm2;
+  const double e = set.stripe_irradiance_photons_per_s_mm2 > 0.0
+                       ? set.stripe_irradiance_photons_per_s_mm2
+                       : scene.projector.stripe_irradiance_photons_per_s_mm2;
   return dn_per_depth(scene, set.exposure_s, e);
 }
 
@@ -84,7 +87,8 @@ Capture capture_header(const scene::Scene& scene) {
   // Version 2 (calibrated geometry) off the aligned layout, and whenever the projector model
   // gives per-stripe spectra.
   bool per_stripe = false;
-  for (const auto& spec : scene.projector.pattern_sets) per_stripe = per_stripe || !spec.stripe_irradiance_relative.empty();
+  for (const auto& spec : scene.projector.pattern_sets)
+    per_stripe = per_stripe || !spec.stripe_irradiance_relative.empty();
   if (!scene.aligned_layout || per_stripe) g = geometry::capture_geometry_from_rig(scene.rig);
   const auto& cam = scene.camera;
   c.camera.noise = cam.noise;
@@ -147,7 +151,8 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
   for (const auto& set : out.capture.pattern_sets)
     for (const auto& code : set.codes) {
       codes.push_back(code);
-      scale.push_back(set.dn_per_unit_scattering_depth / (noise ? scene.camera.gain_dn_per_electron : 1.0));
+      scale.push_back(set.dn_per_unit_scattering_depth /
+                      (noise ? scene.camera.gain_dn_per_electron : 1.0));
       exposure.push_back(set.exposure_s);
     }
   auto start = std::chrono::steady_clock::now();
@@ -196,7 +201,7 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
           double f = code[s];
           if (!set.stripe_irradiance_relative.empty()) f *= set.stripe_irradiance_relative[s];
           if (spectral)
-            f *= !set.stripe_material_factors.empty() ? set.stripe_material_factors[b][s]
+            f *= !set.stripe_material_factors.empty()       ? set.stripe_material_factors[b][s]
                  : !set.material_scattering_factors.empty() ? set.material_scattering_factors[b]
                                                             : 1.0;
           w[s] = static_cast<float>(f);
@@ -224,9 +229,8 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
     for (auto& set : out.capture.pattern_sets)
       for (int d = 0; d < scene.simulation.dark_frames; ++d) {
         Image zero(scene.rig.camera.width_px, scene.rig.camera.height_px);
-        out.dark_frames.push_back(
-            optics::expose(scene.camera, std::move(zero), set.exposure_s, scene.simulation.seed,
-                           dark_id++));
+        out.dark_frames.push_back(optics::expose(scene.camera, std::move(zero), set.exposure_s,
+                                                 scene.simulation.seed, dark_id++));
         char name[128];
         std::snprintf(name, sizeof name, "dark/%s_%04d.exr", set.name.c_str(), d);
         set.dark_frames.push_back(name);
@@ -265,7 +269,8 @@ Image all_lit_projection(const scene::Scene& scene) {
   Image image(basis.width, basis.height);
   for (std::size_t p = 0; p < basis.pixels(); ++p) {
     double sum = 0.0;
-    for (std::uint32_t e = basis.row_start[p]; e < basis.row_start[p + 1]; ++e) sum += basis.weight[e];
+    for (std::uint32_t e = basis.row_start[p]; e < basis.row_start[p + 1]; ++e)
+      sum += basis.weight[e];
     image.data[p] = static_cast<float>(sum);
   }
   return image;
@@ -279,7 +284,8 @@ Image montage(const std::vector<Image>& frames, std::size_t count) {
   Image out(static_cast<int>(count) * (w + gap) - gap, h, 0.0f);
   for (std::size_t f = 0; f < count; ++f)
     for (int r = 0; r < h; ++r)
-      for (int c = 0; c < w; ++c) out.at(r, static_cast<int>(f) * (w + gap) + c) = frames[f].at(r, c);
+      for (int c = 0; c < w; ++c)
+        out.at(r, static_cast<int>(f) * (w + gap) + c) = frames[f].at(r, c);
   return out;
 }
 

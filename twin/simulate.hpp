@@ -14,17 +14,17 @@
 namespace hcsl::twin {
 
 struct SimulatedFrames {
-  Capture capture;                  // capture.json content (directory unset)
-  std::vector<Image> frames;        // one per capture.frames entry, in DN
-  std::vector<Image> dark_frames;   // noisy cameras only, set by set
+  Capture capture;                            // capture.json content (directory unset)
+  std::vector<Image> frames;                  // one per capture.frames entry, in DN
+  std::vector<Image> dark_frames;             // noisy cameras only, set by set
   std::vector<std::string> dark_frame_files;  // their files (also in capture.pattern_sets)
-  double integrator_seconds = 0.0;  // basis + all patterns
-  double basis_seconds = 0.0;       // the pattern-independent part
-  double patterns_seconds = 0.0;    // combination of the basis with every pattern
+  double integrator_seconds = 0.0;            // basis + all patterns
+  double basis_seconds = 0.0;                 // the pattern-independent part
+  double patterns_seconds = 0.0;              // combination of the basis with every pattern
   std::size_t basis_nonzeros = 0;
-  double camera_seconds = 0.0;      // noise model and dark frames
-  int width = 0, height = 0;        // superpixel columns and rows
-  RayMarchStats ray_march;          // ray-march integrator only
+  double camera_seconds = 0.0;  // noise model and dark frames
+  int width = 0, height = 0;    // superpixel columns and rows
+  RayMarchStats ray_march;      // ray-march integrator only
 };
 
 // Ideal DN per unit scattering depth for one pattern set: K eta E Omega A_px t / (4 pi).

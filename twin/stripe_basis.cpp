@@ -10,7 +10,6 @@
 
 namespace hcsl::twin {
 
-
 void StripeBasis::render(const std::vector<double>& stripe_radiance,
                          std::vector<double>& out) const {
   if (static_cast<int>(stripe_radiance.size()) != stripes)
@@ -49,8 +48,9 @@ std::vector<float> weights_by_stripe(const std::vector<std::vector<float>>& weig
   std::vector<float> by_stripe(static_cast<std::size_t>(stripes) * patterns);
   for (std::size_t m = 0; m < patterns; ++m) {
     if (static_cast<int>(weights[m].size()) != stripes)
-      throw ValueError("pattern " + std::to_string(m) + " has " + std::to_string(weights[m].size()) +
-                       " stripes, the projector " + std::to_string(stripes));
+      throw ValueError("pattern " + std::to_string(m) + " has " +
+                       std::to_string(weights[m].size()) + " stripes, the projector " +
+                       std::to_string(stripes));
     for (int s = 0; s < stripes; ++s) by_stripe[s * patterns + m] = weights[m][s];
   }
   return by_stripe;
@@ -67,18 +67,20 @@ void StripeBasis::render_patterns(const std::vector<std::vector<std::uint8_t>>& 
                                   const std::vector<double>& scale,
                                   std::vector<std::vector<float>>& out) const {
   std::vector<std::vector<float>> weights(codes.size());
-  for (std::size_t m = 0; m < codes.size(); ++m) weights[m].assign(codes[m].begin(), codes[m].end());
+  for (std::size_t m = 0; m < codes.size(); ++m)
+    weights[m].assign(codes[m].begin(), codes[m].end());
   render_weighted(weights, scale, out);
 }
 
 void StripeBasis::render_weighted(const std::vector<std::vector<float>>& weights,
-                                  const std::vector<double>& scale, std::vector<std::vector<float>>& out,
-                                  bool accumulate) const {
+                                  const std::vector<double>& scale,
+                                  std::vector<std::vector<float>>& out, bool accumulate) const {
   if (scale.size() != weights.size()) throw ValueError("one scale per pattern expected");
   const std::size_t patterns = weights.size();
   std::vector<float> by_stripe = weights_by_stripe(weights, stripes);
   if (!accumulate) out.assign(patterns, std::vector<float>(pixels()));
-  if (out.size() != patterns) throw ValueError("render_weighted: one output image per pattern expected");
+  if (out.size() != patterns)
+    throw ValueError("render_weighted: one output image per pattern expected");
   constexpr std::size_t kBlock = 64;  // the tile (64 x M floats) stays in L1 for the transpose
   const std::size_t blocks = (pixels() + kBlock - 1) / kBlock;
   tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t block) {
@@ -87,8 +89,8 @@ void StripeBasis::render_weighted(const std::vector<std::vector<float>>& weights
     // of positive terms (relative error ~1e-7, below the frames' own float precision).
     const std::size_t begin = block * kBlock, end = std::min(pixels(), begin + kBlock);
     std::vector<float> tile((end - begin) * patterns, 0.0f);
-    accumulate_block(&row_start[begin], end - begin, stripe.data(), weight.data(),
-                     by_stripe.data(), patterns, tile.data());
+    accumulate_block(&row_start[begin], end - begin, stripe.data(), weight.data(), by_stripe.data(),
+                     patterns, tile.data());
     for (std::size_t m = 0; m < patterns; ++m) {
       const float scale_f = static_cast<float>(scale[m]);
       float* target = out[m].data() + begin;

@@ -33,12 +33,14 @@ class StripeBasis {
                        std::vector<std::vector<float>>& out) const;
   // The same with one scale per pattern (out[m] is multiplied by scale[m]).
   void render_patterns(const std::vector<std::vector<std::uint8_t>>& codes,
-                       const std::vector<double>& scale, std::vector<std::vector<float>>& out) const;
+                       const std::vector<double>& scale,
+                       std::vector<std::vector<float>>& out) const;
   // Any per-stripe weights: out[m][p] (+)= scale[m] * sum_s weights[m][s] B(s, p) (a code times
   // each stripe's relative irradiance and material factor). With accumulate, out must already
   // hold weights.size() images of pixels() values and the result is added to them.
-  void render_weighted(const std::vector<std::vector<float>>& weights, const std::vector<double>& scale,
-                       std::vector<std::vector<float>>& out, bool accumulate = false) const;
+  void render_weighted(const std::vector<std::vector<float>>& weights,
+                       const std::vector<double>& scale, std::vector<std::vector<float>>& out,
+                       bool accumulate = false) const;
 };
 
 }  // namespace hcsl::twin

@@ -20,10 +20,10 @@ GroundTexture::GroundTexture(const GroundModel& model, std::uint64_t seed)
 double GroundTexture::lattice(std::int64_t ix, std::int64_t iy, int octave) const {
   // One SplitMix64 step (core/hash.hpp) of the seeded lattice coordinates (cheap: this runs
   // for every sample and octave).
-  const std::uint64_t x = splitmix64(
-      m_seed ^ (static_cast<std::uint64_t>(ix) * 0x9e3779b97f4a7c15ull) ^
-      (static_cast<std::uint64_t>(iy) * 0xc2b2ae3d27d4eb4full) ^
-      (static_cast<std::uint64_t>(octave) * 0x165667b19e3779f9ull));
+  const std::uint64_t x =
+      splitmix64(m_seed ^ (static_cast<std::uint64_t>(ix) * 0x9e3779b97f4a7c15ull) ^
+                 (static_cast<std::uint64_t>(iy) * 0xc2b2ae3d27d4eb4full) ^
+                 (static_cast<std::uint64_t>(octave) * 0x165667b19e3779f9ull));
   return static_cast<double>(x >> 11) * 0x1.0p-52 - 1.0;  // [-1, 1)
 }
 

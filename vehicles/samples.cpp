@@ -6,8 +6,8 @@
 
 #include "core/errors.hpp"
 #include "core/hash.hpp"
-#include "vehicles/background.hpp"
 #include "core/random.hpp"
+#include "vehicles/background.hpp"
 #include "vehicles/sensor_noise.hpp"
 #include "vehicles/vehicle_mesh.hpp"
 

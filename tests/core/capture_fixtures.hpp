@@ -28,18 +28,16 @@ using hcsl::ConfigError;
 using hcsl::Image;
 using hcsl::IoError;
 
+using hcsl::test::config_error_of;
 using hcsl::test::TempDir;
 using hcsl::test::write_text;
-using hcsl::test::config_error_of;
 
 namespace capture_fixtures {
-
 
 inline std::string read_text(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
-
 
 // 1-based line of the first occurrence of `needle` in `text` (0 when absent).
 inline int line_of(const std::string& text, const std::string& needle) {
@@ -50,7 +48,6 @@ inline int line_of(const std::string& text, const std::string& needle) {
     if (text[i] == '\n') ++line;
   return line;
 }
-
 
 template <typename F>
 inline IoError io_error_of(F&& f) {

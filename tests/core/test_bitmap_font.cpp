@@ -6,8 +6,8 @@
 #include <set>
 #include <string>
 
-#include "core/errors.hpp"
 #include "core/bitmap_font.hpp"
+#include "core/errors.hpp"
 
 using hcsl::font_has_glyph;
 using hcsl::glyph_dot;

@@ -70,7 +70,8 @@ TEST_CASE("capture: capture.json holds the documented fields") {
   CHECK(set["name"] == "white");
   CHECK(set["stripes"] == 4);
   CHECK(set["codes"] == nlohmann::json::parse(R"(["1011", "0110", "1100"])"));
-  CHECK(set["band"] == nlohmann::json::parse(R"({"type": "range", "min_nm": 450.0, "max_nm": 650.0})"));
+  CHECK(set["band"] ==
+        nlohmann::json::parse(R"({"type": "range", "min_nm": 450.0, "max_nm": 650.0})"));
   CHECK(set["exposure_s"] == 0.02);
   CHECK(j["frames"][0] ==
         nlohmann::json::parse(R"({"file": "frame_002.exr", "set": "white", "pattern": 2})"));
@@ -163,9 +164,9 @@ TEST_CASE("capture: bin_superpixels averages b x b blocks") {
   Image binned = hcsl::bin_superpixels(frame, 2);
   CHECK(binned.width == 3);
   CHECK(binned.height == 5);
-  double expected = (static_cast<double>(frame.at(8, 4)) + frame.at(8, 5) + frame.at(9, 4) +
-                     frame.at(9, 5)) /
-                    4.0;
+  double expected =
+      (static_cast<double>(frame.at(8, 4)) + frame.at(8, 5) + frame.at(9, 4) + frame.at(9, 5)) /
+      4.0;
   CHECK(binned.at(4, 2) == doctest::Approx(expected).epsilon(1e-7));
 
   // Binning 1 is the identity.

@@ -18,14 +18,11 @@ namespace fs = std::filesystem;
 using hcsl::ConfigError;
 using hcsl::ConfigNode;
 
+using hcsl::test::config_error_of;
 using hcsl::test::TempDir;
 using hcsl::test::write_text;
-using hcsl::test::config_error_of;
 
 namespace {
-
-
-
 
 // Line 12 holds "thickness_mm": "2" inside volume.planes[1].
 const char* const kPlanes = R"({
@@ -50,16 +47,16 @@ const char* const kPlanes = R"({
 
 TEST_CASE("config: text with // and /* */ comments parses") {
   const std::string text =
-      "// leading line comment\n"                    // 1
-      "/* a block comment { \"not\": \"a key\" }\n"  // 2
-      "   spanning lines */\n"                       // 3
-      "{\n"                                          // 4
-      "  \"a\": 1.25, // trailing comment\n"         // 5
+      "// leading line comment\n"                          // 1
+      "/* a block comment { \"not\": \"a key\" }\n"        // 2
+      "   spanning lines */\n"                             // 3
+      "{\n"                                                // 4
+      "  \"a\": 1.25, // trailing comment\n"               // 5
       "  /* before a key */ \"b\": \"x // y /* z */\",\n"  // 6
-      "  \"c\" /* between */ : /* value */ 7,\n"     // 7
-      "  \"d\": [1, /* in an array */ 2,\n"          // 8
-      "         3] // end\n"                         // 9
-      "}\n"                                          // 10
+      "  \"c\" /* between */ : /* value */ 7,\n"           // 7
+      "  \"d\": [1, /* in an array */ 2,\n"                // 8
+      "         3] // end\n"                               // 9
+      "}\n"                                                // 10
       "/* trailing */\n";
   auto root = ConfigNode::parse(text, "c.json");
   CHECK(root.number("a") == 1.25);
@@ -110,11 +107,14 @@ TEST_CASE("config: a wrong type names the file, the line and the key path") {
 
   // Other type errors.
   auto e3 = config_error_of([&] { (void)root.child("volume").string("size_mm"); });
-  CHECK(std::string(e3.what()) == "scenes/x.json:4: volume.size_mm: expected a string, got a number");
+  CHECK(std::string(e3.what()) ==
+        "scenes/x.json:4: volume.size_mm: expected a string, got a number");
   auto e4 = config_error_of([&] { (void)root.child("volume").child("planes").number("x"); });
-  CHECK(std::string(e4.what()) == "scenes/x.json:5: volume.planes: expected an object, got an array");
+  CHECK(std::string(e4.what()) ==
+        "scenes/x.json:5: volume.planes: expected an object, got an array");
   auto e5 = config_error_of([&] { (void)root.child("volume").child("size_mm").elements(); });
-  CHECK(std::string(e5.what()) == "scenes/x.json:4: volume.size_mm: expected an array, got a number");
+  CHECK(std::string(e5.what()) ==
+        "scenes/x.json:4: volume.size_mm: expected an array, got a number");
 }
 
 TEST_CASE("config: json_type_name") {
@@ -198,12 +198,12 @@ TEST_CASE("config: an unknown key is rejected with the closest known key") {
 
 TEST_CASE("config: a duplicated key is an error at its second line") {
   const std::string text =
-      "{\n"                    // 1
-      "  \"outer\": {\n"       // 2
-      "    \"a\": 1,\n"        // 3
-      "    \"b\": 2,\n"        // 4
-      "    \"a\": 3\n"         // 5
-      "  },\n"                 // 6
+      "{\n"                        // 1
+      "  \"outer\": {\n"           // 2
+      "    \"a\": 1,\n"            // 3
+      "    \"b\": 2,\n"            // 4
+      "    \"a\": 3\n"             // 5
+      "  },\n"                     // 6
       "  \"other\": {\"a\": 4}\n"  // 7: same key in another object is fine
       "}\n";
   auto e = config_error_of([&] { (void)ConfigNode::parse(text, "d.json"); });
@@ -212,11 +212,12 @@ TEST_CASE("config: a duplicated key is an error at its second line") {
   CHECK(std::string(e.what()) == "d.json:5: outer.a: key appears twice in the same object");
 
   // The same key in different objects (and in array elements) is not a duplicate.
-  CHECK_NOTHROW(ConfigNode::parse(R"({"a": {"x": 1}, "b": {"x": 2}, "c": [{"x": 1}, {"x": 2}]})",
-                                  "ok.json"));
+  CHECK_NOTHROW(
+      ConfigNode::parse(R"({"a": {"x": 1}, "b": {"x": 2}, "c": [{"x": 1}, {"x": 2}]})", "ok.json"));
   // Duplicates inside array elements are found too.
-  auto e2 = config_error_of(
-      [&] { (void)ConfigNode::parse("[\n  {\"x\": 1},\n  {\"x\": 1,\n   \"x\": 2}\n]", "a.json"); });
+  auto e2 = config_error_of([&] {
+    (void)ConfigNode::parse("[\n  {\"x\": 1},\n  {\"x\": 1,\n   \"x\": 2}\n]", "a.json");
+  });
   CHECK(e2.line() == 4);
   CHECK(e2.key_path() == "[1].x");
 }
@@ -241,8 +242,8 @@ TEST_CASE("config: invalid JSON is an error with the right line") {
     CHECK(e.line() == 3);
   }
   SUBCASE("unterminated string") {
-    auto e = config_error_of(
-        [&] { (void)ConfigNode::parse("{\n\n  \"a\": \"abc\n}\n", "bad.json"); });
+    auto e =
+        config_error_of([&] { (void)ConfigNode::parse("{\n\n  \"a\": \"abc\n}\n", "bad.json"); });
     CHECK(e.line() == 3);
   }
   SUBCASE("empty text") {
@@ -284,8 +285,9 @@ TEST_CASE("config: integer() accepts integral numbers only") {
   auto e3 = config_error_of([&] { (void)root.integer("too_big"); });
   CHECK(std::string(e3.what()) == "i.json:8: too_big: integer is too large");
   // Just above INT64_MAX: refused too, never wrapped to a negative number.
-  auto e3b = config_error_of(
-      [&] { (void)ConfigNode::parse(R"({"seed": 9223372036854775808})", "s.json").integer("seed"); });
+  auto e3b = config_error_of([&] {
+    (void)ConfigNode::parse(R"({"seed": 9223372036854775808})", "s.json").integer("seed");
+  });
   CHECK(e3b.message() == "integer is too large");
   CHECK(ConfigNode::parse(R"({"v": -9223372036854775808})", "s.json").integer("v") ==
         std::numeric_limits<std::int64_t>::min());

@@ -24,7 +24,6 @@ using hcsl::test::TempDir;
 
 namespace {
 
-
 std::uint32_t bits_of(float v) {
   std::uint32_t b;
   std::memcpy(&b, &v, sizeof(b));

@@ -5,8 +5,8 @@
 #include <string>
 
 #include "core/config.hpp"
-#include "scene/scene_file.hpp"
 #include "nn/dataset.hpp"
+#include "scene/scene_file.hpp"
 #include "scene/volume.hpp"
 #include "tests/test_support.hpp"
 
@@ -46,9 +46,9 @@ TEST_CASE("scene file: the memory estimate counts one byte per stripe and patter
   // 2^10 x 2^16 bytes (and the frames), so the refusal above is not an accident of frame sizes.
   const std::array<int, 3> voxels{4, 4, 4};
   const double a = hcsl::scene::estimate_simulation_bytes(voxels, 1, 65536, {4, 4}, 1, 1,
-                                                           hcsl::scene::Integrator::aligned);
+                                                          hcsl::scene::Integrator::aligned);
   const double b = hcsl::scene::estimate_simulation_bytes(voxels, 1, 65536, {4, 4}, 1, 1 + 1024,
-                                                           hcsl::scene::Integrator::aligned);
+                                                          hcsl::scene::Integrator::aligned);
   CHECK(b - a >= 1024.0 * 65536.0);
   CHECK(b - a <= 1024.0 * (65536.0 + 24.0 + 16.0 * 4.0 * 2.0));
 }

@@ -145,10 +145,13 @@ TEST_CASE("geometry: the Dove prism turns the stripes by twice its angle (optics
   }
   // 45 deg: the stripe index runs along y; 90 deg: along -x (order reversed).
   p.dove_angle_deg = 45.0;
-  CHECK(*p.stripe_coordinate(Vec3(0, 1, 0)) - *p.stripe_coordinate(Vec3(0, 0, 0)) == doctest::Approx(2.0));
-  CHECK(*p.stripe_coordinate(Vec3(1, 0, 0)) - *p.stripe_coordinate(Vec3(0, 0, 0)) == doctest::Approx(0.0).epsilon(1e-12));
+  CHECK(*p.stripe_coordinate(Vec3(0, 1, 0)) - *p.stripe_coordinate(Vec3(0, 0, 0)) ==
+        doctest::Approx(2.0));
+  CHECK(*p.stripe_coordinate(Vec3(1, 0, 0)) - *p.stripe_coordinate(Vec3(0, 0, 0)) ==
+        doctest::Approx(0.0).epsilon(1e-12));
   p.dove_angle_deg = 90.0;
-  CHECK(*p.stripe_coordinate(Vec3(1, 0, 0)) - *p.stripe_coordinate(Vec3(0, 0, 0)) == doctest::Approx(-2.0));
+  CHECK(*p.stripe_coordinate(Vec3(1, 0, 0)) - *p.stripe_coordinate(Vec3(0, 0, 0)) ==
+        doctest::Approx(-2.0));
 }
 
 TEST_CASE("geometry: divergent stripes and the inverse square") {
@@ -164,7 +167,9 @@ TEST_CASE("geometry: divergent stripes and the inverse square") {
   CHECK(p.relative_irradiance(Vec3(0, 0, 200)) == doctest::Approx(1.0));
   CHECK(p.relative_irradiance(Vec3(0, 0, 400)) == doctest::Approx(0.25));
   // Off axis: d^2 r / z^3.
-  CHECK(p.relative_irradiance(Vec3(30, 40, 200)) == doctest::Approx(200.0 * 200.0 * std::sqrt(200.0 * 200.0 + 2500.0) / (200.0 * 200.0 * 200.0)));
+  CHECK(
+      p.relative_irradiance(Vec3(30, 40, 200)) ==
+      doctest::Approx(200.0 * 200.0 * std::sqrt(200.0 * 200.0 + 2500.0) / (200.0 * 200.0 * 200.0)));
   double max_t = 0.0;
   g::Ray back = p.towards_source(Vec3(0, 0, 50), &max_t);
   CHECK(max_t == doctest::Approx(50.0));

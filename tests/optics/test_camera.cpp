@@ -224,12 +224,14 @@ TEST_CASE("camera: output values are integer DN") {
   CHECK(all_integer);
 }
 
-TEST_CASE("camera: with no read noise, no dark current and no signal the frame is the rounded offset") {
+TEST_CASE(
+    "camera: with no read noise, no dark current and no signal the frame is the rounded offset") {
   CameraModel c;
   c.noise = true;
   c.read_noise_electrons = 0.0;
   c.dark_current_electrons_per_s = 0.0;
-  c.gain_dn_per_electron = 0.1;  // one stray electron moves the value by 0.1 DN: still rounds the same
+  c.gain_dn_per_electron =
+      0.1;  // one stray electron moves the value by 0.1 DN: still rounds the same
   for (double offset : {16.3, 16.7, 0.2, 250.0}) {
     CAPTURE(offset);
     c.dark_offset_dn = offset;
@@ -311,7 +313,8 @@ TEST_CASE("camera: the full well clips electrons before the ADC") {
   }
 }
 
-TEST_CASE("camera: with noise off the camera is ideal: y = K mu_e, no offset, rounding or clipping") {
+TEST_CASE(
+    "camera: with noise off the camera is ideal: y = K mu_e, no offset, rounding or clipping") {
   CameraModel c;
   c.noise = false;
   c.bits = 8;

@@ -14,7 +14,8 @@
 using namespace hcsl::optics;
 
 namespace {
-const DesignSummary* find_design(const SweepResult& r, double grooves, double f_mm, double slit_um) {
+const DesignSummary* find_design(const SweepResult& r, double grooves, double f_mm,
+                                 double slit_um) {
   for (std::size_t i = 0; i < r.designs.size(); ++i) {
     double g = 0, f = 0, w = 0;
     for (const auto& [k, v] : r.designs[i]) {
@@ -28,8 +29,10 @@ const DesignSummary* find_design(const SweepResult& r, double grooves, double f_
 }
 }  // namespace
 
-TEST_CASE("sweep: 300/mm fits 400-750 nm at f = 75 mm, not at f = 100 mm, figures match closed forms") {
-  SweepSpec spec = load_sweep(std::string(HCSL_SOURCE_DIR) + "/scenes/optics/grating-lens-sweep.json");
+TEST_CASE(
+    "sweep: 300/mm fits 400-750 nm at f = 75 mm, not at f = 100 mm, figures match closed forms") {
+  SweepSpec spec =
+      load_sweep(std::string(HCSL_SOURCE_DIR) + "/scenes/optics/grating-lens-sweep.json");
   SweepResult r = run_sweep(spec);
   REQUIRE(r.reports.size() == 60);
   const DesignSummary* f75 = find_design(r, 300, 75, 50);
@@ -55,11 +58,11 @@ TEST_CASE("sweep: 300/mm fits 400-750 nm at f = 75 mm, not at f = 100 mm, figure
   for (const auto& rep : r.reports) {
     CHECK(rep.summary.resolution_median_nm > 0.0);
     CHECK(rep.summary.throughput_mean <= 1.0);
-    for (std::size_t k = 0; k < rep.curves.resolution_nm.size(); ++k)
-    {
+    for (std::size_t k = 0; k < rep.curves.resolution_nm.size(); ++k) {
       const auto& c = rep.curves;
       CHECK(c.resolution_nm[k] >= 0.99 * c.slit_limited_nm[k]);
-      CHECK(c.resolution_nm[k] <= c.slit_limited_nm[k] + c.blur_limited_nm[k] + 2.0 * c.mirror_limited_nm[k]);
+      CHECK(c.resolution_nm[k] <=
+            c.slit_limited_nm[k] + c.blur_limited_nm[k] + 2.0 * c.mirror_limited_nm[k]);
     }
   }
   // 400-750 nm at 300/mm: second order from 340 nm (where the lamp model starts) to half the
@@ -83,18 +86,25 @@ TEST_CASE("sweep: 300/mm fits 400-750 nm at f = 75 mm, not at f = 100 mm, figure
 
 TEST_CASE("sweep: bad sweep files name the file and the key") {
   hcsl::test::TempDir dir;
-  const std::string projector = std::string(HCSL_SOURCE_DIR) + "/scenes/optics/thesis-projector.json";
+  const std::string projector =
+      std::string(HCSL_SOURCE_DIR) + "/scenes/optics/thesis-projector.json";
   hcsl::test::write_text(dir.path / "p.json", hcsl::read_text_file(projector));
-  hcsl::test::write_text(dir.path / "typo.json",
-                         R"({"projector": "p.json", "parameters": {"grating.groove_density": [300]}})");
-  CHECK_THROWS_WITH_AS(load_sweep(dir.path / "typo.json"), doctest::Contains("groove_density"), hcsl::ConfigError);
-  hcsl::test::write_text(dir.path / "empty.json", R"({"projector": "p.json", "parameters": {"slit.width_um": []}})");
-  CHECK_THROWS_WITH_AS(load_sweep(dir.path / "empty.json"), doctest::Contains("non-empty list"), hcsl::ConfigError);
+  hcsl::test::write_text(
+      dir.path / "typo.json",
+      R"({"projector": "p.json", "parameters": {"grating.groove_density": [300]}})");
+  CHECK_THROWS_WITH_AS(load_sweep(dir.path / "typo.json"), doctest::Contains("groove_density"),
+                       hcsl::ConfigError);
+  hcsl::test::write_text(dir.path / "empty.json",
+                         R"({"projector": "p.json", "parameters": {"slit.width_um": []}})");
+  CHECK_THROWS_WITH_AS(load_sweep(dir.path / "empty.json"), doctest::Contains("non-empty list"),
+                       hcsl::ConfigError);
   hcsl::test::write_text(dir.path / "value.json",
                          R"({"projector": "p.json", "parameters": {"slit.width_um": [50, -3]}})");
   SweepSpec spec = load_sweep(dir.path / "value.json");
   CHECK_THROWS_WITH_AS(run_sweep(spec), doctest::Contains("width_um"), hcsl::ConfigError);
-  hcsl::test::write_text(dir.path / "goal.json",
-                         R"({"projector": "p.json", "parameters": {"slit.width_um": [50]}, "goal": {"rank_by": "sharpness"}})");
-  CHECK_THROWS_WITH_AS(load_sweep(dir.path / "goal.json"), doctest::Contains("rank_by"), hcsl::ConfigError);
+  hcsl::test::write_text(
+      dir.path / "goal.json",
+      R"({"projector": "p.json", "parameters": {"slit.width_um": [50]}, "goal": {"rank_by": "sharpness"}})");
+  CHECK_THROWS_WITH_AS(load_sweep(dir.path / "goal.json"), doctest::Contains("rank_by"),
+                       hcsl::ConfigError);
 }

@@ -64,7 +64,8 @@ TEST_CASE("dove prism: rotating by theta turns stripes by 2 theta, twice is the 
     // T(theta) T(0) is a rotation by 2 theta.
     double c = t[0][0] * t0[0][0] + t[0][1] * t0[1][0];
     double s = t[1][0] * t0[0][0] + t[1][1] * t0[1][0];
-    CHECK(std::atan2(s, c) == doctest::Approx(std::remainder(2.0 * theta, 360.0) * std::numbers::pi / 180.0));
+    CHECK(std::atan2(s, c) ==
+          doctest::Approx(std::remainder(2.0 * theta, 360.0) * std::numbers::pi / 180.0));
     // T(theta)^2 = I.
     for (int i = 0; i < 2; ++i)
       for (int j = 0; j < 2; ++j) {
@@ -76,7 +77,8 @@ TEST_CASE("dove prism: rotating by theta turns stripes by 2 theta, twice is the 
   }
   // A horizontal stripe (0 deg) after a 30-deg prism runs at 60 deg; back through: 0 again.
   CHECK(dove_rotated_direction_deg(0.0, 30.0) == doctest::Approx(60.0));
-  CHECK(dove_rotated_direction_deg(dove_rotated_direction_deg(17.0, 30.0), 30.0) == doctest::Approx(17.0));
+  CHECK(dove_rotated_direction_deg(dove_rotated_direction_deg(17.0, 30.0), 30.0) ==
+        doctest::Approx(17.0));
 }
 
 TEST_CASE("dove prism: N-BK7 L/H = 4.228 at 587.6 nm, uncoated faces Ts = 0.82, Tp = 0.98") {
@@ -104,8 +106,8 @@ TEST_CASE("achromat: AC254-100-A paraxial EFL 100.1 / BFL 97.1 mm and its chroma
   Achromat a;
   a.focal_length_mm = f.efl_mm;  // the lens itself, unscaled
   a.focus_wavelength_nm = 587.6;
-  const std::vector<std::pair<double, double>> shifts = {{400, 325}, {450, 27}, {486, -37}, {550, -33},
-                                                         {656, 85},  {700, 147}, {750, 221}};
+  const std::vector<std::pair<double, double>> shifts = {
+      {400, 325}, {450, 27}, {486, -37}, {550, -33}, {656, 85}, {700, 147}, {750, 221}};
   for (auto [nm, um] : shifts) {
     CAPTURE(nm);
     CHECK(a.focal_shift_um(nm) == doctest::Approx(um).epsilon(0.05));

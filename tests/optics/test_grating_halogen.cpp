@@ -14,7 +14,9 @@
 using namespace hcsl::optics;
 
 namespace {
-double deg(double rad) { return rad * 180.0 / std::numbers::pi; }
+double deg(double rad) {
+  return rad * 180.0 / std::numbers::pi;
+}
 }  // namespace
 
 TEST_CASE("grating: 300/mm, 550 nm, normal incidence diffracts to 9.50 deg, 0.30 mrad/nm") {
@@ -34,15 +36,16 @@ TEST_CASE("grating: linear dispersion matches the optics-facts table to 1 %") {
   struct Row {
     double grooves, f_mm, nm_per_mm;
   };
-  const std::vector<Row> table = {{300, 50, 65.8},  {300, 75, 43.8},  {300, 100, 32.9}, {300, 150, 21.9},
-                                  {600, 50, 31.5},  {600, 75, 21.0},  {600, 100, 15.7}, {600, 150, 10.5},
-                                  {1200, 50, 12.5}};
+  const std::vector<Row> table = {{300, 50, 65.8},  {300, 75, 43.8},  {300, 100, 32.9},
+                                  {300, 150, 21.9}, {600, 50, 31.5},  {600, 75, 21.0},
+                                  {600, 100, 15.7}, {600, 150, 10.5}, {1200, 50, 12.5}};
   for (const auto& row : table) {
     Grating g;
     g.grooves_per_mm = row.grooves;
     CAPTURE(row.grooves);
     CAPTURE(row.f_mm);
-    CHECK(linear_dispersion_nm_per_mm(g, 550.0, 1, row.f_mm) == doctest::Approx(row.nm_per_mm).epsilon(0.01));
+    CHECK(linear_dispersion_nm_per_mm(g, 550.0, 1, row.f_mm) ==
+          doctest::Approx(row.nm_per_mm).epsilon(0.01));
   }
   // 1200/mm sends 750 nm to 64 deg.
   Grating g;
@@ -50,11 +53,13 @@ TEST_CASE("grating: linear dispersion matches the optics-facts table to 1 %") {
   CHECK(deg(diffract(g, 750.0, 1).angle_rad) == doctest::Approx(64.2).epsilon(0.005));
 }
 
-TEST_CASE("grating: the 400-750 nm band spans 5.3 / 8.0 / 10.7 / 16.0 mm at f = 50 / 75 / 100 / 150") {
+TEST_CASE(
+    "grating: the 400-750 nm band spans 5.3 / 8.0 / 10.7 / 16.0 mm at f = 50 / 75 / 100 / 150") {
   Grating g;
   const double b400 = diffract(g, 400.0, 1).angle_rad, b750 = diffract(g, 750.0, 1).angle_rad;
   const double centre = 0.5 * (b400 + b750);
-  const std::vector<std::pair<double, double>> spans = {{50, 5.3}, {75, 8.0}, {100, 10.7}, {150, 16.0}};
+  const std::vector<std::pair<double, double>> spans = {
+      {50, 5.3}, {75, 8.0}, {100, 10.7}, {150, 16.0}};
   for (auto [f, mm] : spans) {
     double span = f * (std::tan(b750 - centre) - std::tan(b400 - centre));
     CHECK(span == doctest::Approx(mm).epsilon(0.01));
@@ -74,7 +79,8 @@ TEST_CASE("grating: evanescent orders are reported as such, never NaN") {
   CHECK_FALSE(diffract(g, 400.0, 2).evanescent);
 }
 
-TEST_CASE("grating: scalar blaze efficiency 0.70 / 1.00 / 0.75 at 400 / 550 / 750 nm (blaze 530 nm)") {
+TEST_CASE(
+    "grating: scalar blaze efficiency 0.70 / 1.00 / 0.75 at 400 / 550 / 750 nm (blaze 530 nm)") {
   Grating g;
   g.blaze_wavelength_nm = 530.0;
   CHECK(efficiency(g, 400.0, 1) == doctest::Approx(0.70).epsilon(0.01));
@@ -101,8 +107,10 @@ TEST_CASE("planck: Wien's displacement law and the Stefan-Boltzmann total") {
     CHECK(best_nm == doctest::Approx(kWienDisplacementMK / t * 1e9).epsilon(2e-5));
     // pi * integral of L over wavelength = sigma T^4 (the tail beyond 200 um is < 1e-6 here).
     double sum = 0.0, step = 0.05;
-    for (double nm = 20.0; nm < 200000.0; nm += step) sum += planck_radiance_w_per_m2_sr_nm(nm + 0.5 * step, t) * step;
-    CHECK(std::numbers::pi * sum == doctest::Approx(kStefanBoltzmann * std::pow(t, 4)).epsilon(1e-4));
+    for (double nm = 20.0; nm < 200000.0; nm += step)
+      sum += planck_radiance_w_per_m2_sr_nm(nm + 0.5 * step, t) * step;
+    CHECK(std::numbers::pi * sum ==
+          doctest::Approx(kStefanBoltzmann * std::pow(t, 4)).epsilon(1e-4));
   }
   CHECK(planck_radiance_w_per_m2_sr_nm(500.0, 0.0) == 0.0);
   CHECK(planck_radiance_w_per_m2_sr_nm(10.0, 300.0) == 0.0);  // underflows to 0, not NaN
@@ -132,7 +140,8 @@ TEST_CASE("halogen: de Vos emissivity, recycling and envelope stay physical") {
     CHECK(eps < 0.6);
     CHECK(quartz_envelope_transmission(nm) <= 1.0);
     // Never brighter than a blackbody at the filament temperature.
-    CHECK(halogen_radiance_w_per_m2_sr_nm(lamp, nm) <= planck_radiance_w_per_m2_sr_nm(nm, lamp.filament_temperature_k));
+    CHECK(halogen_radiance_w_per_m2_sr_nm(lamp, nm) <=
+          planck_radiance_w_per_m2_sr_nm(nm, lamp.filament_temperature_k));
   }
   CHECK(quartz_envelope_transmission(400.0) == doctest::Approx(0.9806).epsilon(4e-3));
   lamp.fiber_transmission = make_spectrum({300.0, 1000.0}, {0.5, 0.5}, "fiber");

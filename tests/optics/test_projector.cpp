@@ -27,7 +27,9 @@ ProjectorDesign thesis_design() {
   return load_projector_file(std::string(HCSL_SOURCE_DIR) + "/scenes/optics/thesis-projector.json");
 }
 
-int index_of(const WavelengthGrid& g, double nm) { return static_cast<int>(std::lround((nm - g.start_nm) / g.step_nm)); }
+int index_of(const WavelengthGrid& g, double nm) {
+  return static_cast<int>(std::lround((nm - g.start_nm) / g.step_nm));
+}
 
 double column_sum(const StripeRadiance& L, int k) {
   double s = 0.0;
@@ -37,12 +39,14 @@ double column_sum(const StripeRadiance& L, int k) {
 
 }  // namespace
 
-TEST_CASE("projector: no stage creates light, the white frame delivers source x throughput x fill") {
+TEST_CASE(
+    "projector: no stage creates light, the white frame delivers source x throughput x fill") {
   ProjectorDesign d = thesis_design();
   ProjectorModel model(d, 64);
   StripeRadiance white = model.project(model.white_frame());
-  const double stripe_fraction = 64.0 * model.lines_per_stripe() * d.dmd.line_spacing_um() /
-                                 (d.slit_height_mm * 1e3 * d.achromat.focal_length_mm / d.collimator_focal_length_mm);
+  const double stripe_fraction =
+      64.0 * model.lines_per_stripe() * d.dmd.line_spacing_um() /
+      (d.slit_height_mm * 1e3 * d.achromat.focal_length_mm / d.collimator_focal_length_mm);
   CHECK(stripe_fraction <= 1.0);
   int checked = 0;
   for (int k = 0; k < model.grid().count; ++k) {
@@ -55,9 +59,11 @@ TEST_CASE("projector: no stage creates light, the white frame delivers source x 
     // the stripes carry exactly Phi T1 fill (stripe rows / slit image height), up to the light
     // the return-pass blur pushes past the outer stripes.
     const double x = model.position_mm(1, k);
-    if (std::abs(x) < 0.5 * d.dmd.width_um() * 1e-3 - 0.3 && std::abs(model.position_mm(2, k)) > 6.0 && nm > 420) {
+    if (std::abs(x) < 0.5 * d.dmd.width_um() * 1e-3 - 0.3 &&
+        std::abs(model.position_mm(2, k)) > 6.0 && nm > 420) {
       const double expected = model.slit_power_w_per_nm()[static_cast<std::size_t>(k)] *
-                              model.throughput(1)[static_cast<std::size_t>(k)] * d.dmd.fill_factor * stripe_fraction;
+                              model.throughput(1)[static_cast<std::size_t>(k)] * d.dmd.fill_factor *
+                              stripe_fraction;
       CAPTURE(nm);
       CHECK(sum == doctest::Approx(expected).epsilon(3e-3));
       ++checked;
@@ -68,11 +74,14 @@ TEST_CASE("projector: no stage creates light, the white frame delivers source x 
   double expected_total = 0.0;
   for (int k = 0; k < model.grid().count; ++k) expected_total += column_sum(white, k);
   expected_total -= 0.5 * (column_sum(white, 0) + column_sum(white, model.grid().count - 1));
-  CHECK(white.total_power_w() == doctest::Approx(expected_total * model.grid().step_nm).epsilon(1e-9));
+  CHECK(white.total_power_w() ==
+        doctest::Approx(expected_total * model.grid().step_nm).epsilon(1e-9));
   CHECK(white.total_power_w() > 0.0);
 }
 
-TEST_CASE("projector: 400-750 nm fits the thesis design (f = 75 mm) and the DMD's wavelength map inverts") {
+TEST_CASE(
+    "projector: 400-750 nm fits the thesis design (f = 75 mm) and the DMD's wavelength map "
+    "inverts") {
   ProjectorDesign d = thesis_design();
   ProjectorModel model(d, 64);
   const WavelengthGrid& g = model.grid();
@@ -80,11 +89,14 @@ TEST_CASE("projector: 400-750 nm fits the thesis design (f = 75 mm) and the DMD'
   CHECK(std::abs(model.position_mm(1, index_of(g, 400))) < half_width_mm);
   CHECK(std::abs(model.position_mm(1, index_of(g, 750))) < half_width_mm);
   // Centred in angle: 400 and 750 nm sit symmetrically about the centre.
-  CHECK(model.position_mm(1, index_of(g, 400)) == doctest::Approx(-model.position_mm(1, index_of(g, 750))));
+  CHECK(model.position_mm(1, index_of(g, 400)) ==
+        doctest::Approx(-model.position_mm(1, index_of(g, 750))));
   for (double nm : {420.0, 575.0, 733.0})
-    CHECK(model.wavelength_at_position_nm(model.position_mm(1, index_of(g, nm))) == doctest::Approx(nm).epsilon(1e-9));
+    CHECK(model.wavelength_at_position_nm(model.position_mm(1, index_of(g, nm))) ==
+          doctest::Approx(nm).epsilon(1e-9));
   // 2nd order of lambda lands where the 1st order of 2 lambda does.
-  CHECK(model.position_mm(2, index_of(g, 360)) == doctest::Approx(model.position_mm(1, index_of(g, 720))).epsilon(1e-9));
+  CHECK(model.position_mm(2, index_of(g, 360)) ==
+        doctest::Approx(model.position_mm(1, index_of(g, 720))).epsilon(1e-9));
 }
 
 TEST_CASE("projector: a band-limited frame passes only its band and follows the stripe codes") {
@@ -97,7 +109,8 @@ TEST_CASE("projector: a band-limited frame passes only its band and follows the 
   StripeRadiance L = model.project(red.compile(code));
   for (int s = 0; s < 16; ++s) {
     const bool lit = code[static_cast<std::size_t>(s)] != 0;
-    const bool neighbour_lit = (s > 0 && code[static_cast<std::size_t>(s - 1)]) || (s < 15 && code[static_cast<std::size_t>(s + 1)]);
+    const bool neighbour_lit = (s > 0 && code[static_cast<std::size_t>(s - 1)]) ||
+                               (s < 15 && code[static_cast<std::size_t>(s + 1)]);
     for (int k = index_of(g, 380); k <= index_of(g, 780); ++k) {
       const double nm = g.at(k), ref = white.at(s, k);
       CAPTURE(s);
@@ -105,9 +118,12 @@ TEST_CASE("projector: a band-limited frame passes only its band and follows the 
       // First order below the band: dark (from 400 nm on, where no second order arrives).
       if (nm >= 400.0 && nm < 600.0) CHECK(L.at(s, k) <= 1e-9 * ref + 1e-30);
       if (nm > 620.0 && nm < 760.0) {
-        if (lit) CHECK(L.at(s, k) >= 0.85 * ref);
-        else if (!neighbour_lit) CHECK(L.at(s, k) <= 1e-9 * ref + 1e-30);
-        else CHECK(L.at(s, k) <= 0.1 * ref);  // only the return-pass blur crosses over
+        if (lit)
+          CHECK(L.at(s, k) >= 0.85 * ref);
+        else if (!neighbour_lit)
+          CHECK(L.at(s, k) <= 1e-9 * ref + 1e-30);
+        else
+          CHECK(L.at(s, k) <= 0.1 * ref);  // only the return-pass blur crosses over
       }
     }
   }
@@ -118,11 +134,13 @@ TEST_CASE("projector: a band-limited frame passes only its band and follows the 
   // The cyan set of the thesis: < 570 nm.
   PatternCompiler cyan(model, band_between(0.0, 570.0), 1);
   StripeRadiance C = model.project(cyan.compile(std::vector<std::uint8_t>(16, 1)));
-  for (int k = index_of(g, 585); k <= index_of(g, 780); ++k) CHECK(C.at(8, k) <= 1e-9 * white.at(8, k) + 1e-30);
+  for (int k = index_of(g, 585); k <= index_of(g, 780); ++k)
+    CHECK(C.at(8, k) <= 1e-9 * white.at(8, k) + 1e-30);
   CHECK(C.at(8, index_of(g, 500)) == doctest::Approx(white.at(8, index_of(g, 500))).epsilon(0.01));
 }
 
-TEST_CASE("projector: an 8-band frame (thesis Fig. 7) gives eight peaks at the centres, 10 nm wide") {
+TEST_CASE(
+    "projector: an 8-band frame (thesis Fig. 7) gives eight peaks at the centres, 10 nm wide") {
   ProjectorDesign d = thesis_design();
   ProjectorModel model(d, 8);
   const WavelengthGrid fine = WavelengthGrid::covering(420.0, 760.0, 0.05);
@@ -158,7 +176,8 @@ TEST_CASE("pattern compiler: decode(compile(code, band)) gives back the code and
   ProjectorDesign d = thesis_design();
   ProjectorModel model(d, 32);
   std::vector<std::uint8_t> code(32);
-  for (int s = 0; s < 32; ++s) code[static_cast<std::size_t>(s)] = static_cast<std::uint8_t>((s * 7 + 3) % 5 < 2);
+  for (int s = 0; s < 32; ++s)
+    code[static_cast<std::size_t>(s)] = static_cast<std::uint8_t>((s * 7 + 3) % 5 < 2);
   PatternCompiler c(model, band_between(480.0, 620.0), 1);
   DmdFrame frame = c.compile(code);
   CHECK(frame.rows == 1140);
@@ -194,7 +213,8 @@ TEST_CASE("pattern compiler: decode(compile(code, band)) gives back the code and
 
 TEST_CASE("projector: too many stripes for the slit image is a clear error") {
   ProjectorDesign d = thesis_design();
-  CHECK_THROWS_WITH_AS(ProjectorModel(d, 5000), doctest::Contains("mirror lines"), hcsl::ValueError);
+  CHECK_THROWS_WITH_AS(ProjectorModel(d, 5000), doctest::Contains("mirror lines"),
+                       hcsl::ValueError);
   ProjectorModel one(d, 1);  // N = 1: one stripe over the whole slit image
   CHECK(one.project(one.white_frame()).total_power_w() > 0.0);
 }
@@ -207,7 +227,8 @@ TEST_CASE("projector: a tilted DMD adds the defocus x sin(tilt) where the light 
   const double s = std::sin(12.0 * 3.14159265358979323846 / 180.0);
   for (double nm : {420.0, 575.0, 740.0}) {
     const int k = index_of(model.grid(), nm);
-    const double expected = std::abs(model.position_mm(1, k)) * 1e3 * s * d.beam_diameter_mm() / d.achromat.focal_length_mm;
+    const double expected = std::abs(model.position_mm(1, k)) * 1e3 * s * d.beam_diameter_mm() /
+                            d.achromat.focal_length_mm;
     CHECK(model.blur_diameter_um(k) == doctest::Approx(expected).epsilon(1e-9));
   }
   // Across the 9.85 mm axis that is about +/- 1 mm out of focus (the array tilt of this design).
@@ -219,7 +240,8 @@ TEST_CASE("projector: a tilted DMD adds the defocus x sin(tilt) where the light 
   CHECK(focused.blur_diameter_um(index_of(focused.grid(), 740.0)) == 0.0);
 }
 
-TEST_CASE("projector: a measured source table and a filter table replace the lamp model and filter") {
+TEST_CASE(
+    "projector: a measured source table and a filter table replace the lamp model and filter") {
   ProjectorDesign d = thesis_design();
   ProjectorModel lamp(d, 8);
   ProjectorDesign measured = d;
@@ -246,12 +268,15 @@ TEST_CASE("bit planes: 24 binary frames pack into one RGB video frame in DLPC350
     frames[static_cast<std::size_t>(k)].rows = 3;
     frames[static_cast<std::size_t>(k)].columns = 5;
     frames[static_cast<std::size_t>(k)].value.resize(15);
-    for (int i = 0; i < 15; ++i) frames[static_cast<std::size_t>(k)].value[static_cast<std::size_t>(i)] = ((i * 7 + k * 3) % 4 == 0) ? 1.0f : 0.0f;
+    for (int i = 0; i < 15; ++i)
+      frames[static_cast<std::size_t>(k)].value[static_cast<std::size_t>(i)] =
+          ((i * 7 + k * 3) % 4 == 0) ? 1.0f : 0.0f;
   }
   std::vector<const DmdFrame*> ptrs;
   for (const auto& f : frames) ptrs.push_back(&f);
   auto rgb = pack_bit_planes(ptrs);
-  for (int k = 0; k < 24; ++k) CHECK(unpack_bit_plane(rgb, 3, 5, k).value == frames[static_cast<std::size_t>(k)].value);
+  for (int k = 0; k < 24; ++k)
+    CHECK(unpack_bit_plane(rgb, 3, 5, k).value == frames[static_cast<std::size_t>(k)].value);
   // Pattern 0 alone is the green LSB; pattern 8 the red LSB; pattern 16 the blue LSB.
   DmdFrame on{1, 1, {1.0f}}, off{1, 1, {0.0f}};
   std::vector<const DmdFrame*> first = {&on};

@@ -45,7 +45,9 @@ double relative_error(const recon::Reconstruction& r, const Matrix& truth) {
 
 }  // namespace
 
-TEST_CASE("attenuation: a dilute foreign capture: auto skips the correction; a wrong ratio diverges and is abandoned") {
+TEST_CASE(
+    "attenuation: a dilute foreign capture: auto skips the correction; a wrong ratio diverges and "
+    "is abandoned") {
   test::TempDir dir("hcsl-test-foreign");
   const Matrix truth = foreign_capture(dir.path / "cap", 1e-3, false);
   Capture c = read_capture(dir.path / "cap");
@@ -75,7 +77,9 @@ TEST_CASE("attenuation: a dilute foreign capture: auto skips the correction; a w
   CHECK(json["sets"][0]["attenuation_converged"] == false);
 }
 
-TEST_CASE("attenuation: a dense capture without provenance is corrected by auto; a wrong ratio is never reported converged") {
+TEST_CASE(
+    "attenuation: a dense capture without provenance is corrected by auto; a wrong ratio is never "
+    "reported converged") {
   test::TempDir dir("hcsl-test-dense");
   // 4x the thesis material (optical depth ~7.8 down the planes along the light path).
   const Matrix truth = foreign_capture(dir.path / "cap", 4.0, true);

@@ -113,10 +113,12 @@ TEST_CASE("exact lp: infeasible and unbounded problems are reported, not aborted
   CHECK(r.status == hcsl::recon::LpStatus::kInfeasible);
   CHECK(r.x.size() == 3);
   CHECK(r.x.cwiseAbs().maxCoeff() == 0.0);
-  CHECK(solve_l1_lp_exact(phi, vec({-1, 1}), {}, 0.0, true).status == hcsl::recon::LpStatus::kInfeasible);
+  CHECK(solve_l1_lp_exact(phi, vec({-1, 1}), {}, 0.0, true).status ==
+        hcsl::recon::LpStatus::kInfeasible);
   // Column 1 is all zero and costs -1: x1 -> infinity.
   const Matrix free_col = rows_of({{0, 1, 1}});
-  CHECK(solve_l1_lp_exact(free_col, vec({1}), vec({-1, 1, 1})).status == hcsl::recon::LpStatus::kUnbounded);
+  CHECK(solve_l1_lp_exact(free_col, vec({1}), vec({-1, 1, 1})).status ==
+        hcsl::recon::LpStatus::kUnbounded);
 }
 
 TEST_CASE("exact lp: bad input gives an error status") {
@@ -159,7 +161,8 @@ TEST_CASE("exact lp: duplicate rows and an all-zero row") {
   REQUIRE(r.status == hcsl::recon::LpStatus::kOptimal);
   CHECK((r.x - vec({0, 1, 0})).cwiseAbs().maxCoeff() < 1e-9);
   CHECK(r.objective == doctest::Approx(1.0).epsilon(1e-9));
-  CHECK(solve_l1_lp_exact(dup, vec({1, 2, 1})).status == hcsl::recon::LpStatus::kInfeasible);  // contradicting copies
+  CHECK(solve_l1_lp_exact(dup, vec({1, 2, 1})).status ==
+        hcsl::recon::LpStatus::kInfeasible);  // contradicting copies
 
   // An all-zero pattern with y = 0 constrains nothing; with y != 0 it cannot be met.
   const Matrix zero_row = rows_of({{1, 1, 0}, {0, 0, 0}, {0, 1, 1}});

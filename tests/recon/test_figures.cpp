@@ -7,10 +7,10 @@
 #include <set>
 #include <string>
 
+#include "core/bitmap_font.hpp"
 #include "core/errors.hpp"
 #include "core/image.hpp"
 #include "recon/figures.hpp"
-#include "core/bitmap_font.hpp"
 #include "tests/test_support.hpp"
 
 using hcsl::Image;

@@ -57,8 +57,9 @@ TEST_CASE("recon hardening: a NaN or Inf pixel is refused naming the file and th
   test::TempDir dir("hcsl-test-nan");
   simulate_capture(dir.path / "cap", true);
   Capture c = read_capture(dir.path / "cap");
-  const std::vector<std::string>& darks =
-      c.pattern_set("white").dark_frames.empty() ? c.dark_frames : c.pattern_set("white").dark_frames;
+  const std::vector<std::string>& darks = c.pattern_set("white").dark_frames.empty()
+                                              ? c.dark_frames
+                                              : c.pattern_set("white").dark_frames;
   REQUIRE(!darks.empty());
   const std::string frame_file = c.frames[3].file;
   Image frame = load_capture_frame(c, 3);
@@ -158,7 +159,8 @@ TEST_CASE("recon hardening: a volume too large for memory is refused up front wi
   set.name = "white";
   set.stripes = 64;
   set.dn_per_unit_scattering_depth = 1.0;
-  for (int m = 0; m < 64; ++m) set.codes.push_back(std::vector<std::uint8_t>(64, static_cast<std::uint8_t>(m % 2)));
+  for (int m = 0; m < 64; ++m)
+    set.codes.push_back(std::vector<std::uint8_t>(64, static_cast<std::uint8_t>(m % 2)));
   c.pattern_sets.push_back(set);
   const double need = recon::estimate_memory_bytes(c, {}, "white");
   CHECK(need > 8.0 * 4096.0 * 4096.0 * 4096.0);  // at least X in doubles: 512 GiB
@@ -169,7 +171,9 @@ TEST_CASE("recon hardening: a volume too large for memory is refused up front wi
   CHECK(message.find("/nonexistent/huge/capture.json") != std::string::npos);
 }
 
-TEST_CASE("recon hardening: 5 % saturated pixels are censored: within 2x the clean error, ignoring them is worse") {
+TEST_CASE(
+    "recon hardening: 5 % saturated pixels are censored: within 2x the clean error, ignoring them "
+    "is worse") {
   test::TempDir dir("hcsl-test-saturated");
   const Matrix truth = simulate_capture(dir.path / "cap", true);
   Capture c = read_capture(dir.path / "cap");
@@ -195,12 +199,13 @@ TEST_CASE("recon hardening: 5 % saturated pixels are censored: within 2x the cle
   }
   recon::Reconstruction censored = recon::reconstruct_capture(c, o);
   const auto& r = censored.report.sets[0];
-  const double e_censored = relative_error(recon::from_grid(censored.sets[0].scattering_depth), truth);
+  const double e_censored =
+      relative_error(recon::from_grid(censored.sets[0].scattering_depth), truth);
   o.preprocess.censor_saturated = false;
-  const double e_ignored = relative_error(recon::from_grid(recon::reconstruct_capture(c, o).sets[0].scattering_depth), truth);
+  const double e_ignored = relative_error(
+      recon::from_grid(recon::reconstruct_capture(c, o).sets[0].scattering_depth), truth);
   MESSAGE("clean " << clean << ", censored " << e_censored << ", saturation ignored " << e_ignored
-                   << "; " << r.saturated_pixels << " saturated pixels (" << already
-                   << " before)");
+                   << "; " << r.saturated_pixels << " saturated pixels (" << already << " before)");
   CHECK(r.saturated_pixels >= saturated);
   CHECK(r.saturated_pixels <= saturated + already);
   bool named = false;

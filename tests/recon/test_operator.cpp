@@ -114,7 +114,9 @@ TEST_CASE("operator: bad sizes are refused") {
   CHECK_THROWS(recon::SparseOperator(recon::aligned_as_sparse(phi, 2), 4));  // 6 % 4 != 0
 }
 
-TEST_CASE("volume solvers: on an aligned problem CGLS and FISTA NNLS agree with the per-row solvers (objective within 1e-4)") {
+TEST_CASE(
+    "volume solvers: on an aligned problem CGLS and FISTA NNLS agree with the per-row solvers "
+    "(objective within 1e-4)") {
   std::mt19937 rng(41);
   const int nx = 16, m = 12, rows = 40;
   const Matrix phi = recon::measurement_matrix(optics::bernoulli_codes(m, 16, 0.5, 9), nx);

@@ -8,10 +8,10 @@
 
 #include "core/capture.hpp"
 #include "core/image.hpp"
-#include "recon/problem.hpp"
 #include "recon/least_squares.hpp"
 #include "recon/nnls.hpp"
 #include "recon/nonneg_l1.hpp"
+#include "recon/problem.hpp"
 #include "tests/test_support.hpp"
 
 using namespace hcsl;
@@ -124,9 +124,9 @@ TEST_CASE("recon: the flat field is divided out when asked for") {
   recon::SolveOptions o;
   o.tolerance = 1e-3;
   // The binned, normalised flat is exactly the per-superpixel gain.
-  double corrected = worst_voxel_error(
-      recon::solve_nnls(recon::load_aligned_problem(c, "white", with_flat).phi,
-                        recon::load_aligned_problem(c, "white", with_flat).y, o));
+  double corrected =
+      worst_voxel_error(recon::solve_nnls(recon::load_aligned_problem(c, "white", with_flat).phi,
+                                          recon::load_aligned_problem(c, "white", with_flat).y, o));
   double raw = worst_voxel_error(recon::solve_nnls(recon::load_aligned_problem(c, "white").phi,
                                                    recon::load_aligned_problem(c, "white").y, o));
   MESSAGE("with flat field " << corrected << ", without " << raw);

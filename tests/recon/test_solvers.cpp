@@ -9,12 +9,12 @@
 #include "core/log.hpp"
 #include "recon/attenuation.hpp"
 #include "recon/exact_lp.hpp"
-#include "recon/output.hpp"
-#include "recon/problem.hpp"
-#include "recon/reconstruct.hpp"
 #include "recon/least_squares.hpp"
 #include "recon/nnls.hpp"
 #include "recon/nonneg_l1.hpp"
+#include "recon/output.hpp"
+#include "recon/problem.hpp"
+#include "recon/reconstruct.hpp"
 #include "recon/tv.hpp"
 #include "scene/scene_file.hpp"
 #include "scene/vdb_io.hpp"
@@ -95,7 +95,8 @@ TEST_CASE("recon: the fast L1 solver matches the exact LP on 256 sampled rows") 
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const Vector yr = s.problem.y.col(rows[i]);
     const Vector xr = fast.col(rows[i]);
-    if (exact[i].status != recon::LpStatus::kOptimal) continue;  // float rounding can make Phi x = y infeasible
+    if (exact[i].status != recon::LpStatus::kOptimal)
+      continue;  // float rounding can make Phi x = y infeasible
     ++compared;
     double gap = std::abs(xr.sum() - exact[i].objective) / std::max(exact[i].objective, 1e-300);
     worst_gap = std::max(worst_gap, gap);
@@ -121,7 +122,9 @@ TEST_CASE("recon: attenuation correction reduces the error at least 3x") {
   recon::AttenuationOptions a;
   a.extinction_per_scattering = (0.06 + 0.01) / 0.06;
   recon::AttenuationReport report;
-  auto solve = [&](const Matrix* w) { return recon::solve_nonneg_l1(s.problem.phi, s.problem.y, {}, nullptr, w); };
+  auto solve = [&](const Matrix* w) {
+    return recon::solve_nonneg_l1(s.problem.phi, s.problem.y, {}, nullptr, w);
+  };
   Matrix corrected = recon::correct_attenuation(s.problem, uncorrected, solve, true, a, &report);
   double before = relative_error(uncorrected, s.truth), after = relative_error(corrected, s.truth);
   MESSAGE("uncorrected error " << before << ", corrected " << after << " after "
@@ -137,7 +140,8 @@ TEST_CASE("recon: with camera noise every solver degrades gracefully; 3-D TV bea
   simulate(s, "thesis/bw-two-planes-32.json", false, false);
   // Gaussian noise at 10 dB SNR on the measurements (seeded), sigma from the signal power.
   std::mt19937 rng(7);
-  const double signal_rms = std::sqrt(s.problem.y.squaredNorm() / static_cast<double>(s.problem.y.size()));
+  const double signal_rms =
+      std::sqrt(s.problem.y.squaredNorm() / static_cast<double>(s.problem.y.size()));
   const double sigma = signal_rms / std::pow(10.0, 10.0 / 20.0);
   std::normal_distribution<double> noise(0.0, sigma);
   Matrix y = s.problem.y;
@@ -190,13 +194,13 @@ TEST_CASE("recon: M = 1, M > N, duplicate and all-zero patterns, all-zero data s
   std::uniform_real_distribution<double> u(0.0, 1.0);
   auto finite = [](const Matrix& m) { return m.allFinite(); };
   std::vector<optics::StripeCodes> cases = {
-      optics::bernoulli_codes(1, 16, 0.5, 1),    // M = 1
-      optics::bernoulli_codes(40, 16, 0.5, 2),   // M > N
+      optics::bernoulli_codes(1, 16, 0.5, 1),   // M = 1
+      optics::bernoulli_codes(40, 16, 0.5, 2),  // M > N
   };
   auto dup = optics::bernoulli_codes(8, 16, 0.5, 3);
   dup[3] = dup[1];
   dup[5].assign(16, 0);
-  cases.push_back(dup);                            // duplicate and all-zero patterns
+  cases.push_back(dup);  // duplicate and all-zero patterns
   for (const auto& codes : cases) {
     Matrix phi = recon::measurement_matrix(codes, 16);
     Matrix x0 = Matrix::Zero(16, 5);

@@ -22,7 +22,8 @@ TEST_CASE("spectral sets: each band reconstructs its own object") {
   scene::SceneOverrides o;
   o.noise = false;
   o.attenuation = false;
-  scene::Scene sc = scene::load_scene(std::string(HCSL_SOURCE_DIR) + "/scenes/thesis/red-cyan-planes-32.json", o);
+  scene::Scene sc =
+      scene::load_scene(std::string(HCSL_SOURCE_DIR) + "/scenes/thesis/red-cyan-planes-32.json", o);
   twin::SimulatedFrames frames = twin::simulate_frames(sc);
   twin::write_simulated_capture(sc, frames, dir.path / "capture", false);
   Capture capture = read_capture(dir.path / "capture");
@@ -40,7 +41,8 @@ TEST_CASE("spectral sets: each band reconstructs its own object") {
     // The set's own object carries > 15x the other's scattering depth.
     Matrix own = recon::from_grid(sc.volume.materials[s].density);
     Matrix other = recon::from_grid(sc.volume.materials[1 - s].density);
-    const double on_own = (x.array() * own.array()).sum(), on_other = (x.array() * other.array()).sum();
+    const double on_own = (x.array() * own.array()).sum(),
+                 on_other = (x.array() * other.array()).sum();
     CHECK(on_own > 15.0 * on_other);
   }
 }

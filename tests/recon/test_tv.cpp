@@ -182,7 +182,9 @@ SolveOptions tight(double lambda) {
   return o;
 }
 
-double relative_l2(const Matrix& a, const Matrix& truth) { return (a - truth).norm() / truth.norm(); }
+double relative_l2(const Matrix& a, const Matrix& truth) {
+  return (a - truth).norm() / truth.norm();
+}
 
 // Volume nx x ny x nz with a plane of depth 1 at x = front (a rectangular hole in it) and one of
 // depth 0.6 at x = back.
@@ -261,9 +263,8 @@ TEST_CASE("tv: per-row TV with active non-negativity matches brute force") {
   const double f = tv_objective(phi, y, x, 1, 3, false, lambda);
   CHECK(std::fabs(f - ref.objective) <= 1e-4 * ref.objective);
   CHECK(relative_l2(x, ref.x) < 1e-3);
-  CHECK(report.max_residual == doctest::Approx(
-                                   std::sqrt((phi * x - y).colwise().squaredNorm().maxCoeff()))
-                                   .epsilon(1e-9));
+  CHECK(report.max_residual ==
+        doctest::Approx(std::sqrt((phi * x - y).colwise().squaredNorm().maxCoeff())).epsilon(1e-9));
 }
 
 TEST_CASE("tv: 3-D TV matches brute force along x, y and z") {
@@ -297,7 +298,7 @@ TEST_CASE("tv: 3-D TV matches brute force along x, y and z") {
 TEST_CASE("tv: noise-free piecewise-constant rows are recovered from M = 24 of N = 32") {
   const Matrix phi = bernoulli(24, 32, 5);
   Matrix truth = Matrix::Zero(32, 6);
-  const int starts[6][4] = {{4, 12, 20, 27}, {0, 9, 16, 30}, {2, 5, 18, 24},
+  const int starts[6][4] = {{4, 12, 20, 27},  {0, 9, 16, 30},  {2, 5, 18, 24},
                             {10, 14, 22, 31}, {1, 16, 17, 29}, {6, 13, 19, 26}};
   for (Index r = 0; r < 6; ++r)
     for (int p = 0; p < 3; ++p)
@@ -306,7 +307,9 @@ TEST_CASE("tv: noise-free piecewise-constant rows are recovered from M = 24 of N
   const Matrix y = phi * truth;
   SolveOptions options;
   options.tolerance = 1e-5;
-  SUBCASE("explicit small lambda") { options.tv_weight = 1e-4; }
+  SUBCASE("explicit small lambda") {
+    options.tv_weight = 1e-4;
+  }
   SUBCASE("lambda chosen for noise-free data (tv_weight = epsilon = 0)") {}
   SolveReport report;
   const Matrix x = hcsl::recon::solve_tv_rows(phi, y, options, &report);
@@ -351,8 +354,9 @@ TEST_CASE("tv: on a noisy two-plane volume 3-D TV beats per-row TV and least squ
   CHECK(r3.iterations < options.max_iterations);
   CHECK(x3.minCoeff() >= 0.0);
   // The reported objective is the solver's own, and tv3d's is no larger than at the truth.
-  CHECK(r3.objective == doctest::Approx(tv_objective(v.phi, v.y, x3, 16, 16, true,
-                                                     options.tv_weight)).epsilon(1e-12));
+  CHECK(r3.objective ==
+        doctest::Approx(tv_objective(v.phi, v.y, x3, 16, 16, true, options.tv_weight))
+            .epsilon(1e-12));
   CHECK(r3.objective <= tv_objective(v.phi, v.y, v.truth, 16, 16, true, options.tv_weight));
 }
 

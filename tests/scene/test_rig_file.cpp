@@ -75,9 +75,12 @@ TEST_CASE("rig file: the Dove 45 bench scene turns the stripe index onto +y") {
 }
 
 TEST_CASE("rig file: the three pose forms give the same pose") {
-  const std::string look = R"("geometry": { "pose": { "position_mm": [16, 16, -50], "look_at_mm": [16, 16, 0], "up": [0, -1, 0] } },)";
-  const std::string rows = R"("geometry": { "pose": { "position_mm": [16, 16, -50], "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]] } },)";
-  const std::string axis = R"("geometry": { "pose": { "position_mm": [16, 16, -50], "rotation_axis": [0, 0, 1], "rotation_deg": 0 } },)";
+  const std::string look =
+      R"("geometry": { "pose": { "position_mm": [16, 16, -50], "look_at_mm": [16, 16, 0], "up": [0, -1, 0] } },)";
+  const std::string rows =
+      R"("geometry": { "pose": { "position_mm": [16, 16, -50], "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]] } },)";
+  const std::string axis =
+      R"("geometry": { "pose": { "position_mm": [16, 16, -50], "rotation_axis": [0, 0, 1], "rotation_deg": 0 } },)";
   test::TempDir dir;
   std::vector<g::RigidTransform> poses;
   for (const auto& keys : {look, rows, axis}) {
@@ -94,21 +97,29 @@ TEST_CASE("rig file: the three pose forms give the same pose") {
 }
 
 TEST_CASE("rig file: bad geometry gives one error naming the key") {
-  auto e = error_of_scene(thesis_with(R"("geometry": { "pose": { "rotation": [[1, 0.1, 0], [0, 1, 0], [0, 0, 1]] } },)"));
+  auto e = error_of_scene(thesis_with(
+      R"("geometry": { "pose": { "rotation": [[1, 0.1, 0], [0, 1, 0], [0, 0, 1]] } },)"));
   CHECK(e.key_path() == "projector.geometry.pose.rotation");
   CHECK(std::string(e.message()).find("not orthonormal") != std::string::npos);
-  e = error_of_scene(thesis_with(R"("geometry": { "pose": { "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, -1]] } },)"));
+  e = error_of_scene(thesis_with(
+      R"("geometry": { "pose": { "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, -1]] } },)"));
   CHECK(std::string(e.message()).find("reflection") != std::string::npos);
   e = error_of_scene(thesis_with(R"("geometry": { "stripe_pitch_mm": 0 },)"));
   CHECK(e.key_path() == "projector.geometry.stripe_pitch_mm");
   e = error_of_scene(thesis_with(R"("geometry": { "model": "divergent" },)"));
   CHECK(std::string(e.message()).find("throw_distance_mm") != std::string::npos);
-  e = error_of_scene(thesis_with("", R"("model": "pinhole", "width_px": 64, "height_px": 64, "focal_length_mm": 25, "pixel_pitch_um": 10, "pose": { "position_mm": [-1e999, 0, 0], "look_at_mm": [0, 0, 0] },)"));
+  e = error_of_scene(thesis_with(
+      "",
+      R"("model": "pinhole", "width_px": 64, "height_px": 64, "focal_length_mm": 25, "pixel_pitch_um": 10, "pose": { "position_mm": [-1e999, 0, 0], "look_at_mm": [0, 0, 0] },)"));
   // JSON has no NaN or infinity: an overflowing number is refused where it is parsed.
   CHECK(std::string(e.what()).find("number overflow") != std::string::npos);
-  e = error_of_scene(thesis_with("", R"("model": "pinhole", "width_px": 64, "height_px": 64, "focal_length_mm": 25, "pixel_pitch_um": 10, "pose": { "position_mm": [0, 0, 0], "look_at_mm": [0, 0, 0] },)"));
+  e = error_of_scene(thesis_with(
+      "",
+      R"("model": "pinhole", "width_px": 64, "height_px": 64, "focal_length_mm": 25, "pixel_pitch_um": 10, "pose": { "position_mm": [0, 0, 0], "look_at_mm": [0, 0, 0] },)"));
   CHECK(e.key_path() == "camera.pose.look_at_mm");
-  e = error_of_scene(thesis_with("", R"("model": "pinhole", "width_px": 64, "height_px": 62, "focal_length_mm": 25, "pixel_pitch_um": 10,)"));
+  e = error_of_scene(thesis_with(
+      "",
+      R"("model": "pinhole", "width_px": 64, "height_px": 62, "focal_length_mm": 25, "pixel_pitch_um": 10,)"));
   CHECK(std::string(e.message()).find("binning") != std::string::npos);
   // A rig off the aligned layout with the aligned integrator.
   e = error_of_scene(thesis_with(R"("geometry": { "dove_angle_deg": 30 },)", "", "aligned"));

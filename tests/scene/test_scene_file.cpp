@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/errors.hpp"
 #include "core/bitmap_font.hpp"
+#include "core/errors.hpp"
 #include "scene/scene_file.hpp"
 #include "scene/vdb_io.hpp"
 
@@ -113,11 +113,15 @@ TEST_CASE("scene file: errors name the file, the line and the key path") {
   auto dir = fs::temp_directory_path() / "hcsl-test-scene-errors";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  std::ofstream(dir / "bad.json") << "{\n  \"version\": 1,\n  \"volume\": {\n    \"voxels\": [8, 8],\n"
-                                     "    \"voxel_size_mm\": 1 }\n}\n";
+  std::ofstream(dir / "bad.json")
+      << "{\n  \"version\": 1,\n  \"volume\": {\n    \"voxels\": [8, 8],\n"
+         "    \"voxel_size_mm\": 1 }\n}\n";
   CHECK_THROWS_WITH_AS(scene::load_scene(dir / "bad.json"),
-                       (dir / "bad.json").string().append(":4: volume.voxels: expected an array of 3 "
-                                                        "integers, got 2 elements").c_str(),
+                       (dir / "bad.json")
+                           .string()
+                           .append(":4: volume.voxels: expected an array of 3 "
+                                   "integers, got 2 elements")
+                           .c_str(),
                        hcsl::ConfigError);
   CHECK_THROWS_AS(scene::load_scene(dir / "missing.json"), hcsl::IoError);
   fs::remove_all(dir);

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <filesystem>
 
-#include "core/errors.hpp"
 #include "core/bitmap_font.hpp"
+#include "core/errors.hpp"
 #include "scene/shapes.hpp"
 #include "scene/vdb_io.hpp"
 

@@ -7,9 +7,9 @@
 #include <cmath>
 #include <random>
 
-#include "twin/simulate.hpp"
 #include "geometry/voxel_transmittance.hpp"
 #include "twin/aligned_integrator.hpp"
+#include "twin/simulate.hpp"
 
 using hcsl::twin::AlignedOptions;
 using hcsl::twin::build_aligned_basis;
@@ -98,7 +98,8 @@ TEST_CASE("aligned: homogeneous slab lit by one stripe equals the closed form") 
       for (int k = 0; k < n; ++k) {
         double expected;
         if (attenuation) {
-          // sigma_s int_{x0}^{x0+h} e^{-sigma_t (x - xa h)} dx * (1/h) int_{kh}^{(k+1)h} e^{-sigma_t z} dz
+          // sigma_s int_{x0}^{x0+h} e^{-sigma_t (x - xa h)} dx * (1/h) int_{kh}^{(k+1)h}
+          // e^{-sigma_t z} dz
           double x0 = (lit - xa) * h;
           double along_x = (std::exp(-sigma_t * x0) - std::exp(-sigma_t * (x0 + h))) / sigma_t;
           double along_z =
@@ -124,7 +125,8 @@ TEST_CASE("aligned: a stripe twice as wide as a voxel integrates over both voxel
   basis.render(one_stripe(n / 2, 1), image);  // stripe 1 covers x in [2h, 4h]
   for (int k = 0; k < 4; ++k) {
     double along_x = (std::exp(-sigma_t * 2 * h) - std::exp(-sigma_t * 4 * h)) / sigma_t;
-    double along_z = (std::exp(-sigma_t * k * h) - std::exp(-sigma_t * (k + 1) * h)) / (sigma_t * h);
+    double along_z =
+        (std::exp(-sigma_t * k * h) - std::exp(-sigma_t * (k + 1) * h)) / (sigma_t * h);
     CHECK(relative_error(image[k], sigma_s * along_x * along_z) < 1e-5);
   }
 }
@@ -243,7 +245,8 @@ TEST_CASE("aligned: frames scale linearly with the stripe irradiance (ideal came
   for (int r = 0; r < 10; ++r)
     for (int c = 0; c < 12; ++c)
       CHECK(b.frames[1].at(r, c) ==
-            doctest::Approx(scale * depth[static_cast<std::size_t>(r / 2) * 6 + c / 2]).epsilon(1e-6));
+            doctest::Approx(scale * depth[static_cast<std::size_t>(r / 2) * 6 + c / 2])
+                .epsilon(1e-6));
 }
 
 TEST_CASE("aligned: results are bit-identical for 1 and 2 threads") {
@@ -259,7 +262,8 @@ TEST_CASE("aligned: results are bit-identical for 1 and 2 threads") {
       two = hcsl::twin::simulate_frames(s);
     }
     REQUIRE(one.frames.size() == two.frames.size());
-    for (std::size_t f = 0; f < one.frames.size(); ++f) CHECK(one.frames[f].data == two.frames[f].data);
+    for (std::size_t f = 0; f < one.frames.size(); ++f)
+      CHECK(one.frames[f].data == two.frames[f].data);
     CHECK(one.dark_frames.size() == (noise ? 1u : 0u));
     for (std::size_t f = 0; f < one.dark_frames.size(); ++f)
       CHECK(one.dark_frames[f].data == two.dark_frames[f].data);

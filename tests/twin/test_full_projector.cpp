@@ -20,14 +20,16 @@ using namespace hcsl;
 
 namespace {
 std::string scene_with(const std::string& projector_block) {
-  std::string text = read_text_file(std::string(HCSL_SOURCE_DIR) + "/scenes/thesis/bw-two-planes-32.json");
+  std::string text =
+      read_text_file(std::string(HCSL_SOURCE_DIR) + "/scenes/thesis/bw-two-planes-32.json");
   const auto start = text.find("\"projector\": {");
   const auto end = text.find("\n  },", start);
   return text.substr(0, start) + projector_block + text.substr(end + 4);
 }
 }  // namespace
 
-TEST_CASE("full projector: per-set stripe irradiance from the projector model, bands in the capture") {
+TEST_CASE(
+    "full projector: per-set stripe irradiance from the projector model, bands in the capture") {
   test::TempDir dir;
   const std::string design = std::string(HCSL_SOURCE_DIR) + "/scenes/optics/thesis-projector.json";
   test::write_text(dir.path / "scene.json", scene_with(R"("projector": {
@@ -48,7 +50,8 @@ TEST_CASE("full projector: per-set stripe irradiance from the projector model, b
       photons += L.at(s, k) * L.grid.step_nm /
                  (optics::kPlanckJs * optics::kSpeedOfLightMPerS / (L.grid.at(k) * 1e-9));
   const double area_mm2 = model.design().field_width_mm / 32 * model.design().stripe_length_mm;
-  CHECK(white.stripe_irradiance_photons_per_s_mm2 == doctest::Approx(photons / 32 / area_mm2).epsilon(0.01));
+  CHECK(white.stripe_irradiance_photons_per_s_mm2 ==
+        doctest::Approx(photons / 32 / area_mm2).epsilon(0.01));
   CHECK(red.stripe_irradiance_photons_per_s_mm2 < 0.8 * white.stripe_irradiance_photons_per_s_mm2);
   CHECK(red.stripe_irradiance_photons_per_s_mm2 > 0.2 * white.stripe_irradiance_photons_per_s_mm2);
   CHECK(red.band_min_nm == 610.0);
@@ -57,7 +60,8 @@ TEST_CASE("full projector: per-set stripe irradiance from the projector model, b
   const auto& sets = sim.capture.pattern_sets;
   CHECK(sets[1].band_min_nm == 610.0);
   CHECK(sets[1].dn_per_unit_scattering_depth / sets[0].dn_per_unit_scattering_depth ==
-        doctest::Approx(red.stripe_irradiance_photons_per_s_mm2 / white.stripe_irradiance_photons_per_s_mm2));
+        doctest::Approx(red.stripe_irradiance_photons_per_s_mm2 /
+                        white.stripe_irradiance_photons_per_s_mm2));
   // Frames scale with the set's irradiance (ideal camera, linear): sum over each set's frames
   // relative to the sum of its codes' lit stripes weighted the same way.
   double sum_w = 0.0;
@@ -72,13 +76,14 @@ TEST_CASE("full projector: a band without a design is a clear error") {
   test::write_text(dir.path / "scene.json", scene_with(R"("projector": {
     "stripes": 32, "stripe_irradiance_photons_per_s_mm2": 1e13,
     "pattern_sets": [ { "name": "red", "patterns": 8, "band": { "min_nm": 610 } } ] })"));
-  CHECK_THROWS_WITH_AS(scene::load_scene(dir.path / "scene.json"), doctest::Contains("projector.design"),
-                       ConfigError);
+  CHECK_THROWS_WITH_AS(scene::load_scene(dir.path / "scene.json"),
+                       doctest::Contains("projector.design"), ConfigError);
 }
 
 TEST_CASE("full projector: a Dove prism that turns the stripes is refused by the aligned twin") {
   test::TempDir dir;
-  std::string projector = read_text_file(std::string(HCSL_SOURCE_DIR) + "/scenes/optics/thesis-projector.json");
+  std::string projector =
+      read_text_file(std::string(HCSL_SOURCE_DIR) + "/scenes/optics/thesis-projector.json");
   const std::string from = "\"rotation_deg\": 0";
   REQUIRE(projector.find(from) != std::string::npos);
   for (const char* angle : {"30", "90"}) {
@@ -87,7 +92,8 @@ TEST_CASE("full projector: a Dove prism that turns the stripes is refused by the
     test::write_text(dir.path / "p.json", turned);
     test::write_text(dir.path / "scene.json", scene_with(R"("projector": {
       "stripes": 32, "design": "p.json", "pattern_sets": [ { "name": "w", "patterns": 4 } ] })"));
-    CHECK_THROWS_WITH_AS(scene::load_scene(dir.path / "scene.json"), doctest::Contains("rotation_deg"), ConfigError);
+    CHECK_THROWS_WITH_AS(scene::load_scene(dir.path / "scene.json"),
+                         doctest::Contains("rotation_deg"), ConfigError);
   }
   std::string half_turn = projector;
   half_turn.replace(half_turn.find(from), from.size(), "\"rotation_deg\": 180");
@@ -95,10 +101,13 @@ TEST_CASE("full projector: a Dove prism that turns the stripes is refused by the
   CHECK_NOTHROW(scene::load_scene(dir.path / "scene.json"));
 }
 
-TEST_CASE("spectral materials: each band sees its dye; equals the grey scene with the effective coefficients") {
+TEST_CASE(
+    "spectral materials: each band sees its dye; equals the grey scene with the effective "
+    "coefficients") {
   scene::SceneOverrides o;
   o.noise = false;
-  scene::Scene spectral = scene::load_scene(std::string(HCSL_SOURCE_DIR) + "/scenes/thesis/red-cyan-planes-32.json", o);
+  scene::Scene spectral =
+      scene::load_scene(std::string(HCSL_SOURCE_DIR) + "/scenes/thesis/red-cyan-planes-32.json", o);
   const auto& red = spectral.projector.pattern_sets[0];
   const auto& cyan = spectral.projector.pattern_sets[1];
   REQUIRE(red.material_scattering_factors.size() == 2);
@@ -111,7 +120,8 @@ TEST_CASE("spectral materials: each band sees its dye; equals the grey scene wit
   twin::SimulatedFrames sim = twin::simulate_frames(spectral);
   CHECK(sim.capture.pattern_sets[0].scattering_factors == red.material_scattering_factors);
 
-  // Second method: per set, a grey scene whose materials carry sigma_s f and sigma_a + sigma_s (1 - f).
+  // Second method: per set, a grey scene whose materials carry sigma_s f and sigma_a + sigma_s (1 -
+  // f).
   for (std::size_t set = 0; set < 2; ++set) {
     scene::Scene grey = spectral;
     grey.projector.pattern_sets = {spectral.projector.pattern_sets[set]};
@@ -141,7 +151,8 @@ TEST_CASE("spectral materials: each band sees its dye; equals the grey scene wit
 
 TEST_CASE("spectral materials without the full projector are a clear error") {
   test::TempDir dir;
-  std::string text = read_text_file(std::string(HCSL_SOURCE_DIR) + "/scenes/thesis/red-cyan-planes-32.json");
+  std::string text =
+      read_text_file(std::string(HCSL_SOURCE_DIR) + "/scenes/thesis/red-cyan-planes-32.json");
   const std::string from = "\"design\": \"../optics/thesis-projector.json\",";
   REQUIRE(text.find(from) != std::string::npos);
   text.replace(text.find(from), from.size(), "\"stripe_irradiance_photons_per_s_mm2\": 1e13,");
@@ -149,5 +160,6 @@ TEST_CASE("spectral materials without the full projector are a clear error") {
   for (const char* band : {", \"band\": { \"min_nm\": 610 }", ", \"band\": { \"max_nm\": 570 }"})
     text.replace(text.find(band), std::string(band).size(), "");
   test::write_text(dir.path / "scene.json", text);
-  CHECK_THROWS_WITH_AS(scene::load_scene(dir.path / "scene.json"), doctest::Contains("scattering_spectrum"), ConfigError);
+  CHECK_THROWS_WITH_AS(scene::load_scene(dir.path / "scene.json"),
+                       doctest::Contains("scattering_spectrum"), ConfigError);
 }

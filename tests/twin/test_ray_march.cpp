@@ -98,7 +98,8 @@ TEST_CASE("ray march: reproduces the aligned integrator on every shipped aligned
     }
 }
 
-TEST_CASE("ray march: a homogeneous slab seen 30 deg off the light's normal matches the closed form") {
+TEST_CASE(
+    "ray march: a homogeneous slab seen 30 deg off the light's normal matches the closed form") {
   // A slab z in [8h, 16h) filling x and y of a wide volume; collimated light along +z. An
   // orthographic camera on the far side looks back at it along (0, sin 30, -cos 30). Along a
   // camera ray entering the slab at its far face (depth D = 8h), the light's depth is D - t c
@@ -120,12 +121,14 @@ TEST_CASE("ray march: a homogeneous slab seen 30 deg off the light's normal matc
   rig.camera.height_px = 8;
   rig.camera.pixel_pitch_at_object_um = 500.0;
   rig.camera.pose = g::look_at(centre - 100.0 * Vec3(0, s30, -c), centre, Vec3(1, 0, 0));
-  for (auto light : {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray}) {
+  for (auto light :
+       {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray}) {
     twin::RayMarchOptions o;
     o.light = light;
     const auto lit = all_lit(twin::build_ray_march_basis(v, rig, o));
     const double D = 8 * h;
-    const double expected = sigma_s * std::exp(-sigma * D) * -std::expm1(-sigma * D * (1 - c) / c) / (sigma * (1 - c));
+    const double expected =
+        sigma_s * std::exp(-sigma * D) * -std::expm1(-sigma * D * (1 - c) / c) / (sigma * (1 - c));
     // Per voxel both approximate the light's decay along the oblique piece to second order in
     // its optical depth (sigma h = 0.05 here): the voxel average (cached grid) or the value at
     // the piece's midpoint (shadow ray).
@@ -157,7 +160,8 @@ TEST_CASE("ray march: a dilute sphere integrates to its volume") {
   rig.camera.height_px = 64;
   rig.camera.pixel_pitch_at_object_um = 250.0;
   const Vec3 centre(n * h / 2);
-  rig.camera.pose = g::look_at(centre + 50.0 * glm::normalize(Vec3(1, 2, -0.5)), centre, Vec3(0, 0, 1));
+  rig.camera.pose =
+      g::look_at(centre + 50.0 * glm::normalize(Vec3(1, 2, -0.5)), centre, Vec3(0, 0, 1));
   twin::RayMarchOptions o;
   o.attenuation = false;
   o.subpixel_samples = 4;
@@ -186,7 +190,8 @@ TEST_CASE("ray march: rotating the whole rig leaves the frames unchanged") {
   rig.projector.stripe_pitch_mm = 1.5;
   rig.projector.dove_angle_deg = 20.0;
   rig.projector.pose = g::look_at(Vec3(10, -20, -70), centre, Vec3(0, 1, 0));
-  for (auto light : {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray}) {
+  for (auto light :
+       {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray}) {
     twin::RayMarchOptions o;
     o.light = light;
     o.subpixel_samples = 2;
@@ -213,7 +218,8 @@ TEST_CASE("ray march: a 45 deg Dove prism turns the stripes on a screen by 90 de
     rig.projector.dove_angle_deg = dove_deg;
     const Vec3 centre(0.125, 8.0, 8.0);
     // Light from 45 deg between -x and -z towards the screen; stripe index along y at 0 deg...
-    rig.projector.pose = g::look_at(centre + 40.0 * glm::normalize(Vec3(-1, 0, -1)), centre, Vec3(0, 0, 1));
+    rig.projector.pose =
+        g::look_at(centre + 40.0 * glm::normalize(Vec3(-1, 0, -1)), centre, Vec3(0, 0, 1));
     twin::RayMarchOptions o;
     o.attenuation = false;
     const twin::StripeBasis b = twin::build_ray_march_basis(v, rig, o);
@@ -224,7 +230,9 @@ TEST_CASE("ray march: a 45 deg Dove prism turns the stripes on a screen by 90 de
     double gx = 0.0, gy = 0.0;  // mean |d/dcol| and |d/drow|
     for (int r = 1; r < b.height - 1; ++r)
       for (int c = 1; c < b.width - 1; ++c) {
-        const auto at = [&](int rr, int cc) { return out[0][static_cast<std::size_t>(rr) * b.width + cc]; };
+        const auto at = [&](int rr, int cc) {
+          return out[0][static_cast<std::size_t>(rr) * b.width + cc];
+        };
         gx += std::abs(at(r, c + 1) - at(r, c - 1));
         gy += std::abs(at(r + 1, c) - at(r - 1, c));
       }
@@ -268,7 +276,8 @@ TEST_CASE("ray march: a thin plane seen by a pinhole camera appears at the pinho
     for (double x : lit) peak = std::max(peak, x);
     for (int q = 1; q < 512; ++q) {
       const auto at = [&](int k) {
-        return along_columns ? lit[256u * 512u + static_cast<unsigned>(k)] : lit[static_cast<unsigned>(k) * 512u + 256u];
+        return along_columns ? lit[256u * 512u + static_cast<unsigned>(k)]
+                             : lit[static_cast<unsigned>(k) * 512u + 256u];
       };
       const double a = at(q - 1) - 0.5 * peak, c = at(q) - 0.5 * peak;
       if (rising ? (a < 0 && c >= 0) : (a >= 0 && c < 0)) return q - 1 + a / (a - c) + 0.5;
@@ -298,7 +307,8 @@ TEST_CASE("ray march: the extremes give finite, non-negative results or clear er
   CHECK(twin::build_ray_march_basis(v, rig, o).nonzeros() == 0);
   for (double scale : {1e-6, 1e-3, 1.0, 1e3}) {
     for (float& d : v.materials[0].density.values) d = static_cast<float>(scale);
-    for (auto light : {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray}) {
+    for (auto light :
+         {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray}) {
       o.light = light;
       const twin::StripeBasis b = twin::build_ray_march_basis(v, rig, o);
       for (double w : b.weight) {
@@ -319,14 +329,17 @@ TEST_CASE("ray march: the extremes give finite, non-negative results or clear er
   g::Rig inside = rig;
   inside.camera.projection = g::CameraProjection::pinhole;
   inside.camera.pose.translation = Vec3(6, 6, 6);
-  CHECK_THROWS_WITH_AS(twin::build_ray_march_basis(v, inside, o), doctest::Contains("inside the volume"), ValueError);
+  CHECK_THROWS_WITH_AS(twin::build_ray_march_basis(v, inside, o),
+                       doctest::Contains("inside the volume"), ValueError);
   // A camera that sees none of the volume, a projector that lights none.
   g::Rig away = rig;
   away.camera.pose = g::look_at(Vec3(-30, 20, -10), Vec3(-60, 40, -20), Vec3(0, 0, 1));
-  CHECK_THROWS_WITH_AS(twin::build_ray_march_basis(v, away, o), doctest::Contains("sees none"), ValueError);
+  CHECK_THROWS_WITH_AS(twin::build_ray_march_basis(v, away, o), doctest::Contains("sees none"),
+                       ValueError);
   g::Rig dark = rig;
   dark.projector.pose.translation += Vec3(1000, 0, 0);
-  CHECK_THROWS_WITH_AS(twin::build_ray_march_basis(v, dark, o), doctest::Contains("lights none"), ValueError);
+  CHECK_THROWS_WITH_AS(twin::build_ray_march_basis(v, dark, o), doctest::Contains("lights none"),
+                       ValueError);
 }
 
 TEST_CASE("ray march: bit-identical for 1 and 2 threads") {
@@ -339,7 +352,8 @@ TEST_CASE("ray march: bit-identical for 1 and 2 threads") {
   rig.camera.width_px = 48;
   rig.camera.height_px = 40;
   rig.camera.pixel_pitch_at_object_um = 400.0;
-  for (auto light : {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray}) {
+  for (auto light :
+       {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray}) {
     twin::RayMarchOptions o;
     o.light = light;
     o.subpixel_samples = 2;

@@ -18,7 +18,8 @@ using namespace hcsl;
 namespace g = hcsl::geometry;
 using g::Vec3;
 
-TEST_CASE("ray march: agrees with OpenVDB's VolumeRender on a fog volume under a directional light") {
+TEST_CASE(
+    "ray march: agrees with OpenVDB's VolumeRender on a fog volume under a directional light") {
   openvdb::initialize();
   const int n = 32;
   const double h = 0.5, sigma_s = 0.1, sigma_a = 0.05;  // 1/mm
@@ -65,7 +66,8 @@ TEST_CASE("ray march: agrees with OpenVDB's VolumeRender on a fog volume under a
   openvdb::tools::OrthographicCamera camera(film, openvdb::Vec3R(0.0),
                                             openvdb::Vec3R(centre.x, centre.y, 100.0), n * h);
   openvdb::tools::VolumeRayIntersector<openvdb::FloatGrid> intersector(*grid);
-  openvdb::tools::VolumeRender<openvdb::tools::VolumeRayIntersector<openvdb::FloatGrid>> renderer(intersector, camera);
+  openvdb::tools::VolumeRender<openvdb::tools::VolumeRayIntersector<openvdb::FloatGrid>> renderer(
+      intersector, camera);
   renderer.setLightDir(-L.x, -L.y, -L.z);  // towards the light
   renderer.setLightColor(1.0, 1.0, 1.0);
   const double step = 0.05;  // voxels
@@ -85,7 +87,8 @@ TEST_CASE("ray march: agrees with OpenVDB's VolumeRender on a fog volume under a
     for (int c = 9; c < 23; ++c) {
       const std::size_t p = static_cast<std::size_t>(r) * n + c;
       double ours = 0.0;
-      for (std::uint32_t e = basis.row_start[p]; e < basis.row_start[p + 1]; ++e) ours += basis.weight[e];
+      for (std::uint32_t e = basis.row_start[p]; e < basis.row_start[p + 1]; ++e)
+        ours += basis.weight[e];
       const double theirs = film.pixel(static_cast<size_t>(c), static_cast<size_t>(r)).r;
       const double rel = std::abs(ours - theirs) / theirs;
       worst = std::max(worst, rel);
@@ -93,7 +96,8 @@ TEST_CASE("ray march: agrees with OpenVDB's VolumeRender on a fog volume under a
       ++count;
     }
   mean /= count;
-  MESSAGE("hcsl vs OpenVDB VolumeRender (step 0.05 voxel): mean relative difference " << mean << ", max " << worst);
+  MESSAGE("hcsl vs OpenVDB VolumeRender (step 0.05 voxel): mean relative difference "
+          << mean << ", max " << worst);
   // VolumeRender's left Riemann sums along both rays and its trilinear sampling of the block's
   // faces differ from the exact piecewise-constant integral by O(step) and O(1 voxel) at the
   // faces: measured 0.21 % mean, 0.89 % max (docs/ray-march.md).

@@ -16,10 +16,10 @@
 #include "core/atomic_file.hpp"
 #include "core/errors.hpp"
 #include "core/image.hpp"
-#include "vehicles/dataset_writer.hpp"
 #include "core/random.hpp"
-#include "vehicles/samples.hpp"
 #include "tests/test_support.hpp"
+#include "vehicles/dataset_writer.hpp"
+#include "vehicles/samples.hpp"
 
 using namespace hcsl;
 using namespace hcsl::vehicles;
