@@ -18,3 +18,7 @@ set_target_properties(optics_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT
 add_executable(raymarch_bench raymarch_bench.cpp)
 target_link_libraries(raymarch_bench PRIVATE hcsl_twin hcsl_scene TBB::tbb hcsl_warnings)
 set_target_properties(raymarch_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(recon_perspective_bench recon_perspective_bench.cpp)
+target_link_libraries(recon_perspective_bench PRIVATE hcsl_recon hcsl_twin hcsl_scene TBB::tbb hcsl_warnings)
+set_target_properties(recon_perspective_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -14,6 +14,8 @@ add_library(hcsl_recon STATIC
   operator.cpp
   output.cpp
   volume_solvers.cpp
+  light_transport.cpp
+  calibrated_reconstruction.cpp
   reconstruct.cpp
   reconstruct_report.cpp
   solver.cpp

@@ -67,10 +67,11 @@ void warn(AlignedProblem& problem, const std::string& message) {
 
 }  // namespace
 
-AlignedProblem load_aligned_problem(const Capture& c, const std::string& set_name,
-                                    const PreprocessOptions& options) {
-  require_aligned_geometry(c, "the aligned reconstruction (recon::load_aligned_problem)");
-  require_canonical_geometry(c);
+namespace {
+
+// The measurements of one set over `rows` superpixels (aligned: ny nz; calibrated: the camera's).
+AlignedProblem load_problem(const Capture& c, const std::string& set_name,
+                            const PreprocessOptions& options, bool aligned) {
   const PatternSet& set = c.pattern_set(set_name);
   const auto& g = c.geometry;
   AlignedProblem problem;
@@ -79,9 +80,10 @@ AlignedProblem load_aligned_problem(const Capture& c, const std::string& set_nam
   problem.ny = g.volume_voxels[1];
   problem.nz = g.volume_voxels[2];
   problem.voxel_size_mm = g.voxel_size_mm;
-  problem.phi = measurement_matrix(set.codes, problem.nx);
   const int patterns = static_cast<int>(set.codes.size());
-  const int rows = problem.ny * problem.nz;
+  problem.phi = aligned ? measurement_matrix(set.codes, problem.nx) : Matrix(patterns, 0);
+  const int rows = aligned ? problem.ny * problem.nz
+                           : (g.frame_width_px / g.binning) * (g.frame_height_px / g.binning);
 
   std::vector<int> frame_of(patterns, -1);
   for (std::size_t f = 0; f < c.frames.size(); ++f)
@@ -218,6 +220,24 @@ AlignedProblem load_aligned_problem(const Capture& c, const std::string& set_nam
   else if (zero_frames)
     warn(problem, std::to_string(zero_frames) + " frame(s) of set '" + set_name + "' are all zero");
   return problem;
+}
+
+}  // namespace
+
+AlignedProblem load_aligned_problem(const Capture& c, const std::string& set_name,
+                                    const PreprocessOptions& options) {
+  require_aligned_geometry(c, "the aligned reconstruction (recon::load_aligned_problem)");
+  require_canonical_geometry(c);
+  return load_problem(c, set_name, options, true);
+}
+
+AlignedProblem load_calibrated_measurements(const Capture& c, const std::string& set_name,
+                                            const PreprocessOptions& options) {
+  if (c.geometry.model != "calibrated" || !c.geometry.calibrated)
+    throw ConfigError((c.directory / "capture.json").string(), 0, "geometry.model",
+                      "recon::load_calibrated_measurements needs 'calibrated', got '" +
+                          c.geometry.model + "'");
+  return load_problem(c, set_name, options, false);
 }
 
 }  // namespace hcsl::recon

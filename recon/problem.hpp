@@ -56,6 +56,13 @@ struct AlignedProblem {
 AlignedProblem load_aligned_problem(const Capture& capture, const std::string& set_name,
                                     const PreprocessOptions& options = {});
 
+// The same preprocessing for a calibrated (version 2) capture, whose superpixels do not map to
+// voxel rows: y is M x P over the camera's superpixels p = row * columns + col, valid[m + M p];
+// phi is M x 0 (there is no aligned Phi: recon/light_transport.hpp builds the operator) and
+// rows() does not apply (use y.cols()). ConfigError naming geometry.model for a v1 capture.
+AlignedProblem load_calibrated_measurements(const Capture& capture, const std::string& set_name,
+                                            const PreprocessOptions& options = {});
+
 // Phi from codes: Phi(m, i) = sum_s code_m[s] f(s, i), f = fraction of voxel i covered by stripe s.
 Matrix measurement_matrix(const std::vector<std::vector<std::uint8_t>>& codes, int nx);
 

@@ -12,6 +12,7 @@
 #include "core/errors.hpp"
 #include "core/log.hpp"
 #include "core/progress.hpp"
+#include "recon/calibrated_reconstruction.hpp"
 #include "recon/evaluate.hpp"
 #include "recon/figures.hpp"
 #include "recon/least_squares.hpp"
@@ -131,6 +132,19 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
   out.report.attenuation_correction = attenuation_mode_to_string(options.attenuation_correction);
   for (const auto& name : names) {
     auto start = std::chrono::steady_clock::now();
+    if (capture.geometry.model == "calibrated") {
+      // A calibrated (v2) capture: the light-transport operator of its rig over the whole volume
+      // (recon/calibrated_reconstruction.hpp); attenuation correction is not available there.
+      SolveOptions solve;
+      solve.tolerance = options.tolerance.value_or(default_tolerance(options.solver));
+      solve.max_iterations = options.max_iterations;
+      solve.progress = options.progress;
+      CalibratedSetResult result = reconstruct_calibrated_set(capture, options, name, solve);
+      result.report.extinction_per_scattering = extinction_ratio(capture, options, name);
+      out.report.sets.push_back(std::move(result.report));
+      out.sets.push_back(std::move(result.set));
+      continue;
+    }
     AlignedProblem problem = load_aligned_problem(capture, name, options.preprocess);
     const double ratio = extinction_ratio(capture, options, name);
     SolveOptions solve;

@@ -65,3 +65,6 @@ hcsl_add_test_exe(test_geometry
 # Capture format version 2 (calibrated geometry, per-stripe spectra), and recon's refusal of it.
 target_sources(test_core PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_v2.cpp)
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_v2_recon.cpp)
+
+# The light-transport operator of calibrated (v2) rigs (issue 11).
+target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp)

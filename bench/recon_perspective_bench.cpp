@@ -1,0 +1,89 @@
+// Reconstruction of a calibrated (v2) capture through the light-transport operator
+// (recon/light_transport.hpp): operator build time, entries and memory, FISTA NNLS iterations,
+// seconds per iteration, peak resident memory, and the relative L2 error against the truth.
+// The twin simulates at the scene's subpixel_samples (or --twin-samples), dilute and
+// noise-free; recon builds its operator at --recon-samples (default 1).
+//   recon_perspective_bench [scene.json] [--twin-samples S] [--recon-samples S] [--iterations N]
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "core/capture.hpp"
+#include "recon/calibrated_reconstruction.hpp"
+#include "scene/scene_file.hpp"
+#include "twin/simulate.hpp"
+
+using namespace hcsl;
+
+int main(int argc, char** argv) {
+  std::string scene_file = "scenes/bench/perspective-two-planes-128.json";
+  int twin_samples = 0, recon_samples = 1, iterations = 5000;
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    if (arg == "--twin-samples" && a + 1 < argc)
+      twin_samples = std::atoi(argv[++a]);
+    else if (arg == "--recon-samples" && a + 1 < argc)
+      recon_samples = std::atoi(argv[++a]);
+    else if (arg == "--iterations" && a + 1 < argc)
+      iterations = std::atoi(argv[++a]);
+    else
+      scene_file = arg;
+  }
+  scene::SceneOverrides overrides;
+  overrides.noise = false;
+  overrides.attenuation = false;
+  scene::Scene s = scene::load_scene(scene_file, overrides);
+  if (twin_samples > 0) s.simulation.subpixel_samples = twin_samples;
+  const auto t0 = std::chrono::steady_clock::now();
+  const twin::SimulatedFrames sim = twin::simulate_frames(s);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("hcsl-perspective-bench-" + std::to_string(::getpid()));
+  twin::write_simulated_capture(s, sim, dir, true);
+  const double simulate_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const Capture capture = read_capture(dir);
+  recon::ReconstructOptions options;
+  options.attenuation_correction = false;
+  recon::SolveOptions solve;
+  solve.tolerance = recon::default_tolerance(options.solver);
+  solve.max_iterations = iterations;
+  recon::LightTransportOptions transport;
+  transport.subpixel_samples = recon_samples;
+  const std::string set = capture.pattern_sets.at(0).name;
+  const auto t1 = std::chrono::steady_clock::now();
+  const recon::CalibratedSetResult r =
+      recon::reconstruct_calibrated_set(capture, options, set, solve, transport);
+  const double total_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  std::filesystem::remove_all(dir);
+  const auto& truth = s.volume.materials[0].density.values;
+  const auto& got = r.set.density.values;
+  double diff = 0.0, norm = 0.0;
+  for (std::size_t v = 0; v < truth.size(); ++v) {
+    diff += (static_cast<double>(got[v]) - truth[v]) * (static_cast<double>(got[v]) - truth[v]);
+    norm += static_cast<double>(truth[v]) * truth[v];
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const auto& t = r.transport;
+  const auto& solved = r.report.solve;
+  std::printf("scene %s: %d x %d x %d voxels, %d patterns, twin S = %d, recon S = %d\n",
+              s.name.c_str(), s.volume.voxels[0], s.volume.voxels[1], s.volume.voxels[2],
+              r.report.patterns, s.simulation.subpixel_samples, recon_samples);
+  std::printf("simulate + write %.2f s\n", simulate_s);
+  std::printf("operator build %.2f s: %llu entries, %llu runs, %.1f MiB held (estimate %.1f MiB)\n",
+              t.build_seconds, static_cast<unsigned long long>(t.entries),
+              static_cast<unsigned long long>(t.runs), t.memory_bytes / 1048576.0,
+              t.estimated_bytes / 1048576.0);
+  std::printf("%s: %d iterations, %.2f s (%.3f s per iteration), stopping measure %.3g\n",
+              solved.solver.c_str(), solved.iterations, solved.seconds,
+              solved.seconds / std::max(1, solved.iterations), solved.stopping_measure);
+  std::printf("load + build + solve %.2f s; peak resident %.1f MiB\n", total_s,
+              usage.ru_maxrss / 1024.0);
+  std::printf("relative L2 error against the truth density %.4g\n", std::sqrt(diff / norm));
+  return 0;
+}

@@ -1,0 +1,141 @@
+#include "recon/calibrated_reconstruction.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "core/errors.hpp"
+#include "core/log.hpp"
+#include "geometry/capture_rig.hpp"
+#include "recon/output.hpp"
+#include "recon/volume_solvers.hpp"
+
+namespace hcsl::recon {
+
+namespace {
+
+// D A with D zeroing the measurements that have no valid pixel (valid[m + M p] = 0).
+class MaskedOperator final : public MeasurementOperator {
+ public:
+  MaskedOperator(const MeasurementOperator& a, const std::vector<std::uint8_t>& valid)
+      : m_a(a), m_valid(valid) {}
+  Eigen::Index measurements() const override { return m_a.measurements(); }
+  Eigen::Index voxels() const override { return m_a.voxels(); }
+  Eigen::Index group_size() const override { return m_a.group_size(); }
+  void apply(const Vector& x, Vector& y) const override {
+    m_a.apply(x, y);
+    for (Eigen::Index i = 0; i < y.size(); ++i)
+      if (!m_valid[static_cast<std::size_t>(i)]) y[i] = 0.0;
+  }
+  void adjoint(const Vector& y, Vector& x) const override {
+    Vector masked = y;
+    for (Eigen::Index i = 0; i < masked.size(); ++i)
+      if (!m_valid[static_cast<std::size_t>(i)]) masked[i] = 0.0;
+    m_a.adjoint(masked, x);
+  }
+  Vector gram_diagonal() const override { return m_a.gram_diagonal(); }  // an upper bound
+  std::size_t memory_bytes() const override { return m_a.memory_bytes(); }
+
+ private:
+  const MeasurementOperator& m_a;
+  const std::vector<std::uint8_t>& m_valid;
+};
+
+}  // namespace
+
+CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
+                                               const ReconstructOptions& options,
+                                               const std::string& set_name,
+                                               const SolveOptions& solve_in,
+                                               const LightTransportOptions& transport) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::string file = (capture.directory / "capture.json").string();
+  if (options.solver == Solver::kTvRows || options.solver == Solver::kTv3d)
+    throw ValueError(file + ": solver '" + std::string(to_string(options.solver)) +
+                     "' is not available for a calibrated (version 2) capture: use l1, nnls or ls");
+  AlignedProblem problem = load_calibrated_measurements(capture, set_name, options.preprocess);
+  const PatternSet& set = capture.pattern_set(set_name);
+  const geometry::Rig rig = geometry::rig_from_capture(capture.geometry, set.stripes);
+
+  CalibratedSetResult out;
+  LightTransport b;
+  try {
+    b = LightTransport::build(rig, transport, &out.transport);
+  } catch (const ValueError& e) {
+    throw ValueError(file + ": " + e.what());
+  }
+  const int superpixels = rig.camera.superpixel_columns() * rig.camera.superpixel_rows();
+  if (superpixels != problem.y.cols())
+    throw ValueError(file + ": the frames bin to " + std::to_string(problem.y.cols()) +
+                     " superpixels, the camera geometry has " + std::to_string(superpixels));
+  LightTransportOperator a(std::move(b), set.codes, set.stripe_irradiance_relative);
+  char text[300];
+  std::snprintf(text, sizeof text,
+                "set '%s': light-transport operator %lld entries in %lld (pixel, stripe) runs, %s, "
+                "built in %.2f s (%d x %d rays per superpixel)",
+                set_name.c_str(), static_cast<long long>(out.transport.entries),
+                static_cast<long long>(out.transport.runs),
+                scene::format_bytes(static_cast<double>(a.memory_bytes())).c_str(),
+                out.transport.build_seconds, transport.subpixel_samples,
+                transport.subpixel_samples);
+  log_info(text);
+
+  // Attenuation: not modelled by the operator.
+  std::string decision =
+      "off (the light-transport operator of a calibrated capture does not model attenuation)";
+  const bool attenuated = options.attenuation_correction.value_or(!capture.provenance ||
+                                                                  capture.provenance->attenuation);
+  if (attenuated) {
+    const std::string line =
+        "set '" + set_name +
+        "': attenuation correction is not available for a calibrated capture "
+        "(the light-transport operator is dilute): the reconstruction is uncorrected";
+    log_warning(line);
+    problem.warnings.push_back(line);
+  }
+
+  SolveOptions solve = solve_in;
+  solve.epsilon = options.epsilon.value_or(problem.noise_sigma * std::sqrt(problem.patterns()));
+  const Vector y = Eigen::Map<const Vector>(problem.y.data(), problem.y.size());
+  MaskedOperator masked(a, problem.valid);
+  const MeasurementOperator& op =
+      problem.valid.empty() ? static_cast<const MeasurementOperator&>(a) : masked;
+  SolveReport report;
+  Vector x = options.solver == Solver::kLeastSquares ? solve_cgls(op, y, solve, &report)
+                                                     : solve_nnls_fista(op, y, solve, &report);
+  std::snprintf(
+      text, sizeof text,
+      "set '%s': %s over the light-transport operator: %d iterations, stopping measure %.3g",
+      set_name.c_str(), report.solver.c_str(), report.iterations, report.stopping_measure);
+  log_info(text);
+
+  out.set.name = set_name;
+  out.set.scattering_depth =
+      to_grid(Eigen::Map<const Matrix>(x.data(), problem.nx, problem.ny * problem.nz), problem.nx,
+              problem.ny, problem.nz);
+  if (capture.ground_truth && capture.ground_truth->scattering_per_mm.size() == 1 &&
+      capture.ground_truth->scattering_per_mm[0] > 0) {
+    out.set.density = out.set.scattering_depth;
+    const float to_density = static_cast<float>(
+        1.0 / (capture.ground_truth->scattering_per_mm[0] * problem.voxel_size_mm));
+    for (float& v : out.set.density.values) v *= to_density;
+  }
+  SetReport& r = out.report;
+  r.set = set_name;
+  r.patterns = problem.patterns();
+  r.voxels = {problem.nx, problem.ny, problem.nz};
+  r.epsilon = solve.epsilon;
+  r.noise_sigma = problem.noise_sigma;
+  r.tolerance = solve.tolerance;
+  r.solve = report;
+  r.extinction_per_scattering = options.extinction_per_scattering.value_or(1.0);
+  r.attenuation_decision = decision;
+  r.warnings = problem.warnings;
+  r.saturated_pixels = problem.saturated_pixels;
+  r.non_finite_pixels = problem.non_finite_pixels;
+  r.missing_measurements = problem.missing_measurements;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace hcsl::recon

@@ -1,0 +1,118 @@
+// The light-transport measurement operator of a calibrated (capture format v2) rig: single
+// scattering without attenuation (the dilute model, thesis eq. 8) at any pose, built inside
+// recon/ from the capture's geometry through geometry/ (never twin/).
+//
+// Light transport B[(p, s), v]: for camera superpixel p, S x S rays r spread evenly over its
+// footprint (the twin's sampling, twin/ray_march.hpp) are walked through the whole voxel grid
+// (geometry::walk_voxels, every voxel a potential unknown); each voxel segment is cut where the
+// stripe coordinate crosses a stripe edge (ProjectorGeometry::segment_coverage) and a piece of
+// length l' (mm) lit by stripe s adds
+//   B[(p, s), v] += (1 / S^2) (l' / h) E_rel(mid)        (h voxel size, E_rel the projector's
+//                                                          relative irradiance at the piece's
+//                                                          midpoint: 1 collimated, inverse square
+//                                                          divergent)
+// Unknowns are the per-voxel scattering depth x_v = sigma_s h (recon/problem.hpp), so
+// sum_v B[(p, s), v] x_v = (1/S^2) sum_r int sigma_s E_rel dt, the twin's B(s, p) with
+// T1 = T2 = 1. A pattern set with codes C (M x N, 0/1) and per-stripe relative irradiance g_s
+// (PatternSet::stripe_irradiance_relative, empty = 1) measures
+//   A[(m, p), v] = sum_s C[m][s] g_s B[(p, s), v],     y[m + M p] = (A x)[m + M p]
+// (Y = C B(x), exactly as the twin renders a frame; p = row * columns + col).
+//
+// Storage (compact CSR; codes are combined on the fly, A itself is never formed): per pixel a
+// list of runs, each run one stripe s and the voxels it lights in p with float weights (the
+// stripe index is stored once per run of entries sharing it); the transpose per voxel lists
+// (run, weight). 8 bytes per entry each way plus 12 bytes per run. apply: per run the partial
+// t = sum w x_v, then y[m + M p] += C[m][s] g_s t; adjoint: per run u = sum_m C[m][s] g_s y,
+// then x_v = sum over v's entries w u. Both run in parallel over pixels (voxels), each output
+// summed in a fixed order: bit-identical for any thread count.
+//
+// Not modelled: attenuation (T1, T2 = 1; the reconstruction's attenuation correction does not
+// apply to this operator) and the projector's defocus. The walk misses nothing: S = 1 samples
+// the footprint's centre only (for an orthographic camera aligned with the grid that is exact).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "geometry/rig.hpp"
+#include "recon/operator.hpp"
+
+namespace hcsl::recon {
+
+struct LightTransportOptions {
+  int subpixel_samples = 1;  // S: S x S rays per superpixel, 1..16
+  // Refuse up front when the estimated peak build memory exceeds this; empty = the memory the
+  // machine has available (scene::available_memory_bytes).
+  std::optional<double> memory_limit_bytes;
+};
+
+struct LightTransportStats {
+  std::uint64_t camera_rays = 0;
+  std::uint64_t voxel_segments = 0;  // voxel segments visited by camera rays
+  std::uint64_t entries = 0;         // stored non-zeros of B
+  std::uint64_t runs = 0;            // (pixel, stripe) runs
+  double estimated_bytes = 0.0;      // the up-front estimate of the build's peak
+  std::size_t memory_bytes = 0;      // held by the operator
+  double build_seconds = 0.0;
+};
+
+// The estimated peak bytes of building B for `rig` at S x S rays (the centre rays of up to
+// 64 x 64 superpixels are walked and their pieces counted; 36 bytes per entry: the build's
+// per-pixel scratch plus the forward and transposed storage).
+double estimate_light_transport_bytes(const geometry::Rig& rig, int subpixel_samples);
+
+// B of a rig (the camera's superpixels x the projector's stripes x the volume's voxels).
+class LightTransport {
+ public:
+  // Throws ValueError: S out of range; the estimate above the limit (naming both); more than
+  // 2^32 voxels or runs; a camera that sees none of the volume; a projector that lights none of
+  // what the camera sees.
+  static LightTransport build(const geometry::Rig& rig, const LightTransportOptions& options = {},
+                              LightTransportStats* stats = nullptr);
+
+  std::int64_t pixels() const { return static_cast<std::int64_t>(m_pixel_runs.size()) - 1; }
+  int stripes() const { return m_stripes; }
+  std::int64_t voxels() const { return static_cast<std::int64_t>(m_voxel_start.size()) - 1; }
+  std::uint64_t entries() const { return m_voxel.size(); }
+  std::uint64_t runs() const { return m_run_stripe.size(); }
+  std::size_t memory_bytes() const;
+  // The dense B as (pixel, stripe) x voxel, row p * N + s (small problems and tests only).
+  Eigen::MatrixXd dense() const;
+
+ private:
+  friend class LightTransportOperator;
+  int m_stripes = 0;
+  std::vector<std::uint64_t> m_pixel_runs;   // pixels + 1: runs of pixel p
+  std::vector<std::uint32_t> m_run_stripe;   // per run
+  std::vector<std::uint64_t> m_run_start;    // runs + 1: entries of run r
+  std::vector<std::uint32_t> m_voxel;        // per entry
+  std::vector<float> m_weight;               // per entry
+  std::vector<std::uint64_t> m_voxel_start;  // voxels + 1: transposed entries of voxel v
+  std::vector<std::uint32_t> m_t_run;        // per transposed entry, in increasing run order
+  std::vector<float> m_t_weight;
+};
+
+// A = (C diag(g)) B as a MeasurementOperator (x: voxels, index i + nx (j + ny k); y[m + M p]).
+class LightTransportOperator final : public MeasurementOperator {
+ public:
+  // codes: M x N (N = B's stripes); irradiance: N values >= 0 or empty (= 1). ValueError on
+  // mismatched sizes.
+  LightTransportOperator(LightTransport b, const std::vector<std::vector<std::uint8_t>>& codes,
+                         const std::vector<double>& stripe_irradiance_relative = {});
+  Eigen::Index measurements() const override { return m_patterns * m_b.pixels(); }
+  Eigen::Index voxels() const override { return m_b.voxels(); }
+  Eigen::Index group_size() const override { return m_patterns; }
+  void apply(const Vector& x, Vector& y) const override;
+  void adjoint(const Vector& y, Vector& x) const override;
+  Vector gram_diagonal() const override;
+  std::size_t memory_bytes() const override;
+  const LightTransport& transport() const { return m_b; }
+
+ private:
+  LightTransport m_b;
+  Eigen::Index m_patterns = 0;
+  std::vector<double> m_code_t;  // N x M: C[m][s] g_s at s * M + m
+};
+
+}  // namespace hcsl::recon

@@ -1,0 +1,211 @@
+// The light-transport operator of a calibrated rig (recon/light_transport.hpp): the adjoint
+// dot-product test and diag(A^T A) on a perspective rig with a divergent, Dove-rotated projector
+// and a tilted volume; equality with the aligned I (x) Phi on the aligned rig written as a
+// calibrated geometry; 1-vs-2-thread bit-identity; the refusals; and a reconstruction without
+// inverse crime (the twin at 4 x 4 rays per superpixel, recon at 1) of the Dove-45 scene.
+#include <doctest/doctest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/capture.hpp"
+#include "geometry/capture_rig.hpp"
+#include "geometry/rig.hpp"
+#include "recon/light_transport.hpp"
+#include "recon/problem.hpp"
+#include "recon/reconstruct.hpp"
+#include "scene/scene_file.hpp"
+#include "tests/test_support.hpp"
+#include "twin/simulate.hpp"
+
+using namespace hcsl;
+using recon::Vector;
+
+namespace {
+
+// A 12 x 10 x 8 volume of 1 mm voxels, turned 10 deg about y and centred at the origin; a
+// pinhole camera 100 mm away along -x; a divergent projector 45 deg above, Dove angle 20 deg.
+geometry::Rig perspective_rig() {
+  geometry::Rig rig;
+  rig.volume.voxels = {12, 10, 8};
+  rig.volume.voxel_size_mm = 1.0;
+  rig.volume.pose.rotation = geometry::axis_angle_rotation({0, 1, 0}, 10.0);
+  rig.volume.pose.translation = -(rig.volume.pose.rotation * geometry::Vec3(6.0, 5.0, 4.0));
+  rig.camera.projection = geometry::CameraProjection::pinhole;
+  rig.camera.width_px = 24;
+  rig.camera.height_px = 20;
+  rig.camera.focal_length_mm = 25.0;
+  rig.camera.pixel_pitch_um = 170.0;
+  rig.camera.pose = geometry::look_at({-100, 0, 0}, {0, 0, 0}, {0, 0, -1});
+  rig.projector.model = geometry::StripeModel::divergent;
+  rig.projector.stripes = 16;
+  rig.projector.throw_distance_mm = 100.0;
+  rig.projector.stripe_pitch_mm = 1.2;
+  rig.projector.dove_angle_deg = 20.0;
+  rig.projector.pose = geometry::look_at({-70.71, 0, -70.71}, {0, 0, 0}, {0, 1, 0});
+  return rig;
+}
+
+std::vector<std::vector<std::uint8_t>> random_codes(int m, int n, std::mt19937& rng) {
+  std::bernoulli_distribution bit(0.5);
+  std::vector<std::vector<std::uint8_t>> codes(m, std::vector<std::uint8_t>(n));
+  for (auto& c : codes)
+    for (auto& b : c) b = bit(rng);
+  return codes;
+}
+
+Vector random_vector(Eigen::Index n, std::mt19937& rng) {
+  std::normal_distribution<double> g;
+  Vector v(n);
+  for (Eigen::Index i = 0; i < n; ++i) v[i] = g(rng);
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("light transport: adjoint dot-product test and diag(A^T A) on a perspective rig") {
+  std::mt19937 rng(11);
+  const geometry::Rig rig = perspective_rig();
+  recon::LightTransportStats stats;
+  recon::LightTransportOptions o;
+  o.subpixel_samples = 2;
+  recon::LightTransport b = recon::LightTransport::build(rig, o, &stats);
+  CHECK(stats.entries > 0);
+  CHECK(stats.memory_bytes == b.memory_bytes());
+  MESSAGE("entries " << stats.entries << ", runs " << stats.runs << ", " << stats.memory_bytes
+                     << " bytes, estimate " << stats.estimated_bytes << " bytes");
+  // The estimate is an upper bound for the stored entries (16 bytes each way at most 36).
+  CHECK(stats.estimated_bytes >= static_cast<double>(stats.memory_bytes));
+  std::vector<double> g(16);
+  std::uniform_real_distribution<double> u(0.5, 1.5);
+  for (double& v : g) v = u(rng);
+  const auto codes = random_codes(7, 16, rng);
+  const Eigen::MatrixXd dense_b = b.dense();
+  recon::LightTransportOperator a(std::move(b), codes, g);
+  // The dense reference A[(m, p), v] = sum_s C[m][s] g_s B[(p, s), v].
+  const Eigen::Index P = a.transport().pixels(), V = a.voxels(), M = 7;
+  Eigen::MatrixXd dense_a = Eigen::MatrixXd::Zero(M * P, V);
+  for (Eigen::Index p = 0; p < P; ++p)
+    for (Eigen::Index m = 0; m < M; ++m)
+      for (int s = 0; s < 16; ++s)
+        if (codes[m][s]) dense_a.row(m + M * p) += g[s] * dense_b.row(p * 16 + s);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Vector x = random_vector(V, rng), y = random_vector(M * P, rng);
+    Vector ax, aty;
+    a.apply(x, ax);
+    a.adjoint(y, aty);
+    const double lhs = ax.dot(y), rhs = x.dot(aty);
+    CHECK(std::abs(lhs - rhs) <= 1e-6 * std::abs(lhs));
+    CHECK((ax - dense_a * x).norm() <= 1e-12 * (dense_a * x).norm());
+    CHECK((aty - dense_a.transpose() * y).norm() <= 1e-12 * (dense_a.transpose() * y).norm());
+  }
+  const Vector diag = a.gram_diagonal();
+  const Vector reference = dense_a.colwise().squaredNorm().transpose();
+  CHECK((diag - reference).norm() <= 1e-12 * reference.norm());
+  CHECK(a.norm_estimate() >=
+        0.999 * Eigen::JacobiSVD<Eigen::MatrixXd>(dense_a).singularValues()(0));
+}
+
+TEST_CASE(
+    "light transport: equals the aligned I (x) Phi on the aligned rig written as calibrated") {
+  std::mt19937 rng(12);
+  for (int S : {1, 2}) {
+    const std::array<int, 3> n{6, 5, 4};
+    const geometry::Rig aligned = geometry::aligned_rig(n, 0.5, n[0], 1, 1e-3);
+    const CaptureGeometry calibrated = geometry::capture_geometry_from_rig(aligned);
+    REQUIRE(calibrated.model == "calibrated");
+    const geometry::Rig rig = geometry::rig_from_capture(calibrated, n[0]);
+    recon::LightTransportOptions o;
+    o.subpixel_samples = S;
+    const auto codes = random_codes(5, n[0], rng);
+    recon::LightTransportOperator a(recon::LightTransport::build(rig, o), codes);
+    const recon::AlignedOperator reference(recon::measurement_matrix(codes, n[0]), n[1] * n[2]);
+    REQUIRE(a.measurements() == reference.measurements());
+    REQUIRE(a.voxels() == reference.voxels());
+    double worst = 0.0;
+    for (Eigen::Index v = 0; v < a.voxels(); ++v) {
+      Vector e = Vector::Zero(a.voxels()), ya, yr;
+      e[v] = 1.0;
+      a.apply(e, ya);
+      reference.apply(e, yr);
+      worst = std::max(worst, (ya - yr).cwiseAbs().maxCoeff());
+    }
+    MESSAGE("S = " << S << ": max |A - I (x) Phi| = " << worst);
+    CHECK(worst <= 1e-12);
+  }
+}
+
+TEST_CASE("light transport: build, apply and adjoint are bit-identical on 1 and 2 threads") {
+  std::mt19937 rng(13);
+  const geometry::Rig rig = perspective_rig();
+  const auto codes = random_codes(9, 16, rng);
+  recon::LightTransportOptions o;
+  o.subpixel_samples = 3;
+  auto run = [&](int threads, const Vector& x, const Vector& y, Vector& ax, Vector& aty) {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
+    recon::LightTransportOperator a(recon::LightTransport::build(rig, o), codes);
+    a.apply(x, ax);
+    a.adjoint(y, aty);
+    return a.gram_diagonal();
+  };
+  recon::LightTransportOperator probe(recon::LightTransport::build(rig, o), codes);
+  const Vector x = random_vector(probe.voxels(), rng), y = random_vector(probe.measurements(), rng);
+  Vector ax1, aty1, ax2, aty2;
+  const Vector d1 = run(1, x, y, ax1, aty1), d2 = run(2, x, y, ax2, aty2);
+  CHECK(ax1 == ax2);
+  CHECK(aty1 == aty2);
+  CHECK(d1 == d2);
+}
+
+TEST_CASE(
+    "light transport: refuses a camera that sees none of the volume and an operator too big") {
+  geometry::Rig rig = perspective_rig();
+  geometry::Rig away = rig;
+  away.camera.pose = geometry::look_at({-100, 0, 0}, {-200, 0, 0}, {0, 0, -1});
+  CHECK_THROWS_WITH_AS(recon::LightTransport::build(away),
+                       doctest::Contains("camera sees none of the volume"), ValueError);
+  recon::LightTransportOptions o;
+  o.memory_limit_bytes = 1000.0;
+  CHECK_THROWS_WITH_AS(recon::LightTransport::build(rig, o), doctest::Contains("needs about"),
+                       ValueError);
+  CHECK_THROWS_WITH_AS(recon::LightTransportOperator(recon::LightTransport::build(rig),
+                                                     {std::vector<std::uint8_t>(3, 1)}),
+                       doctest::Contains("has 3 stripes, the projector 16"), ValueError);
+}
+
+TEST_CASE("light transport: reconstructs the Dove-45 capture of the twin without inverse crime") {
+  // The twin at its finest setting (4 x 4 rays per superpixel, dilute, noise-free) against
+  // recon's operator default (1 ray per superpixel): the operator is not the simulator.
+  scene::SceneOverrides overrides;
+  overrides.noise = false;
+  overrides.attenuation = false;
+  scene::Scene s =
+      scene::load_scene(std::string(HCSL_SOURCE_DIR) + "/scenes/bench/dove-45-32.json", overrides);
+  REQUIRE_FALSE(s.aligned_layout);
+  s.simulation.subpixel_samples = 4;
+  const twin::SimulatedFrames sim = twin::simulate_frames(s);
+  test::TempDir dir("hcsl-light-transport");
+  twin::write_simulated_capture(s, sim, dir.path / "capture", false);
+  const Capture capture = read_capture(dir.path / "capture");
+  REQUIRE(capture.geometry.model == "calibrated");
+  recon::ReconstructOptions options;
+  options.attenuation_correction = false;
+  options.progress = [](double) {};
+  const recon::Reconstruction r = recon::reconstruct_capture(capture, options);
+  REQUIRE(r.sets.size() == 1);
+  REQUIRE_FALSE(r.sets[0].density.values.empty());
+  const auto& truth = s.volume.materials[0].density.values;
+  const auto& got = r.sets[0].density.values;
+  REQUIRE(got.size() == truth.size());
+  double diff = 0.0, norm = 0.0;
+  for (std::size_t v = 0; v < truth.size(); ++v) {
+    diff += (static_cast<double>(got[v]) - truth[v]) * (static_cast<double>(got[v]) - truth[v]);
+    norm += static_cast<double>(truth[v]) * truth[v];
+  }
+  const double error = std::sqrt(diff / norm);
+  const auto& solve = r.report.sets[0].solve;
+  MESSAGE("Dove-45 32^3, twin S = 4 vs recon S = 1: relative L2 error "
+          << error << " after " << solve.iterations << " " << solve.solver << " iterations");
+  CHECK(error <= 1e-2);
+}
