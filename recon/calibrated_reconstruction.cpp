@@ -41,6 +41,32 @@ class MaskedOperator final : public MeasurementOperator {
   const std::vector<std::uint8_t>& m_valid;
 };
 
+// A D, D = diag(d): the Jacobi (column) scaling of the solve, x = D z (z >= 0 iff x >= 0).
+class ScaledOperator final : public MeasurementOperator {
+ public:
+  ScaledOperator(const MeasurementOperator& a, const Vector& d) : m_a(a), m_d(d) {}
+  Eigen::Index measurements() const override { return m_a.measurements(); }
+  Eigen::Index voxels() const override { return m_a.voxels(); }
+  Eigen::Index group_size() const override { return m_a.group_size(); }
+  void apply(const Vector& z, Vector& y) const override {
+    m_a.apply(Vector(m_d.cwiseProduct(z)), y);
+  }
+  void adjoint(const Vector& y, Vector& z) const override {
+    m_a.adjoint(y, z);
+    z = z.cwiseProduct(m_d);
+  }
+  Vector gram_diagonal() const override {
+    return m_a.gram_diagonal().cwiseProduct(m_d.cwiseAbs2());
+  }
+  std::size_t memory_bytes() const override {
+    return m_a.memory_bytes() + sizeof(double) * m_d.size();
+  }
+
+ private:
+  const MeasurementOperator& m_a;
+  const Vector& m_d;
+};
+
 }  // namespace
 
 CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
@@ -101,8 +127,16 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   const MeasurementOperator& op =
       problem.valid.empty() ? static_cast<const MeasurementOperator&>(a) : masked;
   SolveReport report;
-  Vector x = options.solver == Solver::kLeastSquares ? solve_cgls(op, y, solve, &report)
-                                                     : solve_nnls_fista(op, y, solve, &report);
+  // Columns scaled to unit norm (voxels no measurement sees stay 0): the divergent light's
+  // inverse square and the camera's varying chord lengths spread the column norms widely.
+  const Vector gram = a.gram_diagonal();
+  Vector d(gram.size());
+  for (Eigen::Index v = 0; v < gram.size(); ++v)
+    d[v] = gram[v] > 0.0 ? 1.0 / std::sqrt(gram[v]) : 0.0;
+  const ScaledOperator scaled(op, d);
+  Vector x = options.solver == Solver::kLeastSquares ? solve_cgls(scaled, y, solve, &report)
+                                                     : solve_nnls_fista(scaled, y, solve, &report);
+  x = x.cwiseProduct(d);
   std::snprintf(
       text, sizeof text,
       "set '%s': %s over the light-transport operator: %d iterations, stopping measure %.3g",
