@@ -13,6 +13,9 @@
 #include <string>
 
 #include "core/capture.hpp"
+#include "geometry/capture_rig.hpp"
+#include "recon/nonneg_l1.hpp"
+#include "recon/output.hpp"
 #include "recon/calibrated_reconstruction.hpp"
 #include "scene/scene_file.hpp"
 #include "twin/simulate.hpp"
@@ -59,14 +62,39 @@ int main(int argc, char** argv) {
       recon::reconstruct_calibrated_set(capture, options, set, solve, transport);
   const double total_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-  std::filesystem::remove_all(dir);
   const auto& truth = s.volume.materials[0].density.values;
-  const auto& got = r.set.density.values;
-  double diff = 0.0, norm = 0.0;
-  for (std::size_t v = 0; v < truth.size(); ++v) {
-    diff += (static_cast<double>(got[v]) - truth[v]) * (static_cast<double>(got[v]) - truth[v]);
-    norm += static_cast<double>(truth[v]) * truth[v];
+  auto relative_error = [&](const std::vector<float>& got) {
+    double diff = 0.0, norm = 0.0;
+    for (std::size_t v = 0; v < truth.size(); ++v) {
+      diff += (static_cast<double>(got[v]) - truth[v]) * (static_cast<double>(got[v]) - truth[v]);
+      norm += static_cast<double>(truth[v]) * truth[v];
+    }
+    return std::sqrt(diff / norm);
+  };
+  // The same frames under the orthographic (aligned) assumption, when the camera's superpixels
+  // bin to the volume's ny x nz: per-row nonneg L1 with I (x) Phi, as for a v1 capture.
+  double aligned_error = -1.0, aligned_s = 0.0;
+  const auto& g = capture.geometry;
+  const auto n = g.volume_voxels;
+  if (g.frame_width_px % n[1] == 0 && g.frame_height_px % n[2] == 0 &&
+      g.frame_width_px / n[1] == g.frame_height_px / n[2]) {
+    const auto t2 = std::chrono::steady_clock::now();
+    Capture ortho = capture;
+    const auto& ps = capture.pattern_sets.at(0);
+    ortho.geometry = geometry::capture_geometry_from_rig(
+        geometry::aligned_rig(n, g.voxel_size_mm, ps.stripes, g.frame_width_px / n[1], 1e-3));
+    const recon::AlignedProblem p = recon::load_calibrated_measurements(ortho, set, options.preprocess);
+    const recon::Matrix phi = recon::measurement_matrix(ps.codes, n[0]);
+    recon::SolveOptions o = solve;
+    o.epsilon = 0.0;
+    const recon::Matrix x = recon::solve_nonneg_l1(phi, p.y, o, nullptr, nullptr);
+    scene::DenseGrid grid = recon::to_grid(x, n[0], n[1], n[2]);
+    const double to_density = 1.0 / (s.volume.materials[0].material.scattering_per_mm * g.voxel_size_mm);
+    for (float& v : grid.values) v = static_cast<float>(v * to_density);
+    aligned_error = relative_error(grid.values);
+    aligned_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
   }
+  std::filesystem::remove_all(dir);
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   const auto& t = r.transport;
@@ -84,6 +112,10 @@ int main(int argc, char** argv) {
               solved.seconds / std::max(1, solved.iterations), solved.stopping_measure);
   std::printf("load + build + solve %.2f s; peak resident %.1f MiB\n", total_s,
               usage.ru_maxrss / 1024.0);
-  std::printf("relative L2 error against the truth density %.4g\n", std::sqrt(diff / norm));
+  std::printf("relative L2 error against the truth density %.4g (light-transport operator)\n",
+              relative_error(r.set.density.values));
+  if (aligned_error >= 0)
+    std::printf("relative L2 error %.4g with the aligned (orthographic) operator, per-row nonneg L1, %.2f s\n",
+                aligned_error, aligned_s);
   return 0;
 }
