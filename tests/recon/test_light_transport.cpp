@@ -208,4 +208,16 @@ TEST_CASE("light transport: reconstructs the Dove-45 capture of the twin without
   MESSAGE("Dove-45 32^3, twin S = 4 vs recon S = 1: relative L2 error "
           << error << " after " << solve.iterations << " " << solve.solver << " iterations");
   CHECK(error <= 1e-2);
+  CHECK(r.report.sets[0].attenuation_decision.find("does not model attenuation") !=
+        std::string::npos);
+  // Written exactly as the aligned path writes it.
+  recon::write_reconstruction(dir.path / "recon", capture, r, false);
+  CHECK(std::filesystem::exists(dir.path / "recon" / "volume.vdb"));
+  CHECK(std::filesystem::exists(dir.path / "recon" / "reconstruction.json"));
+  CHECK(std::filesystem::exists(dir.path / "recon" / "evaluation.json"));
+  // The TV solvers do not run over an operator yet: refused with the capture's name.
+  options.solver = recon::Solver::kTv3d;
+  CHECK_THROWS_WITH_AS(recon::reconstruct_capture(capture, options),
+                       doctest::Contains("is not available for a calibrated (version 2) capture"),
+                       ValueError);
 }
