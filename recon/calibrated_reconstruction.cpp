@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "core/errors.hpp"
 #include "core/log.hpp"
@@ -94,7 +95,13 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   if (superpixels != problem.y.cols())
     throw ValueError(file + ": the frames bin to " + std::to_string(problem.y.cols()) +
                      " superpixels, the camera geometry has " + std::to_string(superpixels));
-  LightTransportOperator a(std::move(b), set.codes, set.stripe_irradiance_relative);
+  std::optional<LightTransportOperator> built;
+  try {
+    built.emplace(std::move(b), set.codes, set.stripe_irradiance_relative);
+  } catch (const ValueError& e) {
+    throw ValueError(file + ": pattern_sets[" + set_name + "]: " + e.what());
+  }
+  const LightTransportOperator& a = *built;
   char text[300];
   std::snprintf(text, sizeof text,
                 "set '%s': light-transport operator %lld entries in %lld (pixel, stripe) runs, %s, "
