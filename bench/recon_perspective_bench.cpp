@@ -14,9 +14,9 @@
 
 #include "core/capture.hpp"
 #include "geometry/capture_rig.hpp"
+#include "recon/calibrated_reconstruction.hpp"
 #include "recon/nonneg_l1.hpp"
 #include "recon/output.hpp"
-#include "recon/calibrated_reconstruction.hpp"
 #include "scene/scene_file.hpp"
 #include "twin/simulate.hpp"
 
@@ -83,13 +83,15 @@ int main(int argc, char** argv) {
     const auto& ps = capture.pattern_sets.at(0);
     ortho.geometry = geometry::capture_geometry_from_rig(
         geometry::aligned_rig(n, g.voxel_size_mm, ps.stripes, g.frame_width_px / n[1], 1e-3));
-    const recon::AlignedProblem p = recon::load_calibrated_measurements(ortho, set, options.preprocess);
+    const recon::AlignedProblem p =
+        recon::load_calibrated_measurements(ortho, set, options.preprocess);
     const recon::Matrix phi = recon::measurement_matrix(ps.codes, n[0]);
     recon::SolveOptions o = solve;
     o.epsilon = 0.0;
     const recon::Matrix x = recon::solve_nonneg_l1(phi, p.y, o, nullptr, nullptr);
     scene::DenseGrid grid = recon::to_grid(x, n[0], n[1], n[2]);
-    const double to_density = 1.0 / (s.volume.materials[0].material.scattering_per_mm * g.voxel_size_mm);
+    const double to_density =
+        1.0 / (s.volume.materials[0].material.scattering_per_mm * g.voxel_size_mm);
     for (float& v : grid.values) v = static_cast<float>(v * to_density);
     aligned_error = relative_error(grid.values);
     aligned_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
@@ -115,7 +117,9 @@ int main(int argc, char** argv) {
   std::printf("relative L2 error against the truth density %.4g (light-transport operator)\n",
               relative_error(r.set.density.values));
   if (aligned_error >= 0)
-    std::printf("relative L2 error %.4g with the aligned (orthographic) operator, per-row nonneg L1, %.2f s\n",
-                aligned_error, aligned_s);
+    std::printf(
+        "relative L2 error %.4g with the aligned (orthographic) operator, per-row nonneg L1, %.2f "
+        "s\n",
+        aligned_error, aligned_s);
   return 0;
 }

@@ -87,7 +87,9 @@ AlignedProblem load_problem(const Capture& c, const std::string& set_name,
   problem.nz = g.volume_voxels[2];
   problem.voxel_size_mm = g.voxel_size_mm;
   const int patterns = static_cast<int>(set.codes.size());
-  problem.phi = aligned ? measurement_matrix(set.codes, problem.nx) : Matrix(patterns, 0);
+  // Each stripe at its own irradiance (per-stripe spectra of a v2 capture; empty = all equal).
+  problem.phi = aligned ? measurement_matrix(set.codes, problem.nx, set.stripe_irradiance_relative)
+                        : Matrix(patterns, 0);
   const int rows = aligned ? problem.ny * problem.nz
                            : (g.frame_width_px / g.binning) * (g.frame_height_px / g.binning);
 
@@ -231,19 +233,31 @@ AlignedProblem load_problem(const Capture& c, const std::string& set_name,
 
 }  // namespace
 
+bool is_aligned_capture(const Capture& c) {
+  if (!c.geometry.calibrated) return true;
+  const int stripes = c.pattern_sets.empty() ? 1 : c.pattern_sets[0].stripes;
+  return geometry::is_aligned_layout(geometry::rig_from_capture(c.geometry, stripes));
+}
+
 AlignedProblem load_aligned_problem(const Capture& c, const std::string& set_name,
                                     const PreprocessOptions& options) {
-  require_aligned_geometry(c, "the aligned reconstruction (recon::load_aligned_problem)");
-  require_canonical_geometry(c);
+  // A calibrated (v2) capture whose rig is the aligned layout (e.g. one that carries per-stripe
+  // spectra) is reconstructed as an aligned one.
+  if (c.geometry.calibrated) {
+    if (!is_aligned_capture(c))
+      require_aligned_geometry(c, "the aligned reconstruction (recon::load_aligned_problem)");
+  } else {
+    require_canonical_geometry(c);
+  }
   return load_problem(c, set_name, options, true);
 }
 
 AlignedProblem load_calibrated_measurements(const Capture& c, const std::string& set_name,
                                             const PreprocessOptions& options) {
   if (c.geometry.model != "calibrated" || !c.geometry.calibrated)
-    throw ConfigError((c.directory / "capture.json").string(), 0, "geometry.model",
-                      "recon::load_calibrated_measurements needs 'calibrated', got '" +
-                          c.geometry.model + "'");
+    throw ConfigError(
+        (c.directory / "capture.json").string(), 0, "geometry.model",
+        "recon::load_calibrated_measurements needs 'calibrated', got '" + c.geometry.model + "'");
   return load_problem(c, set_name, options, false);
 }
 

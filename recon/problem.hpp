@@ -56,6 +56,10 @@ struct AlignedProblem {
 AlignedProblem load_aligned_problem(const Capture& capture, const std::string& set_name,
                                     const PreprocessOptions& options = {});
 
+// True for a v1 capture and for a calibrated (v2) capture whose rig is the aligned layout
+// (geometry::is_aligned_layout): both are reconstructed with the aligned operator.
+bool is_aligned_capture(const Capture& capture);
+
 // The same preprocessing for a calibrated (version 2) capture, whose superpixels do not map to
 // voxel rows: y is M x P over the camera's superpixels p = row * columns + col, valid[m + M p];
 // phi is M x 0 (there is no aligned Phi: recon/light_transport.hpp builds the operator) and
@@ -63,7 +67,9 @@ AlignedProblem load_aligned_problem(const Capture& capture, const std::string& s
 AlignedProblem load_calibrated_measurements(const Capture& capture, const std::string& set_name,
                                             const PreprocessOptions& options = {});
 
-// Phi from codes: Phi(m, i) = sum_s code_m[s] f(s, i), f = fraction of voxel i covered by stripe s.
-Matrix measurement_matrix(const std::vector<std::vector<std::uint8_t>>& codes, int nx);
+// Phi from codes: Phi(m, i) = sum_s code_m[s] g_s f(s, i), f = fraction of voxel i covered by
+// stripe s, g_s = the stripe's relative irradiance (empty: 1 for every stripe).
+Matrix measurement_matrix(const std::vector<std::vector<std::uint8_t>>& codes, int nx,
+                          const std::vector<double>& stripe_weight = {});
 
 }  // namespace hcsl::recon

@@ -136,9 +136,10 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
   out.report.attenuation_correction = attenuation_mode_to_string(options.attenuation_correction);
   for (const auto& name : names) {
     auto start = std::chrono::steady_clock::now();
-    if (capture.geometry.model == "calibrated") {
-      // A calibrated (v2) capture: the light-transport operator of its rig over the whole volume
-      // (recon/calibrated_reconstruction.hpp); attenuation correction is not available there.
+    if (!is_aligned_capture(capture)) {
+      // A calibrated (v2) capture off the aligned layout: the light-transport operator of its
+      // rig over the whole volume (recon/calibrated_reconstruction.hpp); attenuation correction
+      // is not available there.
       SolveOptions solve;
       solve.tolerance = options.tolerance.value_or(default_tolerance(options.solver));
       solve.max_iterations = options.max_iterations;
