@@ -260,7 +260,8 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
   scene.camera =
       root.has("camera") ? optics::parse_camera(root.child("camera")) : optics::CameraModel{};
   if (overrides.noise) scene.camera.noise = *overrides.noise;
-  refuse_if_too_large(requested_stripes, requested, scene.camera.binning, {voxels[1], voxels[2]});
+  refuse_if_too_large(requested_stripes, requested, scene.camera.binning,
+                      {scene.volume.voxels[1], scene.volume.voxels[2]});
   scene.projector = optics::parse_white_projector(projector, base.string(), scene.simulation.seed);
   // The rig's geometry (a projector design's Dove angle is set below).
   const RigInput rig_input{scene.volume.voxels, scene.volume.voxel_size_mm, scene.projector.stripes,
