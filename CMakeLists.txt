@@ -58,7 +58,7 @@ find_package(OpenVDB 10 REQUIRED)
 if(HCSL_FUZZ)
   # Only what the fuzz targets link is built (EXCLUDE_FROM_ALL: a library is built when a fuzz
   # target needs it).
-  foreach(module core optics scene nn)
+  foreach(module core optics geometry scene nn)
     add_subdirectory(${module} EXCLUDE_FROM_ALL)
   endforeach()
   # UBSan reports TBB's sentinel-pointer casts in the one file that includes OpenVDB.
