@@ -154,13 +154,7 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   out.set.scattering_depth =
       to_grid(Eigen::Map<const Matrix>(x.data(), problem.nx, problem.ny * problem.nz), problem.nx,
               problem.ny, problem.nz);
-  if (capture.ground_truth && capture.ground_truth->scattering_per_mm.size() == 1 &&
-      capture.ground_truth->scattering_per_mm[0] > 0) {
-    out.set.density = out.set.scattering_depth;
-    const float to_density = static_cast<float>(
-        1.0 / (capture.ground_truth->scattering_per_mm[0] * problem.voxel_size_mm));
-    for (float& v : out.set.density.values) v *= to_density;
-  }
+  fill_density(capture, problem.voxel_size_mm, out.set);
   SetReport& r = out.report;
   r.set = set_name;
   r.patterns = problem.patterns();

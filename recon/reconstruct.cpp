@@ -111,6 +111,16 @@ double estimate_memory_bytes(const Capture& capture, const ReconstructOptions& o
          2.0 * voxels * sizeof(float);  // output grids (scattering depth, density)
 }
 
+void fill_density(const Capture& capture, double voxel_size_mm, ReconstructedSet& set) {
+  if (!capture.ground_truth || capture.ground_truth->scattering_per_mm.size() != 1 ||
+      !(capture.ground_truth->scattering_per_mm[0] > 0))
+    return;
+  set.density = set.scattering_depth;
+  const float to_density =
+      static_cast<float>(1.0 / (capture.ground_truth->scattering_per_mm[0] * voxel_size_mm));
+  for (float& v : set.density.values) v *= to_density;
+}
+
 Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOptions& options) {
   validate(options);
   std::vector<std::string> names = options.sets;
@@ -301,13 +311,7 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
     ReconstructedSet set;
     set.name = name;
     set.scattering_depth = to_grid(x, problem.nx, problem.ny, problem.nz);
-    if (capture.ground_truth && capture.ground_truth->scattering_per_mm.size() == 1 &&
-        capture.ground_truth->scattering_per_mm[0] > 0) {
-      set.density = set.scattering_depth;
-      float to_density = static_cast<float>(
-          1.0 / (capture.ground_truth->scattering_per_mm[0] * problem.voxel_size_mm));
-      for (float& v : set.density.values) v *= to_density;
-    }
+    fill_density(capture, problem.voxel_size_mm, set);
     SetReport r;
     r.set = name;
     r.patterns = problem.patterns();

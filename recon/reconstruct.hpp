@@ -59,6 +59,10 @@ struct ReconstructedSet {
   scene::DenseGrid density;           // empty when sigma_s is unknown
 };
 
+// Sets set.density from set.scattering_depth when the capture's ground truth states a single
+// sigma_s (density = depth / (sigma_s h)); leaves it empty otherwise.
+void fill_density(const Capture& capture, double voxel_size_mm, ReconstructedSet& set);
+
 struct Reconstruction {
   std::vector<ReconstructedSet> sets;
   ReconstructionReport report;  // to_json(report) is reconstruction.json
