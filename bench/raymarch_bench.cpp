@@ -19,24 +19,16 @@
 #include <string>
 #include <vector>
 
+#include "bench/median_seconds.hpp"
 #include "scene/scene_file.hpp"
 #include "twin/ray_march.hpp"
 #include "twin/simulate.hpp"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using hcsl::bench::median_seconds;
 
-double median_seconds(int repeats, const std::function<void()>& work) {
-  std::vector<double> t;
-  for (int r = 0; r < repeats; ++r) {
-    auto start = Clock::now();
-    work();
-    t.push_back(std::chrono::duration<double>(Clock::now() - start).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
+using Clock = std::chrono::steady_clock;
 
 std::vector<double> all_lit(const hcsl::twin::StripeBasis& b) {
   std::vector<double> out(b.pixels(), 0.0);

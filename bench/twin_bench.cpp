@@ -20,24 +20,16 @@
 #include <functional>
 #include <vector>
 
+#include "bench/median_seconds.hpp"
 #include "scene/scene_file.hpp"
 #include "twin/aligned_integrator.hpp"
 #include "twin/simulate.hpp"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using hcsl::bench::median_seconds;
 
-double median_seconds(int repeats, const std::function<void()>& work) {
-  std::vector<double> t;
-  for (int r = 0; r < repeats; ++r) {
-    auto start = Clock::now();
-    work();
-    t.push_back(std::chrono::duration<double>(Clock::now() - start).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
+using Clock = std::chrono::steady_clock;
 
 double memcpy_bandwidth_bytes_per_s() {
   const std::size_t bytes = std::size_t{256} << 20;
