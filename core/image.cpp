@@ -5,6 +5,7 @@
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
+#include <openexr.h>
 #include <png.h>
 
 #include <algorithm>
@@ -175,8 +176,40 @@ void write_exr(const fs::path& path, const Image& image) {
   });
 }
 
+namespace {
+
+// OpenEXRCore's strict header parse (exr_start_read) before Imf reads the file: it checks every
+// attribute's size against its type and the file, so a corrupt header (a 2 GB "compression"
+// attribute in a 370-byte file) is refused in microseconds instead of Imf allocating and
+// filling it (tests/fuzz/open-reproducers/exr-opaque-attribute-timeout.exr took > 1 s).
+void check_exr_header(const fs::path& path) {
+  struct Messages {
+    std::string last;
+  } messages;
+  exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+  init.flags |= EXR_CONTEXT_FLAG_STRICT_HEADER;
+  init.user_data = &messages;
+  init.error_handler_fn = [](exr_const_context_t context, exr_result_t, const char* message) {
+    void* user = nullptr;
+    if (exr_get_user_data(context, &user) == EXR_ERR_SUCCESS && user != nullptr && message) {
+      static_cast<Messages*>(user)->last = message;
+    }
+  };
+  exr_context_t context = nullptr;
+  const exr_result_t result = exr_start_read(&context, path.c_str(), &init);
+  if (context != nullptr) exr_finish(&context);
+  if (result != EXR_ERR_SUCCESS) {
+    const std::string detail =
+        messages.last.empty() ? exr_get_default_error_message(result) : messages.last;
+    throw IoError(path.string(), "cannot read EXR: invalid header (" + detail + ")");
+  }
+}
+
+}  // namespace
+
 Image read_exr(const fs::path& path) {
   check_readable(path);
+  check_exr_header(path);
   try {
     Imf::InputFile file(path.c_str());
     const Imf::Header& header = file.header();

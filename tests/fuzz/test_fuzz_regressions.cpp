@@ -5,6 +5,8 @@
 #include <string>
 
 #include "core/config.hpp"
+#include "core/errors.hpp"
+#include "core/image.hpp"
 #include "nn/dataset.hpp"
 #include "scene/scene_file.hpp"
 #include "scene/volume.hpp"
@@ -95,4 +97,20 @@ TEST_CASE("nn.data: a numeric CSV label beyond 2^63 is a class name, not an over
   CHECK(d.class_names[0] == "7");
   CHECK(d.class_names[1] == std::to_string(4.1e21));
   CHECK(d.labels == std::vector<int>{1, 0});
+}
+
+TEST_CASE("image: an EXR header attribute whose size exceeds the file is refused at once") {
+  // Reproducer: tests/fuzz/corpus/exr/regression-opaque-attribute-size.exr (370 bytes whose
+  // "compression" attribute claims 1.98e9 bytes); Imf alone took over 1 s on it;
+  // OpenEXRCore's strict header parse now refuses it before Imf reads anything.
+  const std::string path =
+      std::string(HCSL_SOURCE_DIR) + "/tests/fuzz/corpus/exr/regression-opaque-attribute-size.exr";
+  std::string message;
+  try {
+    (void)hcsl::read_exr(path);
+  } catch (const hcsl::IoError& e) {
+    message = e.what();
+  }
+  CHECK(message.find("regression-opaque-attribute-size.exr") != std::string::npos);
+  CHECK(message.find("invalid header") != std::string::npos);
 }
