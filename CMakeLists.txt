@@ -78,6 +78,8 @@ add_subdirectory(twin)
 add_subdirectory(recon)
 add_subdirectory(nn)
 add_subdirectory(tools)
+# The Python module `hcsl` (python/, docs/python.md): on when pybind11 is found.
+add_subdirectory(python)
 
 if(HCSL_BUILD_TESTS)
   find_package(doctest CONFIG REQUIRED)

@@ -68,3 +68,18 @@ target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_
 
 # The light-transport operator of calibrated (v2) rigs (issue 11).
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp)
+
+# The Python module (python/, docs/python.md): pytest from the build tree, one entry per file,
+# and the module imported from a `cmake --install` prefix.
+if(HCSL_BUILD_PYTHON)
+  foreach(suite scene roundtrip gil optics_nn)
+    add_test(NAME python.${suite}
+      COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+              ${PROJECT_SOURCE_DIR}/tests/python/test_${suite}.py)
+    set_tests_properties(python.${suite} PROPERTIES ENVIRONMENT
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;HCSL_CLI=$<TARGET_FILE:hcsl>;HCSL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
+  add_test(NAME python.install
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/python/test_install.sh ${CMAKE_COMMAND}
+            ${PROJECT_BINARY_DIR} ${HCSL_PYTHON_INSTALL_DIR} ${Python_EXECUTABLE})
+endif()

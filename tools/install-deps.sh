@@ -13,6 +13,7 @@ packages=(
   doctest-dev libcli11-dev nlohmann-json3-dev libpng-dev libfmt-dev
   libglpk-dev
   python3 python3-numpy python3-matplotlib python3-sklearn
+  python3-dev pybind11-dev python3-pybind11 python3-pytest
 )
 # The libFuzzer build (make fuzz, tools/run-fuzzers.sh): clang 14 and its runtime libraries
 # (libFuzzer, ASan, UBSan).

@@ -137,7 +137,50 @@ Capture capture_header(const scene::Scene& scene) {
   return c;
 }
 
+
+// Per basis, the scattering scale per material: one grey basis (empty: every material at 1),
+// or with spectral materials one basis per material (1 for it, 0 for the others).
+std::vector<std::vector<double>> basis_scattering_scales(const scene::Scene& scene) {
+  const auto& materials = scene.volume.materials;
+  bool spectral = false;
+  for (const auto& m : materials) spectral = spectral || !m.material.scattering_spectrum.empty();
+  std::vector<std::vector<double>> scales;
+  if (!spectral) scales.emplace_back();
+  for (std::size_t m = 0; spectral && m < materials.size(); ++m) {
+    scales.emplace_back(materials.size(), 0.0);
+    scales.back()[m] = 1.0;
+  }
+  return scales;
+}
+
+StripeBasis build_basis(const scene::Scene& scene, const std::vector<double>& scattering_scale,
+                        RayMarchStats* totals) {
+  if (scene.simulation.integrator == scene::Integrator::aligned)
+    return build_aligned_basis(scene.volume, scene.projector.stripes,
+                               AlignedOptions{scene.simulation.attenuation, scattering_scale});
+  RayMarchOptions options;
+  options.attenuation = scene.simulation.attenuation;
+  options.subpixel_samples = scene.simulation.subpixel_samples;
+  options.light = scene.simulation.light_transmittance;
+  options.scattering_scale = scattering_scale;
+  RayMarchStats stats;
+  StripeBasis basis = build_ray_march_basis(scene.volume, scene.rig, options, &stats);
+  totals->camera_rays += stats.camera_rays;
+  totals->voxel_steps += stats.voxel_steps;
+  totals->shadow_rays += stats.shadow_rays;
+  totals->shadow_steps += stats.shadow_steps;
+  return basis;
+}
+
 }  // namespace
+
+std::vector<StripeBasis> stripe_bases(const scene::Scene& scene) {
+  std::vector<StripeBasis> bases;
+  RayMarchStats stats;
+  for (const auto& scale : basis_scattering_scales(scene))
+    bases.push_back(build_basis(scene, scale, &stats));
+  return bases;
+}
 
 SimulatedFrames simulate_frames(const scene::Scene& scene) {
   SimulatedFrames out;
@@ -160,35 +203,12 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
   // grey scene has one basis (all materials); with spectral materials each material gets its
   // own, and a pattern weights each stripe by its code, its relative irradiance and the
   // material's factor for that stripe and band (linearity of single scattering in sigma_s).
-  const auto& materials = scene.volume.materials;
-  bool spectral = false;
-  for (const auto& m : materials) spectral = spectral || !m.material.scattering_spectrum.empty();
-  std::vector<std::vector<double>> basis_scales;  // per basis: the scattering scale per material
-  if (!spectral) basis_scales.emplace_back();
-  for (std::size_t m = 0; spectral && m < materials.size(); ++m) {
-    basis_scales.emplace_back(materials.size(), 0.0);
-    basis_scales.back()[m] = 1.0;
-  }
+  const std::vector<std::vector<double>> basis_scales = basis_scattering_scales(scene);
+  const bool spectral = !basis_scales[0].empty();
   std::vector<std::vector<float>> superpixels;
   for (std::size_t b = 0; b < basis_scales.size(); ++b) {
     auto basis_start = std::chrono::steady_clock::now();
-    StripeBasis basis;
-    if (scene.simulation.integrator == scene::Integrator::aligned) {
-      basis = build_aligned_basis(scene.volume, scene.projector.stripes,
-                                  AlignedOptions{scene.simulation.attenuation, basis_scales[b]});
-    } else {
-      RayMarchOptions options;
-      options.attenuation = scene.simulation.attenuation;
-      options.subpixel_samples = scene.simulation.subpixel_samples;
-      options.light = scene.simulation.light_transmittance;
-      options.scattering_scale = basis_scales[b];
-      RayMarchStats stats;
-      basis = build_ray_march_basis(scene.volume, scene.rig, options, &stats);
-      out.ray_march.camera_rays += stats.camera_rays;
-      out.ray_march.voxel_steps += stats.voxel_steps;
-      out.ray_march.shadow_rays += stats.shadow_rays;
-      out.ray_march.shadow_steps += stats.shadow_steps;
-    }
+    StripeBasis basis = build_basis(scene, basis_scales[b], &out.ray_march);
     out.basis_seconds += seconds_since(basis_start);
     out.basis_nonzeros = std::max(out.basis_nonzeros, basis.nonzeros());
     out.width = basis.width;

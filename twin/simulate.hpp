@@ -37,6 +37,11 @@ double dn_per_unit_scattering_depth(const scene::Scene& scene, const optics::Pat
 // scene and seed whatever the thread count.
 SimulatedFrames simulate_frames(const scene::Scene& scene);
 
+// The per-stripe bases simulate_frames combines the patterns with: one for a grey scene, one
+// per material (that material's scattering alone) when a material is spectral. In memory, for
+// the Python module (python/); simulate_frames builds the same bases itself.
+std::vector<StripeBasis> stripe_bases(const scene::Scene& scene);
+
 // Writes the capture directory atomically: nothing is left at `out_dir` if anything fails.
 // Also writes preview.png (the first frames side by side) and truth_projection.png (the line
 // integral of sigma_s along the line of sight: the image with every stripe lit, no attenuation).
