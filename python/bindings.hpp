@@ -25,7 +25,7 @@ namespace hcsl::python {
 namespace py = pybind11;
 
 struct Simulation {
-  std::shared_ptr<const scene::Scene> scene;
+  std::shared_ptr<scene::Scene> scene;
   twin::SimulatedFrames frames;
   // When the library call ran, on time.monotonic()'s clock (CLOCK_MONOTONIC), measured
   // after the GIL was released and before it was taken back.
@@ -59,8 +59,7 @@ void write_capture_directory(const CaptureObject& c, const std::filesystem::path
                              bool overwrite);
 
 inline double monotonic_seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 void bind_scene(py::module_& m);

@@ -134,8 +134,9 @@ std::shared_ptr<CaptureObject> read(const py::handle& dir) {
 std::shared_ptr<CaptureObject> make(const py::dict& description, const py::handle& frames,
                                     const py::handle& dark_frames) {
   // The text json.dumps(description, indent=2) writes: error lines are lines of it.
-  const std::string text =
-      py::module_::import("json").attr("dumps")(description, py::arg("indent") = 2).cast<std::string>();
+  const std::string text = py::module_::import("json")
+                               .attr("dumps")(description, py::arg("indent") = 2)
+                               .cast<std::string>();
   nlohmann::json json = nlohmann::json::parse(text);
   std::vector<Image> images = images_from_array(frames, "frames");
   std::vector<Image> darks;
@@ -250,19 +251,18 @@ void bind_capture(py::module_& m) {
             return images_copy(all);
           },
           "every dark frame (the capture's, then each set's), (count, height, width) copies")
-      .def_property_readonly(
-          "frame_info",
-          [](const CaptureObject& c) {
-            py::list out;
-            for (const auto& f : c.capture.frames) {
-              py::dict d;
-              d["file"] = f.file;
-              d["set"] = f.set;
-              d["pattern"] = f.pattern;
-              out.append(d);
-            }
-            return out;
-          })
+      .def_property_readonly("frame_info",
+                             [](const CaptureObject& c) {
+                               py::list out;
+                               for (const auto& f : c.capture.frames) {
+                                 py::dict d;
+                                 d["file"] = f.file;
+                                 d["set"] = f.set;
+                                 d["pattern"] = f.pattern;
+                                 out.append(d);
+                               }
+                               return out;
+                             })
       .def_property_readonly("pattern_sets",
                              [](const CaptureObject& c) {
                                py::list out;
@@ -270,16 +270,17 @@ void bind_capture(py::module_& m) {
                                  out.append(pattern_set_dict(s));
                                return out;
                              })
-      .def_property_readonly("voxels",
-                             [](const CaptureObject& c) { return c.capture.geometry.volume_voxels; })
-      .def_property_readonly("version",
-                             [](const CaptureObject& c) { return capture_format_version(c.capture); })
+      .def_property_readonly(
+          "voxels", [](const CaptureObject& c) { return c.capture.geometry.volume_voxels; })
+      .def_property_readonly(
+          "version", [](const CaptureObject& c) { return capture_format_version(c.capture); })
       .def(
           "to_dict",
           [](const CaptureObject& c) {
             TempDirectory temp;
             write_capture_json(temp.path, c.capture);
-            return json_to_python(nlohmann::json::parse(read_text_file(temp.path / "capture.json")));
+            return json_to_python(
+                nlohmann::json::parse(read_text_file(temp.path / "capture.json")));
           },
           "capture.json's content as a dict (what write() would write)")
       .def(
@@ -341,7 +342,8 @@ void bind_capture(py::module_& m) {
         for (auto& [name, grid] : grids) {
           auto owner = std::make_unique<scene::DenseGrid>(std::move(grid));
           const scene::DenseGrid* g = owner.get();
-          py::capsule base(owner.release(), [](void* p) { delete static_cast<scene::DenseGrid*>(p); });
+          py::capsule base(owner.release(),
+                           [](void* p) { delete static_cast<scene::DenseGrid*>(p); });
           out[py::str(name)] = grid_view(*g, base);
         }
         return out;

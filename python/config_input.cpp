@@ -49,8 +49,8 @@ ConfigInput::ConfigInput(const py::handle& source, const std::optional<fs::path>
   } else {
     std::string pattern = (fs::temp_directory_path() / "hcsl-dict-XXXXXX").string();
     if (!mkdtemp(pattern.data()))
-      throw IoError(pattern, std::string("cannot create a temporary directory: ") +
-                                 std::strerror(errno));
+      throw IoError(pattern,
+                    std::string("cannot create a temporary directory: ") + std::strerror(errno));
     m_temp_dir = dir = pattern;
   }
   std::string file = (dir / ".hcsl-dict-XXXXXX.json").string();

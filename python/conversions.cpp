@@ -27,16 +27,18 @@ std::filesystem::path to_path(const py::handle& value) {
 }
 
 py::array_t<float> image_view(const Image& image, const py::handle& owner) {
-  py::array_t<float> a({static_cast<py::ssize_t>(image.height), static_cast<py::ssize_t>(image.width)},
-                       image.data.data(), owner);
+  py::array_t<float> a(
+      {static_cast<py::ssize_t>(image.height), static_cast<py::ssize_t>(image.width)},
+      image.data.data(), owner);
   py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
   return a;
 }
 
 py::array_t<float> grid_view(const scene::DenseGrid& grid, const py::handle& owner) {
-  py::array_t<float> a({static_cast<py::ssize_t>(grid.size[2]), static_cast<py::ssize_t>(grid.size[1]),
-                        static_cast<py::ssize_t>(grid.size[0])},
-                       grid.values.data(), owner);
+  py::array_t<float> a(
+      {static_cast<py::ssize_t>(grid.size[2]), static_cast<py::ssize_t>(grid.size[1]),
+       static_cast<py::ssize_t>(grid.size[0])},
+      grid.values.data(), owner);
   py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
   return a;
 }
@@ -114,8 +116,8 @@ scene::DenseGrid grid_from_array(const py::handle& array, const std::string& wha
   if (!a || a.ndim() != 3)
     throw ValueError(what + ": expected a 3-D array (nz, ny, nx), got " +
                      (a ? std::to_string(a.ndim()) + " dimensions" : std::string("no array")));
-  scene::DenseGrid grid({static_cast<int>(a.shape(2)), static_cast<int>(a.shape(1)),
-                         static_cast<int>(a.shape(0))});
+  scene::DenseGrid grid(
+      {static_cast<int>(a.shape(2)), static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0))});
   std::copy(a.data(), a.data() + a.size(), grid.values.begin());
   return grid;
 }

@@ -12,9 +12,9 @@
 #include <filesystem>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <nlohmann/json.hpp>
 
 #include "core/image.hpp"
 #include "scene/volume.hpp"

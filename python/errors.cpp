@@ -25,8 +25,8 @@ py::object make_class(py::module_& m, const char* name, py::tuple bases, const c
   py::dict namespace_dict;
   namespace_dict["__module__"] = m.attr("__name__");
   namespace_dict["__doc__"] = doc;
-  py::object cls = py::reinterpret_borrow<py::object>(
-      reinterpret_cast<PyObject*>(&PyType_Type))(name, bases, namespace_dict);
+  py::object cls = py::reinterpret_borrow<py::object>(reinterpret_cast<PyObject*>(&PyType_Type))(
+      name, bases, namespace_dict);
   m.attr(name) = cls;
   return cls;
 }

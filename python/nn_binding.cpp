@@ -4,12 +4,13 @@
 // layout of nn's pixels x count column-major matrices, so they are copied once with memcpy
 // (nn's functions take an owning Eigen matrix); measurements come back as (count, M) float64
 // arrays that own the result without a further copy.
+#include <algorithm>
 #include <cstring>
 #include <limits>
 #include <memory>
 
-#include <Eigen/Dense>
 #include <pybind11/stl.h>
+#include <Eigen/Dense>
 
 #include "core/errors.hpp"
 #include "nn/classifier.hpp"
@@ -32,7 +33,8 @@ Eigen::MatrixXf images_matrix(const py::handle& images) {
   const py::ssize_t count = a.shape(0);
   const py::ssize_t pixels = a.size() / std::max<py::ssize_t>(count, 1);
   Eigen::MatrixXf m(pixels, count);
-  if (a.size() > 0) std::memcpy(m.data(), a.data(), sizeof(float) * static_cast<std::size_t>(a.size()));
+  if (a.size() > 0)
+    std::memcpy(m.data(), a.data(), sizeof(float) * static_cast<std::size_t>(a.size()));
   return m;
 }
 
@@ -40,9 +42,9 @@ Eigen::MatrixXf images_matrix(const py::handle& images) {
 py::array_t<double> measurements_array(Eigen::MatrixXd&& y) {
   auto* owned = new Eigen::MatrixXd(std::move(y));
   py::capsule base(owned, [](void* p) { delete static_cast<Eigen::MatrixXd*>(p); });
-  return py::array_t<double>({static_cast<py::ssize_t>(owned->cols()),
-                              static_cast<py::ssize_t>(owned->rows())},
-                             owned->data(), base);
+  return py::array_t<double>(
+      {static_cast<py::ssize_t>(owned->cols()), static_cast<py::ssize_t>(owned->rows())},
+      owned->data(), base);
 }
 
 nn::NoiseOptions noise_options(double snr_db, const std::string& domain, std::uint64_t seed) {
@@ -113,7 +115,8 @@ void bind_nn(py::module_& m) {
                       sizeof(float) * static_cast<std::size_t>(data.images.size()));
         py::dict d;
         d["images"] = images;
-        d["labels"] = py::array_t<int>(static_cast<py::ssize_t>(data.labels.size()), data.labels.data());
+        d["labels"] =
+            py::array_t<int>(static_cast<py::ssize_t>(data.labels.size()), data.labels.data());
         d["classes"] = data.class_names;
         d["names"] = data.sample_names;
         return d;
@@ -125,8 +128,8 @@ void bind_nn(py::module_& m) {
   py::class_<nn::Classifier, std::shared_ptr<nn::Classifier>> model(
       m, "Model", "A trained compressive classifier (hcsl classify train's MODEL_DIR).");
   model.def_property_readonly("classes", [](const nn::Classifier& c) { return c.classes; })
-      .def_property_readonly("image_shape",
-                             [](const nn::Classifier& c) { return py::make_tuple(c.height, c.width); })
+      .def_property_readonly(
+          "image_shape", [](const nn::Classifier& c) { return py::make_tuple(c.height, c.width); })
       .def_property_readonly("measurements",
                              [](const nn::Classifier& c) { return c.measurement.measurements; })
       .def_property_readonly("metrics",
@@ -153,8 +156,9 @@ void bind_nn(py::module_& m) {
               py::gil_scoped_release release;
               nn::Measurement op(c.measurement);
               if (op.fingerprint() != c.measurement_fingerprint)
-                throw ValueError("the measurement rebuilt from the model's seed differs from the "
-                                 "one it was trained with (fingerprint mismatch)");
+                throw ValueError(
+                    "the measurement rebuilt from the model's seed differs from the "
+                    "one it was trained with (fingerprint mismatch)");
               if (x.rows() != op.pixels())
                 throw ValueError("images: " + std::to_string(x.rows()) +
                                  " pixels per image, the model takes " +
@@ -164,8 +168,8 @@ void bind_nn(py::module_& m) {
             }
             return py::array_t<int>(static_cast<py::ssize_t>(labels.size()), labels.data());
           },
-          py::arg("images"), py::kw_only(), py::arg("method") = "network",
-          py::arg("snr_db") = inf, py::arg("noise_domain") = "image", py::arg("noise_seed") = 1,
+          py::arg("images"), py::kw_only(), py::arg("method") = "network", py::arg("snr_db") = inf,
+          py::arg("noise_domain") = "image", py::arg("noise_seed") = 1,
           "classify(images, *, method='network'|'smashed', snr_db=inf) -> int array of class "
           "indices into classes. Releases the GIL.");
   m.def(

@@ -108,8 +108,8 @@ void bind_optics(py::module_& m) {
         }
         return out;
       },
-      py::arg("sweep"), py::kw_only(), py::arg("base_dir") = py::none(),
-      py::arg("name") = "<dict>", py::arg("curves") = false,
+      py::arg("sweep"), py::kw_only(), py::arg("base_dir") = py::none(), py::arg("name") = "<dict>",
+      py::arg("curves") = false,
       "optics_sweep(sweep, *, base_dir=None, curves=False) -> list of dicts, one per design in "
       "design order: design, parameters, the summary figures and rank (1 = best for the goal), "
       "as hcsl optics sweep's sweep.json. A dict sweep names its projector file relative to "

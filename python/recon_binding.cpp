@@ -32,7 +32,8 @@ std::shared_ptr<CaptureObject> capture_of(const py::handle& source) {
     c->on_disk = true;
     return c;
   }
-  if (py::isinstance<Simulation>(source)) return source.attr("capture").cast<std::shared_ptr<CaptureObject>>();
+  if (py::isinstance<Simulation>(source))
+    return source.attr("capture").cast<std::shared_ptr<CaptureObject>>();
   if (py::isinstance<CaptureObject>(source)) return source.cast<std::shared_ptr<CaptureObject>>();
   throw py::type_error("reconstruct: expected a capture directory, a Capture or a Simulation");
 }
@@ -87,8 +88,9 @@ std::shared_ptr<ReconstructionObject> reconstruct(
       names += (names.empty() ? "'" : ", '") + set.name + "'";
     }
     if (!found)
-      throw ValueError(out->capture.directory.string() + "/capture.json: --set: no pattern set named '" + s +
-                       "' (the capture has " + names + ")");
+      throw ValueError(out->capture.directory.string() +
+                       "/capture.json: --set: no pattern set named '" + s + "' (the capture has " +
+                       names + ")");
   }
   out->result = recon::reconstruct_capture(out->capture, o);
   return out;
@@ -125,7 +127,9 @@ void bind_recon(py::module_& m) {
                              })
       .def_property_readonly(
           "report",
-          [](const ReconstructionObject& r) { return json_to_python(recon::to_json(r.result.report)); },
+          [](const ReconstructionObject& r) {
+            return json_to_python(recon::to_json(r.result.report));
+          },
           "reconstruction.json's content as a dict (docs/reconstruction.md)")
       .def(
           "write",

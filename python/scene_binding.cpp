@@ -27,7 +27,8 @@ std::shared_ptr<scene::Scene> load(const py::handle& source, std::optional<bool>
   auto scene = std::make_shared<scene::Scene>();
   {
     py::gil_scoped_release release;
-    *scene = input.load([&](const std::filesystem::path& p) { return scene::load_scene(p, overrides); });
+    *scene =
+        input.load([&](const std::filesystem::path& p) { return scene::load_scene(p, overrides); });
   }
   if (input.from_dict()) scene->file = input.display_name();
   return scene;
@@ -36,11 +37,12 @@ std::shared_ptr<scene::Scene> load(const py::handle& source, std::optional<bool>
 py::dict pattern_set_dict(const optics::PatternSetSpec& set, int stripes) {
   py::dict d;
   d["name"] = set.name;
-  py::array_t<std::uint8_t> codes({static_cast<py::ssize_t>(set.codes.size()),
-                                   static_cast<py::ssize_t>(stripes)});
+  py::array_t<std::uint8_t> codes(
+      {static_cast<py::ssize_t>(set.codes.size()), static_cast<py::ssize_t>(stripes)});
   auto c = codes.mutable_unchecked<2>();
   for (std::size_t m = 0; m < set.codes.size(); ++m)
-    for (int s = 0; s < stripes; ++s) c(static_cast<py::ssize_t>(m), s) = set.codes[m][static_cast<std::size_t>(s)];
+    for (int s = 0; s < stripes; ++s)
+      c(static_cast<py::ssize_t>(m), s) = set.codes[m][static_cast<std::size_t>(s)];
   d["codes"] = codes;
   d["exposure_s"] = set.exposure_s;
   d["band_nm"] = py::make_tuple(set.band_min_nm, set.band_max_nm);
@@ -102,8 +104,7 @@ void bind_scene(py::module_& m) {
           "dict material name -> density grid (read-only view, no copy)")
       .def("__repr__", [](const scene::Scene& s) {
         return "<hcsl.Scene '" + s.name + "' " + std::to_string(s.volume.voxels[0]) + "x" +
-               std::to_string(s.volume.voxels[1]) + "x" + std::to_string(s.volume.voxels[2]) +
-               ">";
+               std::to_string(s.volume.voxels[1]) + "x" + std::to_string(s.volume.voxels[2]) + ">";
       });
 
   const char* load_doc =
@@ -124,7 +125,8 @@ void bind_scene(py::module_& m) {
         return json_to_python(ConfigNode::load_file(p).json());
       },
       py::arg("path"),
-      "read_config(path) -> dict: a JSON configuration file (scene, projector, sweep, capture.json) "
+      "read_config(path) -> dict: a JSON configuration file (scene, projector, sweep, "
+      "capture.json) "
       "read as hcsl reads it (// comments allowed), to change keys and pass to load_scene etc.");
   m.def(
       "validate_scene",

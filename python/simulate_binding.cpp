@@ -12,7 +12,7 @@ namespace hcsl::python {
 
 namespace {
 
-std::shared_ptr<const Simulation> simulate(std::shared_ptr<const scene::Scene> scene) {
+std::shared_ptr<Simulation> simulate(std::shared_ptr<scene::Scene> scene) {
   auto sim = std::make_shared<Simulation>();
   sim->scene = scene;
   {
@@ -64,8 +64,7 @@ void bind_simulate(py::module_& m) {
           },
           "per frame: its file name in a written capture, its pattern set and pattern index")
       .def_property_readonly(
-          "truth",
-          [](const Simulation& s) { return py::cast(s.scene).attr("truth"); },
+          "truth", [](const Simulation& s) { return py::cast(s.scene).attr("truth"); },
           "the scene's density grids (read-only views, no copy)")
       .def_property_readonly("capture",
                              [](std::shared_ptr<Simulation> s) {
@@ -74,22 +73,24 @@ void bind_simulate(py::module_& m) {
                                c->simulation = s;
                                return c;
                              })
-      .def_property_readonly("timings",
-                             [](const Simulation& s) {
-                               py::dict d;
-                               d["integrator_s"] = s.frames.integrator_seconds;
-                               d["basis_s"] = s.frames.basis_seconds;
-                               d["patterns_s"] = s.frames.patterns_seconds;
-                               d["camera_s"] = s.frames.camera_seconds;
-                               d["basis_nonzeros"] = s.frames.basis_nonzeros;
-                               d["native_start_s"] = s.native_start_s;
-                               d["native_end_s"] = s.native_end_s;
-                               return d;
-                             },
-                             "seconds per stage; native_start_s/native_end_s: when the library "
-                             "call ran without the GIL, on time.monotonic()'s clock")
+      .def_property_readonly(
+          "timings",
+          [](const Simulation& s) {
+            py::dict d;
+            d["integrator_s"] = s.frames.integrator_seconds;
+            d["basis_s"] = s.frames.basis_seconds;
+            d["patterns_s"] = s.frames.patterns_seconds;
+            d["camera_s"] = s.frames.camera_seconds;
+            d["basis_nonzeros"] = s.frames.basis_nonzeros;
+            d["native_start_s"] = s.native_start_s;
+            d["native_end_s"] = s.native_end_s;
+            return d;
+          },
+          "seconds per stage; native_start_s/native_end_s: when the library "
+          "call ran without the GIL, on time.monotonic()'s clock")
       .def(
-          "write", [](const Simulation& s, const py::handle& dir, bool overwrite) {
+          "write",
+          [](const Simulation& s, const py::handle& dir, bool overwrite) {
             const auto path = to_path(dir);
             py::gil_scoped_release release;
             twin::write_simulated_capture(*s.scene, s.frames, path, overwrite);
@@ -97,13 +98,14 @@ void bind_simulate(py::module_& m) {
           py::arg("directory"), py::kw_only(), py::arg("overwrite") = false,
           "Writes the capture directory exactly as `hcsl simulate` does (atomically).");
 
-  m.def("simulate", &simulate, py::arg("scene"),
-        "simulate(scene) -> Simulation: every pattern of every set, in memory (no file "
-        "written), deterministic for the scene's seed whatever the thread count. Releases the GIL.");
+  m.def(
+      "simulate", &simulate, py::arg("scene"),
+      "simulate(scene) -> Simulation: every pattern of every set, in memory (no file "
+      "written), deterministic for the scene's seed whatever the thread count. Releases the GIL.");
 
   m.def(
       "stripe_basis",
-      [](std::shared_ptr<const scene::Scene> scene) {
+      [](std::shared_ptr<scene::Scene> scene) {
         std::vector<twin::StripeBasis> bases;
         {
           py::gil_scoped_release release;

@@ -77,7 +77,7 @@ if(HCSL_BUILD_PYTHON)
       COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
               ${PROJECT_SOURCE_DIR}/tests/python/test_${suite}.py)
     set_tests_properties(python.${suite} PROPERTIES ENVIRONMENT
-      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;HCSL_CLI=$<TARGET_FILE:hcsl>;HCSL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;HCSL_CLI=$<TARGET_FILE:hcsl>;HCSL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endforeach()
   add_test(NAME python.install
     COMMAND bash ${PROJECT_SOURCE_DIR}/tests/python/test_install.sh ${CMAKE_COMMAND}

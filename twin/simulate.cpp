@@ -137,7 +137,6 @@ Capture capture_header(const scene::Scene& scene) {
   return c;
 }
 
-
 // Per basis, the scattering scale per material: one grey basis (empty: every material at 1),
 // or with spectral materials one basis per material (1 for it, 0 for the others).
 std::vector<std::vector<double>> basis_scattering_scales(const scene::Scene& scene) {

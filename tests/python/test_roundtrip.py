@@ -103,9 +103,12 @@ def test_written_capture_and_reconstruction_read_back(cli_run, python_run, tmp_p
     assert "relative" in table.lower() or "l2" in table.lower()
     again = hcsl.read_volume(tmp_path / "recon" / "volume.vdb")
     same_volume(reconstruction.volumes["white"], again["white"])
-    # evaluate() against the truth: the figures evaluation.json holds for the density grid.
-    truth = next(iter(simulation.truth.values()))
+    # evaluate() against the truth: the figures the command line's evaluation.json holds.
+    truth = simulation.truth["paper"]
     metrics = hcsl.evaluate(reconstruction.densities["white"], truth)
+    cli_evaluation = json.loads((cli_run / "recon" / "evaluation.json").read_text())
+    assert cli_evaluation[0]["truth_grid"] == "paper"
+    assert metrics == cli_evaluation[0]["metrics"]
     assert 0 <= metrics["relative_l2"] < 1 and 0 < metrics["iou"] <= 1
 
 
