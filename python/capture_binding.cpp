@@ -66,11 +66,22 @@ void write_image(const fs::path& path, const Image& image) {
     write_exr(path, image);
 }
 
-void copy_file(const fs::path& from, const fs::path& to) {
+void copy_capture_file(const fs::path& from, const fs::path& to) {
   fs::create_directories(to.parent_path());
   std::error_code ec;
   fs::copy_file(from, to, fs::copy_options::overwrite_existing, ec);
   if (ec) throw IoError(from.string(), "cannot copy to " + to.string() + ": " + ec.message());
+}
+
+// A file name from a dict, relative and inside the capture (before anything is written there).
+fs::path inside(const fs::path& dir, const std::string& file, const std::string& key) {
+  const fs::path rel(file);
+  bool escapes = rel.empty() || rel.is_absolute();
+  for (const auto& part : rel) escapes = escapes || part == "..";
+  if (escapes)
+    throw ConfigError("<dict>", 0, key,
+                      "expected a file name inside the capture directory, got '" + file + "'");
+  return dir / rel;
 }
 
 void check_count(std::size_t have, std::size_t want, const std::string& what) {
@@ -99,10 +110,11 @@ void write_capture_directory(const CaptureObject& c, const fs::path& dir, bool o
       for (std::size_t k = 0; k < sim.dark_frame_files.size(); ++k)
         if (sim.dark_frame_files[k] == darks[d]) write_image(out / darks[d], sim.dark_frames[k]);
     } else {
-      copy_file(c.capture.directory / darks[d], out / darks[d]);
+      copy_capture_file(c.capture.directory / darks[d], out / darks[d]);
     }
   }
-  for (const auto& flat : c.capture.flat_frames) copy_file(c.capture.directory / flat, out / flat);
+  for (const auto& flat : c.capture.flat_frames)
+    copy_capture_file(c.capture.directory / flat, out / flat);
   if (c.capture.ground_truth) {
     const fs::path truth = out / c.capture.ground_truth->file;
     if (c.simulation) {
@@ -112,7 +124,7 @@ void write_capture_directory(const CaptureObject& c, const fs::path& dir, bool o
       fs::create_directories(truth.parent_path());
       scene::write_vdb(truth, grids, c.simulation->scene->volume.voxel_size_mm);
     } else {
-      copy_file(c.capture.directory / c.capture.ground_truth->file, truth);
+      copy_capture_file(c.capture.directory / c.capture.ground_truth->file, truth);
     }
   }
   write_capture_json(out, c.capture);
@@ -153,7 +165,9 @@ std::shared_ptr<CaptureObject> make(const py::dict& description, const py::handl
       const auto& entry = json["frames"][i];
       if (!entry.is_object() || !entry.contains("file") || !entry["file"].is_string())
         throw ConfigError(name, 0, "frames[" + std::to_string(i) + "].file", "expected a string");
-      write_image(dir / entry["file"].get<std::string>(), images[i]);
+      write_image(
+          inside(dir, entry["file"].get<std::string>(), "frames[" + std::to_string(i) + "].file"),
+          images[i]);
     }
     write_text_file(dir / "capture.json", text + "\n");
     // Dark frames, named as capture.json lists them (capture level, then set by set).
@@ -167,7 +181,8 @@ std::shared_ptr<CaptureObject> make(const py::dict& description, const py::handl
           for (const auto& f : set["dark_frames"])
             if (f.is_string()) files.push_back(f.get<std::string>());
     if (!darks.empty() || !files.empty()) check_count(darks.size(), files.size(), "dark_frames");
-    for (std::size_t d = 0; d < darks.size(); ++d) write_image(dir / files[d], darks[d]);
+    for (std::size_t d = 0; d < darks.size(); ++d)
+      write_image(inside(dir, files[d], "dark_frames"), darks[d]);
     auto c = std::make_shared<CaptureObject>();
     c->capture = read_capture(dir);
     c->on_disk = true;
