@@ -64,7 +64,11 @@ void bind_simulate(py::module_& m) {
           },
           "per frame: its file name in a written capture, its pattern set and pattern index")
       .def_property_readonly(
-          "truth", [](const Simulation& s) { return py::cast(s.scene).attr("truth"); },
+          "truth",
+          [](const Simulation& s) -> py::object {
+            py::object scene = py::cast(s.scene);
+            return scene.attr("truth");
+          },
           "the scene's density grids (read-only views, no copy)")
       .def_property_readonly("capture",
                              [](std::shared_ptr<Simulation> s) {

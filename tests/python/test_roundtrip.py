@@ -69,13 +69,15 @@ def test_reconstruction_equals_the_cli_volume(cli_run, python_run):
     cli_report = json.loads((cli_run / "recon" / "reconstruction.json").read_text())
 
     def strip(r):
-        r = json.loads(json.dumps(r))
-        r.pop("capture")
-        for s in r["sets"]:
-            s.pop("seconds")
+        if isinstance(r, dict):
+            return {k: strip(v) for k, v in r.items() if k not in ("capture", "seconds")}
+        if isinstance(r, list):
+            return [strip(v) for v in r]
         return r
 
+    assert report["capture"] != cli_report["capture"]  # a temporary directory
     assert strip(report) == strip(cli_report)
+    assert report["sets"][0]["solve"]["rows"] == 1024
 
 
 def test_reconstruct_from_a_directory_and_from_arrays(cli_run, python_run):
