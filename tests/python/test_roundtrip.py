@@ -49,6 +49,12 @@ def test_frames_equal_the_cli_capture(cli_run, python_run):
     assert np.array_equal(bits(capture.dark_frames), bits(simulation.dark_frames))
     for i in (0, 23):  # frame(i) of a simulation is a view, of a capture on disk a fresh array
         assert np.array_equal(bits(simulation.frame(i)), bits(capture.frame(i)))
+    # Which calls copy (docs/python.md): frame(i) of a simulation is a read-only view of the
+    # C++ frame, the stacked frames are a copy, a capture on disk loads a fresh array.
+    assert np.shares_memory(simulation.frame(3), simulation.frame(3))
+    assert not simulation.frame(3).flags.writeable
+    assert not np.shares_memory(simulation.frames, simulation.frame(0))
+    assert not np.shares_memory(capture.frame(3), capture.frame(3))
     assert [f["file"] for f in capture.frame_info] == [f["file"] for f in simulation.frame_info]
     # The capture.json the simulation would write is the one the command line wrote.
     assert simulation.capture.to_dict() == json.loads((cli_run / "capture" / "capture.json").read_text())
@@ -58,6 +64,8 @@ def test_reconstruction_equals_the_cli_volume(cli_run, python_run):
     _, reconstruction = python_run
     written = hcsl.read_volume(cli_run / "recon" / "volume.vdb")
     assert list(reconstruction.volumes) == ["white"]
+    view = reconstruction.volumes["white"]  # a view of the C++ result, the same on every access
+    assert np.shares_memory(view, reconstruction.volumes["white"]) and not view.flags.writeable
     for name, volume in reconstruction.volumes.items():
         assert volume.shape == (32, 32, 32) and volume.dtype == np.float32
         assert np.count_nonzero(volume) > 1000
