@@ -75,6 +75,7 @@ if(HCSL_BUILD_PYTHON)
   foreach(suite scene roundtrip gil optics_nn)
     add_test(NAME python.${suite}
       COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+              --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-${suite}
               ${PROJECT_SOURCE_DIR}/tests/python/test_${suite}.py)
     set_tests_properties(python.${suite} PROPERTIES ENVIRONMENT
       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;HCSL_CLI=$<TARGET_FILE:hcsl>;HCSL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

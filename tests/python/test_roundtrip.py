@@ -134,3 +134,21 @@ def test_make_capture_validates_a_dict(python_run):
         hcsl.make_capture(description, simulation.frames, simulation.dark_frames)
     with pytest.raises(hcsl.ValueError, match="frames"):
         hcsl.make_capture(simulation.capture.to_dict(), simulation.frames[:3])
+
+
+def test_stripe_basis_reproduces_the_frames(source_dir):
+    # An ideal camera's frame is D * sum_s code_s B(s, .) (twin/stripe_basis.hpp), each
+    # superpixel repeated over its 4 x 4 pixels: numpy's product of the codes with the basis
+    # must give the twin's frames.
+    scene = hcsl.load_scene(source_dir / SCENE, noise=False)
+    simulation = hcsl.simulate(scene)
+    (basis,) = hcsl.stripe_basis(scene)
+    assert basis.shape == (32, 32, 32) and basis.dtype == np.float64 and basis.min() >= 0
+    codes = scene.pattern_sets[0]["codes"].astype(np.float64)
+    scale = simulation.capture.pattern_sets[0]["dn_per_unit_scattering_depth"]
+    expected = scale * np.einsum("ms,shw->mhw", codes, basis)
+    frames = simulation.frames
+    assert frames.shape == (24, 128, 128)
+    assert np.array_equal(frames[:, ::4, ::4], frames[:, 3::4, 3::4])
+    assert np.allclose(frames[:, ::4, ::4], expected, rtol=1e-5, atol=1e-6 * expected.max())
+    assert expected.max() > 0
