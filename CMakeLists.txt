@@ -52,6 +52,7 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(fmt CONFIG REQUIRED)
 find_package(PNG REQUIRED)
 find_package(embree 3 CONFIG REQUIRED)
+find_package(assimp 5 CONFIG REQUIRED)
 list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")
 find_package(OpenVDB 10 REQUIRED)
 

@@ -1,5 +1,5 @@
 # Geometry shared by the twin and the reconstruction: poses, rays, boxes, cameras, projectors,
-# voxel traversal.
+# voxel traversal, ray casting against triangle meshes (Embree).
 add_library(hcsl_geometry STATIC
   pose.cpp
   camera.cpp
@@ -7,5 +7,6 @@ add_library(hcsl_geometry STATIC
   voxel_grid.cpp
   rig.cpp
   capture_rig.cpp
+  triangle_scene.cpp
 )
-target_link_libraries(hcsl_geometry PUBLIC hcsl_core glm::glm PRIVATE OpenVDB::openvdb hcsl_warnings)
+target_link_libraries(hcsl_geometry PUBLIC hcsl_core glm::glm PRIVATE OpenVDB::openvdb embree hcsl_warnings)

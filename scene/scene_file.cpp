@@ -14,6 +14,7 @@
 #include "core/hash.hpp"
 #include "scene/rig_file.hpp"
 #include "scene/shapes.hpp"
+#include "scene/surfaces.hpp"
 #include "scene/vdb_io.hpp"
 
 namespace hcsl::scene {
@@ -295,6 +296,18 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
                                       ": use \"ray-march\"");
     root.fail("the aligned integrator (the default) needs the aligned layout, and " + why +
               ": set simulation.integrator to \"ray-march\"");
+  }
+  if (auto surfaces = root.optional_child("surfaces")) {
+    scene.surfaces = parse_surfaces(*surfaces, base);
+    if (!scene.surfaces.empty() && scene.simulation.integrator != Integrator::ray_march)
+      root.fail_key("surfaces", "surfaces need the ray-march integrator: set "
+                                "simulation.integrator to \"ray-march\"");
+    const int enclosing = enclosing_surface(scene.surfaces, scene.rig.camera.pose.translation);
+    if (enclosing >= 0)
+      surfaces->elements()[static_cast<std::size_t>(enclosing)].fail(
+          "the surface '" + scene.surfaces.list[static_cast<std::size_t>(enclosing)].name +
+          "' encloses the camera (camera.pose.position_mm): the camera would see only its inside; "
+          "open a face (\"open_faces\") or move the camera out");
   }
   root.reject_unknown_keys();
   return scene;

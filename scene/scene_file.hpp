@@ -1,5 +1,5 @@
 // Scene files (JSON, version 1): the volume (materials and their density grids), the projector,
-// the camera and the simulation options. docs/scene-format.md documents every key; unknown keys
+// the camera, the surfaces (scene/surfaces.hpp) and the simulation options. docs/scene-format.md documents every key; unknown keys
 // and wrong types are errors naming file:line and the key path.
 #pragma once
 
@@ -12,6 +12,7 @@
 #include "optics/camera.hpp"
 #include "optics/white_projector.hpp"
 #include "scene/simulation_options.hpp"
+#include "scene/surfaces.hpp"
 #include "scene/volume.hpp"
 
 namespace hcsl::scene {
@@ -31,6 +32,8 @@ struct Scene {
   geometry::Rig rig;
   bool aligned_layout = true;
   SimulationOptions simulation;
+  // Boards, holders and glass walls (ray-march only; empty: none).
+  Surfaces surfaces;
 };
 
 // Command-line overrides applied while loading (the seed also seeds the default stripe codes).

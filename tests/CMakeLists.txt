@@ -19,10 +19,11 @@ hcsl_add_test_exe(test_optics
           optics/test_dmd_dove_achromat.cpp optics/test_projector.cpp optics/test_design_sweep.cpp
   LIBS hcsl_optics TBB::tbb)
 hcsl_add_test_exe(test_scene
-  SOURCES scene/test_shapes.cpp scene/test_scene_file.cpp
+  SOURCES scene/test_shapes.cpp scene/test_scene_file.cpp scene/test_surfaces.cpp
   LIBS hcsl_scene)
 hcsl_add_test_exe(test_twin
   SOURCES twin/test_aligned.cpp twin/test_full_projector.cpp twin/test_ray_march.cpp
+          twin/test_surfaces.cpp
           twin/test_volume_render_check.cpp
   LIBS hcsl_twin TBB::tbb OpenVDB::openvdb)
 

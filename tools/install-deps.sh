@@ -8,7 +8,7 @@ set -euo pipefail
 
 packages=(
   cmake ninja-build g++ make pkg-config
-  libembree-dev libopenvdb-dev libboost-iostreams-dev
+  libembree-dev libopenvdb-dev libboost-iostreams-dev libassimp-dev
   libopenexr-dev libimath-dev libglm-dev libeigen3-dev libtbb-dev
   doctest-dev libcli11-dev nlohmann-json3-dev libpng-dev libfmt-dev
   libglpk-dev

@@ -2,6 +2,7 @@ add_library(hcsl_twin STATIC
   stripe_basis.cpp
   aligned_integrator.cpp
   ray_march.cpp
+  surface_optics.cpp
   simulate.cpp
 )
 target_link_libraries(hcsl_twin PUBLIC hcsl_core hcsl_optics hcsl_geometry hcsl_scene TBB::tbb PRIVATE hcsl_warnings)

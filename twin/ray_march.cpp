@@ -9,6 +9,7 @@
 
 #include "core/errors.hpp"
 #include "geometry/voxel_transmittance.hpp"
+#include "twin/surface_optics.hpp"
 
 namespace hcsl::twin {
 
@@ -109,6 +110,78 @@ std::vector<float> light_transmittance_grid(const Medium& medium, const geometry
   return t1;
 }
 
+// The light's transmittance along a traced path (twin/surface_optics.hpp) from x: the walls'
+// factor times exp(-tau) of the medium along every piece (tau only with attenuation).
+double path_transmittance(const Medium& medium, const geometry::VolumePlacement& placement,
+                          const LightPath& path, bool attenuation,
+                          std::vector<geometry::VoxelSegment>& buffer, std::uint64_t& steps) {
+  if (!(path.factor > 0.0) || !attenuation) return path.factor;
+  double tau = 0.0;
+  for (int q = 0; q < path.count; ++q) {
+    const auto& piece = path.pieces[static_cast<std::size_t>(q)];
+    tau += optical_depth(medium, placement, piece.ray, 0.0, piece.length, buffer, steps);
+  }
+  return path.factor * std::exp(-tau);
+}
+
+// With surfaces: per scattering voxel, the light path's wall factor times (with attenuation)
+// exp(-tau upstream) E(sigma_t chord), and where the projector sees the voxel's centre.
+struct SurfaceLightGrid {
+  std::vector<float> t1;
+  std::vector<glm::vec3> offset;
+};
+
+SurfaceLightGrid surface_light_grid(const Medium& medium, const geometry::Rig& rig,
+                                    const scene::Surfaces& surfaces, bool attenuation,
+                                    std::atomic<std::uint64_t>& rays,
+                                    std::atomic<std::uint64_t>& steps,
+                                    std::atomic<std::uint64_t>& queries) {
+  SurfaceLightGrid grid;
+  grid.t1.assign(medium.scattering.size(), 0.0f);
+  grid.offset.assign(medium.scattering.size(), glm::vec3(0.0f));
+  const double h = rig.volume.voxel_size_mm;
+  tbb::enumerable_thread_specific<std::vector<geometry::VoxelSegment>> buffers;
+  tbb::parallel_for(0, medium.n[2], [&](int k) {
+    auto& buffer = buffers.local();
+    std::uint64_t local_steps = 0, local_rays = 0, local_queries = 0;
+    for (int j = 0; j < medium.n[1]; ++j)
+      for (int i = 0; i < medium.n[0]; ++i) {
+        const std::size_t v = medium.index(i, j, k);
+        if (medium.scattering[v] == 0.0f) continue;
+        const Vec3 centre = rig.volume.to_world(Vec3(i + 0.5, j + 0.5, k + 0.5) * h);
+        const LightPath path = trace_light_path(surfaces, rig.projector, centre, 0.0);
+        local_queries += static_cast<std::uint64_t>(path.count);
+        grid.offset[v] = glm::vec3(path.offset);
+        if (!(path.factor > 0.0)) continue;
+        if (!attenuation) {
+          grid.t1[v] = static_cast<float>(path.factor);
+          continue;
+        }
+        double tau = 0.0, chord = 0.0;
+        for (int q = 0; q < path.count; ++q) {
+          const auto& piece = path.pieces[static_cast<std::size_t>(q)];
+          buffer.clear();
+          geometry::walk_voxels(rig.volume, &medium.mask, piece.ray, 0.0, piece.length, buffer);
+          ++local_rays;
+          local_steps += buffer.size();
+          for (const auto& s : buffer) {
+            if (q == 0 && s.i == i && s.j == j && s.k == k) {
+              chord += s.t1 - s.t0;  // the half chord from the centre to the upstream face
+              continue;
+            }
+            tau += medium.extinction[medium.index(s.i, s.j, s.k)] * (s.t1 - s.t0);
+          }
+        }
+        grid.t1[v] = static_cast<float>(path.factor * std::exp(-tau) *
+                                        geometry::decay_average(medium.extinction[v] * 2.0 * chord));
+      }
+    rays += local_rays;
+    steps += local_steps;
+    queries += local_queries;
+  });
+  return grid;
+}
+
 struct PixelEntries {
   std::vector<std::uint32_t> stripe;
   std::vector<double> weight;
@@ -176,10 +249,16 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
   const double b = rig.camera.binning;
   const bool attenuation = options.attenuation;
   const bool cached = options.light == scene::LightTransmittance::cached_grid;
+  const scene::Surfaces* surfaces =
+      options.surfaces && !options.surfaces->empty() ? options.surfaces : nullptr;
 
-  std::atomic<std::uint64_t> shadow_rays{0}, shadow_steps{0}, voxel_steps{0}, hits{0};
+  std::atomic<std::uint64_t> shadow_rays{0}, shadow_steps{0}, voxel_steps{0}, hits{0}, queries{0};
   std::vector<float> t1_grid;
-  if (attenuation && cached)
+  SurfaceLightGrid surface_grid;
+  if (surfaces)
+    surface_grid = surface_light_grid(medium, rig, *surfaces, attenuation && cached, shadow_rays,
+                                      shadow_steps, queries);
+  else if (attenuation && cached)
     t1_grid = light_transmittance_grid(medium, rig, shadow_rays, shadow_steps);
 
   std::vector<PixelEntries> pixels(static_cast<std::size_t>(width) * height);
@@ -193,55 +272,125 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
   tbb::parallel_for(0, height, [&](int row) {
     Scratch& s = scratch.local();
     s.per_stripe.resize(static_cast<std::size_t>(stripes), 0.0);
-    std::uint64_t local_steps = 0, local_shadow_steps = 0, local_shadow_rays = 0, local_hits = 0;
+    std::uint64_t local_steps = 0, local_shadow_steps = 0, local_shadow_rays = 0, local_hits = 0,
+                  local_queries = 0;
+    auto add = [&](int stripe, double w) {
+      const auto st = static_cast<std::size_t>(stripe);
+      if (s.per_stripe[st] == 0.0) s.touched.push_back(stripe);
+      s.per_stripe[st] += w;
+    };
+    // Walks the medium along one straight piece of a camera ray for t in [0, t_max], adding
+    // every lit piece's scattering to the superpixel; t2 is the transmittance back to the
+    // camera (updated). False when no light comes back from beyond.
+    auto march = [&](const Ray& ray, double t_max, double& t2) {
+      s.segments.clear();
+      geometry::walk_voxels(rig.volume, &medium.mask, ray, 0.0, t_max, s.segments);
+      local_steps += s.segments.size();
+      for (const auto& seg : s.segments) {
+        const std::size_t vox = medium.index(seg.i, seg.j, seg.k);
+        const double sigma_s = medium.scattering[vox];
+        const double sigma_t = attenuation ? medium.extinction[vox] : 0.0;
+        const double length = seg.t1 - seg.t0;
+        if (sigma_s > 0.0 && t2 > 0.0 && (!surfaces || surface_grid.t1[vox] > 0.0f || !cached)) {
+          const Vec3 offset = surfaces ? Vec3(surface_grid.offset[vox]) : Vec3(0.0);
+          s.pieces.clear();
+          if (surfaces)
+            rig.projector.segment_coverage(ray.at(seg.t0) + offset, ray.at(seg.t1) + offset,
+                                           s.pieces);
+          else
+            rig.projector.segment_coverage(ray.at(seg.t0), ray.at(seg.t1), s.pieces);
+          for (const auto& piece : s.pieces) {
+            const double start = piece.t0 * length, l = (piece.t1 - piece.t0) * length;
+            const Vec3 mid = ray.at(seg.t0 + start + 0.5 * l);
+            double t1 = 1.0;
+            if (surfaces && cached) {
+              t1 = surface_grid.t1[vox];
+            } else if (surfaces) {
+              const LightPath path = trace_light_path(*surfaces, rig.projector, mid, 0.0);
+              local_queries += static_cast<std::uint64_t>(path.count);
+              local_shadow_rays += static_cast<std::uint64_t>(path.count);
+              t1 = path_transmittance(medium, rig.volume, path, attenuation, s.shadow,
+                                      local_shadow_steps);
+            } else if (attenuation && cached) {
+              t1 = t1_grid[vox];
+            } else if (attenuation) {
+              double max_t = 0.0;
+              const Ray shadow = rig.projector.towards_source(mid, &max_t);
+              t1 = std::exp(-optical_depth(medium, rig.volume, shadow, 0.0, max_t, s.shadow,
+                                           local_shadow_steps));
+              ++local_shadow_rays;
+            }
+            const double camera_side = sigma_t > 0.0 ? std::exp(-sigma_t * start) * l *
+                                                           geometry::decay_average(sigma_t * l)
+                                                     : l;
+            const double e_rel = surfaces ? rig.projector.relative_irradiance(mid + offset)
+                                          : rig.projector.relative_irradiance(mid);
+            const double w = sigma_s * t2 * camera_side * t1 * e_rel / (S * S);
+            if (!(w > 0.0)) continue;
+            add(piece.stripe, w);
+          }
+        }
+        if (sigma_t > 0.0) {
+          t2 *= std::exp(-sigma_t * length);
+          if (t2 < 1e-300) return false;  // no light comes back from beyond
+        }
+      }
+      return true;
+    };
+    // An opaque Lambertian surface hit at x (unit normal n) by a camera ray of direction d.
+    auto reflect = [&](const Vec3& x, const Vec3& d, const Vec3& n, double albedo, double t2) {
+      if (!(albedo > 0.0) || !(t2 > 0.0)) return;
+      const LightPath path = trace_light_path(*surfaces, rig.projector, x, kSurfaceEpsilonMm);
+      local_queries += static_cast<std::uint64_t>(path.count);
+      if (!(path.factor > 0.0)) return;
+      const double facing_camera = glm::dot(n, d), facing_light = glm::dot(n, path.light_direction);
+      if (!(facing_camera * facing_light > 0.0)) return;  // lit from the side the camera sees
+      const Vec3 seen = x + path.offset;
+      const auto coordinate = rig.projector.stripe_coordinate(seen);
+      if (!coordinate) return;
+      ++local_shadow_rays;
+      const double t1 =
+          path_transmittance(medium, rig.volume, path, attenuation, s.shadow, local_shadow_steps);
+      const double w = 4.0 * albedo * std::abs(facing_light) *
+                       rig.projector.relative_irradiance(seen) * t1 * t2 / (S * S);
+      if (!(w > 0.0)) return;
+      add(std::min(stripes - 1, static_cast<int>(std::floor(*coordinate))), w);
+    };
     for (int col = 0; col < width; ++col) {
       for (int sy = 0; sy < S; ++sy)
         for (int sx = 0; sx < S; ++sx) {
           const double u = b * (col + (sx + 0.5) / S), v = b * (row + (sy + 0.5) / S);
           const Ray ray = rig.camera.ray(u, v);
-          s.segments.clear();
-          geometry::walk_voxels(rig.volume, &medium.mask, ray, 0.0, HUGE_VAL, s.segments);
           if (sx == S / 2 && sy == S / 2 &&
               rig.volume.local_box_mm().intersect(rig.volume.to_local(ray)))
             ++local_hits;
-          local_steps += s.segments.size();
           double t2 = 1.0;  // transmittance from the segment's entry back to the camera
-          for (const auto& seg : s.segments) {
-            const std::size_t vox = medium.index(seg.i, seg.j, seg.k);
-            const double sigma_s = medium.scattering[vox];
-            const double sigma_t = attenuation ? medium.extinction[vox] : 0.0;
-            const double length = seg.t1 - seg.t0;
-            if (sigma_s > 0.0 && t2 > 0.0) {
-              s.pieces.clear();
-              rig.projector.segment_coverage(ray.at(seg.t0), ray.at(seg.t1), s.pieces);
-              for (const auto& piece : s.pieces) {
-                const double start = piece.t0 * length, l = (piece.t1 - piece.t0) * length;
-                const Vec3 mid = ray.at(seg.t0 + start + 0.5 * l);
-                double t1 = 1.0;
-                if (attenuation && cached) {
-                  t1 = t1_grid[vox];
-                } else if (attenuation) {
-                  double max_t = 0.0;
-                  const Ray shadow = rig.projector.towards_source(mid, &max_t);
-                  t1 = std::exp(-optical_depth(medium, rig.volume, shadow, 0.0, max_t, s.shadow,
-                                               local_shadow_steps));
-                  ++local_shadow_rays;
-                }
-                const double camera_side = sigma_t > 0.0 ? std::exp(-sigma_t * start) * l *
-                                                               geometry::decay_average(sigma_t * l)
-                                                         : l;
-                const double w = sigma_s * t2 * camera_side * t1 *
-                                 rig.projector.relative_irradiance(mid) / (S * S);
-                if (!(w > 0.0)) continue;
-                const auto st = static_cast<std::size_t>(piece.stripe);
-                if (s.per_stripe[st] == 0.0) s.touched.push_back(piece.stripe);
-                s.per_stripe[st] += w;
-              }
+          if (!surfaces) {
+            march(ray, HUGE_VAL, t2);
+            continue;
+          }
+          Ray piece = ray;
+          for (int event = 0; event <= kMaxSurfaceEvents; ++event) {
+            const auto hit = surfaces->scene->intersect(piece, 0.0, HUGE_VAL);
+            ++local_queries;
+            if (!hit.hit()) {
+              march(piece, HUGE_VAL, t2);
+              break;
             }
-            if (sigma_t > 0.0) {
-              t2 *= std::exp(-sigma_t * length);
-              if (t2 < 1e-300) break;  // no light comes back from beyond
+            const scene::Surface& surface = surfaces->list[static_cast<std::size_t>(hit.mesh)];
+            if (surface.material.type == scene::SurfaceMaterialType::lambertian) {
+              if (march(piece, hit.t, t2) && options.surface_radiance)
+                reflect(piece.at(hit.t), piece.direction, hit.normal, surface.material.albedo, t2);
+              break;
             }
+            const PlateCrossing c =
+                cross_thin_plate(piece.at(hit.t), piece.direction, hit.normal,
+                                 surface.material.thickness_mm, surface.material.refractive_index);
+            const double entry_t = std::max(0.0, glm::dot(c.entry - piece.origin, piece.direction));
+            if (!march(piece, entry_t, t2)) break;
+            t2 *= c.transmittance;
+            if (!(t2 > 0.0) || event == kMaxSurfaceEvents) break;
+            piece.origin = c.exit;
           }
         }
       PixelEntries& out = pixels[static_cast<std::size_t>(row) * width + col];
@@ -260,6 +409,7 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
     shadow_steps += local_shadow_steps;
     shadow_rays += local_shadow_rays;
     hits += local_hits;
+    queries += local_queries;
   });
   if (hits.load() == 0)
     throw ValueError("the camera sees none of the volume: check camera.pose and the volume's pose");
@@ -288,6 +438,7 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
     stats->voxel_steps = voxel_steps;
     stats->shadow_rays = shadow_rays;
     stats->shadow_steps = shadow_steps;
+    stats->surface_queries = queries;
   }
   return basis;
 }

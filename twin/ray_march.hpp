@@ -21,6 +21,24 @@
 //                the piece).
 // The phase function is isotropic (1/4pi, applied with the radiometry), as in the aligned
 // integrator; the camera's etendue sets the absolute scale (twin/simulate.cpp).
+//
+// Surfaces (scene/surfaces.hpp, one Embree scene per simulation; none: the walk above, bit for
+// bit). A camera ray is a chain of straight pieces: it walks the medium up to the nearest
+// surface; a thin glass wall multiplies T2 by the wall's Fresnel transmission and shifts the ray
+// sideways (twin/surface_optics.hpp), and the walk goes on from the wall's far face; an opaque
+// Lambertian surface of albedo rho ends the ray and adds, at its hit point x (normal N),
+//   4 rho cos(theta_i) E_rel(x') T1(x) T2 / S^2        to B(s(x'), p),
+// cos(theta_i) = |N . l| (l the light's direction), lit only when the light and the camera are
+// on the same side of the surface. In the basis' units (radiance = B E / (4 pi), E a lit
+// stripe's irradiance) this is the Lambertian radiance L = rho / pi * E E_rel cos(theta_i) T1
+// seen through T2: the camera records a board with the same radiometry (etendue, exposure, QE)
+// as the medium. The light's path from any point x to the projector is traced through the
+// surfaces too: T1 = (product of the walls' T) x exp(-tau along the bent path), 0 behind an
+// opaque surface, and the projector sees x at x' = x + offset (its stripe and E_rel). The
+// cached grid stores, per scattering voxel, that T1 and the offset (3 floats more per voxel);
+// shadow-ray traces the bent path per piece. Surfaces themselves are not in the medium (a wall
+// crossing a scattering voxel is an error of the scene, not detected), glass walls reflect
+// nothing into the camera, and no light bounces off a board into the medium.
 #pragma once
 
 #include <cstdint>
@@ -29,6 +47,7 @@
 
 #include "geometry/rig.hpp"
 #include "scene/simulation_options.hpp"
+#include "scene/surfaces.hpp"
 #include "scene/volume.hpp"
 #include "twin/stripe_basis.hpp"
 
@@ -40,6 +59,11 @@ struct RayMarchOptions {
   scene::LightTransmittance light = scene::LightTransmittance::cached_grid;
   // Per material (volume order): factor on its scattering coefficient; empty = 1 each.
   std::vector<double> scattering_scale;
+  // Surfaces seen and crossed by camera and light rays (null or empty: none).
+  const scene::Surfaces* surfaces = nullptr;
+  // Whether opaque surfaces add their own reflected light (false: they only occlude; used for
+  // a medium-only basis when a spectral scene renders surfaces in their own basis).
+  bool surface_radiance = true;
 };
 
 struct RayMarchStats {
@@ -47,6 +71,7 @@ struct RayMarchStats {
   std::uint64_t voxel_steps = 0;   // voxel segments visited by camera rays
   std::uint64_t shadow_steps = 0;  // voxel segments visited by shadow rays
   std::uint64_t shadow_rays = 0;
+  std::uint64_t surface_queries = 0;  // Embree ray queries (camera and light paths)
 };
 
 // Refuses rigs the integrator cannot simulate, naming what is wrong (ValueError): a camera

@@ -169,6 +169,10 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
     basis_scales.emplace_back(materials.size(), 0.0);
     basis_scales.back()[m] = 1.0;
   }
+  // Spectral scenes with surfaces: the surfaces' reflected light in a basis of its own (no
+  // scattering; grey albedo, so no material factor), the material bases without it.
+  const bool surface_basis = spectral && !scene.surfaces.empty();
+  if (surface_basis) basis_scales.emplace_back(materials.size(), 0.0);
   std::vector<std::vector<float>> superpixels;
   for (std::size_t b = 0; b < basis_scales.size(); ++b) {
     auto basis_start = std::chrono::steady_clock::now();
@@ -182,12 +186,15 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
       options.subpixel_samples = scene.simulation.subpixel_samples;
       options.light = scene.simulation.light_transmittance;
       options.scattering_scale = basis_scales[b];
+      options.surfaces = &scene.surfaces;
+      options.surface_radiance = !surface_basis || b + 1 == basis_scales.size();
       RayMarchStats stats;
       basis = build_ray_march_basis(scene.volume, scene.rig, options, &stats);
       out.ray_march.camera_rays += stats.camera_rays;
       out.ray_march.voxel_steps += stats.voxel_steps;
       out.ray_march.shadow_rays += stats.shadow_rays;
       out.ray_march.shadow_steps += stats.shadow_steps;
+      out.ray_march.surface_queries += stats.surface_queries;
     }
     out.basis_seconds += seconds_since(basis_start);
     out.basis_nonzeros = std::max(out.basis_nonzeros, basis.nonzeros());
@@ -200,7 +207,7 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
         for (std::size_t s = 0; s < code.size(); ++s) {
           double f = code[s];
           if (!set.stripe_irradiance_relative.empty()) f *= set.stripe_irradiance_relative[s];
-          if (spectral)
+          if (spectral && !(surface_basis && b + 1 == basis_scales.size()))
             f *= !set.stripe_material_factors.empty()       ? set.stripe_material_factors[b][s]
                  : !set.material_scattering_factors.empty() ? set.material_scattering_factors[b]
                                                             : 1.0;

@@ -10,4 +10,4 @@ add_library(hcsl_vehicles STATIC
   samples.cpp
   dataset_writer.cpp
 )
-target_link_libraries(hcsl_vehicles PUBLIC hcsl_core hcsl_optics glm::glm TBB::tbb PRIVATE embree hcsl_warnings)
+target_link_libraries(hcsl_vehicles PUBLIC hcsl_core hcsl_optics hcsl_geometry glm::glm TBB::tbb PRIVATE hcsl_warnings)

@@ -1,6 +1,5 @@
 #include "vehicles/ir_camera.hpp"
 
-#include <embree3/rtcore.h>
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 #include <glm/geometric.hpp>
@@ -10,6 +9,7 @@
 #include <string>
 
 #include "core/errors.hpp"
+#include "geometry/triangle_scene.hpp"
 
 namespace hcsl::vehicles {
 
@@ -17,25 +17,6 @@ namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
 constexpr double kRayStartM = 100.0;  // ray origins this far before the target plane
-
-// One Embree device for the process (thread-safe; created on first use).
-RTCDevice shared_device() {
-  static RTCDevice device = [] {
-    RTCDevice d = rtcNewDevice(nullptr);
-    if (!d)
-      throw Error("Embree: cannot create a device (" + std::to_string(rtcGetDeviceError(nullptr)) +
-                  ")");
-    return d;
-  }();
-  return device;
-}
-
-void check_device(const char* what) {
-  const RTCError e = rtcGetDeviceError(shared_device());
-  if (e != RTC_ERROR_NONE)
-    throw Error(std::string("Embree: ") + what + " failed (error " +
-                std::to_string(static_cast<int>(e)) + ")");
-}
 
 // Sets flush-to-zero and denormals-are-zero for the current thread, restoring them on exit.
 class FlushDenormals {
@@ -82,93 +63,36 @@ glm::dvec2 OrthoCamera::project(const glm::dvec3& point_m) const {
 }
 
 struct RayScene::Impl {
-  RTCScene scene = nullptr;
+  std::unique_ptr<geometry::TriangleScene> scene;
 };
 
 RayScene::RayScene(const std::vector<TriangleMesh>& meshes) : m_impl(std::make_unique<Impl>()) {
-  RTCDevice device = shared_device();
-  m_impl->scene = rtcNewScene(device);
-  if (!m_impl->scene) check_device("creating a scene");
-  if (!m_impl->scene) throw Error("Embree: cannot create a scene");
-  rtcSetSceneFlags(m_impl->scene, RTC_SCENE_FLAG_ROBUST);
-  rtcSetSceneBuildQuality(m_impl->scene, RTC_BUILD_QUALITY_MEDIUM);
-  try {
-    build(meshes);
-  } catch (...) {
-    rtcReleaseScene(m_impl->scene);
-    m_impl->scene = nullptr;
-    throw;
-  }
+  build(meshes);
 }
 
 void RayScene::build(const std::vector<TriangleMesh>& meshes) {
-  RTCDevice device = shared_device();
+  std::vector<geometry::TriangleMesh> plain;
+  plain.reserve(meshes.size());
   for (std::size_t m = 0; m < meshes.size(); ++m) {
     const TriangleMesh& mesh = meshes[m];
     if (mesh.parts.size() != mesh.triangles.size())
       throw ValueError("RayScene: mesh " + std::to_string(m) + " needs one part per triangle");
     m_parts.push_back(mesh.parts);
-    if (mesh.triangles.empty()) continue;
-    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                          RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                                                          mesh.vertices.size()));
-    auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0,
-                                                             RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
-                                                             mesh.triangles.size()));
-    if (!v || !t) {
-      rtcReleaseGeometry(geom);
-      check_device("allocating geometry buffers");
-      throw Error("Embree: cannot allocate geometry buffers");
-    }
-    for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
-      v[3 * i] = mesh.vertices[i].x;
-      v[3 * i + 1] = mesh.vertices[i].y;
-      v[3 * i + 2] = mesh.vertices[i].z;
-    }
-    for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
-      t[3 * i] = mesh.triangles[i].x;
-      t[3 * i + 1] = mesh.triangles[i].y;
-      t[3 * i + 2] = mesh.triangles[i].z;
-    }
-    rtcCommitGeometry(geom);
-    rtcAttachGeometryByID(m_impl->scene, geom, static_cast<unsigned>(m));
-    rtcReleaseGeometry(geom);
+    plain.push_back({mesh.vertices, mesh.triangles});
   }
-  rtcCommitScene(m_impl->scene);
-  check_device("building the scene");
+  m_impl->scene = std::make_unique<geometry::TriangleScene>(plain);
 }
 
-RayScene::~RayScene() {
-  if (m_impl && m_impl->scene) rtcReleaseScene(m_impl->scene);
-}
+RayScene::~RayScene() = default;
 
 RayScene::Hit RayScene::intersect(const glm::dvec3& origin, const glm::dvec3& direction,
                                   float t_far) const {
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  RTCRayHit rh;
-  rh.ray.org_x = static_cast<float>(origin.x);
-  rh.ray.org_y = static_cast<float>(origin.y);
-  rh.ray.org_z = static_cast<float>(origin.z);
-  rh.ray.dir_x = static_cast<float>(direction.x);
-  rh.ray.dir_y = static_cast<float>(direction.y);
-  rh.ray.dir_z = static_cast<float>(direction.z);
-  rh.ray.tnear = 0.0f;
-  rh.ray.tfar = t_far;
-  rh.ray.time = 0.0f;
-  rh.ray.mask = 0xFFFFFFFFu;
-  rh.ray.id = 0;
-  rh.ray.flags = 0;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(m_impl->scene, &context, &rh);
+  const auto h = m_impl->scene->intersect(geometry::Ray{origin, direction}, 0.0, t_far);
   Hit hit;
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
-  hit.t = rh.ray.tfar;
-  hit.mesh = static_cast<int>(rh.hit.geomID);
-  hit.part = m_parts[rh.hit.geomID][rh.hit.primID];
+  if (!h.hit()) return hit;
+  hit.t = static_cast<float>(h.t);
+  hit.mesh = h.mesh;
+  hit.part = m_parts[static_cast<std::size_t>(h.mesh)][h.triangle];
   return hit;
 }
 

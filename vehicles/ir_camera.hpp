@@ -34,8 +34,8 @@ struct OrthoCamera {
   glm::dvec2 project(const glm::dvec3& point_m) const;
 };
 
-// An Embree scene of triangle meshes (one Embree geometry each, geometry id = mesh index) that
-// remembers each triangle's Part.
+// An Embree scene of triangle meshes (geometry/triangle_scene.hpp: one Embree geometry each,
+// geometry id = mesh index) that remembers each triangle's Part.
 class RayScene {
  public:
   explicit RayScene(const std::vector<TriangleMesh>& meshes);

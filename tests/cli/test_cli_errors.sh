@@ -66,6 +66,21 @@ else
   echo "ok   existing: $stderr"
 fi
 
+# Surfaces (issue 12): a missing mesh file, a glass index below 1, a tank around the camera.
+milk="$src/scenes/bench/milk-in-tank-64.json"
+surface_variant() {
+  sed -e "$2" "$milk" >"$work/$1.json"
+  echo "$work/$1.json"
+}
+expect_error surface_missing_mesh \
+  "$(surface_variant nomesh 's/"name": "table", "shape": "plane", "size_mm": \[300, 300\],/"name": "table", "shape": "mesh", "file": "no-such-mesh.obj",/')" \
+  'nomesh\.json:[0-9]+: surfaces\[1\]\.file: .*no-such-mesh\.obj: no such file'
+expect_error surface_low_index "$(surface_variant lowindex 's/"glass": "N-BK7"/"index": 0.9/')" \
+  'lowindex\.json:[0-9]+: surfaces\[0\]\.material\.index: .*>= 1'
+expect_error surface_encloses_camera \
+  "$(surface_variant hood 's/"size_mm": \[35, 35, 35\], "open_faces": \["-z"\],/"size_mm": [900, 900, 900],/')" \
+  "hood\\.json:[0-9]+: surfaces\\[0\\]: the surface 'tank' encloses the camera"
+
 # A typo'd (sub)command names the word and the choices, at every level.
 check_cli_error typo_command "unknown command 'simulat' for 'hcsl' \(expected one of: simulate," "$work/x" "$work" -- \
   "$hcsl" simulat "$good" -o "$work/x"
