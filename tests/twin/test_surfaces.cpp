@@ -72,6 +72,12 @@ g::RigidTransform at(const Vec3& position, const Vec3& normal) {
   return g::look_at(position, position + normal, helper);
 }
 
+g::RigidTransform translation(const Vec3& position) {
+  g::RigidTransform pose;
+  pose.translation = position;
+  return pose;
+}
+
 // Fresnel power reflectances in the sine/tangent form (Born & Wolf 1.5.3), independent of
 // optics/glass.cpp's cosine form.
 double rs(double i, double r) { return std::pow(std::sin(i - r) / std::sin(i + r), 2); }
@@ -132,7 +138,7 @@ TEST_CASE("surfaces: a thin glass plate offsets the ray by t sin(i - r) / cos r"
     // Distance of the exit point from the unrefracted line through the hit.
     const Vec3 e = c.exit - hit;
     const double offset = glm::length(e - glm::dot(e, d) * d);
-    CHECK(offset == doctest::Approx(t * std::sin(i - r) / std::cos(r)).epsilon(1e-9).scale(1e-12));
+    CHECK(std::abs(offset - t * std::sin(i - r) / std::cos(r)) <= 1e-12 * t);
   }
 }
 
@@ -266,7 +272,7 @@ TEST_CASE("surfaces: an opaque box between projector and medium removes the ligh
   g::Rig rig = g::aligned_rig(v.voxels, 0.5, 16, 1, 1e-3);
   rig.projector.stripe_length_mm = 1e4;
   const scene::Surfaces surfaces = scene::make_surfaces(
-      {surface("blocker", scene::box_mesh(Vec3(40, 16, 2)), at(Vec3(2, 0, -5), Vec3(0, 0, 1)),
+      {surface("blocker", scene::box_mesh(Vec3(40, 16, 2)), translation(Vec3(2, 0, -5)),
                lambertian(0.5))});
   for (auto light :
        {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray}) {
