@@ -52,8 +52,7 @@ TriangleScene::TriangleScene(const std::vector<TriangleMesh>& meshes)
     const TriangleMesh& mesh = meshes[m];
     if (mesh.triangles.empty()) continue;
     for (const auto& t : mesh.triangles)
-      if (t.x >= mesh.vertices.size() || t.y >= mesh.vertices.size() ||
-          t.z >= mesh.vertices.size())
+      if (t.x >= mesh.vertices.size() || t.y >= mesh.vertices.size() || t.z >= mesh.vertices.size())
         throw ValueError("mesh " + std::to_string(m) + ": a triangle indexes a missing vertex");
     RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,

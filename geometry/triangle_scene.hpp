@@ -36,17 +36,18 @@ class TriangleScene {
   TriangleScene& operator=(const TriangleScene&) = delete;
 
   struct Hit {
-    double t = 0.0;          // distance along the (unit) direction, as Embree found it (float)
-    int mesh = -1;           // -1: nothing in (t_near, t_far)
-    unsigned triangle = 0;   // primitive index within the mesh
-    Vec3 normal{0.0};        // unit geometric normal (winding side)
+    double t = 0.0;         // distance along the (unit) direction, as Embree found it (float)
+    int mesh = -1;          // -1: nothing in (t_near, t_far)
+    unsigned triangle = 0;  // primitive index within the mesh
+    Vec3 normal{0.0};       // unit geometric normal (winding side)
     bool hit() const { return mesh >= 0; }
   };
   // The nearest hit with t in [t_near, t_far].
   Hit intersect(const Ray& ray, double t_near, double t_far) const;
   // Every crossing of the ray with the meshes for t in [t_near, t_far] (each hit advances
   // t_near just past it): used for inside/outside tests by parity. At most `limit` counted.
-  int count_crossings(const Ray& ray, double t_near, double t_far, int mesh, int limit = 1024) const;
+  int count_crossings(const Ray& ray, double t_near, double t_far, int mesh,
+                      int limit = 1024) const;
   int mesh_count() const { return m_meshes; }
 
  private:

@@ -300,8 +300,9 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
   if (auto surfaces = root.optional_child("surfaces")) {
     scene.surfaces = parse_surfaces(*surfaces, base);
     if (!scene.surfaces.empty() && scene.simulation.integrator != Integrator::ray_march)
-      root.fail_key("surfaces", "surfaces need the ray-march integrator: set "
-                                "simulation.integrator to \"ray-march\"");
+      root.fail_key("surfaces",
+                    "surfaces need the ray-march integrator: set "
+                    "simulation.integrator to \"ray-march\"");
     const int enclosing = enclosing_surface(scene.surfaces, scene.rig.camera.pose.translation);
     if (enclosing >= 0)
       surfaces->elements()[static_cast<std::size_t>(enclosing)].fail(

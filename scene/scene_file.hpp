@@ -1,6 +1,6 @@
 // Scene files (JSON, version 1): the volume (materials and their density grids), the projector,
-// the camera, the surfaces (scene/surfaces.hpp) and the simulation options. docs/scene-format.md documents every key; unknown keys
-// and wrong types are errors naming file:line and the key path.
+// the camera, the surfaces (scene/surfaces.hpp) and the simulation options. docs/scene-format.md
+// documents every key; unknown keys and wrong types are errors naming file:line and the key path.
 #pragma once
 
 #include <cstdint>

@@ -82,8 +82,9 @@ SurfaceMaterial parse_material(const ConfigNode& node) {
   }
   m.thickness_mm = node.number_in("thickness_mm", 0.0, 1e6);
   if (node.has("index") == node.has("glass"))
-    node.fail("give the glass's refractive index as exactly one of \"index\" (a number >= 1) or "
-              "\"glass\" (a name from optics/glass: N-BK7, SF5, fused-silica)");
+    node.fail(
+        "give the glass's refractive index as exactly one of \"index\" (a number >= 1) or "
+        "\"glass\" (a name from optics/glass: N-BK7, SF5, fused-silica)");
   if (node.has("index")) {
     const double n = node.number("index");
     if (!(n >= 1.0) || !std::isfinite(n))

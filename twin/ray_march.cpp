@@ -172,8 +172,9 @@ SurfaceLightGrid surface_light_grid(const Medium& medium, const geometry::Rig& r
             tau += medium.extinction[medium.index(s.i, s.j, s.k)] * (s.t1 - s.t0);
           }
         }
-        grid.t1[v] = static_cast<float>(path.factor * std::exp(-tau) *
-                                        geometry::decay_average(medium.extinction[v] * 2.0 * chord));
+        grid.t1[v] =
+            static_cast<float>(path.factor * std::exp(-tau) *
+                               geometry::decay_average(medium.extinction[v] * 2.0 * chord));
       }
     rays += local_rays;
     steps += local_steps;

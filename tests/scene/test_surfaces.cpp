@@ -29,7 +29,8 @@ std::string scene_text(const std::string& surfaces) {
   "projector": { "stripes": 8, "pattern_sets": [ { "name": "w", "patterns": 2 } ] },
   "camera": { "noise": false },
   "simulation": { "integrator": "ray-march" },
-  "surfaces": )" + surfaces + "\n}\n";
+  "surfaces": )" +
+         surfaces + "\n}\n";
 }
 
 double total_area(const geometry::TriangleMesh& m) {
@@ -151,7 +152,8 @@ TEST_CASE("scene surfaces: bad input names the file and the key") {
   CHECK(e.find("encloses the camera") != std::string::npos);
   // ... but with a face open it does not enclose it.
   test::write_text(file, scene_text(R"([ { "shape": "box", "size_mm": [400, 400, 400],
-      "open_faces": ["-x"], )" + board + " } ]"));
+      "open_faces": ["-x"], )" + board +
+                                    " } ]"));
   CHECK_NOTHROW(scene::load_scene(file));
   // Zero size, unknown face, unknown key, the aligned integrator.
   e = error_of(R"([ { "shape": "box", "size_mm": [1, 0, 1], )" + board + " } ]");

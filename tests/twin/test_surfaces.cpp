@@ -80,8 +80,12 @@ g::RigidTransform translation(const Vec3& position) {
 
 // Fresnel power reflectances in the sine/tangent form (Born & Wolf 1.5.3), independent of
 // optics/glass.cpp's cosine form.
-double rs(double i, double r) { return std::pow(std::sin(i - r) / std::sin(i + r), 2); }
-double rp(double i, double r) { return std::pow(std::tan(i - r) / std::tan(i + r), 2); }
+double rs(double i, double r) {
+  return std::pow(std::sin(i - r) / std::sin(i + r), 2);
+}
+double rp(double i, double r) {
+  return std::pow(std::tan(i - r) / std::tan(i + r), 2);
+}
 
 // A thin dilute sheet (one voxel layer at i = 1) of a 4 x 32 x 32 volume in the aligned rig:
 // camera on -x looking along +x, collimated light along +z.
@@ -142,7 +146,8 @@ TEST_CASE("surfaces: a thin glass plate offsets the ray by t sin(i - r) / cos r"
   }
 }
 
-TEST_CASE("surfaces: a glass wall between camera and medium scales the image by its transmittance") {
+TEST_CASE(
+    "surfaces: a glass wall between camera and medium scales the image by its transmittance") {
   const scene::Volume v = sheet();
   g::Rig rig = g::aligned_rig(v.voxels, 0.5, 16, 1, 1e-3);
   rig.camera.pose.translation.x = -20.0;  // room for the wall (changes nothing else)
@@ -151,9 +156,8 @@ TEST_CASE("surfaces: a glass wall between camera and medium scales the image by 
     // A 4 mm wall at x = -8 mm, turned by deg about z: the camera's rays meet it at deg.
     const double a = deg * M_PI / 180.0;
     const Vec3 normal(std::cos(a), std::sin(a), 0.0);
-    const scene::Surfaces surfaces = scene::make_surfaces(
-        {surface("wall", scene::rectangle_mesh(200, 200), at(Vec3(-8, 8, 8), normal),
-                 glass(4.0, 1.5))});
+    const scene::Surfaces surfaces = scene::make_surfaces({surface(
+        "wall", scene::rectangle_mesh(200, 200), at(Vec3(-8, 8, 8), normal), glass(4.0, 1.5))});
     twin::RayMarchOptions o;
     o.surfaces = &surfaces;
     const auto lit = all_lit(twin::build_ray_march_basis(v, rig, o));
@@ -185,8 +189,7 @@ TEST_CASE("surfaces: a glass wall on the light's path shifts the stripes by its 
   const double a = 40.0 * M_PI / 180.0, t = 6.0, n = 1.5;
   const Vec3 normal(std::sin(a), 0.0, std::cos(a));
   const scene::Surfaces surfaces = scene::make_surfaces(
-      {surface("wall", scene::rectangle_mesh(200, 200), at(Vec3(1, 8, -10), normal),
-               glass(t, n))});
+      {surface("wall", scene::rectangle_mesh(200, 200), at(Vec3(1, 8, -10), normal), glass(t, n))});
   twin::RayMarchOptions o;
   o.attenuation = false;
   o.surfaces = &surfaces;
@@ -227,9 +230,8 @@ TEST_CASE("surfaces: a Lambertian board shows the stripes with radiance albedo /
   const Vec3 centre(10.0, 8.0, 8.0);
   rig.projector.pose = g::look_at(centre - 100.0 * Vec3(std::cos(theta), 0.0, std::sin(theta)),
                                   centre, Vec3(0, 1, 0));
-  const scene::Surfaces surfaces = scene::make_surfaces(
-      {surface("board", scene::rectangle_mesh(100, 100), at(centre, Vec3(-1, 0, 0)),
-               lambertian(rho))});
+  const scene::Surfaces surfaces = scene::make_surfaces({surface(
+      "board", scene::rectangle_mesh(100, 100), at(centre, Vec3(-1, 0, 0)), lambertian(rho))});
   twin::RayMarchOptions o;
   o.surfaces = &surfaces;
   o.subpixel_samples = 1;
@@ -271,9 +273,8 @@ TEST_CASE("surfaces: an opaque box between projector and medium removes the ligh
       for (int i = 0; i < 8; ++i) v.materials[0].density.at(i, j, k) = 1.0f;
   g::Rig rig = g::aligned_rig(v.voxels, 0.5, 16, 1, 1e-3);
   rig.projector.stripe_length_mm = 1e4;
-  const scene::Surfaces surfaces = scene::make_surfaces(
-      {surface("blocker", scene::box_mesh(Vec3(40, 16, 2)), translation(Vec3(2, 0, -5)),
-               lambertian(0.5))});
+  const scene::Surfaces surfaces = scene::make_surfaces({surface(
+      "blocker", scene::box_mesh(Vec3(40, 16, 2)), translation(Vec3(2, 0, -5)), lambertian(0.5))});
   for (auto light :
        {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray}) {
     twin::RayMarchOptions o;
@@ -306,12 +307,11 @@ TEST_CASE("surfaces: surfaces no ray meets leave the basis bit-identical") {
   rig.camera.height_px = 32;
   rig.camera.pixel_pitch_at_object_um = 400.0;
   // A box behind the camera and off the light's way.
-  const scene::Surfaces far = scene::make_surfaces(
-      {surface("far", scene::box_mesh(Vec3(5, 5, 5)), at(Vec3(-200, 300, 400), Vec3(0, 0, 1)),
-               lambertian(0.9))});
+  const scene::Surfaces far =
+      scene::make_surfaces({surface("far", scene::box_mesh(Vec3(5, 5, 5)),
+                                    at(Vec3(-200, 300, 400), Vec3(0, 0, 1)), lambertian(0.9))});
   const scene::Surfaces none;
-  for (auto light :
-       {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray})
+  for (auto light : {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray})
     for (bool attenuation : {true, false}) {
       twin::RayMarchOptions o;
       o.light = light;
@@ -343,13 +343,13 @@ TEST_CASE("surfaces: bit-identical for 1 and 2 threads with glass, a board and a
   rig.camera.pixel_pitch_at_object_um = 500.0;
   rig.camera.pose = g::look_at(Vec3(-40, 4, 4), Vec3(4, 4, 4), Vec3(0, 0, -1));
   rig.projector.stripe_length_mm = 1e4;
-  const scene::Surfaces surfaces = scene::make_surfaces(
-      {surface("tank", scene::box_mesh(Vec3(12, 12, 12), {"+z"}), at(Vec3(4, 4, 4), Vec3(0, 0, 1)),
-               glass(1.0, 1.5)),
-       surface("board", scene::rectangle_mesh(40, 40), at(Vec3(14, 4, 4), Vec3(-1, 0, 0)),
-               lambertian(0.9)),
-       surface("blocker", scene::box_mesh(Vec3(3, 3, 1)), at(Vec3(4, 4, -6), Vec3(0, 0, 1)),
-               lambertian(0.2))});
+  const scene::Surfaces surfaces =
+      scene::make_surfaces({surface("tank", scene::box_mesh(Vec3(12, 12, 12), {"+z"}),
+                                    at(Vec3(4, 4, 4), Vec3(0, 0, 1)), glass(1.0, 1.5)),
+                            surface("board", scene::rectangle_mesh(40, 40),
+                                    at(Vec3(14, 4, 4), Vec3(-1, 0, 0)), lambertian(0.9)),
+                            surface("blocker", scene::box_mesh(Vec3(3, 3, 1)),
+                                    at(Vec3(4, 4, -6), Vec3(0, 0, 1)), lambertian(0.2))});
   for (auto light :
        {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray}) {
     twin::RayMarchOptions o;
