@@ -1,6 +1,7 @@
 #include "scene/surfaces.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include "core/errors.hpp"
 #include "optics/glass.hpp"
@@ -72,6 +73,12 @@ Surfaces make_surfaces(std::vector<Surface> list) {
 
 namespace {
 
+std::string format_number(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", x);
+  return text;
+}
+
 SurfaceMaterial parse_material(const ConfigNode& node) {
   if (!node.is_object()) node.fail("expected a material object with a \"type\"");
   SurfaceMaterial m;
@@ -89,7 +96,7 @@ SurfaceMaterial parse_material(const ConfigNode& node) {
     const double n = node.number("index");
     if (!(n >= 1.0) || !std::isfinite(n))
       node.fail_key("index", "a glass's refractive index must be a finite number >= 1, got " +
-                                 std::to_string(n));
+                                 format_number(n));
     m.refractive_index = n;
     return m;
   }
