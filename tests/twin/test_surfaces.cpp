@@ -371,3 +371,48 @@ TEST_CASE("surfaces: bit-identical for 1 and 2 threads with glass, a board and a
     CHECK(one.weight == two.weight);
   }
 }
+
+TEST_CASE(
+    "surfaces: the shipped milk-in-tank scene's backdrop matches the Lambertian closed form") {
+  // scenes/bench/milk-in-tank-64.json: where the perspective camera sees the backdrop (x = 45
+  // mm, albedo 0.9) beside the tank (|y| > 25 mm: the light's way to the divergent projector
+  // passes beside the tank and above the table, through air), each superpixel's all-lit value
+  // is the mean over its S x S rays of 4 rho |N . l| E_rel(x), x the ray's hit on the backdrop,
+  // l the direction from the pinhole, E_rel = d^2 r / z^3 (geometry/projector.hpp).
+  scene::SceneOverrides overrides;
+  overrides.noise = false;
+  const scene::Scene s = scene::load_scene(
+      std::string(HCSL_SOURCE_DIR) + "/scenes/bench/milk-in-tank-64.json", overrides);
+  REQUIRE(s.surfaces.list.size() == 3);
+  twin::RayMarchOptions o;
+  o.subpixel_samples = s.simulation.subpixel_samples;
+  o.surfaces = &s.surfaces;
+  const auto lit = all_lit(twin::build_ray_march_basis(s.volume, s.rig, o));
+  const auto& cam = s.rig.camera;
+  const auto& pro = s.rig.projector;
+  const int S = o.subpixel_samples, b = cam.binning;
+  int checked = 0;
+  for (int row = 0; row < cam.superpixel_rows(); ++row)
+    for (int col = 0; col < cam.superpixel_columns(); ++col) {
+      double expected = 0.0;
+      bool usable = true;
+      for (int sy = 0; sy < S && usable; ++sy)
+        for (int sx = 0; sx < S && usable; ++sx) {
+          const g::Ray ray = cam.ray(b * (col + (sx + 0.5) / S), b * (row + (sy + 0.5) / S));
+          const double t = (45.0 - ray.origin.x) / ray.direction.x;
+          const Vec3 x = ray.at(t);
+          usable = std::abs(x.y) > 25.0 && x.z < 15.0 && std::abs(x.z) < 150.0 &&
+                   pro.stripe_coordinate(x).has_value();
+          const Vec3 l = glm::normalize(x - pro.pose.translation);
+          const Vec3 q = pro.pose.inverse().point(x);
+          const double e_rel = 300.0 * 300.0 * glm::length(q) / (q.z * q.z * q.z);
+          expected += 4.0 * 0.9 * std::abs(l.x) * e_rel / (S * S);
+        }
+      if (!usable) continue;
+      const std::size_t p = static_cast<std::size_t>(row) * cam.superpixel_columns() + col;
+      CHECK(lit[p] == doctest::Approx(expected).epsilon(1e-5));
+      ++checked;
+    }
+  MESSAGE(checked << " backdrop superpixels checked");
+  CHECK(checked > 100);
+}
