@@ -372,7 +372,9 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
           }
           Ray piece = ray;
           for (int event = 0; event <= kMaxSurfaceEvents; ++event) {
-            const auto hit = surfaces->scene->intersect(piece, 0.0, HUGE_VAL);
+            // Past the wall just left (a wall of zero thickness leaves the ray on it).
+            const auto hit =
+                surfaces->scene->intersect(piece, event == 0 ? 0.0 : kSurfaceEpsilonMm, HUGE_VAL);
             ++local_queries;
             if (!hit.hit()) {
               march(piece, HUGE_VAL, t2);

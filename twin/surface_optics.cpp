@@ -68,7 +68,7 @@ LightPath trace_light_path(const scene::Surfaces& surfaces,
     const double advanced = glm::dot(c.exit - ray.origin, ray.direction);
     ray.origin = c.exit;
     if (!collimated) remaining = std::max(0.0, remaining - advanced);
-    near = 0.0;
+    near = kSurfaceEpsilonMm;  // past the wall just left (zero thickness leaves x on it)
   }
   path.factor = 0.0;
   return path;

@@ -152,12 +152,14 @@ TEST_CASE(
   g::Rig rig = g::aligned_rig(v.voxels, 0.5, 16, 1, 1e-3);
   rig.camera.pose.translation.x = -20.0;  // room for the wall (changes nothing else)
   const auto reference = all_lit(twin::build_ray_march_basis(v, rig, {}));
-  for (double deg : {0.0, 35.0}) {
-    // A 4 mm wall at x = -8 mm, turned by deg about z: the camera's rays meet it at deg.
+  for (const auto& [deg, thickness] : {std::pair{0.0, 4.0}, {35.0, 4.0}, {0.0, 0.0}}) {
+    // A wall at x = -8 mm, turned by deg about z: the camera's rays meet it at deg. Zero
+    // thickness: the two interfaces at one place, crossed once.
     const double a = deg * M_PI / 180.0;
     const Vec3 normal(std::cos(a), std::sin(a), 0.0);
-    const scene::Surfaces surfaces = scene::make_surfaces({surface(
-        "wall", scene::rectangle_mesh(200, 200), at(Vec3(-8, 8, 8), normal), glass(4.0, 1.5))});
+    const scene::Surfaces surfaces =
+        scene::make_surfaces({surface("wall", scene::rectangle_mesh(200, 200),
+                                      at(Vec3(-8, 8, 8), normal), glass(thickness, 1.5))});
     twin::RayMarchOptions o;
     o.surfaces = &surfaces;
     const auto lit = all_lit(twin::build_ray_march_basis(v, rig, o));
@@ -167,6 +169,7 @@ TEST_CASE(
     // A uniform sheet: the sideways shift moves nothing visible except at its edges (row and
     // column 0 and 31 may gain or lose part of a superpixel).
     CAPTURE(deg);
+    CAPTURE(thickness);
     for (int k = 2; k < 30; ++k)
       for (int j = 2; j < 30; ++j) {
         const std::size_t p = static_cast<std::size_t>(k) * 32 + j;
