@@ -137,23 +137,36 @@ Capture capture_header(const scene::Scene& scene) {
   return c;
 }
 
+bool has_spectral_materials(const scene::Scene& scene) {
+  for (const auto& m : scene.volume.materials)
+    if (!m.material.scattering_spectrum.empty()) return true;
+  return false;
+}
+
+// Spectral scenes with surfaces: the surfaces' reflected light in a basis of its own (no
+// scattering; grey albedo, so no material factor), the material bases without it.
+bool has_surface_basis(const scene::Scene& scene) {
+  return has_spectral_materials(scene) && !scene.surfaces.empty();
+}
+
 // Per basis, the scattering scale per material: one grey basis (empty: every material at 1),
-// or with spectral materials one basis per material (1 for it, 0 for the others).
+// or with spectral materials one basis per material (1 for it, 0 for the others), then the
+// surfaces' basis (every material at 0) when there are surfaces.
 std::vector<std::vector<double>> basis_scattering_scales(const scene::Scene& scene) {
   const auto& materials = scene.volume.materials;
-  bool spectral = false;
-  for (const auto& m : materials) spectral = spectral || !m.material.scattering_spectrum.empty();
+  const bool spectral = has_spectral_materials(scene);
   std::vector<std::vector<double>> scales;
   if (!spectral) scales.emplace_back();
   for (std::size_t m = 0; spectral && m < materials.size(); ++m) {
     scales.emplace_back(materials.size(), 0.0);
     scales.back()[m] = 1.0;
   }
+  if (has_surface_basis(scene)) scales.emplace_back(materials.size(), 0.0);
   return scales;
 }
 
 StripeBasis build_basis(const scene::Scene& scene, const std::vector<double>& scattering_scale,
-                        RayMarchStats* totals) {
+                        bool surface_radiance, RayMarchStats* totals) {
   if (scene.simulation.integrator == scene::Integrator::aligned)
     return build_aligned_basis(scene.volume, scene.projector.stripes,
                                AlignedOptions{scene.simulation.attenuation, scattering_scale});
@@ -162,12 +175,15 @@ StripeBasis build_basis(const scene::Scene& scene, const std::vector<double>& sc
   options.subpixel_samples = scene.simulation.subpixel_samples;
   options.light = scene.simulation.light_transmittance;
   options.scattering_scale = scattering_scale;
+  options.surfaces = &scene.surfaces;
+  options.surface_radiance = surface_radiance;
   RayMarchStats stats;
   StripeBasis basis = build_ray_march_basis(scene.volume, scene.rig, options, &stats);
   totals->camera_rays += stats.camera_rays;
   totals->voxel_steps += stats.voxel_steps;
   totals->shadow_rays += stats.shadow_rays;
   totals->shadow_steps += stats.shadow_steps;
+  totals->surface_queries += stats.surface_queries;
   return basis;
 }
 
@@ -176,8 +192,10 @@ StripeBasis build_basis(const scene::Scene& scene, const std::vector<double>& sc
 std::vector<StripeBasis> stripe_bases(const scene::Scene& scene) {
   std::vector<StripeBasis> bases;
   RayMarchStats stats;
-  for (const auto& scale : basis_scattering_scales(scene))
-    bases.push_back(build_basis(scene, scale, &stats));
+  const std::vector<std::vector<double>> scales = basis_scattering_scales(scene);
+  const bool surface_basis = has_surface_basis(scene);
+  for (std::size_t b = 0; b < scales.size(); ++b)
+    bases.push_back(build_basis(scene, scales[b], !surface_basis || b + 1 == scales.size(), &stats));
   return bases;
 }
 
@@ -204,10 +222,12 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
   // material's factor for that stripe and band (linearity of single scattering in sigma_s).
   const std::vector<std::vector<double>> basis_scales = basis_scattering_scales(scene);
   const bool spectral = !basis_scales[0].empty();
+  const bool surface_basis = has_surface_basis(scene);
   std::vector<std::vector<float>> superpixels;
   for (std::size_t b = 0; b < basis_scales.size(); ++b) {
     auto basis_start = std::chrono::steady_clock::now();
-    StripeBasis basis = build_basis(scene, basis_scales[b], &out.ray_march);
+    StripeBasis basis = build_basis(scene, basis_scales[b],
+                                    !surface_basis || b + 1 == basis_scales.size(), &out.ray_march);
     out.basis_seconds += seconds_since(basis_start);
     out.basis_nonzeros = std::max(out.basis_nonzeros, basis.nonzeros());
     out.width = basis.width;
@@ -219,7 +239,7 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
         for (std::size_t s = 0; s < code.size(); ++s) {
           double f = code[s];
           if (!set.stripe_irradiance_relative.empty()) f *= set.stripe_irradiance_relative[s];
-          if (spectral)
+          if (spectral && !(surface_basis && b + 1 == basis_scales.size()))
             f *= !set.stripe_material_factors.empty()       ? set.stripe_material_factors[b][s]
                  : !set.material_scattering_factors.empty() ? set.material_scattering_factors[b]
                                                             : 1.0;
