@@ -1,23 +1,37 @@
-// recon_bench: the reconstruction of the thesis 128^3 target from M = 64 noise-free patterns.
-// Prints, in one run: whole-volume time of every solver; the exact LP's time per row on a sample
+// recon_bench: the reconstruction of the thesis 128^3 target from M = 64 patterns.
+// Noise-free part: whole-volume time of every solver; the exact LP's time per row on a sample
 // (one thread and all threads) extrapolated to the volume; the fast L1's speed ratio and its
 // objective gap against the exact LP on that sample; the growth to 256^3 from M = 128; memory.
+// Noisy part: (a) the demo's capture (the scene's EMVA 1288 camera, attenuation off in the twin)
+// reconstructed by non-negative L1 on the homotopy path and on the regula falsi path (the method
+// before it), medians of `repeats` runs in the same process; (b) every solver at 20, 30 and 40 dB
+// (seeded Gaussian noise on the noise-free measurements, epsilon = sigma sqrt(M)): relative L2
+// error against the truth and time.
 // Usage: recon_bench [SCENE.json (default scenes/thesis/bw-two-planes-128.json)] [sample rows]
+//                    [--noisy-only] [--no-tv] [--repeats N (default 3)]
 #include <sys/resource.h>
 #include <tbb/global_control.h>
+#include <unistd.h>
 #include <tbb/info.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <functional>
 #include <random>
+
+#include "bench/median_seconds.hpp"
+#include "core/capture.hpp"
 
 #include "optics/stripe_codes.hpp"
 #include "recon/exact_lp.hpp"
 #include "recon/least_squares.hpp"
 #include "recon/nnls.hpp"
 #include "recon/nonneg_l1.hpp"
+#include "recon/output.hpp"
 #include "recon/problem.hpp"
 #include "recon/tv.hpp"
 #include "scene/scene_file.hpp"
@@ -59,6 +73,9 @@ Problem make_problem(scene::Scene s) {
   p.ny = s.volume.voxels[1];
   p.nz = s.volume.voxels[2];
   p.phi = recon::measurement_matrix(codes, s.volume.voxels[0]);
+  p.truth = Matrix::Zero(s.volume.voxels[0], p.ny * p.nz);
+  for (const auto& m : s.volume.materials)
+    p.truth += recon::from_grid(m.density) * (m.material.scattering_per_mm * s.volume.voxel_size_mm);
   p.y.resize(static_cast<Eigen::Index>(codes.size()), static_cast<Eigen::Index>(basis.pixels()));
   for (std::size_t m = 0; m < codes.size(); ++m)
     for (std::size_t r = 0; r < basis.pixels(); ++r)
@@ -66,11 +83,116 @@ Problem make_problem(scene::Scene s) {
   return p;
 }
 
+
+double relative_error(const Matrix& x, const Matrix& truth) {
+  return (x - truth).norm() / truth.norm();
+}
+
+// (a) the demo's noisy capture: homotopy against regula falsi, same process.
+void demo_capture(const scene::Scene& s, int repeats) {
+  namespace fs = std::filesystem;
+  scene::Scene noisy = s;
+  noisy.camera.noise = true;
+  noisy.simulation.attenuation = false;
+  const fs::path dir =
+      fs::temp_directory_path() / ("hcsl-recon-bench-" + std::to_string(::getpid()));
+  twin::write_simulated_capture(noisy, twin::simulate_frames(noisy), dir, true);
+  const recon::AlignedProblem p = recon::load_aligned_problem(read_capture(dir), "white");
+  fs::remove_all(dir);
+  Matrix truth = Matrix::Zero(p.nx, p.rows());
+  for (const auto& m : s.volume.materials)
+    truth += recon::from_grid(m.density) * (m.material.scattering_per_mm * s.volume.voxel_size_mm);
+  recon::SolveOptions options;
+  options.epsilon = p.noise_sigma * std::sqrt(static_cast<double>(p.patterns()));
+  const double snr = 20.0 * std::log10((p.phi * truth).norm() / (p.phi * truth - p.y).norm());
+  std::printf("noisy: the demo's capture (EMVA 1288 camera, SNR %.1f dB, epsilon %.3g), %d runs\n",
+              snr, options.epsilon, repeats);
+  Matrix x[2];
+  double t[2];
+  recon::SolveReport report[2];
+  const recon::NoisyL1Path paths[2] = {recon::NoisyL1Path::kRegulaFalsi,
+                                       recon::NoisyL1Path::kHomotopy};
+  const char* names[2] = {"regula falsi (before)", "homotopy"};
+  for (int k = 0; k < 2; ++k) {
+    t[k] = bench::median_seconds(repeats, [&] {
+      x[k] = recon::solve_nonneg_l1(p.phi, p.y, options, &report[k], nullptr, paths[k]);
+    });
+    std::printf(
+        "  nonneg L1, %-22s %8.3f s   rel. L2 %.4e, objective %.6e, max residual / epsilon "
+        "%.6f, %d steps max\n",
+        names[k], t[k], relative_error(x[k], truth), report[k].objective,
+        report[k].max_residual / options.epsilon, report[k].iterations);
+  }
+  std::printf("  homotopy speed-up                 %8.2fx  (objective ratio %.6f)\n", t[0] / t[1],
+              report[1].objective / report[0].objective);
+}
+
+// (b) every solver at 20, 30 and 40 dB.
+void snr_table(const Problem& p, int repeats, bool tv, bool l1_only) {
+  std::printf("noisy: Gaussian noise on the measurements, epsilon = sigma sqrt(M)\n");
+  std::printf("  snr_db  solver                  rel_l2      seconds   note\n");
+  const double rms = std::sqrt(p.y.squaredNorm() / static_cast<double>(p.y.size()));
+  for (double db : {20.0, 30.0, 40.0}) {
+    const double sigma = rms / std::pow(10.0, db / 20.0);
+    std::mt19937 rng(static_cast<unsigned>(db));
+    std::normal_distribution<double> noise(0.0, sigma);
+    Matrix y = p.y;
+    for (Eigen::Index i = 0; i < y.size(); ++i) y.data()[i] += noise(rng);
+    recon::SolveOptions options;
+    options.epsilon = sigma * std::sqrt(static_cast<double>(p.phi.rows()));
+    recon::SolveReport report;
+    Matrix x;
+    auto line = [&](const char* name, double t, const std::string& note) {
+      std::printf("  %6.0f  %-22s  %.4e  %8.3f   %s\n", db, name, relative_error(x, p.truth), t,
+                  note.c_str());
+    };
+    if (l1_only) {  // profiling: the homotopy L1 alone
+      double t = bench::median_seconds(repeats, [&] { x = recon::solve_nonneg_l1(p.phi, y, options, &report); });
+      line("nonneg L1 homotopy", t, "");
+      continue;
+    }
+    double t = bench::median_seconds(repeats, [&] { x = recon::solve_least_squares(p.phi, y); });
+    line("least squares", t, "");
+    t = bench::median_seconds(repeats, [&] { x = recon::solve_nnls(p.phi, y, options, &report); });
+    line("NNLS", t, "");
+    t = bench::median_seconds(repeats, [&] {
+      x = recon::solve_nonneg_l1(p.phi, y, options, &report, nullptr,
+                                 recon::NoisyL1Path::kRegulaFalsi);
+    });
+    line("nonneg L1 regula falsi", t, "objective " + std::to_string(report.objective));
+    t = bench::median_seconds(repeats,
+                              [&] { x = recon::solve_nonneg_l1(p.phi, y, options, &report); });
+    line("nonneg L1 homotopy", t, "objective " + std::to_string(report.objective));
+    if (!tv) continue;
+    recon::SolveOptions o = options;
+    o.tolerance = 1e-4;  // the TV solvers' default in hcsl reconstruct
+    t = seconds([&] { x = recon::solve_tv_rows(p.phi, y, o, &report); });
+    line("TV per row", t, std::to_string(report.iterations) + " iterations, 1 run");
+    t = seconds([&] { x = recon::solve_tv3d(p.phi, y, p.ny, p.nz, o, &report); });
+    line("3-D TV", t, std::to_string(report.iterations) + " iterations, 1 run");
+  }
+}
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string path = argc > 1 ? argv[1] : "scenes/thesis/bw-two-planes-128.json";
-  int sample = argc > 2 ? std::atoi(argv[2]) : 200;
+  std::string path = "scenes/thesis/bw-two-planes-128.json";
+  int sample = 200, repeats = 3, positional = 0;
+  bool noise_free = true, with_tv = true, l1_only = false;
+  for (int a = 1; a < argc; ++a) {
+    if (!std::strcmp(argv[a], "--noisy-only")) {
+      noise_free = false;
+    } else if (!std::strcmp(argv[a], "--l1-only")) {
+      l1_only = true;
+    } else if (!std::strcmp(argv[a], "--no-tv")) {
+      with_tv = false;
+    } else if (!std::strcmp(argv[a], "--repeats") && a + 1 < argc) {
+      repeats = std::max(1, std::atoi(argv[++a]));
+    } else if (positional++ == 0) {
+      path = argv[a];
+    } else {
+      sample = std::atoi(argv[a]);
+    }
+  }
   const int threads = tbb::info::default_concurrency();
   scene::Scene s = scene::load_scene(path);
   Problem p = make_problem(s);
@@ -78,6 +200,11 @@ int main(int argc, char** argv) {
   std::printf("recon_bench: %s, %d x %d x %d voxels, M = %d, %ld rows, %d threads\n", path.c_str(),
               s.volume.voxels[0], p.ny, p.nz, static_cast<int>(p.phi.rows()),
               static_cast<long>(rows), threads);
+  if (!noise_free) {
+    if (!l1_only) demo_capture(s, repeats);
+    snr_table(p, repeats, with_tv, l1_only);
+    return 0;
+  }
 
   recon::SolveOptions options;
   recon::SolveReport report;
@@ -158,5 +285,7 @@ int main(int argc, char** argv) {
   std::printf("  memory: Y %.1f MiB and X %.1f MiB at 256^3; peak RSS %.0f MiB\n",
               8.0 * static_cast<double>(q.y.size()) / 1048576.0,
               8.0 * static_cast<double>(fast.size()) / 1048576.0, peak_rss_mib());
+  demo_capture(s, repeats);
+  snr_table(p, repeats, with_tv, l1_only);
   return 0;
 }

@@ -114,6 +114,7 @@ nlohmann::json to_json(const Capture& c) {
     j["frames"].push_back({{"file", f.file}, {"set", f.set}, {"pattern", f.pattern}});
   j["dark_frames"] = c.dark_frames;
   j["flat_frames"] = c.flat_frames;
+  if (!c.dead_pixel_mask.empty()) j["dead_pixel_mask"] = c.dead_pixel_mask;
   if (c.ground_truth) {
     j["ground_truth"] = {{"file", c.ground_truth->file}, {"grids", c.ground_truth->grids}};
     if (!c.ground_truth->scattering_per_mm.empty())
@@ -434,6 +435,9 @@ Capture read_capture(const fs::path& directory) {
   };
   c.dark_frames = read_list("dark_frames");
   c.flat_frames = read_list("flat_frames");
+  c.dead_pixel_mask = root.string("dead_pixel_mask", "");
+  if (root.has("dead_pixel_mask") && c.dead_pixel_mask.empty())
+    root.fail_key("dead_pixel_mask", "must name an image file (PNG or EXR) when present");
   if (auto t = root.optional_child("ground_truth")) {
     CaptureGroundTruth truth;
     truth.file = t->string("file");
@@ -477,6 +481,7 @@ Capture read_capture(const fs::path& directory) {
       check_file(c.pattern_sets[s].dark_frames[f],
                  "pattern_sets[" + std::to_string(s) + "].dark_frames[" + std::to_string(f) + "]");
   if (c.ground_truth) check_file(c.ground_truth->file, "ground_truth.file");
+  if (!c.dead_pixel_mask.empty()) check_file(c.dead_pixel_mask, "dead_pixel_mask");
   return c;
 }
 
@@ -496,6 +501,22 @@ Image load_capture_frame(const Capture& capture, std::size_t frame_index) {
   if (frame_index >= capture.frames.size())
     throw ValueError("frame index " + std::to_string(frame_index) + " out of range");
   return load_capture_image(capture, capture.frames[frame_index].file);
+}
+
+std::vector<std::uint8_t> load_dead_pixel_mask(const Capture& capture) {
+  if (capture.dead_pixel_mask.empty()) return {};
+  const fs::path path = capture.directory / capture.dead_pixel_mask;
+  const Image mask = read_frame(path);
+  const auto& g = capture.geometry;
+  if (mask.width != g.frame_width_px || mask.height != g.frame_height_px)
+    throw ConfigError((capture.directory / "capture.json").string(), 0, "dead_pixel_mask",
+                      "the mask '" + path.string() + "' is " + std::to_string(mask.width) +
+                          " x " + std::to_string(mask.height) + " px, the frames are " +
+                          std::to_string(g.frame_width_px) + " x " +
+                          std::to_string(g.frame_height_px) + " (width x height)");
+  std::vector<std::uint8_t> dead(mask.data.size());
+  for (std::size_t p = 0; p < dead.size(); ++p) dead[p] = mask.data[p] != 0.0f;  // NaN: dead
+  return dead;
 }
 
 Image bin_superpixels(const Image& frame, int binning) {

@@ -115,6 +115,9 @@ struct Capture {
   std::vector<CaptureFrame> frames;
   std::vector<std::string> dark_frames;  // optional, averaged by consumers
   std::vector<std::string> flat_frames;  // optional
+  // Optional dead-pixel mask: an image (PNG or EXR) of the frame's size, relative to the
+  // directory; a nonzero pixel is dead (excluded from every fit). Empty = none.
+  std::string dead_pixel_mask;
   std::optional<CaptureGroundTruth> ground_truth;
   std::optional<CaptureProvenance> provenance;
 
@@ -144,6 +147,12 @@ Capture read_capture(const std::filesystem::path& directory);
 Image load_capture_frame(const Capture& capture, std::size_t frame_index);
 // Any image file of the capture (dark, flat), with the same size check.
 Image load_capture_image(const Capture& capture, const std::string& relative_file);
+
+// The dead-pixel mask (capture.dead_pixel_mask) as frame_width_px x frame_height_px bytes,
+// row-major, 1 = dead (the image's pixel is nonzero or not finite); empty when the capture has
+// none. Throws ConfigError naming capture.json, the key dead_pixel_mask and the mask's path when
+// its size differs from the frames' (IoError naming the file when it cannot be read).
+std::vector<std::uint8_t> load_dead_pixel_mask(const Capture& capture);
 
 // Mean over b x b pixel blocks: a (H x W) frame becomes (H/b x W/b) superpixels. H and W must
 // be multiples of b (ValueError otherwise).

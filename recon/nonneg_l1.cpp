@@ -7,6 +7,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <mutex>
 
@@ -151,10 +153,183 @@ Vector l1_ball_row(const Matrix& phi, const Matrix& gram, const Vector& y, const
   return x_lo;
 }
 
+// The same constrained optimum by the homotopy (LARS-lasso) path of the non-negative lasso
+// (Osborne, Presnell & Turlach 2000; Efron et al. 2004), followed from mu_max = max_j c_j / w_j
+// (x = 0) down to the mu where ||Phi x - y|| = epsilon. On the active set A the solution is
+// x_A(mu) = G_AA^{-1} (Phi_A^T y - mu w_A): linear in mu, with the direction d = G_AA^{-1} w_A.
+// Lowering mu by delta lowers the correlations c = Phi^T (y - Phi x) by delta G d, so the next
+// breakpoint is the first inactive j whose c_j meets (mu - delta) w_j (it joins) or the first
+// active x_i reaching 0 (it leaves), and the squared residual is exactly
+//   ||r(delta)||^2 = ||r||^2 - s delta (2 mu - delta),   s = w_A^T d,
+// so the radius is met at delta = mu - sqrt(mu^2 - (||r||^2 - epsilon^2) / s) in closed form.
+// G_AA is held as a Cholesky factor extended by one row per join (refactored after a leave).
+// A column numerically dependent on A (pivot below 1e-10 of its diagonal) is skipped. At the
+// end the KKT conditions of the lasso at mu are checked on fresh correlations (c_j <= mu w_j
+// off A, c_i = mu w_i and x_i > 0 on A, to 1e-9 of the scale) together with the radius (to
+// 1e-9 epsilon): that pair certifies the constrained optimum (strong duality). Returns false
+// (the caller then takes the regula falsi path above) when the check fails or the path takes
+// more than 4 N + 10 breakpoints. Reaching mu = 0 above the radius gives the NNLS point.
+// Scratch of l1_ball_homotopy, reused across the rows of a block (no allocation per row).
+struct HomotopyWork {
+  Matrix chol;      // lower Cholesky factor of G_AA (top-left k x k)
+  Matrix gram_a;    // the active columns of G (N x k), in the order of `active`
+  Vector z;         // L^{-1} w_A (forward solve, extended per join)
+  Vector d, a, c, x, phit_y, g;
+  std::vector<int> active;
+  std::vector<char> in_active, skipped;
+};
+
+bool l1_ball_homotopy(const Matrix& phi, const Matrix& gram, const Vector& y, const Vector& w,
+                      double epsilon, HomotopyWork& ws, Vector& x_out,
+                      std::vector<int>& support_out, int& steps) {
+  const Eigen::Index n = phi.cols();
+  if (!(w.minCoeff() > 0.0)) return false;  // zero weights: the regula falsi path copes
+  const Eigen::Index cap = std::min<Eigen::Index>(n, phi.rows()) + 1;
+  if (ws.chol.rows() != cap || ws.gram_a.rows() != n) {
+    ws.chol = Matrix::Zero(cap, cap);
+    ws.gram_a.resize(n, cap);
+    ws.z.resize(cap);
+  }
+  ws.phit_y.noalias() = phi.transpose() * y;
+  ws.c = ws.phit_y;
+  ws.x.setZero(n);
+  ws.a.resize(n);
+  ws.active.clear();
+  ws.in_active.assign(n, 0);
+  ws.skipped.assign(n, 0);
+  Matrix& chol = ws.chol;
+  Vector &c = ws.c, &x = ws.x, &a = ws.a, &z = ws.z;
+  std::vector<int>& active = ws.active;
+  Eigen::Index first = 0;
+  double mu = -1.0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double ratio = c[j] / w[j];
+    if (ratio > mu) mu = ratio, first = j;
+  }
+  steps = 0;
+  if (!(mu > 0.0)) {  // no column correlates positively: x = 0 for every mu (and NNLS)
+    x_out = x;
+    support_out.clear();
+    return true;
+  }
+  auto append = [&](Eigen::Index j) {
+    const auto k = static_cast<Eigen::Index>(active.size());
+    if (k + 1 > cap) return false;
+    Vector& g = ws.g;
+    g.resize(k);
+    for (Eigen::Index i = 0; i < k; ++i) g[i] = ws.gram_a(j, i);  // G symmetric
+    if (k) chol.topLeftCorner(k, k).triangularView<Eigen::Lower>().solveInPlace(g);
+    const double pivot = gram(j, j) - g.squaredNorm();
+    if (!(pivot > 1e-10 * gram(j, j))) return false;
+    chol.row(k).head(k) = g.transpose();
+    chol(k, k) = std::sqrt(pivot);
+    z[k] = (w[j] - g.dot(z.head(k))) / chol(k, k);
+    ws.gram_a.col(k) = gram.col(j);
+    active.push_back(static_cast<int>(j));
+    ws.in_active[j] = 1;
+    return true;
+  };
+  // Removes active entry `which` from the factor: delete its row, then Givens rotations on
+  // neighbouring columns restore the lower triangle (G = L L^T is invariant under L -> L Q).
+  auto remove = [&](Eigen::Index which) {
+    const auto k = static_cast<Eigen::Index>(active.size());
+    for (Eigen::Index row = which; row + 1 < k; ++row) chol.row(row) = chol.row(row + 1);
+    chol.row(k - 1).setZero();
+    for (Eigen::Index j = which; j + 1 < k; ++j) {
+      const double p = chol(j, j), q = chol(j, j + 1);
+      const double radius = std::hypot(p, q);
+      if (radius == 0.0) continue;
+      const double cs = p / radius, sn = q / radius;
+      for (Eigen::Index row = j; row + 1 < k; ++row) {
+        const double u = chol(row, j), v = chol(row, j + 1);
+        chol(row, j) = cs * u + sn * v;
+        chol(row, j + 1) = -sn * u + cs * v;
+      }
+    }
+    chol.col(k - 1).setZero();
+    for (Eigen::Index col = which; col + 1 < k; ++col) ws.gram_a.col(col) = ws.gram_a.col(col + 1);
+    active.erase(active.begin() + which);
+    for (Eigen::Index j = 0; j + 1 < k; ++j)
+      if (!(chol(j, j) > 0.0)) return false;
+    for (Eigen::Index i = 0; i + 1 < k; ++i) z[i] = w[active[static_cast<std::size_t>(i)]];
+    chol.topLeftCorner(k - 1, k - 1).triangularView<Eigen::Lower>().solveInPlace(z.head(k - 1));
+    return true;
+  };
+  if (!append(first)) return false;
+  const double epsilon2 = epsilon * epsilon;
+  const double scale = std::max(ws.phit_y.cwiseAbs().maxCoeff(), mu * w.maxCoeff());
+  double r2 = y.squaredNorm();  // ||y - Phi x||^2, by the exact recurrence below
+  Eigen::Index left = -1;       // the index that just left (not to rejoin at delta = 0)
+  for (; steps < 4 * n + 10; ++steps) {
+    const auto k = static_cast<Eigen::Index>(active.size());
+    ws.d = z.head(k);
+    chol.topLeftCorner(k, k).triangularView<Eigen::Lower>().transpose().solveInPlace(ws.d);
+    const Vector& d = ws.d;
+    const double s = z.head(k).squaredNorm();  // w_A^T G_AA^{-1} w_A
+    a.noalias() = ws.gram_a.leftCols(k) * d;  // G_{:,A} d: the rate at which c falls
+    if (!(s > 0.0)) return false;
+    double delta = mu;  // mu reaches 0: the NNLS point
+    int event = 0;      // 0: mu = 0, 1: radius met, 2: join, 3: leave
+    Eigen::Index which = -1;
+    if (r2 - s * mu * mu <= epsilon2) {
+      const double disc = std::max(0.0, mu * mu - (r2 - epsilon2) / s);
+      delta = std::max(0.0, mu - std::sqrt(disc));
+      event = 1;
+    }
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (ws.in_active[j] || ws.skipped[j]) continue;
+      const double rate = w[j] - a[j];
+      if (!(rate > 0.0)) continue;
+      double t = (mu * w[j] - c[j]) / rate;
+      if (t < 0.0) t = 0.0;
+      if (j == left && t <= 1e-12 * mu) continue;
+      if (t < delta) delta = t, event = 2, which = j;
+    }
+    for (Eigen::Index i = 0; i < k; ++i) {
+      if (!(d[i] < 0.0)) continue;
+      const double t = -x[active[static_cast<std::size_t>(i)]] / d[i];
+      if (t < delta) delta = t, event = 3, which = i;
+    }
+    for (Eigen::Index i = 0; i < k; ++i) x[active[static_cast<std::size_t>(i)]] += delta * d[i];
+    c.noalias() -= delta * a;
+    r2 -= s * delta * (2.0 * mu - delta);
+    mu -= delta;
+    left = -1;
+    if (event == 0 || event == 1) break;
+    if (event == 2) {
+      if (!append(which)) ws.skipped[which] = 1;
+      continue;
+    }
+    const int gone = active[static_cast<std::size_t>(which)];
+    x[gone] = 0.0;
+    ws.in_active[gone] = 0;
+    left = gone;
+    if (!remove(which) || active.empty()) return false;
+  }
+  if (steps >= 4 * n + 10) return false;
+  // The certificate: lasso KKT at mu on fresh correlations, and the radius.
+  for (Eigen::Index j = 0; j < n; ++j)
+    if (x[j] < 0.0) return false;
+  const Vector residual = y - phi * x;
+  a.noalias() = phi.transpose() * residual;  // fresh correlations
+  const double tol = 1e-9 * scale;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (ws.in_active[j] ? std::abs(a[j] - mu * w[j]) > tol : a[j] - mu * w[j] > tol)
+      return false;
+  }
+  const double rn = residual.norm();
+  if (mu > 0.0 && std::abs(rn - epsilon) > 1e-9 * epsilon + 1e-12 * y.norm()) return false;
+  support_out.clear();
+  for (Eigen::Index j = 0; j < n; ++j)
+    if (x[j] > 0.0) support_out.push_back(static_cast<int>(j));
+  x_out = x;
+  return true;
+}
+
 }  // namespace
 
 Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& options,
-                       SolveReport* report, const Matrix* weights) {
+                       SolveReport* report, const Matrix* weights, NoisyL1Path path) {
   auto start = std::chrono::steady_clock::now();
   const Eigen::Index rows = y.cols(), n = phi.cols();
   Matrix x = Matrix::Zero(n, rows);
@@ -180,6 +355,7 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
         state[r] = 2;  // x = 0 is optimal for any w >= 0
         continue;
       }
+      if (!equality) continue;  // noisy rows: the lasso path below
       ActiveSetResult nnls = nnls_row(phi, yr, 1e-3 * tol * phi_norm * ynorm, &previous);
       int steps = nnls.iterations, prev = max_steps.load();
       while (steps > prev && !max_steps.compare_exchange_weak(prev, steps)) {
@@ -250,18 +426,30 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
     }
   } else {
     // Noisy rows: the lasso path per row, in fixed blocks with warm-started supports.
-    std::atomic<int> max_solves{0};
+    std::atomic<int> max_solves{0}, fallbacks{0};
     std::atomic<long> noisy_done{0};
     const Eigen::Index count = static_cast<Eigen::Index>(rest.size());
     const Matrix gram = phi.transpose() * phi;
     tbb::parallel_for(Eigen::Index{0}, (count + kBlock - 1) / kBlock, [&](Eigen::Index block) {
       std::vector<int> support;
       double mu = 0.0;
+      HomotopyWork work;
+      const Vector ones = Vector::Ones(n);
       for (Eigen::Index c = block * kBlock; c < std::min(count, (block + 1) * kBlock); ++c) {
         const Eigen::Index r = rest[static_cast<std::size_t>(c)];
-        Vector w = weights ? Vector(weights->col(r)) : Vector::Ones(n);
+        const Vector w = weights ? Vector(weights->col(r)) : ones;
         int solves = 0;
-        x.col(r) = l1_ball_row(phi, gram, y.col(r), w, options.epsilon, support, mu, solves);
+        const Vector yr = y.col(r);
+        Vector xr;
+        if (yr.norm() <= options.epsilon) {
+          xr = Vector::Zero(n);
+        } else if (path != NoisyL1Path::kHomotopy ||
+                   !l1_ball_homotopy(phi, gram, yr, w, options.epsilon, work, xr, support,
+                                     solves)) {
+          ++fallbacks;
+          xr = l1_ball_row(phi, gram, yr, w, options.epsilon, support, mu, solves);
+        }
+        x.col(r) = xr;
         solved[static_cast<std::size_t>(r)] = 1;
         int prev = max_solves.load();
         while (solves > prev && !max_solves.compare_exchange_weak(prev, solves)) {
@@ -272,6 +460,7 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
         options.progress(0.5 + 0.5 * static_cast<double>(d) / static_cast<double>(count));
     });
     noisy_solves = max_solves;
+    if (std::getenv("HCSL_DEBUG_L1")) std::fprintf(stderr, "homotopy fallbacks %d of %ld\n", fallbacks.load(), (long)count);
   }
 
   if (report) {

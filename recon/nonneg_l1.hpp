@@ -14,11 +14,20 @@
 //     exact LP (GLPK simplex, recon/exact_lp.cpp); the report counts them.
 //
 // Noisy data (epsilon > 0): per row, the non-negative lasso min 1/2 ||Phi x - y||^2 + mu w^T x
-// (an active-set solve, warm-started from the previous mu and the neighbouring row) with mu found
-// by regula falsi on log(mu) so that the residual lies in [1 - 1e-2, 1] epsilon: by strong
-// duality that lasso solution is the constrained optimum. Stopping rule: the residual bracket,
-// or 40 steps. (A batched ADMM with one cached factorisation was measured first and dropped:
-// it needed > 5000 iterations on 32^3 noisy rows; docs/results.md.)
+// at the mu where ||Phi x - y|| = epsilon: by strong duality that lasso solution is the
+// constrained optimum. Two ways to find it (NoisyL1Path):
+//  - homotopy (default): the lasso's piecewise-linear path followed from x = 0 (mu_max) through
+//    its breakpoints (one column joins or leaves per breakpoint; Cholesky factor of the active
+//    Gram block extended per join), ending in closed form where the residual meets epsilon.
+//    Cost per row ~ (support size) x N x |support|. Exact to rounding; every row is then
+//    checked against the lasso KKT conditions and the radius (to 1e-9), and a row that fails
+//    the check (or whose path degenerates) is re-solved by the regula falsi path.
+//  - regula falsi: an active-set lasso solve (warm-started from the neighbouring row's support
+//    and mu) per trial mu, with mu found by regula falsi on log(mu) until the residual lies in
+//    [1 - 1e-2, 1] epsilon or 40 steps (the method before the homotopy; kept as the fallback
+//    and as the second method tests compare against).
+// (A batched ADMM with one cached factorisation was measured first and dropped: it needed
+// > 5000 iterations on 32^3 noisy rows; docs/results.md.)
 // Units: Y in scattering depth, X the per-voxel scattering depth (recon/problem.hpp).
 #pragma once
 
@@ -29,7 +38,10 @@ namespace hcsl::recon {
 
 // min sum_i w_ri x_ri s.t. ||Phi x_r - y_r||_2 <= epsilon, x_r >= 0 for every row r (w = 1
 // unless `weights` (nx x R) is given: the attenuation correction uses it).
+enum class NoisyL1Path { kHomotopy, kRegulaFalsi };
+
 Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& options,
-                       SolveReport* report = nullptr, const Matrix* weights = nullptr);
+                       SolveReport* report = nullptr, const Matrix* weights = nullptr,
+                       NoisyL1Path path = NoisyL1Path::kHomotopy);
 
 }  // namespace hcsl::recon

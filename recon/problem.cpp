@@ -106,6 +106,9 @@ AlignedProblem load_problem(const Capture& c, const std::string& set_name,
   policy.mask_non_finite = options.mask_non_finite;
   policy.censor_saturated = options.censor_saturated;
   policy.saturation_dn = saturation_level_dn(cam);
+  const std::vector<std::uint8_t> dead = load_dead_pixel_mask(c);
+  if (!dead.empty()) policy.dead = &dead;
+  for (std::uint8_t v : dead) problem.dead_pixels += v;
   Image dark;
   std::vector<std::uint8_t> dark_valid;
   double dark_count = 0.0;
@@ -202,6 +205,10 @@ AlignedProblem load_problem(const Capture& c, const std::string& set_name,
                       std::to_string(saturated_frames.size()) + " frame(s) (" + names +
                       ") excluded from the fit");
   }
+  if (problem.dead_pixels)
+    warn(problem, "set '" + set_name + "': " + std::to_string(problem.dead_pixels) +
+                      " dead pixel(s) of the mask " + c.dead_pixel_mask +
+                      " excluded from the fit");
   if (problem.non_finite_pixels)
     warn(problem, "set '" + set_name + "': " + std::to_string(problem.non_finite_pixels) +
                       " non-finite pixel(s) masked");

@@ -41,6 +41,7 @@ struct AlignedProblem {
   // excluded from the fit (y is 0 there). Empty when every measurement is valid.
   std::vector<std::uint8_t> valid;
   long saturated_pixels = 0, non_finite_pixels = 0, missing_measurements = 0;
+  long dead_pixels = 0;  // pixels of the capture's dead-pixel mask (per frame)
   std::vector<std::string> warnings;  // e.g. duplicate or all-zero patterns, all-zero frames
 
   int patterns() const { return static_cast<int>(phi.rows()); }
@@ -48,7 +49,8 @@ struct AlignedProblem {
 };
 
 // Builds Phi and Y for one pattern set. Loads and bins every frame of the set (over its valid
-// pixels, recon/pixel_mask.hpp), subtracts the dark level, optionally flat-fields, and divides by
+// pixels, recon/pixel_mask.hpp: the capture's dead-pixel mask, when it has one, applies to every
+// frame, dark and flat frame), subtracts the dark level, optionally flat-fields, and divides by
 // dn_per_unit_scattering_depth. Non-finite pixels are refused naming the file and the pixel
 // unless options.mask_non_finite; flat_field without flat frames is refused. Throws
 // ConfigError/IoError naming the file for a capture that cannot be read; adds warnings (and

@@ -326,6 +326,7 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
     r.warnings = problem.warnings;
     r.saturated_pixels = problem.saturated_pixels;
     r.non_finite_pixels = problem.non_finite_pixels;
+    r.dead_pixels = problem.dead_pixels;
     r.missing_measurements = problem.missing_measurements;
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     out.report.sets.push_back(std::move(r));

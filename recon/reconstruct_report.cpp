@@ -34,6 +34,7 @@ nlohmann::json to_json(const SetReport& r) {
           {"attenuation_relative_change", r.attenuation.relative_change},
           {"saturated_pixels", r.saturated_pixels},
           {"non_finite_pixels", r.non_finite_pixels},
+          {"dead_pixels", r.dead_pixels},
           {"missing_measurements", r.missing_measurements},
           {"warnings", r.warnings},
           {"seconds", r.seconds}};

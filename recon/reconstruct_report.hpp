@@ -28,6 +28,7 @@ struct SetReport {
   std::string attenuation_decision;  // on/off for this set and why
   long saturated_pixels = 0;         // censored (recon/pixel_mask.hpp)
   long non_finite_pixels = 0;        // masked on request
+  long dead_pixels = 0;              // marked in the capture's dead_pixel_mask (per frame)
   long missing_measurements = 0;     // superpixel measurements without a valid pixel
   std::vector<std::string> warnings;
   double seconds = 0.0;

@@ -51,6 +51,18 @@ c["pattern_sets"][0]["codes"].append("0" * 32)
 json.dump(c, open(p, "w"), indent=2)
 PY
 expect_error codes_mismatch "$b" "set 'white' has 25 codes but no frame for pattern 24"
+add_mask() {  # add_mask CAPTURE_DIR: capture.json names dead.png as its dead-pixel mask
+  /usr/bin/python3 - "$1/capture.json" <<'PY'
+import json, sys
+p = sys.argv[1]; c = json.load(open(p))
+c["dead_pixel_mask"] = "dead.png"
+json.dump(c, open(p, "w"), indent=2)
+PY
+}
+b=$(broken mask_missing); add_mask "$b"
+expect_error mask_missing "$b" "capture\.json: dead_pixel_mask: file '.*dead\.png' not found"
+b=$(broken mask_wrong_size); add_mask "$b"; cp "$b/preview.png" "$b/dead.png"
+expect_error mask_wrong_size "$b" "capture\.json.*dead_pixel_mask.*dead\.png' is [0-9]+ x [0-9]+ px, the frames are 128 x 128"
 expect_error not_a_capture "$work/nothing-here" "nothing-here: capture directory not found"
 
 [ $failures -eq 0 ] && echo "reconstruct CLI checks passed"

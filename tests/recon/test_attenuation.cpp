@@ -72,9 +72,14 @@ TEST_CASE(
   CHECK(!w.attenuation.converged);
   CHECK(w.attenuation.stop_reason.find("optical depth") != std::string::npos);
   CHECK(relative_error(wrong, truth) < 1e-5);  // the uncorrected solution is kept
-  CHECK(!w.warnings.empty());
+  int abandoned = 0;  // exactly one warning line says so
+  for (const auto& line : w.warnings)
+    abandoned += line.find("attenuation correction abandoned (" + w.attenuation.stop_reason) !=
+                 std::string::npos;
+  CHECK(abandoned == 1);
   const auto json = recon::to_json(wrong.report);
   CHECK(json["sets"][0]["attenuation_converged"] == false);
+  CHECK(json["sets"][0]["attenuation_stop_reason"] == w.attenuation.stop_reason);
 }
 
 TEST_CASE(

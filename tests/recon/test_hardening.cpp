@@ -214,3 +214,69 @@ TEST_CASE(
   CHECK(e_censored <= 2.0 * clean);
   CHECK(e_ignored > 3.0 * e_censored);
 }
+
+TEST_CASE(
+    "recon hardening: dead pixels of the capture's mask are excluded, counted and reported, the "
+    "unmasked capture is worse") {
+  test::TempDir dir("hcsl-test-dead");
+  const Matrix truth = simulate_capture(dir.path / "cap", true);
+  Capture c = read_capture(dir.path / "cap");
+  recon::ReconstructOptions o;
+  o.attenuation_correction = false;
+  const double clean =
+      relative_error(recon::from_grid(recon::reconstruct_capture(c, o).sets[0].scattering_depth),
+                     truth);
+  // 2 % of the pixels (seeded) are stuck at half the ceiling in every frame.
+  const int w = c.geometry.frame_width_px, h = c.geometry.frame_height_px;
+  Image mask(w, h, 0.0f);
+  std::mt19937 rng(5);
+  std::bernoulli_distribution hit(0.02);
+  long marked = 0;
+  for (float& v : mask.data)
+    if (hit(rng)) v = 1.0f, ++marked;
+  const float stuck = static_cast<float>(0.5 * recon::saturation_level_dn(c.camera));
+  for (std::size_t f = 0; f < c.frames.size(); ++f) {
+    Image frame = load_capture_frame(c, f);
+    for (std::size_t p = 0; p < frame.data.size(); ++p)
+      if (mask.data[p] != 0.0f) frame.data[p] = stuck;
+    write_exr(c.directory / c.frames[f].file, frame);
+  }
+  const double ignored =
+      relative_error(recon::from_grid(recon::reconstruct_capture(c, o).sets[0].scattering_depth),
+                     truth);
+  write_png(c.directory / "dead.png", mask, 8);
+  c.dead_pixel_mask = "dead.png";
+  write_capture_json(c.directory, c);
+  c = read_capture(c.directory);
+  REQUIRE(c.dead_pixel_mask == "dead.png");
+  recon::Reconstruction masked = recon::reconstruct_capture(c, o);
+  const auto& r = masked.report.sets[0];
+  const double e_masked = relative_error(recon::from_grid(masked.sets[0].scattering_depth), truth);
+  MESSAGE("clean " << clean << ", dead pixels masked " << e_masked << ", not masked " << ignored
+                   << "; " << marked << " dead pixels");
+  CHECK(r.dead_pixels == marked);
+  CHECK(recon::to_json(masked.report)["sets"][0]["dead_pixels"] == marked);
+  bool warned = false;
+  for (const auto& line : r.warnings)
+    warned |= line.find(std::to_string(marked) + " dead pixel(s) of the mask dead.png") !=
+              std::string::npos;
+  CHECK(warned);
+  CHECK(e_masked <= 1.5 * clean);
+  CHECK(ignored > 2.0 * e_masked);
+
+  // A mask of the wrong size: one error naming capture.json, the key and the mask file.
+  write_png(c.directory / "dead.png", Image(w / 2, h, 0.0f), 8);
+  const std::string wrong = message_of([&] { recon::reconstruct_capture(c, o); });
+  MESSAGE(wrong);
+  CHECK(wrong.find("capture.json") != std::string::npos);
+  CHECK(wrong.find("dead_pixel_mask") != std::string::npos);
+  CHECK(wrong.find("dead.png' is " + std::to_string(w / 2) + " x " + std::to_string(h) +
+                   " px, the frames are " + std::to_string(w) + " x " + std::to_string(h)) !=
+        std::string::npos);
+  // A missing mask file: refused when the capture is read, naming the key and the file.
+  fs::remove(c.directory / "dead.png");
+  const std::string missing = message_of([&] { (void)read_capture(c.directory); });
+  MESSAGE(missing);
+  CHECK(missing.find("dead_pixel_mask") != std::string::npos);
+  CHECK(missing.find("dead.png' not found") != std::string::npos);
+}

@@ -3,6 +3,8 @@
 // degenerate inputs.
 #include <doctest/doctest.h>
 
+#include <tbb/global_control.h>
+
 #include <cmath>
 #include <random>
 
@@ -221,4 +223,93 @@ TEST_CASE("recon: M = 1, M > N, duplicate and all-zero patterns, all-zero data s
   Matrix x0 = Matrix::Zero(16, 1);
   x0(2, 0) = 0.3, x0(11, 0) = 0.7;
   CHECK((recon::solve_nonneg_l1(phi, phi * x0, {}) - x0).norm() < 1e-9);
+}
+
+namespace {
+
+// The duality gap of min w^T x s.t. ||Phi x - y|| <= epsilon, x >= 0 at x (row r): any z with
+// Phi^T z <= w gives the lower bound z^T y - epsilon ||z|| (weak duality: w^T x >= z^T Phi x >=
+// z^T y - ||z|| ||y - Phi x||). z = (y - Phi x) / max_j (c_j / w_j), c = Phi^T (y - Phi x), is
+// feasible by construction; the relative gap (primal - bound) / primal is 0 at the optimum.
+// Computed here, independently of the solver.
+double relative_duality_gap(const Matrix& phi, const Vector& y, const Vector& x, const Vector& w,
+                            double epsilon) {
+  const Vector r = y - phi * x;
+  const double mu = (phi.transpose() * r).cwiseQuotient(w).maxCoeff();
+  const double primal = w.dot(x);
+  if (!(mu > 0.0)) return primal == 0.0 ? 0.0 : 1.0;
+  const Vector z = r / mu;
+  const double bound = z.dot(y) - epsilon * z.norm();
+  return (primal - bound) / std::max(primal, 1e-300);
+}
+
+}  // namespace
+
+TEST_CASE(
+    "recon: noisy L1 on the homotopy path is optimal (duality gap, radius), never above the "
+    "regula falsi path, thread-count independent") {
+  Simulated s;
+  simulate(s, "thesis/bw-two-planes-32.json", false, false);
+  for (double db : {20.0, 40.0}) {
+    std::mt19937 rng(11);
+    const double rms =
+        std::sqrt(s.problem.y.squaredNorm() / static_cast<double>(s.problem.y.size()));
+    const double sigma = rms / std::pow(10.0, db / 20.0);
+    std::normal_distribution<double> noise(0.0, sigma);
+    Matrix y = s.problem.y;
+    for (Eigen::Index i = 0; i < y.size(); ++i) y.data()[i] += noise(rng);
+    recon::SolveOptions options;
+    options.epsilon = sigma * std::sqrt(static_cast<double>(s.problem.patterns()));
+    // Weights as the attenuation correction passes them (1 / t >= 1), seeded.
+    std::uniform_real_distribution<double> u(1.0, 3.0);
+    Matrix weights(s.problem.nx, y.cols());
+    for (Eigen::Index i = 0; i < weights.size(); ++i) weights.data()[i] = u(rng);
+    for (const Matrix* w : {static_cast<const Matrix*>(nullptr), &weights}) {
+      recon::SolveReport homotopy_report, falsi_report;
+      const Matrix homotopy =
+          recon::solve_nonneg_l1(s.problem.phi, y, options, &homotopy_report, w);
+      const Matrix falsi = recon::solve_nonneg_l1(s.problem.phi, y, options, &falsi_report, w,
+                                                  recon::NoisyL1Path::kRegulaFalsi);
+      double worst_gap = 0.0, worst_radius = 0.0, worst_nnls = 0.0;
+      int at_radius = 0;
+      for (Eigen::Index r = 0; r < y.cols(); ++r) {
+        const Vector yr = y.col(r), xr = homotopy.col(r);
+        const Vector wr = w ? Vector(w->col(r)) : Vector::Ones(s.problem.nx);
+        REQUIRE(xr.minCoeff() >= 0.0);
+        const double residual = (s.problem.phi * xr - yr).norm();
+        if (yr.norm() <= options.epsilon) {
+          CHECK(xr.isZero(0.0));
+          continue;
+        }
+        if (residual > options.epsilon * (1 + 1e-9)) {
+          // Even mu -> 0 cannot reach the radius: the NNLS point, whose residual NNLS gives too.
+          const Vector nnls = recon::solve_nnls(s.problem.phi, Matrix(yr)).col(0);
+          worst_nnls = std::max(
+              worst_nnls, std::abs(residual / (s.problem.phi * nnls - yr).norm() - 1.0));
+          continue;
+        }
+        ++at_radius;
+        worst_radius = std::max(worst_radius, std::abs(residual / options.epsilon - 1.0));
+        worst_gap =
+            std::max(worst_gap, relative_duality_gap(s.problem.phi, yr, xr, wr, options.epsilon));
+      }
+      MESSAGE(db << " dB" << (w ? ", weighted" : "") << ": " << at_radius
+                 << " rows on the radius, worst |residual / epsilon - 1| " << worst_radius
+                 << ", worst duality gap " << worst_gap << "; objective " << homotopy_report.objective
+                 << " against regula falsi " << falsi_report.objective);
+      CHECK(at_radius > y.cols() / 2);
+      CHECK(worst_radius <= 1e-8);
+      CHECK(worst_gap <= 1e-8);
+      CHECK(homotopy_report.objective <= falsi_report.objective * (1 + 1e-12));
+      CHECK(homotopy_report.objective >= 0.97 * falsi_report.objective);
+      CHECK(worst_nnls <= 1e-8);
+    }
+    // 1 vs 2 threads: bit-identical.
+    auto run = [&](int threads) {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                static_cast<std::size_t>(threads));
+      return recon::solve_nonneg_l1(s.problem.phi, y, options);
+    };
+    CHECK((run(1).array() == run(2).array()).all());
+  }
 }
