@@ -97,16 +97,36 @@ void demo_capture(const scene::Scene& s, int repeats) {
   const fs::path dir =
       fs::temp_directory_path() / ("hcsl-recon-bench-" + std::to_string(::getpid()));
   twin::write_simulated_capture(noisy, twin::simulate_frames(noisy), dir, true);
-  const recon::AlignedProblem p = recon::load_aligned_problem(read_capture(dir), "white");
+  recon::AlignedProblem p = recon::load_aligned_problem(read_capture(dir), "white");
   fs::remove_all(dir);
-  Matrix truth = Matrix::Zero(p.nx, p.rows());
+  Matrix all_truth = Matrix::Zero(p.nx, p.rows());
   for (const auto& m : s.volume.materials)
-    truth += recon::from_grid(m.density) * (m.material.scattering_per_mm * s.volume.voxel_size_mm);
+    all_truth +=
+        recon::from_grid(m.density) * (m.material.scattering_per_mm * s.volume.voxel_size_mm);
+  // The rows whose every measurement is valid (the camera clips at its full well: hcsl
+  // reconstruct re-solves the others on their valid measurements alone).
+  std::vector<Eigen::Index> complete;
+  const Eigen::Index m_count = p.patterns();
+  for (Eigen::Index r = 0; r < p.rows(); ++r) {
+    bool ok = true;
+    for (Eigen::Index m = 0; m < m_count && !p.valid.empty(); ++m)
+      ok = ok && p.valid[static_cast<std::size_t>(r * m_count + m)];
+    if (ok) complete.push_back(r);
+  }
+  Matrix truth(p.nx, static_cast<Eigen::Index>(complete.size()));
+  Matrix y(m_count, truth.cols());
+  for (std::size_t c = 0; c < complete.size(); ++c) {
+    truth.col(static_cast<Eigen::Index>(c)) = all_truth.col(complete[c]);
+    y.col(static_cast<Eigen::Index>(c)) = p.y.col(complete[c]);
+  }
+  p.y = y;
   recon::SolveOptions options;
   options.epsilon = p.noise_sigma * std::sqrt(static_cast<double>(p.patterns()));
   const double snr = 20.0 * std::log10((p.phi * truth).norm() / (p.phi * truth - p.y).norm());
-  std::printf("noisy: the demo's capture (EMVA 1288 camera, SNR %.1f dB, epsilon %.3g), %d runs\n",
-              snr, options.epsilon, repeats);
+  std::printf(
+      "noisy: the demo's capture (EMVA 1288 camera, SNR %.1f dB, epsilon %.3g; %ld of %d rows "
+      "with every measurement valid), %d runs\n",
+      snr, options.epsilon, static_cast<long>(complete.size()), p.rows(), repeats);
   Matrix x[2];
   double t[2];
   recon::SolveReport report[2];
@@ -165,7 +185,8 @@ void snr_table(const Problem& p, int repeats, bool tv, bool l1_only) {
     line("nonneg L1 homotopy", t, "objective " + std::to_string(report.objective));
     if (!tv) continue;
     recon::SolveOptions o = options;
-    o.tolerance = 1e-4;  // the TV solvers' default in hcsl reconstruct
+    o.tolerance = 1e-4;       // the TV solvers' default in hcsl reconstruct
+    o.max_iterations = 300;  // bounded, as in the noise-free part
     t = seconds([&] { x = recon::solve_tv_rows(p.phi, y, o, &report); });
     line("TV per row", t, std::to_string(report.iterations) + " iterations, 1 run");
     t = seconds([&] { x = recon::solve_tv3d(p.phi, y, p.ny, p.nz, o, &report); });

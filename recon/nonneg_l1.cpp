@@ -7,8 +7,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <map>
 #include <mutex>
 
@@ -425,8 +423,9 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
       });
     }
   } else {
-    // Noisy rows: the lasso path per row, in fixed blocks with warm-started supports.
-    std::atomic<int> max_solves{0}, fallbacks{0};
+    // Noisy rows: the homotopy path per row (regula falsi where its certificate fails), in
+    // fixed blocks; the regula falsi path warm-starts from the block's previous row.
+    std::atomic<int> max_solves{0};
     std::atomic<long> noisy_done{0};
     const Eigen::Index count = static_cast<Eigen::Index>(rest.size());
     const Matrix gram = phi.transpose() * phi;
@@ -446,7 +445,6 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
         } else if (path != NoisyL1Path::kHomotopy ||
                    !l1_ball_homotopy(phi, gram, yr, w, options.epsilon, work, xr, support,
                                      solves)) {
-          ++fallbacks;
           xr = l1_ball_row(phi, gram, yr, w, options.epsilon, support, mu, solves);
         }
         x.col(r) = xr;
@@ -460,7 +458,6 @@ Matrix solve_nonneg_l1(const Matrix& phi, const Matrix& y, const SolveOptions& o
         options.progress(0.5 + 0.5 * static_cast<double>(d) / static_cast<double>(count));
     });
     noisy_solves = max_solves;
-    if (std::getenv("HCSL_DEBUG_L1")) std::fprintf(stderr, "homotopy fallbacks %d of %ld\n", fallbacks.load(), (long)count);
   }
 
   if (report) {

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "core/log.hpp"
 #include "recon/attenuation.hpp"
@@ -264,7 +265,7 @@ TEST_CASE(
     std::uniform_real_distribution<double> u(1.0, 3.0);
     Matrix weights(s.problem.nx, y.cols());
     for (Eigen::Index i = 0; i < weights.size(); ++i) weights.data()[i] = u(rng);
-    for (const Matrix* w : {static_cast<const Matrix*>(nullptr), &weights}) {
+    for (const Matrix* w : std::vector<const Matrix*>{nullptr, &weights}) {
       recon::SolveReport homotopy_report, falsi_report;
       const Matrix homotopy =
           recon::solve_nonneg_l1(s.problem.phi, y, options, &homotopy_report, w);
@@ -293,7 +294,7 @@ TEST_CASE(
         worst_gap =
             std::max(worst_gap, relative_duality_gap(s.problem.phi, yr, xr, wr, options.epsilon));
       }
-      MESSAGE(db << " dB" << (w ? ", weighted" : "") << ": " << at_radius
+      MESSAGE(db << " dB" << std::string(w ? ", weighted" : "") << ": " << at_radius
                  << " rows on the radius, worst |residual / epsilon - 1| " << worst_radius
                  << ", worst duality gap " << worst_gap << "; objective " << homotopy_report.objective
                  << " against regula falsi " << falsi_report.objective);
@@ -302,7 +303,7 @@ TEST_CASE(
       CHECK(worst_gap <= 1e-8);
       CHECK(homotopy_report.objective <= falsi_report.objective * (1 + 1e-12));
       CHECK(homotopy_report.objective >= 0.97 * falsi_report.objective);
-      CHECK(worst_nnls <= 1e-8);
+      CHECK(worst_nnls <= 1e-5);  // solve_nnls stops at its tolerance 1e-6
     }
     // 1 vs 2 threads: bit-identical.
     auto run = [&](int threads) {
