@@ -11,8 +11,8 @@
 //                    [--noisy-only] [--no-tv] [--repeats N (default 3)]
 #include <sys/resource.h>
 #include <tbb/global_control.h>
-#include <unistd.h>
 #include <tbb/info.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -75,14 +75,14 @@ Problem make_problem(scene::Scene s) {
   p.phi = recon::measurement_matrix(codes, s.volume.voxels[0]);
   p.truth = Matrix::Zero(s.volume.voxels[0], p.ny * p.nz);
   for (const auto& m : s.volume.materials)
-    p.truth += recon::from_grid(m.density) * (m.material.scattering_per_mm * s.volume.voxel_size_mm);
+    p.truth +=
+        recon::from_grid(m.density) * (m.material.scattering_per_mm * s.volume.voxel_size_mm);
   p.y.resize(static_cast<Eigen::Index>(codes.size()), static_cast<Eigen::Index>(basis.pixels()));
   for (std::size_t m = 0; m < codes.size(); ++m)
     for (std::size_t r = 0; r < basis.pixels(); ++r)
       p.y(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(r)) = frames[m][r];
   return p;
 }
-
 
 double relative_error(const Matrix& x, const Matrix& truth) {
   return (x - truth).norm() / truth.norm();
@@ -167,7 +167,8 @@ void snr_table(const Problem& p, int repeats, bool tv, bool l1_only) {
                   note.c_str());
     };
     if (l1_only) {  // profiling: the homotopy L1 alone
-      double t = bench::median_seconds(repeats, [&] { x = recon::solve_nonneg_l1(p.phi, y, options, &report); });
+      double t = bench::median_seconds(
+          repeats, [&] { x = recon::solve_nonneg_l1(p.phi, y, options, &report); });
       line("nonneg L1 homotopy", t, "");
       continue;
     }
@@ -185,7 +186,7 @@ void snr_table(const Problem& p, int repeats, bool tv, bool l1_only) {
     line("nonneg L1 homotopy", t, "objective " + std::to_string(report.objective));
     if (!tv) continue;
     recon::SolveOptions o = options;
-    o.tolerance = 1e-4;       // the TV solvers' default in hcsl reconstruct
+    o.tolerance = 1e-4;      // the TV solvers' default in hcsl reconstruct
     o.max_iterations = 300;  // bounded, as in the noise-free part
     t = seconds([&] { x = recon::solve_tv_rows(p.phi, y, o, &report); });
     line("TV per row", t, std::to_string(report.iterations) + " iterations, 1 run");

@@ -510,8 +510,8 @@ std::vector<std::uint8_t> load_dead_pixel_mask(const Capture& capture) {
   const auto& g = capture.geometry;
   if (mask.width != g.frame_width_px || mask.height != g.frame_height_px)
     throw ConfigError((capture.directory / "capture.json").string(), 0, "dead_pixel_mask",
-                      "the mask '" + path.string() + "' is " + std::to_string(mask.width) +
-                          " x " + std::to_string(mask.height) + " px, the frames are " +
+                      "the mask '" + path.string() + "' is " + std::to_string(mask.width) + " x " +
+                          std::to_string(mask.height) + " px, the frames are " +
                           std::to_string(g.frame_width_px) + " x " +
                           std::to_string(g.frame_height_px) + " (width x height)");
   std::vector<std::uint8_t> dead(mask.data.size());

@@ -169,9 +169,9 @@ Vector l1_ball_row(const Matrix& phi, const Matrix& gram, const Vector& y, const
 // more than 4 N + 10 breakpoints. Reaching mu = 0 above the radius gives the NNLS point.
 // Scratch of l1_ball_homotopy, reused across the rows of a block (no allocation per row).
 struct HomotopyWork {
-  Matrix chol;      // lower Cholesky factor of G_AA (top-left k x k)
-  Matrix gram_a;    // the active columns of G (N x k), in the order of `active`
-  Vector z;         // L^{-1} w_A (forward solve, extended per join)
+  Matrix chol;    // lower Cholesky factor of G_AA (top-left k x k)
+  Matrix gram_a;  // the active columns of G (N x k), in the order of `active`
+  Vector z;       // L^{-1} w_A (forward solve, extended per join)
   Vector d, a, c, x, phit_y, g;
   std::vector<int> active;
   std::vector<char> in_active, skipped;
@@ -264,7 +264,7 @@ bool l1_ball_homotopy(const Matrix& phi, const Matrix& gram, const Vector& y, co
     chol.topLeftCorner(k, k).triangularView<Eigen::Lower>().transpose().solveInPlace(ws.d);
     const Vector& d = ws.d;
     const double s = z.head(k).squaredNorm();  // w_A^T G_AA^{-1} w_A
-    a.noalias() = ws.gram_a.leftCols(k) * d;  // G_{:,A} d: the rate at which c falls
+    a.noalias() = ws.gram_a.leftCols(k) * d;   // G_{:,A} d: the rate at which c falls
     if (!(s > 0.0)) return false;
     double delta = mu;  // mu reaches 0: the NNLS point
     int event = 0;      // 0: mu = 0, 1: radius met, 2: join, 3: leave
@@ -312,8 +312,7 @@ bool l1_ball_homotopy(const Matrix& phi, const Matrix& gram, const Vector& y, co
   a.noalias() = phi.transpose() * residual;  // fresh correlations
   const double tol = 1e-9 * scale;
   for (Eigen::Index j = 0; j < n; ++j) {
-    if (ws.in_active[j] ? std::abs(a[j] - mu * w[j]) > tol : a[j] - mu * w[j] > tol)
-      return false;
+    if (ws.in_active[j] ? std::abs(a[j] - mu * w[j]) > tol : a[j] - mu * w[j] > tol) return false;
   }
   const double rn = residual.norm();
   if (mu > 0.0 && std::abs(rn - epsilon) > 1e-9 * epsilon + 1e-12 * y.norm()) return false;

@@ -207,8 +207,7 @@ AlignedProblem load_problem(const Capture& c, const std::string& set_name,
   }
   if (problem.dead_pixels)
     warn(problem, "set '" + set_name + "': " + std::to_string(problem.dead_pixels) +
-                      " dead pixel(s) of the mask " + c.dead_pixel_mask +
-                      " excluded from the fit");
+                      " dead pixel(s) of the mask " + c.dead_pixel_mask + " excluded from the fit");
   if (problem.non_finite_pixels)
     warn(problem, "set '" + set_name + "': " + std::to_string(problem.non_finite_pixels) +
                       " non-finite pixel(s) masked");

@@ -41,7 +41,7 @@ struct AlignedProblem {
   // excluded from the fit (y is 0 there). Empty when every measurement is valid.
   std::vector<std::uint8_t> valid;
   long saturated_pixels = 0, non_finite_pixels = 0, missing_measurements = 0;
-  long dead_pixels = 0;  // pixels of the capture's dead-pixel mask (per frame)
+  long dead_pixels = 0;               // pixels of the capture's dead-pixel mask (per frame)
   std::vector<std::string> warnings;  // e.g. duplicate or all-zero patterns, all-zero frames
 
   int patterns() const { return static_cast<int>(phi.rows()); }

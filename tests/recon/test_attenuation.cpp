@@ -72,7 +72,7 @@ TEST_CASE(
   CHECK(!w.attenuation.converged);
   CHECK(w.attenuation.stop_reason.find("optical depth") != std::string::npos);
   CHECK(relative_error(wrong, truth) < 1e-5);  // the uncorrected solution is kept
-  int abandoned = 0;  // exactly one warning line says so
+  int abandoned = 0;                           // exactly one warning line says so
   for (const auto& line : w.warnings)
     abandoned += line.find("attenuation correction abandoned (" + w.attenuation.stop_reason) !=
                  std::string::npos;

@@ -223,9 +223,8 @@ TEST_CASE(
   Capture c = read_capture(dir.path / "cap");
   recon::ReconstructOptions o;
   o.attenuation_correction = false;
-  const double clean =
-      relative_error(recon::from_grid(recon::reconstruct_capture(c, o).sets[0].scattering_depth),
-                     truth);
+  const double clean = relative_error(
+      recon::from_grid(recon::reconstruct_capture(c, o).sets[0].scattering_depth), truth);
   // 2 % of the pixels (seeded) are stuck at half the ceiling in every frame.
   const int w = c.geometry.frame_width_px, h = c.geometry.frame_height_px;
   Image mask(w, h, 0.0f);
@@ -241,9 +240,8 @@ TEST_CASE(
       if (mask.data[p] != 0.0f) frame.data[p] = stuck;
     write_exr(c.directory / c.frames[f].file, frame);
   }
-  const double ignored =
-      relative_error(recon::from_grid(recon::reconstruct_capture(c, o).sets[0].scattering_depth),
-                     truth);
+  const double ignored = relative_error(
+      recon::from_grid(recon::reconstruct_capture(c, o).sets[0].scattering_depth), truth);
   write_png(c.directory / "dead.png", mask, 8);
   c.dead_pixel_mask = "dead.png";
   write_capture_json(c.directory, c);

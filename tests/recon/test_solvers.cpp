@@ -285,8 +285,8 @@ TEST_CASE(
         if (residual > options.epsilon * (1 + 1e-9)) {
           // Even mu -> 0 cannot reach the radius: the NNLS point, whose residual NNLS gives too.
           const Vector nnls = recon::solve_nnls(s.problem.phi, Matrix(yr)).col(0);
-          worst_nnls = std::max(
-              worst_nnls, std::abs(residual / (s.problem.phi * nnls - yr).norm() - 1.0));
+          worst_nnls =
+              std::max(worst_nnls, std::abs(residual / (s.problem.phi * nnls - yr).norm() - 1.0));
           continue;
         }
         ++at_radius;
@@ -296,8 +296,9 @@ TEST_CASE(
       }
       MESSAGE(db << " dB" << std::string(w ? ", weighted" : "") << ": " << at_radius
                  << " rows on the radius, worst |residual / epsilon - 1| " << worst_radius
-                 << ", worst duality gap " << worst_gap << "; objective " << homotopy_report.objective
-                 << " against regula falsi " << falsi_report.objective);
+                 << ", worst duality gap " << worst_gap << "; objective "
+                 << homotopy_report.objective << " against regula falsi "
+                 << falsi_report.objective);
       CHECK(at_radius > y.cols() / 2);
       CHECK(worst_radius <= 1e-8);
       CHECK(worst_gap <= 1e-8);
