@@ -68,3 +68,6 @@ target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_
 
 # The light-transport operator of calibrated (v2) rigs (issue 11).
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp)
+
+# The multiple-scattering reference (issue 12): the Monte Carlo path tracer.
+target_sources(test_twin PRIVATE ${PROJECT_SOURCE_DIR}/tests/twin/test_path_tracer.cpp)

@@ -3,5 +3,7 @@ add_library(hcsl_twin STATIC
   aligned_integrator.cpp
   ray_march.cpp
   simulate.cpp
+  path_tracer.cpp
+  tradeoff.cpp
 )
 target_link_libraries(hcsl_twin PUBLIC hcsl_core hcsl_optics hcsl_geometry hcsl_scene TBB::tbb PRIVATE hcsl_warnings)

@@ -140,6 +140,10 @@ Capture capture_header(const scene::Scene& scene) {
 }  // namespace
 
 SimulatedFrames simulate_frames(const scene::Scene& scene) {
+  return simulate_frames(scene, SimulateExtras{});
+}
+
+SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras& extras) {
   SimulatedFrames out;
   out.capture = capture_header(scene);
   const bool noise = scene.camera.noise;
@@ -163,6 +167,10 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
   const auto& materials = scene.volume.materials;
   bool spectral = false;
   for (const auto& m : materials) spectral = spectral || !m.material.scattering_spectrum.empty();
+  if (spectral && extras.multiple_scattering)
+    throw ValueError(
+        "multiple scattering (the path tracer) needs grey materials: this scene has a spectral "
+        "material (scattering_spectrum)");
   std::vector<std::vector<double>> basis_scales;  // per basis: the scattering scale per material
   if (!spectral) basis_scales.emplace_back();
   for (std::size_t m = 0; spectral && m < materials.size(); ++m) {
@@ -173,7 +181,22 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
   for (std::size_t b = 0; b < basis_scales.size(); ++b) {
     auto basis_start = std::chrono::steady_clock::now();
     StripeBasis basis;
-    if (scene.simulation.integrator == scene::Integrator::aligned) {
+    if (extras.multiple_scattering) {
+      PathTracedBasis traced =
+          build_path_traced_basis(scene.volume, scene.rig, *extras.multiple_scattering);
+      double var = 0.0, norm = 0.0;
+      for (std::size_t p = 0; p < traced.basis.pixels(); ++p) {
+        double lit = 0.0;
+        for (std::uint32_t e = traced.basis.row_start[p]; e < traced.basis.row_start[p + 1]; ++e)
+          lit += traced.basis.weight[e];
+        var += traced.all_lit_variance[p];
+        norm += lit * lit;
+      }
+      out.monte_carlo_noise = std::max(out.monte_carlo_noise.value_or(0.0),
+                                       norm > 0.0 ? std::sqrt(var / norm) : 0.0);
+      out.path_tracer = traced.stats;
+      basis = std::move(traced.basis);
+    } else if (scene.simulation.integrator == scene::Integrator::aligned) {
       basis = build_aligned_basis(scene.volume, scene.projector.stripes,
                                   AlignedOptions{scene.simulation.attenuation, basis_scales[b]});
     } else {
@@ -208,7 +231,17 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
         }
         weights.push_back(std::move(w));
       }
-    basis.render_weighted(weights, scale, superpixels, b > 0);
+    if (extras.double_accumulation) {
+      if (b == 0) superpixels.assign(weights.size(), std::vector<float>(basis.pixels(), 0.0f));
+      tbb::parallel_for(std::size_t{0}, weights.size(), [&](std::size_t m) {
+        std::vector<double> w(weights[m].begin(), weights[m].end()), image;
+        basis.render(w, image);
+        for (std::size_t p = 0; p < image.size(); ++p)
+          superpixels[m][p] = static_cast<float>(superpixels[m][p] + scale[m] * image[p]);
+      });
+    } else {
+      basis.render_weighted(weights, scale, superpixels, b > 0);
+    }
   }
   out.frames = to_frames(superpixels, out.width, out.height, scene.camera.binning);
   out.integrator_seconds = seconds_since(start);

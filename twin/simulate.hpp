@@ -3,11 +3,13 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <vector>
 
 #include "core/capture.hpp"
 #include "core/image.hpp"
 #include "scene/scene_file.hpp"
+#include "twin/path_tracer.hpp"
 #include "twin/ray_march.hpp"
 #include "twin/stripe_basis.hpp"
 
@@ -25,6 +27,11 @@ struct SimulatedFrames {
   double camera_seconds = 0.0;  // noise model and dark frames
   int width = 0, height = 0;    // superpixel columns and rows
   RayMarchStats ray_march;      // ray-march integrator only
+  // Multiple scattering only: the path tracer's relative noise, sqrt(sum_p var_p) / ||I||_2 of
+  // the all-lit image I (var_p: its sample-variance estimate of the mean), the largest over
+  // the bases, and its counts.
+  std::optional<double> monte_carlo_noise;
+  PathTracerStats path_tracer;
 };
 
 // Ideal DN per unit scattering depth for one pattern set: K eta E Omega A_px t / (4 pi).
@@ -32,10 +39,20 @@ double dn_per_unit_scattering_depth(const scene::Scene& scene, double exposure_s
 // The same for one pattern set (its own stripe irradiance when the full projector set it).
 double dn_per_unit_scattering_depth(const scene::Scene& scene, const optics::PatternSetSpec& set);
 
+// Model choices beyond the scene file's simulation options (the ladder, twin/tradeoff.hpp).
+struct SimulateExtras {
+  // Set: every scattering order, the basis from the Monte Carlo path tracer (grey materials
+  // only: multiple scattering is not linear in each material's sigma_s); its seed is used.
+  std::optional<PathTracerOptions> multiple_scattering;
+  // Patterns combined with the basis in double (StripeBasis::render) instead of float.
+  bool double_accumulation = false;
+};
+
 // Runs the aligned integrator and the camera for every pattern of every set: the per-stripe
 // basis once, then every pattern of every set in one pass over it. Deterministic for a given
 // scene and seed whatever the thread count.
 SimulatedFrames simulate_frames(const scene::Scene& scene);
+SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras& extras);
 
 // Writes the capture directory atomically: nothing is left at `out_dir` if anything fails.
 // Also writes preview.png (the first frames side by side) and truth_projection.png (the line

@@ -1,0 +1,123 @@
+// fidelity_bench: where single scattering breaks down, and the path tracer's speed.
+//   1. A homogeneous cube (n^3 voxels of 1 mm, default n = 16) in the aligned layout (light
+//      along +z, camera along +x, n stripes), optical depth tau = sigma_t n mm across it and
+//      single-scattering albedo w. For each (tau, w): the relative L2 error of the
+//      single-scattering frames (aligned integrator, attenuation on) against the Monte Carlo
+//      path tracer with every order, over `patterns` random 0/1 codes, and the path tracer's own
+//      relative noise (the sample-variance estimate on the all-lit image).
+//   2. Samples/s of the path tracer (paths per second, real collisions per second) per cell and
+//      on the 32^3 thesis scene (scenes/thesis/bw-two-planes-32.json) at order 1 and all orders.
+// Usage: fidelity_bench [samples_per_superpixel=256] [n=16] [patterns=16]
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "core/random.hpp"
+#include "scene/scene_file.hpp"
+#include "twin/aligned_integrator.hpp"
+#include "twin/path_tracer.hpp"
+
+using namespace hcsl;
+
+namespace {
+
+std::vector<std::vector<double>> random_codes(int patterns, int stripes) {
+  Rng rng(2026);
+  std::vector<std::vector<double>> codes(patterns, std::vector<double>(stripes));
+  for (auto& c : codes)
+    for (double& x : c) x = static_cast<double>(rng.below(2));
+  return codes;
+}
+
+double frames_error(const twin::StripeBasis& a, const twin::StripeBasis& ref,
+                    const std::vector<std::vector<double>>& codes) {
+  double num = 0.0, den = 0.0;
+  std::vector<double> fa, fr;
+  for (const auto& c : codes) {
+    a.render(c, fa);
+    ref.render(c, fr);
+    for (std::size_t p = 0; p < fa.size(); ++p) {
+      num += (fa[p] - fr[p]) * (fa[p] - fr[p]);
+      den += fr[p] * fr[p];
+    }
+  }
+  return std::sqrt(num / den);
+}
+
+double relative_noise(const twin::PathTracedBasis& b) {
+  double var = 0.0, norm = 0.0;
+  for (std::size_t p = 0; p < b.basis.pixels(); ++p) {
+    double lit = 0.0;
+    for (std::uint32_t e = b.basis.row_start[p]; e < b.basis.row_start[p + 1]; ++e)
+      lit += b.basis.weight[e];
+    var += b.all_lit_variance[p];
+    norm += lit * lit;
+  }
+  return std::sqrt(var / norm);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int samples = argc > 1 ? std::atoi(argv[1]) : 256;
+  const int n = argc > 2 ? std::atoi(argv[2]) : 16;
+  const int patterns = argc > 3 ? std::atoi(argv[3]) : 16;
+  const auto codes = random_codes(patterns, n);
+  const geometry::Rig rig = geometry::aligned_rig({n, n, n}, 1.0, n, 1, 1e-3);
+  std::printf("homogeneous %d^3 cube (1 mm voxels), aligned layout, %d stripes, %d random codes, "
+              "%d paths per superpixel\n",
+              n, n, patterns, samples);
+  std::printf("relative L2 error of single-scattering frames vs all orders (MC noise in ())\n");
+  const std::vector<double> taus = {0.1, 0.3, 1.0, 3.0, 10.0};
+  const std::vector<double> albedos = {0.3, 0.7, 0.9, 0.99};
+  std::printf("%8s", "tau\\w");
+  for (double w : albedos) std::printf(" %20.2f", w);
+  std::printf("\n");
+  double paths = 0.0, collisions = 0.0, seconds = 0.0;
+  for (double tau : taus) {
+    std::printf("%8.2f", tau);
+    for (double w : albedos) {
+      scene::Volume v;
+      v.voxels = {n, n, n};
+      v.voxel_size_mm = 1.0;
+      scene::MaterialGrid m;
+      const double sigma_t = tau / n;
+      m.material = {"medium", w * sigma_t, (1.0 - w) * sigma_t};
+      m.density = scene::DenseGrid(v.voxels, 1.0f);
+      v.materials.push_back(std::move(m));
+      const twin::StripeBasis single = twin::build_aligned_basis(v, n, twin::AlignedOptions{true});
+      twin::PathTracerOptions o;
+      o.samples_per_superpixel = samples;
+      o.seed = 7;
+      const twin::PathTracedBasis all = twin::build_path_traced_basis(v, rig, o);
+      paths += static_cast<double>(all.stats.paths);
+      collisions += static_cast<double>(all.stats.real_collisions);
+      seconds += all.seconds;
+      std::printf("  %9.3g (%7.2g)", frames_error(single, all.basis, codes), relative_noise(all));
+      std::fflush(stdout);
+    }
+    std::printf("\n");
+  }
+  std::printf("path tracer over the table: %.3g paths/s, %.3g real collisions/s (%.1f s)\n",
+              paths / seconds, collisions / seconds, seconds);
+
+  const std::string thesis = std::string(HCSL_SOURCE_DIR) + "/scenes/thesis/bw-two-planes-32.json";
+  scene::SceneOverrides ov;
+  ov.noise = false;
+  const scene::Scene s = scene::load_scene(thesis, ov);
+  for (int order : {1, 0}) {
+    twin::PathTracerOptions o;
+    o.samples_per_superpixel = samples;
+    if (order) o.max_scattering_order = order;
+    const twin::PathTracedBasis b = twin::build_path_traced_basis(s.volume, s.rig, o);
+    std::printf("thesis 32^3, %s: %llu paths in %.2f s = %.3g paths/s, %.3g real collisions/s, "
+                "relative noise %.3g\n",
+                order ? "order 1" : "all orders", static_cast<unsigned long long>(b.stats.paths),
+                b.seconds, static_cast<double>(b.stats.paths) / b.seconds,
+                static_cast<double>(b.stats.real_collisions) / b.seconds,
+                relative_noise(b));
+  }
+  return 0;
+}

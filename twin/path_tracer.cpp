@@ -1,0 +1,452 @@
+#include "twin/path_tracer.hpp"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "core/errors.hpp"
+#include "core/random.hpp"
+#include "geometry/voxel_grid.hpp"
+#include "twin/ray_march.hpp"
+
+namespace hcsl::twin {
+
+using geometry::Ray;
+using geometry::Vec3;
+
+const char* to_string(ShadowTransmittance t) {
+  return t == ShadowTransmittance::voxel_walk ? "voxel-walk" : "ratio-tracking";
+}
+
+ShadowTransmittance shadow_transmittance_from_string(const std::string& text) {
+  if (text == "voxel-walk") return ShadowTransmittance::voxel_walk;
+  if (text == "ratio-tracking") return ShadowTransmittance::ratio_tracking;
+  throw ValueError("unknown shadow transmittance \"" + text +
+                   "\" (expected \"voxel-walk\" or \"ratio-tracking\")");
+}
+
+const char* to_string(PhaseFunction p) {
+  return p == PhaseFunction::isotropic ? "isotropic" : "henyey-greenstein";
+}
+
+PhaseFunction phase_function_from_string(const std::string& text) {
+  if (text == "isotropic") return PhaseFunction::isotropic;
+  if (text == "henyey-greenstein") return PhaseFunction::henyey_greenstein;
+  throw ValueError("unknown phase function \"" + text +
+                   "\" (expected \"isotropic\" or \"henyey-greenstein\")");
+}
+
+double phase_density(PhaseFunction phase, double g, double cos_theta) {
+  constexpr double kInv4Pi = 0.25 / std::numbers::pi;
+  if (phase == PhaseFunction::isotropic || g == 0.0) return kInv4Pi;
+  const double denom = 1.0 + g * g - 2.0 * g * cos_theta;
+  return kInv4Pi * (1.0 - g * g) / (denom * std::sqrt(denom));
+}
+
+Vec3 sample_phase(PhaseFunction phase, double g, const Vec3& forward, double u1, double u2) {
+  double c;
+  if (phase == PhaseFunction::isotropic || std::abs(g) < 1e-6) {
+    c = 1.0 - 2.0 * u1;
+  } else {
+    const double q = (1.0 - g * g) / (1.0 - g + 2.0 * g * u1);
+    c = (1.0 + g * g - q * q) / (2.0 * g);
+  }
+  c = std::clamp(c, -1.0, 1.0);
+  const double s = std::sqrt(std::max(0.0, 1.0 - c * c));
+  const double phi = 2.0 * std::numbers::pi * u2;
+  // An orthonormal frame around forward (Duff et al. 2017, branchless ONB).
+  const Vec3& n = forward;
+  const double sign = std::copysign(1.0, n.z);
+  const double a = -1.0 / (sign + n.z);
+  const double b = n.x * n.y * a;
+  const Vec3 t1(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+  const Vec3 t2(b, sign + n.y * n.y * a, -n.y);
+  return glm::normalize(s * std::cos(phi) * t1 + s * std::sin(phi) * t2 + c * n);
+}
+
+void validate(const PathTracerOptions& o, const scene::Volume& volume) {
+  if (o.samples_per_superpixel < 1)
+    throw ValueError("path tracer: samples_per_superpixel must be at least 1, got " +
+                     std::to_string(o.samples_per_superpixel));
+  if (o.max_scattering_order && *o.max_scattering_order < 1)
+    throw ValueError("path tracer: max_scattering_order must be at least 1 (1 = single "
+                     "scattering), got " +
+                     std::to_string(*o.max_scattering_order));
+  if (!(std::abs(o.anisotropy_g) < 1.0))
+    throw ValueError("path tracer: anisotropy_g must be in (-1, 1)");
+  if (!(o.roulette_threshold > 0.0 && o.roulette_threshold <= 1.0))
+    throw ValueError("path tracer: roulette_threshold must be in (0, 1]");
+  if (!o.scattering_scale.empty() && o.scattering_scale.size() != volume.materials.size())
+    throw ValueError("path tracer: scattering_scale needs one factor per material");
+}
+
+namespace {
+
+constexpr std::uint64_t kPathStream = 0x5054'7261'6365ull;    // "PTrace"
+constexpr std::uint64_t kPhotonStream = 0x5048'6f74'6f6eull;  // "PHoton"
+
+// Per-voxel coefficients (1/mm) in the volume frame, the majorant and the occupancy mask.
+struct Medium {
+  std::array<int, 3> n{0, 0, 0};
+  double h = 1.0;
+  std::vector<float> scattering, extinction;
+  double majorant = 0.0;
+  geometry::Box box;
+  geometry::VolumePlacement placement;  // identity pose: rays stay in the volume frame
+  geometry::BlockMask mask;
+
+  std::size_t voxel_at(const Vec3& x) const {
+    auto cell = [&](double c, int a) {
+      return std::clamp(static_cast<int>(std::floor(c / h)), 0, n[a] - 1);
+    };
+    return static_cast<std::size_t>(cell(x.x, 0)) +
+           static_cast<std::size_t>(n[0]) *
+               (static_cast<std::size_t>(cell(x.y, 1)) +
+                static_cast<std::size_t>(n[1]) * static_cast<std::size_t>(cell(x.z, 2)));
+  }
+};
+
+Medium make_medium(const scene::Volume& volume, const PathTracerOptions& options) {
+  Medium m;
+  m.n = volume.voxels;
+  m.h = volume.voxel_size_mm;
+  const std::size_t count = volume.voxel_count();
+  m.scattering.assign(count, 0.0f);
+  m.extinction.assign(count, 0.0f);
+  for (std::size_t g = 0; g < volume.materials.size(); ++g) {
+    const auto& mat = volume.materials[g];
+    const double s = mat.material.scattering_per_mm *
+                     (options.scattering_scale.empty() ? 1.0 : options.scattering_scale[g]);
+    const double t = mat.material.extinction_per_mm();
+    const float* rho = mat.density.values.data();
+    for (std::size_t v = 0; v < count; ++v) {
+      m.scattering[v] += static_cast<float>(rho[v] * s);
+      m.extinction[v] += static_cast<float>(rho[v] * t);
+    }
+  }
+  for (float e : m.extinction) m.majorant = std::max(m.majorant, static_cast<double>(e));
+  m.placement.voxels = m.n;
+  m.placement.voxel_size_mm = m.h;
+  m.box = m.placement.local_box_mm();
+  m.mask = geometry::BlockMask(m.n, [&](int i, int j, int k) {
+    return m.extinction[static_cast<std::size_t>(i) +
+                        static_cast<std::size_t>(m.n[0]) *
+                            (static_cast<std::size_t>(j) + static_cast<std::size_t>(m.n[1]) * k)] !=
+           0.0f;
+  });
+  return m;
+}
+
+struct Counters {
+  std::uint64_t real = 0, null = 0, shadow_rays = 0, shadow_steps = 0, kills = 0;
+};
+
+// Delta tracking from t along the ray up to t_max: the next real collision's distance, or a
+// negative value when the ray reaches t_max first.
+double free_flight(const Medium& m, const Ray& ray, double t, double t_max, Rng& rng,
+                   std::size_t& voxel, Counters& c) {
+  if (!(m.majorant > 0.0)) return -1.0;
+  for (;;) {
+    t -= std::log1p(-rng.uniform()) / m.majorant;
+    if (!(t < t_max)) return -1.0;
+    const std::size_t v = m.voxel_at(ray.at(t));
+    if (rng.uniform() * m.majorant < m.extinction[v]) {
+      voxel = v;
+      ++c.real;
+      return t;
+    }
+    ++c.null;
+  }
+}
+
+// Transmittance from x along the unit direction to the box's exit (at most max_t): exact for
+// piecewise-constant voxels by the voxel walk, or the unbiased ratio-tracking estimate.
+double transmittance(const Medium& m, ShadowTransmittance method, const Vec3& x,
+                     const Vec3& direction, double max_t, Rng& rng,
+                     std::vector<geometry::VoxelSegment>& buffer, Counters& c) {
+  ++c.shadow_rays;
+  if (method == ShadowTransmittance::ratio_tracking) {
+    const auto span = m.box.intersect(Ray{x, direction}, 0.0);
+    if (!span || !(m.majorant > 0.0)) return 1.0;
+    const double t_end = std::min(span->second, max_t);
+    double t = 0.0, T = 1.0;
+    for (;;) {
+      t -= std::log1p(-rng.uniform()) / m.majorant;
+      if (!(t < t_end)) return T;
+      ++c.shadow_steps;
+      T *= 1.0 - m.extinction[m.voxel_at(x + t * direction)] / m.majorant;
+      if (!(T > 0.0)) return 0.0;
+    }
+  }
+  buffer.clear();
+  geometry::walk_voxels(m.placement, &m.mask, Ray{x, direction}, 0.0, max_t, buffer);
+  c.shadow_steps += buffer.size();
+  double tau = 0.0;
+  for (const auto& s : buffer)
+    tau += m.extinction[static_cast<std::size_t>(s.i) +
+                        static_cast<std::size_t>(m.n[0]) *
+                            (static_cast<std::size_t>(s.j) + static_cast<std::size_t>(m.n[1]) * s.k)] *
+           (s.t1 - s.t0);
+  return std::exp(-tau);
+}
+
+int order_cap(const PathTracerOptions& o) {
+  return o.max_scattering_order ? *o.max_scattering_order : std::numeric_limits<int>::max();
+}
+
+}  // namespace
+
+PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geometry::Rig& rig,
+                                        const PathTracerOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  validate(options, volume);
+  check_rig(volume, rig);
+  const Medium medium = make_medium(volume, options);
+  const int width = rig.camera.superpixel_columns(), height = rig.camera.superpixel_rows();
+  const int stripes = rig.projector.stripes;
+  const int N = options.samples_per_superpixel;
+  const double b = rig.camera.binning;
+  const int cap = order_cap(options);
+  const geometry::RigidTransform world_from_volume = rig.volume.pose;
+  const geometry::Mat3 volume_from_world_rotation = glm::transpose(rig.volume.pose.rotation);
+  const auto& projector = rig.projector;
+
+  PathTracedBasis out;
+  out.all_lit_variance.assign(static_cast<std::size_t>(width) * height, 0.0);
+  std::vector<std::vector<std::uint32_t>> ids(static_cast<std::size_t>(width) * height);
+  std::vector<std::vector<double>> weights(ids.size());
+  std::atomic<std::uint64_t> real{0}, null{0}, shadow_rays{0}, shadow_steps{0}, kills{0};
+  std::array<std::atomic<std::uint64_t>, 16> orders{};
+
+  struct Scratch {
+    std::vector<double> per_stripe;
+    std::vector<int> touched;
+    std::vector<geometry::VoxelSegment> buffer;
+  };
+  tbb::enumerable_thread_specific<Scratch> scratch;
+  tbb::parallel_for(0, height, [&](int row) {
+    Scratch& s = scratch.local();
+    s.per_stripe.assign(static_cast<std::size_t>(stripes), 0.0);
+    Counters c;
+    std::array<std::uint64_t, 16> local_orders{};
+    for (int col = 0; col < width; ++col) {
+      const std::size_t p = static_cast<std::size_t>(row) * width + col;
+      Rng rng(options.seed, p, kPathStream);
+      double sum = 0.0, sum_sq = 0.0;
+      for (int n = 0; n < N; ++n) {
+        const double u = b * (col + rng.uniform()), v = b * (row + rng.uniform());
+        const Ray world = rig.camera.ray(u, v);
+        Ray ray = rig.volume.to_local(world);
+        double beta = 1.0, contribution = 0.0;
+        int order = 0;
+        for (;;) {
+          const auto span = medium.box.intersect(ray, 0.0);
+          if (!span) break;
+          std::size_t vox = 0;
+          const double t = free_flight(medium, ray, span->first, span->second, rng, vox, c);
+          if (t < 0.0) break;
+          const Vec3 x = ray.at(t);
+          const double albedo = medium.scattering[vox] / static_cast<double>(medium.extinction[vox]);
+          ++order;
+          // Next-event estimation to the stripe that lights x.
+          const Vec3 xw = world_from_volume.point(x);
+          if (albedo > 0.0)
+            if (const auto stripe = projector.stripe_coordinate(xw)) {
+              const Vec3 light = volume_from_world_rotation * projector.light_direction(xw);
+              double max_t = 0.0;
+              projector.towards_source(xw, &max_t);
+              const double w = beta * albedo * 4.0 * std::numbers::pi *
+                               phase_density(options.phase, options.anisotropy_g,
+                                             glm::dot(light, -ray.direction)) *
+                               projector.relative_irradiance(xw) *
+                               transmittance(medium, options.shadow, x, -light, max_t, rng, s.buffer, c);
+              if (w > 0.0) {
+                const auto st =
+                    static_cast<std::size_t>(std::min(static_cast<int>(*stripe), stripes - 1));
+                if (s.per_stripe[st] == 0.0) s.touched.push_back(static_cast<int>(st));
+                s.per_stripe[st] += w;
+                contribution += w;
+              }
+            }
+          beta *= albedo;
+          if (order >= cap || !(beta > 0.0)) break;
+          ray.origin = x;
+          ray.direction = sample_phase(options.phase, options.anisotropy_g, ray.direction,
+                                       rng.uniform(), rng.uniform());
+          if (beta < options.roulette_threshold) {
+            const double survive = beta / options.roulette_threshold;
+            if (rng.uniform() >= survive) {
+              ++c.kills;
+              break;
+            }
+            beta /= survive;
+          }
+        }
+        ++local_orders[static_cast<std::size_t>(std::min(order, 15))];
+        sum += contribution;
+        sum_sq += contribution * contribution;
+      }
+      std::sort(s.touched.begin(), s.touched.end());
+      for (int st : s.touched) {
+        const double w = s.per_stripe[static_cast<std::size_t>(st)] / N;
+        if (w > 0.0) {
+          ids[p].push_back(static_cast<std::uint32_t>(st));
+          weights[p].push_back(w);
+        }
+        s.per_stripe[static_cast<std::size_t>(st)] = 0.0;
+      }
+      s.touched.clear();
+      const double mean = sum / N;
+      out.all_lit_variance[p] =
+          N > 1 ? std::max(0.0, (sum_sq - N * mean * mean) / (static_cast<double>(N) * (N - 1)))
+                : 0.0;
+    }
+    real += c.real;
+    null += c.null;
+    shadow_rays += c.shadow_rays;
+    shadow_steps += c.shadow_steps;
+    kills += c.kills;
+    for (std::size_t o = 0; o < 16; ++o) orders[o] += local_orders[o];
+  });
+
+  StripeBasis& basis = out.basis;
+  basis.stripes = stripes;
+  basis.width = width;
+  basis.height = height;
+  basis.row_start.resize(basis.pixels() + 1);
+  std::size_t total = 0;
+  for (std::size_t p = 0; p < ids.size(); ++p) {
+    basis.row_start[p] = static_cast<std::uint32_t>(total);
+    total += ids[p].size();
+    if (total > UINT32_MAX) throw ValueError("stripe basis too large (more than 2^32 entries)");
+  }
+  basis.row_start[ids.size()] = static_cast<std::uint32_t>(total);
+  basis.stripe.reserve(total);
+  basis.weight.reserve(total);
+  for (std::size_t p = 0; p < ids.size(); ++p) {
+    basis.stripe.insert(basis.stripe.end(), ids[p].begin(), ids[p].end());
+    basis.weight.insert(basis.weight.end(), weights[p].begin(), weights[p].end());
+  }
+  out.stats.paths = static_cast<std::uint64_t>(width) * height * N;
+  out.stats.real_collisions = real;
+  out.stats.null_collisions = null;
+  out.stats.shadow_rays = shadow_rays;
+  out.stats.shadow_steps = shadow_steps;
+  out.stats.roulette_kills = kills;
+  for (std::size_t o = 0; o < 16; ++o) out.stats.scattering_orders[o] = orders[o];
+  out.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+namespace {
+
+// The face of the box a point on its surface lies on (-x, +x, -y, +y, -z, +z = 0..5).
+int exit_face(const geometry::Box& box, const Vec3& p) {
+  int best = 0;
+  double best_d = HUGE_VAL;
+  for (int a = 0; a < 3; ++a) {
+    const double lo = std::abs(p[a] - box.lo[a]), hi = std::abs(p[a] - box.hi[a]);
+    if (lo < best_d) best_d = lo, best = 2 * a;
+    if (hi < best_d) best_d = hi, best = 2 * a + 1;
+  }
+  return best;
+}
+
+struct Tally {
+  std::array<double, 6> sum{}, sum_sq{};
+  double absorbed = 0.0, beyond = 0.0;
+  std::uint64_t real = 0;
+};
+
+}  // namespace
+
+PhotonEscape trace_photons(const scene::Volume& volume, const Vec3& origin_mm,
+                           const Vec3& direction, std::uint64_t photons,
+                           const PathTracerOptions& options) {
+  validate(options, volume);
+  if (photons == 0) throw ValueError("trace_photons: photons must be at least 1");
+  if (!(glm::length(direction) > 0.0)) throw ValueError("trace_photons: zero direction");
+  const Medium medium = make_medium(volume, options);
+  if (!medium.box.contains(origin_mm))
+    throw ValueError("trace_photons: the origin lies outside the volume's box");
+  const Vec3 d0 = glm::normalize(direction);
+  const int cap = order_cap(options);
+  constexpr std::uint64_t kBlock = 4096;
+  const std::uint64_t blocks = (photons + kBlock - 1) / kBlock;
+  std::vector<Tally> tallies(blocks);
+  tbb::parallel_for(std::uint64_t{0}, blocks, [&](std::uint64_t block) {
+    Tally& tally = tallies[block];
+    Counters c;
+    const std::uint64_t end = std::min(photons, (block + 1) * kBlock);
+    for (std::uint64_t i = block * kBlock; i < end; ++i) {
+      Rng rng(options.seed, i, kPhotonStream);
+      Ray ray{origin_mm, d0};
+      double beta = 1.0;
+      int order = 0;
+      for (;;) {
+        const auto span = medium.box.intersect(ray, 0.0);
+        if (!span) {  // on a face, heading out
+          const int f = exit_face(medium.box, ray.origin);
+          tally.sum[f] += beta;
+          tally.sum_sq[f] += beta * beta;
+          break;
+        }
+        std::size_t vox = 0;
+        const double t = free_flight(medium, ray, span->first, span->second, rng, vox, c);
+        if (t < 0.0) {
+          const int f = exit_face(medium.box, ray.at(span->second));
+          tally.sum[f] += beta;
+          tally.sum_sq[f] += beta * beta;
+          break;
+        }
+        if (++order > cap) {
+          tally.beyond += beta;
+          break;
+        }
+        const double albedo = medium.scattering[vox] / static_cast<double>(medium.extinction[vox]);
+        tally.absorbed += beta * (1.0 - albedo);
+        beta *= albedo;
+        if (!(beta > 0.0)) break;
+        ray.origin = ray.at(t);
+        ray.direction = sample_phase(options.phase, options.anisotropy_g, ray.direction,
+                                     rng.uniform(), rng.uniform());
+        if (beta < options.roulette_threshold) {
+          const double survive = beta / options.roulette_threshold;
+          if (rng.uniform() >= survive) break;
+          beta /= survive;
+        }
+      }
+    }
+    tally.real = c.real;
+  });
+  Tally total;
+  for (const Tally& t : tallies) {
+    for (int f = 0; f < 6; ++f) total.sum[f] += t.sum[f], total.sum_sq[f] += t.sum_sq[f];
+    total.absorbed += t.absorbed;
+    total.beyond += t.beyond;
+    total.real += t.real;
+  }
+  PhotonEscape out;
+  const double n = static_cast<double>(photons);
+  for (int f = 0; f < 6; ++f) {
+    out.fraction[f] = total.sum[f] / n;
+    const double var = n > 1 ? std::max(0.0, (total.sum_sq[f] - n * out.fraction[f] *
+                                                                    out.fraction[f]) /
+                                                  (n - 1.0))
+                             : 0.0;
+    out.standard_error[f] = std::sqrt(var / n);
+  }
+  out.absorbed = total.absorbed / n;
+  out.beyond_order = total.beyond / n;
+  out.photons = photons;
+  out.real_collisions = total.real;
+  return out;
+}
+
+}  // namespace hcsl::twin
