@@ -7,7 +7,8 @@
 //      relative noise (the sample-variance estimate on the all-lit image).
 //   2. Samples/s of the path tracer (paths per second, real collisions per second) per cell and
 //      on the 32^3 thesis scene (scenes/thesis/bw-two-planes-32.json) at order 1 and all orders.
-// Usage: fidelity_bench [samples_per_superpixel=256] [n=16] [patterns=16]
+// The path tracer uses forced collisions. Usage: fidelity_bench [samples_per_superpixel=1024]
+// [n=16] [patterns=16]
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -61,7 +62,7 @@ double relative_noise(const twin::PathTracedBasis& b) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int samples = argc > 1 ? std::atoi(argv[1]) : 256;
+  const int samples = argc > 1 ? std::atoi(argv[1]) : 1024;
   const int n = argc > 2 ? std::atoi(argv[2]) : 16;
   const int patterns = argc > 3 ? std::atoi(argv[3]) : 16;
   const auto codes = random_codes(patterns, n);
@@ -91,6 +92,7 @@ int main(int argc, char** argv) {
       twin::PathTracerOptions o;
       o.samples_per_superpixel = samples;
       o.seed = 7;
+      o.free_flight = twin::FreeFlight::forced_collision;
       const twin::PathTracedBasis all = twin::build_path_traced_basis(v, rig, o);
       paths += static_cast<double>(all.stats.paths);
       collisions += static_cast<double>(all.stats.real_collisions);
@@ -110,6 +112,7 @@ int main(int argc, char** argv) {
   for (int order : {1, 0}) {
     twin::PathTracerOptions o;
     o.samples_per_superpixel = samples;
+    o.free_flight = twin::FreeFlight::forced_collision;
     if (order) o.max_scattering_order = order;
     const twin::PathTracedBasis b = twin::build_path_traced_basis(s.volume, s.rig, o);
     std::printf("thesis 32^3, %s: %llu paths in %.2f s = %.3g paths/s, %.3g real collisions/s, "

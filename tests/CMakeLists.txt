@@ -70,4 +70,5 @@ target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp)
 
 # The multiple-scattering reference (issue 12): the Monte Carlo path tracer.
-target_sources(test_twin PRIVATE ${PROJECT_SOURCE_DIR}/tests/twin/test_path_tracer.cpp)
+target_sources(test_twin PRIVATE ${PROJECT_SOURCE_DIR}/tests/twin/test_path_tracer.cpp
+  ${PROJECT_SOURCE_DIR}/tests/twin/test_tradeoff.cpp)

@@ -150,7 +150,7 @@ void add_tradeoff_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("-o,--output", args->out, "output directory")->required();
   with_range(cmd->add_option("--mc-samples", args->monte_carlo_samples,
                              "Monte Carlo paths per superpixel for the scattering-order knob"),
-             integer_at_least(1));
+             integer_at_least<int>(1));
   cmd->add_flag("--no-monte-carlo", args->no_monte_carlo, "leave out the scattering-order knob");
   cmd->add_option("--reconstruction", args->reconstruction,
                   "also reconstruct every setting with this solver (l1, ls, nnls, tv, tv3d) and "

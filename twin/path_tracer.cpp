@@ -30,6 +30,17 @@ ShadowTransmittance shadow_transmittance_from_string(const std::string& text) {
                    "\" (expected \"voxel-walk\" or \"ratio-tracking\")");
 }
 
+const char* to_string(FreeFlight f) {
+  return f == FreeFlight::delta_tracking ? "delta-tracking" : "forced-collision";
+}
+
+FreeFlight free_flight_from_string(const std::string& text) {
+  if (text == "delta-tracking") return FreeFlight::delta_tracking;
+  if (text == "forced-collision") return FreeFlight::forced_collision;
+  throw ValueError("unknown free-flight sampling \"" + text +
+                   "\" (expected \"delta-tracking\" or \"forced-collision\")");
+}
+
 const char* to_string(PhaseFunction p) {
   return p == PhaseFunction::isotropic ? "isotropic" : "henyey-greenstein";
 }
@@ -100,6 +111,11 @@ struct Medium {
   geometry::VolumePlacement placement;  // identity pose: rays stay in the volume frame
   geometry::BlockMask mask;
 
+  std::size_t index(int i, int j, int k) const {
+    return static_cast<std::size_t>(i) +
+           static_cast<std::size_t>(n[0]) *
+               (static_cast<std::size_t>(j) + static_cast<std::size_t>(n[1]) * k);
+  }
   std::size_t voxel_at(const Vec3& x) const {
     auto cell = [&](double c, int a) {
       return std::clamp(static_cast<int>(std::floor(c / h)), 0, n[a] - 1);
@@ -162,6 +178,37 @@ double free_flight(const Medium& m, const Ray& ray, double t, double t_max, Rng&
     }
     ++c.null;
   }
+}
+
+// Forced collision: the next collision along the ray inside the box drawn exactly from the
+// density sigma_t T / (1 - T_box) by the voxel walk and the inverse of the optical depth
+// (piecewise constant per voxel); `weight` = 1 - T_box, the probability that there is one.
+// Negative when nothing along the ray attenuates.
+double forced_flight(const Medium& m, const Ray& ray, Rng& rng, std::size_t& voxel, double& weight,
+                     std::vector<geometry::VoxelSegment>& buffer, Counters& c) {
+  buffer.clear();
+  geometry::walk_voxels(m.placement, &m.mask, ray, 0.0, HUGE_VAL, buffer);
+  c.null += buffer.size();
+  double tau = 0.0;
+  for (const auto& s : buffer) tau += m.extinction[m.index(s.i, s.j, s.k)] * (s.t1 - s.t0);
+  if (!(tau > 0.0)) return -1.0;
+  weight = -std::expm1(-tau);
+  const double target = -std::log1p(-rng.uniform() * weight);
+  double cum = 0.0, t = -1.0;
+  for (const auto& s : buffer) {
+    const std::size_t v = m.index(s.i, s.j, s.k);
+    const double a = m.extinction[v] * (s.t1 - s.t0);
+    if (!(a > 0.0)) continue;
+    voxel = v;
+    t = s.t1;  // the last attenuating voxel's exit, should rounding leave target beyond tau
+    if (cum + a >= target) {
+      t = std::min(s.t1, s.t0 + (target - cum) / m.extinction[v]);
+      break;
+    }
+    cum += a;
+  }
+  ++c.real;
+  return t;
 }
 
 // Transmittance from x along the unit direction to the box's exit (at most max_t): exact for
@@ -245,10 +292,15 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
         double beta = 1.0, contribution = 0.0;
         int order = 0;
         for (;;) {
-          const auto span = medium.box.intersect(ray, 0.0);
-          if (!span) break;
           std::size_t vox = 0;
-          const double t = free_flight(medium, ray, span->first, span->second, rng, vox, c);
+          double t = -1.0;
+          if (options.free_flight == FreeFlight::forced_collision) {
+            double p = 0.0;
+            t = forced_flight(medium, ray, rng, vox, p, s.buffer, c);
+            beta *= p;
+          } else if (const auto span = medium.box.intersect(ray, 0.0)) {
+            t = free_flight(medium, ray, span->first, span->second, rng, vox, c);
+          }
           if (t < 0.0) break;
           const Vec3 x = ray.at(t);
           const double albedo = medium.scattering[vox] / static_cast<double>(medium.extinction[vox]);

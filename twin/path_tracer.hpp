@@ -14,7 +14,11 @@
 //   free flight by delta tracking (Woodcock): tentative collisions at exponential steps of the
 //     majorant sigma_bar = max over the grid of sigma_t (1/mm); a tentative collision at x is
 //     real with probability sigma_t(x) / sigma_bar, so real collisions have the density
-//     sigma_t T along the ray;
+//     sigma_t T along the ray; or by forced collision (for thin media, where most delta-tracked
+//     paths leave without a collision): the voxel walk gives the optical depth tau_box to the
+//     box's exit, the collision is drawn from sigma_t T / (1 - exp(-tau_box)) exactly (inverse
+//     of the piecewise-linear optical depth) and beta *= 1 - exp(-tau_box): no path escapes,
+//     the escaping share is carried by the weight (no light comes back from outside);
 //   at the n-th real collision x, with path throughput beta (product of the albedos
 //     sigma_s / sigma_t of the vertices before), next-event estimation to the projector adds
 //       beta (sigma_s / sigma_t)(x) 4 pi p(cos theta) E_rel(x) T1(x)   to stripe floor(s(x)),
@@ -59,6 +63,11 @@ enum class ShadowTransmittance { voxel_walk, ratio_tracking };
 const char* to_string(ShadowTransmittance t);
 ShadowTransmittance shadow_transmittance_from_string(const std::string& text);  // ValueError
 
+// How paths find their next collision (camera paths; trace_photons always delta-tracks).
+enum class FreeFlight { delta_tracking, forced_collision };
+const char* to_string(FreeFlight f);
+FreeFlight free_flight_from_string(const std::string& text);  // ValueError
+
 struct PathTracerOptions {
   int samples_per_superpixel = 64;  // N paths per superpixel, >= 1
   // Cap on the number of real scattering events per path; empty = no cap (all orders).
@@ -66,6 +75,7 @@ struct PathTracerOptions {
   std::optional<int> max_scattering_order;
   PhaseFunction phase = PhaseFunction::isotropic;
   double anisotropy_g = 0.0;         // Henyey-Greenstein g, in (-1, 1)
+  FreeFlight free_flight = FreeFlight::delta_tracking;
   ShadowTransmittance shadow = ShadowTransmittance::voxel_walk;
   double roulette_threshold = 0.25;  // throughput below which Russian roulette plays, in (0, 1]
   std::uint64_t seed = 1;
@@ -77,7 +87,9 @@ struct PathTracerOptions {
 struct PathTracerStats {
   std::uint64_t paths = 0;
   std::uint64_t real_collisions = 0;
-  std::uint64_t null_collisions = 0;  // tentative collisions of the camera paths that were not real
+  // Delta tracking: tentative collisions of the camera paths that were not real; forced
+  // collision: voxel segments walked.
+  std::uint64_t null_collisions = 0;
   std::uint64_t shadow_rays = 0;      // next-event estimates
   std::uint64_t shadow_steps = 0;     // tentative collisions of the ratio tracking
   std::uint64_t roulette_kills = 0;

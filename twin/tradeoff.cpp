@@ -177,6 +177,7 @@ TradeoffReport measure_tradeoff(const scene::Scene& input, const TradeoffOptions
       PathTracerOptions p;
       p.samples_per_superpixel = options.monte_carlo_samples;
       p.seed = scene.simulation.seed;
+      p.free_flight = FreeFlight::forced_collision;  // thin media: far less noise per path
       extras.multiple_scattering = p;
     }
     Measured m;

@@ -7,8 +7,8 @@
 //   light-transmittance  cached-grid, shadow-ray              (ray-march only)
 //   subpixel-samples     1, 2, 4, 8 rays per superpixel side  (ray-march only)
 //   accumulation         float (StripeBasis::render_weighted), double (StripeBasis::render)
-//   scattering-order     1 (single scattering), monte-carlo (every order: twin/path_tracer.hpp;
-//                        grey scenes only)
+//   scattering-order     1 (single scattering), monte-carlo (every order: twin/path_tracer.hpp
+//                        with forced collisions, N paths per superpixel; grey scenes only)
 // The reference setting R is the finest value of every knob except the scattering order, held
 // at 1 (single scattering is the twin's model; the path tracer is the reference for that knob
 // only). For knob k and value v, with F(.) the frames of every pattern of every set (camera

@@ -157,7 +157,10 @@ TEST_CASE("path tracer: capped at one scattering it matches the aligned integrat
   const scene::Volume v = test_object();
   const g::Rig rig = g::aligned_rig(v.voxels, 1.0, 16, 1, 1e-3);
   const twin::StripeBasis exact = twin::build_aligned_basis(v, 16, twin::AlignedOptions{true});
+  for (auto flight : {twin::FreeFlight::delta_tracking, twin::FreeFlight::forced_collision}) {
+  CAPTURE(twin::to_string(flight));
   twin::PathTracerOptions o;
+  o.free_flight = flight;
   o.max_scattering_order = 1;
   o.samples_per_superpixel = 256;
   o.seed = 3;
@@ -210,47 +213,64 @@ TEST_CASE("path tracer: capped at one scattering it matches the aligned integrat
   MESSAGE("pattern frame total: MC " << mean << " +- " << se << ", aligned " << reference);
   CHECK(std::abs(mean - reference) < 4.0 * se + 1e-6 * reference);
   CHECK(se < 0.02 * reference);
+  }
 }
 
 TEST_CASE("path tracer: capped at one scattering it matches the ray-marcher on a perspective rig") {
+  // The ray-marcher has two discretisation errors the path tracer has not: S x S rays per
+  // superpixel, and the light's decay taken at each stripe piece's midpoint (second order in
+  // sigma_t l per voxel, ~1 % at sigma_t h = 0.3). Its reference here is the same medium on a
+  // 2x finer grid (32^3 of 0.5 mm), and the bias bound per superpixel is
+  // |RM(32^3) - RM(16^3)| (three times the Richardson estimate of the fine grid's own error)
+  // plus |RM(S = 16) - RM(S = 8)| at 16^3.
   const scene::Volume v = test_object();
-  g::Rig rig = perspective_rig(v);
-  rig.volume.pose.rotation = g::axis_angle_rotation(Vec3(1, 1, 0), 15.0);
-  // The ray-marcher averages S x S rays per superpixel; its quadrature error over the footprint
-  // (edges of the ball) is bounded here by |B(S=16) - B(S=8)| per superpixel.
+  scene::Volume fine_v = make_volume({32, 32, 32}, 0.5, 0.2, 0.1);
+  for (int k = 0; k < 32; ++k)
+    for (int j = 0; j < 32; ++j)
+      for (int i = 0; i < 32; ++i)
+        fine_v.materials[0].density.at(i, j, k) = v.materials[0].density.at(i / 2, j / 2, k / 2);
+  const g::Mat3 turn = g::axis_angle_rotation(Vec3(1, 1, 0), 15.0);
+  g::Rig rig = perspective_rig(v), fine_rig = perspective_rig(fine_v);
+  rig.volume.pose.rotation = turn;
+  fine_rig.volume.pose.rotation = turn;
   twin::RayMarchOptions r;
   r.light = scene::LightTransmittance::shadow_ray;
-  r.subpixel_samples = 16;
-  const auto fine = all_lit(twin::build_ray_march_basis(v, rig, r));
   r.subpixel_samples = 8;
+  const auto reference = all_lit(twin::build_ray_march_basis(fine_v, fine_rig, r));
   const auto coarse = all_lit(twin::build_ray_march_basis(v, rig, r));
+  r.subpixel_samples = 16;
+  const auto coarse16 = all_lit(twin::build_ray_march_basis(v, rig, r));
   twin::PathTracerOptions o;
   o.max_scattering_order = 1;
   o.samples_per_superpixel = 256;
-  o.seed = 5;
-  const twin::PathTracedBasis mc = twin::build_path_traced_basis(v, rig, o);
-  const auto m = all_lit(mc.basis);
-  double total_var = 0.0, bias = 0.0, z2 = 0.0;
-  int lit = 0;
-  for (std::size_t p = 0; p < m.size(); ++p) {
-    total_var += mc.all_lit_variance[p];
-    const double quadrature = std::abs(fine[p] - coarse[p]);
-    bias += quadrature;
-    if (mc.all_lit_variance[p] > 0.0) {
-      const double z = (m[p] - fine[p]) / std::sqrt(mc.all_lit_variance[p] + quadrature * quadrature);
-      z2 += z * z;
-      ++lit;
+  for (auto flight : {twin::FreeFlight::delta_tracking, twin::FreeFlight::forced_collision}) {
+    CAPTURE(twin::to_string(flight));
+    o.free_flight = flight;
+    o.seed = 5;
+    const twin::PathTracedBasis mc = twin::build_path_traced_basis(v, rig, o);
+    const auto m = all_lit(mc.basis);
+    double total_var = 0.0, bias = 0.0, z2 = 0.0;
+    int lit = 0;
+    for (std::size_t p = 0; p < m.size(); ++p) {
+      total_var += mc.all_lit_variance[p];
+      const double b = std::abs(reference[p] - coarse[p]) + std::abs(coarse16[p] - coarse[p]);
+      bias += b;
+      if (mc.all_lit_variance[p] > 0.0) {
+        const double z = (m[p] - reference[p]) / std::sqrt(mc.all_lit_variance[p] + b * b);
+        z2 += z * z;
+        ++lit;
+      }
     }
+    z2 /= std::max(lit, 1);
+    const double sigma = std::sqrt(total_var);
+    MESSAGE("perspective: MC " << sum(m) << " +- " << sigma << ", ray march 32^3 "
+                               << sum(reference) << " (16^3: " << sum(coarse) << ", bias bound "
+                               << bias << "), " << lit << " lit superpixels, mean z^2 " << z2);
+    CHECK(lit > 50);
+    CHECK(z2 < 1.4);
+    CHECK(std::abs(sum(m) - sum(reference)) < 4.0 * sigma + bias);
+    CHECK(sigma < 0.01 * sum(reference));
   }
-  z2 /= std::max(lit, 1);
-  const double sigma = std::sqrt(total_var);
-  MESSAGE("perspective: MC " << sum(m) << " +- " << sigma << " (bias bound " << bias
-                             << "), ray march " << sum(fine) << ", " << lit
-                             << " lit superpixels, mean z^2 " << z2);
-  CHECK(lit > 50);
-  CHECK(z2 < 1.4);
-  CHECK(std::abs(sum(m) - sum(fine)) < 4.0 * sigma + bias);
-  CHECK(sigma < 0.01 * sum(fine));
 }
 
 TEST_CASE("path tracer: the error of the mean falls as one over the square root of the samples") {
@@ -385,19 +405,26 @@ TEST_CASE("path tracer: one and two threads give identical bits") {
   o.phase = twin::PhaseFunction::henyey_greenstein;
   o.anisotropy_g = 0.4;
   o.shadow = twin::ShadowTransmittance::ratio_tracking;
-  twin::PathTracedBasis one, two;
+  twin::PathTracedBasis one, two, forced_one, forced_two;
   twin::PhotonEscape e1, e2;
   const scene::Volume s = slab(64, 4, 2.0, 0.95);
   {
     tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
     one = twin::build_path_traced_basis(v, rig, o);
     e1 = normal_incidence(s, 20000, o);
+    o.free_flight = twin::FreeFlight::forced_collision;
+    forced_one = twin::build_path_traced_basis(v, rig, o);
+    o.free_flight = twin::FreeFlight::delta_tracking;
   }
   {
     tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
     two = twin::build_path_traced_basis(v, rig, o);
     e2 = normal_incidence(s, 20000, o);
+    o.free_flight = twin::FreeFlight::forced_collision;
+    forced_two = twin::build_path_traced_basis(v, rig, o);
   }
+  CHECK(forced_one.basis.weight == forced_two.basis.weight);
+  CHECK(forced_one.all_lit_variance == forced_two.all_lit_variance);
   CHECK(one.basis.row_start == two.basis.row_start);
   CHECK(one.basis.stripe == two.basis.stripe);
   CHECK(one.basis.weight == two.basis.weight);
