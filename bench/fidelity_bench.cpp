@@ -3,12 +3,15 @@
 //      along +z, camera along +x, n stripes), optical depth tau = sigma_t n mm across it and
 //      single-scattering albedo w. For each (tau, w): the relative L2 error of the
 //      single-scattering frames (aligned integrator, attenuation on) against the Monte Carlo
-//      path tracer with every order, over `patterns` random 0/1 codes, and the path tracer's own
-//      relative noise (the sample-variance estimate on the all-lit image).
+//      path tracer with every order (forced collisions), over `patterns` random 0/1 codes; the
+//      path tracer's own noise in those frames from two seeds, ||F_7 - F_8|| / (sqrt 2 ||F_7||)
+//      (each path puts its light into one stripe per vertex, so pattern frames are much noisier
+//      than the all-lit image), and the error with the noise removed, sqrt(e^2 - n^2).
 //   2. Samples/s of the path tracer (paths per second, real collisions per second) per cell and
 //      on the 32^3 thesis scene (scenes/thesis/bw-two-planes-32.json) at order 1 and all orders.
 // The path tracer uses forced collisions. Usage: fidelity_bench [samples_per_superpixel=1024]
 // [n=16] [patterns=16]
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -67,14 +70,17 @@ int main(int argc, char** argv) {
   const int patterns = argc > 3 ? std::atoi(argv[3]) : 16;
   const auto codes = random_codes(patterns, n);
   const geometry::Rig rig = geometry::aligned_rig({n, n, n}, 1.0, n, 1, 1e-3);
-  std::printf("homogeneous %d^3 cube (1 mm voxels), aligned layout, %d stripes, %d random codes, "
-              "%d paths per superpixel\n",
-              n, n, patterns, samples);
-  std::printf("relative L2 error of single-scattering frames vs all orders (MC noise in ())\n");
+  std::printf(
+      "homogeneous %d^3 cube (1 mm voxels), aligned layout, %d stripes, %d random codes, "
+      "%d paths per superpixel\n",
+      n, n, patterns, samples);
+  std::printf(
+      "relative L2 error of single-scattering frames vs all orders: measured e (MC noise "
+      "n of the frames, from two seeds) -> sqrt(e^2 - n^2)\n");
   const std::vector<double> taus = {0.1, 0.3, 1.0, 3.0, 10.0};
   const std::vector<double> albedos = {0.3, 0.7, 0.9, 0.99};
   std::printf("%8s", "tau\\w");
-  for (double w : albedos) std::printf(" %20.2f", w);
+  for (double w : albedos) std::printf(" %28.2f", w);
   std::printf("\n");
   double paths = 0.0, collisions = 0.0, seconds = 0.0;
   for (double tau : taus) {
@@ -91,19 +97,28 @@ int main(int argc, char** argv) {
       const twin::StripeBasis single = twin::build_aligned_basis(v, n, twin::AlignedOptions{true});
       twin::PathTracerOptions o;
       o.samples_per_superpixel = samples;
-      o.seed = 7;
       o.free_flight = twin::FreeFlight::forced_collision;
+      o.seed = 7;
       const twin::PathTracedBasis all = twin::build_path_traced_basis(v, rig, o);
-      paths += static_cast<double>(all.stats.paths);
-      collisions += static_cast<double>(all.stats.real_collisions);
-      seconds += all.seconds;
-      std::printf("  %9.3g (%7.2g)", frames_error(single, all.basis, codes), relative_noise(all));
+      o.seed = 8;
+      const twin::PathTracedBasis again = twin::build_path_traced_basis(v, rig, o);
+      for (const auto* b : {&all, &again}) {
+        paths += static_cast<double>(b->stats.paths);
+        collisions += static_cast<double>(b->stats.real_collisions);
+        seconds += b->seconds;
+      }
+      const double e = frames_error(single, all.basis, codes);
+      const double noise = frames_error(again.basis, all.basis, codes) / std::sqrt(2.0);
+      std::printf("  %7.3g (%7.2g) -> %7.3g", e, noise,
+                  std::sqrt(std::max(0.0, e * e - noise * noise)));
       std::fflush(stdout);
     }
     std::printf("\n");
   }
-  std::printf("path tracer over the table: %.3g paths/s, %.3g real collisions/s (%.1f s)\n",
-              paths / seconds, collisions / seconds, seconds);
+  std::printf(
+      "path tracer over the table (all orders): %.3g paths/s, %.3g real collisions/s "
+      "(%.1f s)\n",
+      paths / seconds, collisions / seconds, seconds);
 
   const std::string thesis = std::string(HCSL_SOURCE_DIR) + "/scenes/thesis/bw-two-planes-32.json";
   scene::SceneOverrides ov;
@@ -115,12 +130,12 @@ int main(int argc, char** argv) {
     o.free_flight = twin::FreeFlight::forced_collision;
     if (order) o.max_scattering_order = order;
     const twin::PathTracedBasis b = twin::build_path_traced_basis(s.volume, s.rig, o);
-    std::printf("thesis 32^3, %s: %llu paths in %.2f s = %.3g paths/s, %.3g real collisions/s, "
-                "relative noise %.3g\n",
-                order ? "order 1" : "all orders", static_cast<unsigned long long>(b.stats.paths),
-                b.seconds, static_cast<double>(b.stats.paths) / b.seconds,
-                static_cast<double>(b.stats.real_collisions) / b.seconds,
-                relative_noise(b));
+    std::printf(
+        "thesis 32^3, %s: %llu paths in %.2f s = %.3g paths/s, %.3g real collisions/s, "
+        "relative noise %.3g\n",
+        order ? "order 1" : "all orders", static_cast<unsigned long long>(b.stats.paths), b.seconds,
+        static_cast<double>(b.stats.paths) / b.seconds,
+        static_cast<double>(b.stats.real_collisions) / b.seconds, relative_noise(b));
   }
   return 0;
 }

@@ -26,7 +26,8 @@ namespace {
 
 struct TradeoffArgs {
   std::string scene, out;
-  int monte_carlo_samples = 64;
+  int monte_carlo_samples = 1024;
+  int repeats = 3;
   bool no_monte_carlo = false;
   std::string reconstruction = "none";  // a recon solver name, or none
   bool overwrite = false, no_plots = false;
@@ -50,12 +51,9 @@ std::string to_csv(const twin::TradeoffReport& r) {
 nlohmann::json to_json(const twin::TradeoffReport& r, const TradeoffArgs& args) {
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& row : r.rows) {
-    nlohmann::json j = {{"knob", twin::to_string(row.knob)},
-                        {"value", row.value},
-                        {"finest", row.finest},
-                        {"frame_error", row.frame_error},
-                        {"seconds", row.seconds},
-                        {"pareto", row.pareto}};
+    nlohmann::json j = {
+        {"knob", twin::to_string(row.knob)}, {"value", row.value},     {"finest", row.finest},
+        {"frame_error", row.frame_error},    {"seconds", row.seconds}, {"pareto", row.pareto}};
     if (row.reconstruction_error) j["reconstruction_error"] = *row.reconstruction_error;
     if (row.reference_noise) j["reference_noise"] = *row.reference_noise;
     rows.push_back(j);
@@ -64,6 +62,7 @@ nlohmann::json to_json(const twin::TradeoffReport& r, const TradeoffArgs& args) 
           {"scene_file", args.scene},
           {"reference", r.reference},
           {"monte_carlo_samples", args.monte_carlo_samples},
+          {"repeats", args.repeats},
           {"reconstruction_solver", args.reconstruction},
           {"rows", rows},
           {"notes", r.notes},
@@ -79,10 +78,10 @@ void run_tradeoff(const TradeoffArgs& args, const GlobalOptions& global) {
 
   twin::TradeoffOptions options;
   options.monte_carlo_samples = args.monte_carlo_samples;
+  options.repeats = args.repeats;
   options.include_monte_carlo = !args.no_monte_carlo;
   std::unique_ptr<Progress> bar;
-  options.progress = [&](const std::string& knob, const std::string& value, int index,
-                         int total) {
+  options.progress = [&](const std::string& knob, const std::string& value, int index, int total) {
     if (!bar) bar = std::make_unique<Progress>("tradeoff", total);
     if (index > 0) bar->step();
     log_info("tradeoff: " + knob + " = " + value);
@@ -122,11 +121,11 @@ void run_tradeoff(const TradeoffArgs& args, const GlobalOptions& global) {
   std::printf("%-20s %-16s %12s %12s %10s  %s\n", "knob", "value", "frame_error", "recon_error",
               "seconds", "pareto");
   for (const auto& row : report.rows)
-    std::printf("%-20s %-16s %12.3g %12s %10.3f  %s\n", twin::to_string(row.knob),
-                row.value.c_str(), row.frame_error,
-                row.reconstruction_error ? fmt::format("{:.3g}", *row.reconstruction_error).c_str()
-                                         : "-",
-                row.seconds, row.pareto ? "*" : "");
+    std::printf(
+        "%-20s %-16s %12.3g %12s %10.3f  %s\n", twin::to_string(row.knob), row.value.c_str(),
+        row.frame_error,
+        row.reconstruction_error ? fmt::format("{:.3g}", *row.reconstruction_error).c_str() : "-",
+        row.seconds, row.pareto ? "*" : "");
   for (const auto& note : report.notes) std::printf("note: %s\n", note.c_str());
   std::printf("%zu settings of %s in %.1f s -> %s (tradeoff.csv, tradeoff.json, %s)\n",
               report.rows.size(), report.scene.c_str(), report.seconds, args.out.c_str(),
@@ -150,6 +149,9 @@ void add_tradeoff_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("-o,--output", args->out, "output directory")->required();
   with_range(cmd->add_option("--mc-samples", args->monte_carlo_samples,
                              "Monte Carlo paths per superpixel for the scattering-order knob"),
+             integer_at_least<int>(1));
+  with_range(cmd->add_option("--repeats", args->repeats,
+                             "timed runs per setting, the median reported (default 3)"),
              integer_at_least<int>(1));
   cmd->add_flag("--no-monte-carlo", args->no_monte_carlo, "leave out the scattering-order knob");
   cmd->add_option("--reconstruction", args->reconstruction,

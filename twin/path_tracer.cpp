@@ -85,9 +85,10 @@ void validate(const PathTracerOptions& o, const scene::Volume& volume) {
     throw ValueError("path tracer: samples_per_superpixel must be at least 1, got " +
                      std::to_string(o.samples_per_superpixel));
   if (o.max_scattering_order && *o.max_scattering_order < 1)
-    throw ValueError("path tracer: max_scattering_order must be at least 1 (1 = single "
-                     "scattering), got " +
-                     std::to_string(*o.max_scattering_order));
+    throw ValueError(
+        "path tracer: max_scattering_order must be at least 1 (1 = single "
+        "scattering), got " +
+        std::to_string(*o.max_scattering_order));
   if (!(std::abs(o.anisotropy_g) < 1.0))
     throw ValueError("path tracer: anisotropy_g must be in (-1, 1)");
   if (!(o.roulette_threshold > 0.0 && o.roulette_threshold <= 1.0))
@@ -235,10 +236,11 @@ double transmittance(const Medium& m, ShadowTransmittance method, const Vec3& x,
   c.shadow_steps += buffer.size();
   double tau = 0.0;
   for (const auto& s : buffer)
-    tau += m.extinction[static_cast<std::size_t>(s.i) +
-                        static_cast<std::size_t>(m.n[0]) *
-                            (static_cast<std::size_t>(s.j) + static_cast<std::size_t>(m.n[1]) * s.k)] *
-           (s.t1 - s.t0);
+    tau +=
+        m.extinction[static_cast<std::size_t>(s.i) +
+                     static_cast<std::size_t>(m.n[0]) *
+                         (static_cast<std::size_t>(s.j) + static_cast<std::size_t>(m.n[1]) * s.k)] *
+        (s.t1 - s.t0);
   return std::exp(-tau);
 }
 
@@ -303,7 +305,8 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
           }
           if (t < 0.0) break;
           const Vec3 x = ray.at(t);
-          const double albedo = medium.scattering[vox] / static_cast<double>(medium.extinction[vox]);
+          const double albedo =
+              medium.scattering[vox] / static_cast<double>(medium.extinction[vox]);
           ++order;
           // Next-event estimation to the stripe that lights x.
           const Vec3 xw = world_from_volume.point(x);
@@ -312,11 +315,12 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
               const Vec3 light = volume_from_world_rotation * projector.light_direction(xw);
               double max_t = 0.0;
               projector.towards_source(xw, &max_t);
-              const double w = beta * albedo * 4.0 * std::numbers::pi *
-                               phase_density(options.phase, options.anisotropy_g,
-                                             glm::dot(light, -ray.direction)) *
-                               projector.relative_irradiance(xw) *
-                               transmittance(medium, options.shadow, x, -light, max_t, rng, s.buffer, c);
+              const double w =
+                  beta * albedo * 4.0 * std::numbers::pi *
+                  phase_density(options.phase, options.anisotropy_g,
+                                glm::dot(light, -ray.direction)) *
+                  projector.relative_irradiance(xw) *
+                  transmittance(medium, options.shadow, x, -light, max_t, rng, s.buffer, c);
               if (w > 0.0) {
                 const auto st =
                     static_cast<std::size_t>(std::min(static_cast<int>(*stripe), stripes - 1));
@@ -391,8 +395,7 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
   out.stats.shadow_steps = shadow_steps;
   out.stats.roulette_kills = kills;
   for (std::size_t o = 0; o < 16; ++o) out.stats.scattering_orders[o] = orders[o];
-  out.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
 
@@ -488,10 +491,9 @@ PhotonEscape trace_photons(const scene::Volume& volume, const Vec3& origin_mm,
   const double n = static_cast<double>(photons);
   for (int f = 0; f < 6; ++f) {
     out.fraction[f] = total.sum[f] / n;
-    const double var = n > 1 ? std::max(0.0, (total.sum_sq[f] - n * out.fraction[f] *
-                                                                    out.fraction[f]) /
-                                                  (n - 1.0))
-                             : 0.0;
+    const double var =
+        n > 1 ? std::max(0.0, (total.sum_sq[f] - n * out.fraction[f] * out.fraction[f]) / (n - 1.0))
+              : 0.0;
     out.standard_error[f] = std::sqrt(var / n);
   }
   out.absorbed = total.absorbed / n;

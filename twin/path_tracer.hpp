@@ -74,7 +74,7 @@ struct PathTracerOptions {
   // 1 = single scattering.
   std::optional<int> max_scattering_order;
   PhaseFunction phase = PhaseFunction::isotropic;
-  double anisotropy_g = 0.0;         // Henyey-Greenstein g, in (-1, 1)
+  double anisotropy_g = 0.0;  // Henyey-Greenstein g, in (-1, 1)
   FreeFlight free_flight = FreeFlight::delta_tracking;
   ShadowTransmittance shadow = ShadowTransmittance::voxel_walk;
   double roulette_threshold = 0.25;  // throughput below which Russian roulette plays, in (0, 1]
@@ -90,8 +90,8 @@ struct PathTracerStats {
   // Delta tracking: tentative collisions of the camera paths that were not real; forced
   // collision: voxel segments walked.
   std::uint64_t null_collisions = 0;
-  std::uint64_t shadow_rays = 0;      // next-event estimates
-  std::uint64_t shadow_steps = 0;     // tentative collisions of the ratio tracking
+  std::uint64_t shadow_rays = 0;   // next-event estimates
+  std::uint64_t shadow_steps = 0;  // tentative collisions of the ratio tracking
   std::uint64_t roulette_kills = 0;
   // Paths that scattered n times (n = 0 .. 15; the last bin counts 15 and more).
   std::array<std::uint64_t, 16> scattering_orders{};
@@ -136,7 +136,7 @@ PhotonEscape trace_photons(const scene::Volume& volume, const geometry::Vec3& or
 // The phase function's density (1/sr) at cos theta, and a direction drawn from it around the
 // unit vector `forward` given two uniform numbers in [0, 1).
 double phase_density(PhaseFunction phase, double g, double cos_theta);
-geometry::Vec3 sample_phase(PhaseFunction phase, double g, const geometry::Vec3& forward,
-                            double u1, double u2);
+geometry::Vec3 sample_phase(PhaseFunction phase, double g, const geometry::Vec3& forward, double u1,
+                            double u2);
 
 }  // namespace hcsl::twin

@@ -184,16 +184,6 @@ SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras&
     if (extras.multiple_scattering) {
       PathTracedBasis traced =
           build_path_traced_basis(scene.volume, scene.rig, *extras.multiple_scattering);
-      double var = 0.0, norm = 0.0;
-      for (std::size_t p = 0; p < traced.basis.pixels(); ++p) {
-        double lit = 0.0;
-        for (std::uint32_t e = traced.basis.row_start[p]; e < traced.basis.row_start[p + 1]; ++e)
-          lit += traced.basis.weight[e];
-        var += traced.all_lit_variance[p];
-        norm += lit * lit;
-      }
-      out.monte_carlo_noise = std::max(out.monte_carlo_noise.value_or(0.0),
-                                       norm > 0.0 ? std::sqrt(var / norm) : 0.0);
       out.path_tracer = traced.stats;
       basis = std::move(traced.basis);
     } else if (scene.simulation.integrator == scene::Integrator::aligned) {

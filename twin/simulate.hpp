@@ -27,11 +27,7 @@ struct SimulatedFrames {
   double camera_seconds = 0.0;  // noise model and dark frames
   int width = 0, height = 0;    // superpixel columns and rows
   RayMarchStats ray_march;      // ray-march integrator only
-  // Multiple scattering only: the path tracer's relative noise, sqrt(sum_p var_p) / ||I||_2 of
-  // the all-lit image I (var_p: its sample-variance estimate of the mean), the largest over
-  // the bases, and its counts.
-  std::optional<double> monte_carlo_noise;
-  PathTracerStats path_tracer;
+  PathTracerStats path_tracer;  // multiple scattering only
 };
 
 // Ideal DN per unit scattering depth for one pattern set: K eta E Omega A_px t / (4 pi).

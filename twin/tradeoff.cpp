@@ -10,12 +10,18 @@ namespace hcsl::twin {
 
 const char* to_string(Knob k) {
   switch (k) {
-    case Knob::integrator: return "integrator";
-    case Knob::attenuation: return "attenuation";
-    case Knob::light_transmittance: return "light-transmittance";
-    case Knob::subpixel_samples: return "subpixel-samples";
-    case Knob::accumulation: return "accumulation";
-    case Knob::scattering_order: return "scattering-order";
+    case Knob::integrator:
+      return "integrator";
+    case Knob::attenuation:
+      return "attenuation";
+    case Knob::light_transmittance:
+      return "light-transmittance";
+    case Knob::subpixel_samples:
+      return "subpixel-samples";
+    case Knob::accumulation:
+      return "accumulation";
+    case Knob::scattering_order:
+      return "scattering-order";
   }
   return "?";
 }
@@ -75,7 +81,8 @@ struct Setting {
 struct Measured {
   SimulatedFrames frames;
   double seconds = 0.0;
-  std::vector<float> volume;  // reconstruction, when asked
+  std::vector<float> volume;    // reconstruction, when asked
+  std::optional<double> noise;  // Monte Carlo: relative noise of the frames
 };
 
 double relative_l2(const std::vector<float>& a, const std::vector<float>& b) {
@@ -156,8 +163,9 @@ TradeoffReport measure_tradeoff(const scene::Scene& input, const TradeoffOptions
   } else {
     Setting mc = R;
     mc.multiple_scattering = true;
-    knobs.push_back({Knob::scattering_order,
-                     {{"1", R}, {"monte-carlo-" + std::to_string(options.monte_carlo_samples), mc}}});
+    knobs.push_back(
+        {Knob::scattering_order,
+         {{"1", R}, {"monte-carlo-" + std::to_string(options.monte_carlo_samples), mc}}});
   }
   report.reference =
       "integrator ray-march, attenuation on, light-transmittance shadow-ray, subpixel-samples 8, "
@@ -181,9 +189,20 @@ TradeoffReport measure_tradeoff(const scene::Scene& input, const TradeoffOptions
       extras.multiple_scattering = p;
     }
     Measured m;
-    const auto t0 = std::chrono::steady_clock::now();
-    m.frames = simulate_frames(sc, extras);
-    m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<double> times;
+    for (int r = 0; r < std::max(1, options.repeats); ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      m.frames = simulate_frames(sc, extras);  // deterministic: the same frames every time
+      times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::sort(times.begin(), times.end());
+    m.seconds = times[times.size() / 2];
+    if (s.multiple_scattering) {
+      // The noise of the Monte Carlo frames: a second seed, ||F1 - F2|| / (sqrt 2 ||F1||).
+      extras.multiple_scattering->seed += 1;
+      const SimulatedFrames again = simulate_frames(sc, extras);
+      m.noise = relative_frame_error(again.frames, m.frames.frames) / std::sqrt(2.0);
+    }
     if (options.reconstruct) m.volume = options.reconstruct(sc, m.frames);
     return m;
   };
@@ -216,8 +235,9 @@ TradeoffReport measure_tradeoff(const scene::Scene& input, const TradeoffOptions
       row.finest = i + 1 == measured.size();
       row.frame_error = relative_frame_error(measured[i].frames.frames, finest.frames.frames);
       row.seconds = measured[i].seconds;
-      if (options.reconstruct) row.reconstruction_error = relative_l2(measured[i].volume, finest.volume);
-      if (finest.frames.monte_carlo_noise) row.reference_noise = finest.frames.monte_carlo_noise;
+      if (options.reconstruct)
+        row.reconstruction_error = relative_l2(measured[i].volume, finest.volume);
+      if (finest.noise) row.reference_noise = finest.noise;
       report.rows.push_back(row);
     }
   }

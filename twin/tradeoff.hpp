@@ -14,12 +14,14 @@
 // only). For knob k and value v, with F(.) the frames of every pattern of every set (camera
 // noise off) and F_k = F(R with k at its finest value),
 //   frame error e(k, v) = ||F(R with k = v) - F_k||_2 / ||F_k||_2   (over all frames' pixels),
-// and the wall time t(k, v) of simulate_frames for that setting (seconds, this machine, one
-// run). For the Monte Carlo row its own relative noise (the sample-variance estimate of the
-// all-lit image, relative L2) is reported with it: an error below it is not resolved.
+// and the wall time t(k, v) of simulate_frames for that setting (seconds, this machine, the
+// median of `repeats` runs). For the Monte Carlo rows the path tracer's own noise in the
+// frames is reported with them, from a second run with the next seed:
+// ||F_1 - F_2|| / (sqrt 2 ||F_1||); an error below it is not resolved.
 // A row is on the Pareto front when no other row is both no slower and no less accurate (and
-// better in one). Optionally the reconstruction error: each setting's frames reconstructed
-// (recon is not used here; tools/cmd_tradeoff.cpp passes a callback) against the
+// better in one), over all rows (each knob's finest value has error 0 by definition, so the
+// fastest finest value is always on it). Optionally the reconstruction error: each setting's frames
+// reconstructed (recon is not used here; tools/cmd_tradeoff.cpp passes a callback) against the
 // reconstruction of F_k, relative L2 over the voxels.
 #pragma once
 
@@ -64,7 +66,8 @@ struct TradeoffReport {
 };
 
 struct TradeoffOptions {
-  int monte_carlo_samples = 64;  // paths per superpixel for the scattering-order knob
+  int monte_carlo_samples = 1024;  // paths per superpixel for the scattering-order knob
+  int repeats = 3;                 // timed runs per setting (the median is reported)
   bool include_monte_carlo = true;
   // Reconstructs one setting's frames (the capture as simulated) and returns the volume
   // (voxels, any layout as long as it is the same for every call); empty: no reconstruction.

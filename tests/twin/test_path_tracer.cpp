@@ -121,8 +121,8 @@ double chandrasekhar_h(double w, double mu, int iterations = 400) {
 // A laterally wide homogeneous slab of optical thickness tau, z in [0, nz h].
 scene::Volume slab(int lateral, int nz, double tau, double albedo) {
   const double sigma_t = tau / nz;  // h = 1 mm
-  scene::Volume v = make_volume({lateral, lateral, nz}, 1.0, albedo * sigma_t,
-                                (1.0 - albedo) * sigma_t);
+  scene::Volume v =
+      make_volume({lateral, lateral, nz}, 1.0, albedo * sigma_t, (1.0 - albedo) * sigma_t);
   std::fill(v.materials[0].density.values.begin(), v.materials[0].density.values.end(), 1.0f);
   return v;
 }
@@ -158,61 +158,61 @@ TEST_CASE("path tracer: capped at one scattering it matches the aligned integrat
   const g::Rig rig = g::aligned_rig(v.voxels, 1.0, 16, 1, 1e-3);
   const twin::StripeBasis exact = twin::build_aligned_basis(v, 16, twin::AlignedOptions{true});
   for (auto flight : {twin::FreeFlight::delta_tracking, twin::FreeFlight::forced_collision}) {
-  CAPTURE(twin::to_string(flight));
-  twin::PathTracerOptions o;
-  o.free_flight = flight;
-  o.max_scattering_order = 1;
-  o.samples_per_superpixel = 256;
-  o.seed = 3;
-  const twin::PathTracedBasis mc = twin::build_path_traced_basis(v, rig, o);
-  const auto a = all_lit(exact), m = all_lit(mc.basis);
-  // Per superpixel: z = (MC - exact) / sigma, sigma from the sample variance. For an unbiased
-  // estimator the mean of z^2 is 1 (the pixels with light: 256 minus the empty ones).
-  double z2 = 0.0, max_z = 0.0, total_var = 0.0;
-  int lit = 0;
-  for (std::size_t p = 0; p < a.size(); ++p) {
-    total_var += mc.all_lit_variance[p];
-    if (mc.all_lit_variance[p] <= 0.0) {
-      CHECK(m[p] == doctest::Approx(a[p]).epsilon(1e-5));  // no scatterer: both 0
-      continue;
+    CAPTURE(twin::to_string(flight));
+    twin::PathTracerOptions o;
+    o.free_flight = flight;
+    o.max_scattering_order = 1;
+    o.samples_per_superpixel = 256;
+    o.seed = 3;
+    const twin::PathTracedBasis mc = twin::build_path_traced_basis(v, rig, o);
+    const auto a = all_lit(exact), m = all_lit(mc.basis);
+    // Per superpixel: z = (MC - exact) / sigma, sigma from the sample variance. For an unbiased
+    // estimator the mean of z^2 is 1 (the pixels with light: 256 minus the empty ones).
+    double z2 = 0.0, max_z = 0.0, total_var = 0.0;
+    int lit = 0;
+    for (std::size_t p = 0; p < a.size(); ++p) {
+      total_var += mc.all_lit_variance[p];
+      if (mc.all_lit_variance[p] <= 0.0) {
+        CHECK(m[p] == doctest::Approx(a[p]).epsilon(1e-5));  // no scatterer: both 0
+        continue;
+      }
+      const double z = (m[p] - a[p]) / std::sqrt(mc.all_lit_variance[p]);
+      z2 += z * z;
+      max_z = std::max(max_z, std::abs(z));
+      ++lit;
     }
-    const double z = (m[p] - a[p]) / std::sqrt(mc.all_lit_variance[p]);
-    z2 += z * z;
-    max_z = std::max(max_z, std::abs(z));
-    ++lit;
-  }
-  z2 /= lit;
-  MESSAGE("lit superpixels " << lit << ", mean z^2 " << z2 << ", max |z| " << max_z);
-  CHECK(lit > 100);
-  CHECK(z2 > 0.7);
-  CHECK(z2 < 1.4);
-  CHECK(max_z < 5.0);
-  // The whole image: within 4 sigma plus the bias bound of storing sigma in float (1e-6
-  // relative; the aligned integrator works in double).
-  const double sigma = std::sqrt(total_var);
-  MESSAGE("all-lit total: MC " << sum(m) << " +- " << sigma << ", aligned " << sum(a));
-  CHECK(std::abs(sum(m) - sum(a)) < 4.0 * sigma + 1e-6 * sum(a));
-  CHECK(sigma < 0.01 * sum(a));
+    z2 /= lit;
+    MESSAGE("lit superpixels " << lit << ", mean z^2 " << z2 << ", max |z| " << max_z);
+    CHECK(lit > 100);
+    CHECK(z2 > 0.7);
+    CHECK(z2 < 1.4);
+    CHECK(max_z < 5.0);
+    // The whole image: within 4 sigma plus the bias bound of storing sigma in float (1e-6
+    // relative; the aligned integrator works in double).
+    const double sigma = std::sqrt(total_var);
+    MESSAGE("all-lit total: MC " << sum(m) << " +- " << sigma << ", aligned " << sum(a));
+    CHECK(std::abs(sum(m) - sum(a)) < 4.0 * sigma + 1e-6 * sum(a));
+    CHECK(sigma < 0.01 * sum(a));
 
-  // Per stripe: a patterned frame, error bar from 8 independent seeds (batch means).
-  std::mt19937_64 rng(11);
-  std::vector<double> code(16);
-  for (double& c : code) c = static_cast<double>(rng() & 1);
-  const double reference = sum(frame(exact, code));
-  std::vector<double> batches;
-  o.samples_per_superpixel = 32;
-  for (std::uint64_t seed = 100; seed < 108; ++seed) {
-    o.seed = seed;
-    batches.push_back(sum(frame(twin::build_path_traced_basis(v, rig, o).basis, code)));
-  }
-  double mean = 0.0, var = 0.0;
-  const double count = static_cast<double>(batches.size());
-  for (double x : batches) mean += x / count;
-  for (double x : batches) var += (x - mean) * (x - mean) / (count - 1.0);
-  const double se = std::sqrt(var / count);
-  MESSAGE("pattern frame total: MC " << mean << " +- " << se << ", aligned " << reference);
-  CHECK(std::abs(mean - reference) < 4.0 * se + 1e-6 * reference);
-  CHECK(se < 0.02 * reference);
+    // Per stripe: a patterned frame, error bar from 8 independent seeds (batch means).
+    std::mt19937_64 rng(11);
+    std::vector<double> code(16);
+    for (double& c : code) c = static_cast<double>(rng() & 1);
+    const double reference = sum(frame(exact, code));
+    std::vector<double> batches;
+    o.samples_per_superpixel = 32;
+    for (std::uint64_t seed = 100; seed < 108; ++seed) {
+      o.seed = seed;
+      batches.push_back(sum(frame(twin::build_path_traced_basis(v, rig, o).basis, code)));
+    }
+    double mean = 0.0, var = 0.0;
+    const double count = static_cast<double>(batches.size());
+    for (double x : batches) mean += x / count;
+    for (double x : batches) var += (x - mean) * (x - mean) / (count - 1.0);
+    const double se = std::sqrt(var / count);
+    MESSAGE("pattern frame total: MC " << mean << " +- " << se << ", aligned " << reference);
+    CHECK(std::abs(mean - reference) < 4.0 * se + 1e-6 * reference);
+    CHECK(se < 0.02 * reference);
   }
 }
 
@@ -263,9 +263,9 @@ TEST_CASE("path tracer: capped at one scattering it matches the ray-marcher on a
     }
     z2 /= std::max(lit, 1);
     const double sigma = std::sqrt(total_var);
-    MESSAGE("perspective: MC " << sum(m) << " +- " << sigma << ", ray march 32^3 "
-                               << sum(reference) << " (16^3: " << sum(coarse) << ", bias bound "
-                               << bias << "), " << lit << " lit superpixels, mean z^2 " << z2);
+    MESSAGE("perspective: MC " << sum(m) << " +- " << sigma << ", ray march 32^3 " << sum(reference)
+                               << " (16^3: " << sum(coarse) << ", bias bound " << bias << "), "
+                               << lit << " lit superpixels, mean z^2 " << z2);
     CHECK(lit > 50);
     CHECK(z2 < 1.4);
     CHECK(std::abs(sum(m) - sum(reference)) < 4.0 * sigma + bias);
@@ -302,8 +302,9 @@ TEST_CASE("path tracer: the error of the mean falls as one over the square root 
   CHECK(slope == doctest::Approx(-0.5).epsilon(0.2));  // -0.5 +- 0.1
 }
 
-TEST_CASE("path tracer: a slab's single-scattering reflectance and transmittance match the "
-          "closed form") {
+TEST_CASE(
+    "path tracer: a slab's single-scattering reflectance and transmittance match the "
+    "closed form") {
   // Normal incidence on a slab of optical thickness tau and albedo w, isotropic scattering,
   // one scattering at most (the primary-scattering integrals of van de Hulst 1980, Multiple
   // Light Scattering, integrated over the escaping hemisphere, mu = |cos| of the direction):
@@ -333,8 +334,8 @@ TEST_CASE("path tracer: a slab's single-scattering reflectance and transmittance
     }
     const twin::PhotonEscape e = normal_incidence(v, 400000, o);
     const double sides = e.fraction[0] + e.fraction[1] + e.fraction[2] + e.fraction[3];
-    MESSAGE("g " << g_hg << ": R " << e.fraction[4] << " +- " << e.standard_error[4] << " vs "
-                 << r1 << ", T " << e.fraction[5] << " +- " << e.standard_error[5] << " vs "
+    MESSAGE("g " << g_hg << ": R " << e.fraction[4] << " +- " << e.standard_error[4] << " vs " << r1
+                 << ", T " << e.fraction[5] << " +- " << e.standard_error[5] << " vs "
                  << t1 + std::exp(-tau) << ", sides " << sides);
     CHECK(sides < 2e-3);
     CHECK(std::abs(e.fraction[4] - r1) < 4.0 * e.standard_error[4] + sides);
@@ -444,7 +445,8 @@ TEST_CASE("path tracer: ratio tracking and the voxel walk agree") {
   o.max_scattering_order = 1;
   double totals[2], vars[2];
   for (int m = 0; m < 2; ++m) {
-    o.shadow = m ? twin::ShadowTransmittance::ratio_tracking : twin::ShadowTransmittance::voxel_walk;
+    o.shadow =
+        m ? twin::ShadowTransmittance::ratio_tracking : twin::ShadowTransmittance::voxel_walk;
     o.seed = 40 + m;
     const auto r = twin::build_path_traced_basis(v, rig, o);
     totals[m] = sum(all_lit(r.basis));

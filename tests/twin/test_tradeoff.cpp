@@ -74,7 +74,8 @@ TEST_CASE("tradeoff: the frame error is the relative L2 over every frame's pixel
 TEST_CASE("tradeoff: every knob of a thesis-scene slice is measured against its finest value") {
   const scene::Scene s = thesis_slice();
   twin::TradeoffOptions o;
-  o.monte_carlo_samples = 64;
+  o.monte_carlo_samples = 256;
+  o.repeats = 1;
   int calls = 0, total = 0;
   o.progress = [&](const std::string&, const std::string&, int index, int of) {
     CHECK(index == calls);
@@ -86,9 +87,10 @@ TEST_CASE("tradeoff: every knob of a thesis-scene slice is measured against its 
   CHECK(r.rows.size() == static_cast<std::size_t>(total));
   CHECK(r.rows.size() == 14);  // 2 + 2 + 2 + 4 + 2 + 2 values
   for (const auto& x : r.rows) {
-    MESSAGE(std::string(twin::to_string(x.knob)) + " " + x.value + ": error " +
-            std::to_string(x.frame_error) + ", " + std::to_string(x.seconds) + " s" +
-            (x.pareto ? " (Pareto)" : ""));
+    const std::string line = std::string(twin::to_string(x.knob)) + " " + x.value + ": error " +
+                             std::to_string(x.frame_error) + ", " + std::to_string(x.seconds) +
+                             " s" + (x.pareto ? " (Pareto)" : "");
+    MESSAGE(line);
     CHECK(std::isfinite(x.frame_error));
     CHECK(x.seconds > 0.0);
     if (x.finest) CHECK(x.frame_error == 0.0);
@@ -107,7 +109,7 @@ TEST_CASE("tradeoff: every knob of a thesis-scene slice is measured against its 
   const auto& single = row(r, twin::Knob::scattering_order, "1");
   REQUIRE(single.reference_noise);
   CHECK(*single.reference_noise > 0.0);
-  CHECK(*single.reference_noise < 0.1);
+  CHECK(*single.reference_noise < 0.3);
   CHECK(single.frame_error > 0.0);
   bool any_pareto = false;
   for (const auto& x : r.rows) any_pareto = any_pareto || x.pareto;
