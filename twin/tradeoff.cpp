@@ -190,7 +190,9 @@ TradeoffReport measure_tradeoff(const scene::Scene& input, const TradeoffOptions
     }
     Measured m;
     std::vector<double> times;
-    for (int r = 0; r < std::max(1, options.repeats); ++r) {
+    // Monte Carlo runs once (it is the slow one, and its noise needs a second run anyway).
+    const int repeats = s.multiple_scattering ? 1 : std::max(1, options.repeats);
+    for (int r = 0; r < repeats; ++r) {
       const auto t0 = std::chrono::steady_clock::now();
       m.frames = simulate_frames(sc, extras);  // deterministic: the same frames every time
       times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

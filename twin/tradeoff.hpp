@@ -15,8 +15,8 @@
 // noise off) and F_k = F(R with k at its finest value),
 //   frame error e(k, v) = ||F(R with k = v) - F_k||_2 / ||F_k||_2   (over all frames' pixels),
 // and the wall time t(k, v) of simulate_frames for that setting (seconds, this machine, the
-// median of `repeats` runs). For the Monte Carlo rows the path tracer's own noise in the
-// frames is reported with them, from a second run with the next seed:
+// median of `repeats` runs; one for Monte Carlo). For the Monte Carlo rows the path tracer's own
+// noise in the frames is reported with them, from a second run with the next seed:
 // ||F_1 - F_2|| / (sqrt 2 ||F_1||); an error below it is not resolved.
 // A row is on the Pareto front when no other row is both no slower and no less accurate (and
 // better in one), over all rows (each knob's finest value has error 0 by definition, so the
@@ -67,7 +67,7 @@ struct TradeoffReport {
 
 struct TradeoffOptions {
   int monte_carlo_samples = 1024;  // paths per superpixel for the scattering-order knob
-  int repeats = 3;                 // timed runs per setting (the median is reported)
+  int repeats = 3;  // timed runs per setting, the median reported (Monte Carlo: one run)
   bool include_monte_carlo = true;
   // Reconstructs one setting's frames (the capture as simulated) and returns the volume
   // (voxels, any layout as long as it is the same for every call); empty: no reconstruction.

@@ -158,11 +158,17 @@ expect_usage --band "" -- "$hcsl" -q dataset vehicles -o "$out" --band 14 8  # L
 expect_usage --band "" -- "$hcsl" -q dataset vehicles -o "$out" --band 8
 expect_usage --translate "" -- "$hcsl" -q dataset vehicles -o "$out" --translate 3  # chips
 
+# --- tradeoff ---
+tr="tradeoff $scene -o $out"
+bad_values "$tr" --mc-samples 0 -1 abc
+bad_values "$tr" --repeats 0 abc
+bad_values "$tr" --reconstruction lp
+
 # --- unknown options, missing required options, option combinations: every subcommand ---
 for cmd in "simulate $scene -o $out" "reconstruct $work/c -o $out" "evaluate $work/v --truth $work/t" \
   "demo -o $out" "patterns $work/p.json -o $out" "optics sweep $work/s.json -o $out" \
   "optics report $work/p.json" "classify train $work/d -m 8 -o $out" "classify test $work/m $work/d" \
-  "classify sweep $work/d -o $out" "dataset vehicles -o $out"; do
+  "classify sweep $work/d -o $out" "dataset vehicles -o $out" "tradeoff $scene -o $out"; do
   # shellcheck disable=SC2086
   expect_usage --frobnicate "" -- "$hcsl" -q $cmd --frobnicate
 done
