@@ -158,7 +158,8 @@ TEST_CASE("path tracer: capped at one scattering it matches the aligned integrat
   const g::Rig rig = g::aligned_rig(v.voxels, 1.0, 16, 1, 1e-3);
   const twin::StripeBasis exact = twin::build_aligned_basis(v, 16, twin::AlignedOptions{true});
   for (auto flight : {twin::FreeFlight::delta_tracking, twin::FreeFlight::forced_collision}) {
-    CAPTURE(twin::to_string(flight));
+    const std::string flight_name = twin::to_string(flight);
+    CAPTURE(flight_name);
     twin::PathTracerOptions o;
     o.free_flight = flight;
     o.max_scattering_order = 1;
@@ -244,7 +245,8 @@ TEST_CASE("path tracer: capped at one scattering it matches the ray-marcher on a
   o.max_scattering_order = 1;
   o.samples_per_superpixel = 256;
   for (auto flight : {twin::FreeFlight::delta_tracking, twin::FreeFlight::forced_collision}) {
-    CAPTURE(twin::to_string(flight));
+    const std::string flight_name = twin::to_string(flight);
+    CAPTURE(flight_name);
     o.free_flight = flight;
     o.seed = 5;
     const twin::PathTracedBasis mc = twin::build_path_traced_basis(v, rig, o);
