@@ -132,7 +132,7 @@ int main(int argc, char** argv) {
     const twin::PathTracedBasis b = twin::build_path_traced_basis(s.volume, s.rig, o);
     std::printf(
         "thesis 32^3, %s: %llu paths in %.2f s = %.3g paths/s, %.3g real collisions/s, "
-        "relative noise %.3g\n",
+        "all-lit relative noise %.3g\n",
         order ? "order 1" : "all orders", static_cast<unsigned long long>(b.stats.paths), b.seconds,
         static_cast<double>(b.stats.paths) / b.seconds,
         static_cast<double>(b.stats.real_collisions) / b.seconds, relative_noise(b));
