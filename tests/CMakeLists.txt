@@ -85,3 +85,7 @@ if(HCSL_BUILD_PYTHON)
     COMMAND bash ${PROJECT_SOURCE_DIR}/tests/python/test_install.sh ${CMAKE_COMMAND}
             ${PROJECT_BINARY_DIR} ${HCSL_PYTHON_INSTALL_DIR} ${Python_EXECUTABLE})
 endif()
+
+# The multiple-scattering reference (issue 12): the Monte Carlo path tracer.
+target_sources(test_twin PRIVATE ${PROJECT_SOURCE_DIR}/tests/twin/test_path_tracer.cpp
+  ${PROJECT_SOURCE_DIR}/tests/twin/test_tradeoff.cpp)

@@ -4,5 +4,7 @@ add_library(hcsl_twin STATIC
   ray_march.cpp
   surface_optics.cpp
   simulate.cpp
+  path_tracer.cpp
+  tradeoff.cpp
 )
 target_link_libraries(hcsl_twin PUBLIC hcsl_core hcsl_optics hcsl_geometry hcsl_scene TBB::tbb PRIVATE hcsl_warnings)

@@ -200,6 +200,10 @@ std::vector<StripeBasis> stripe_bases(const scene::Scene& scene) {
 }
 
 SimulatedFrames simulate_frames(const scene::Scene& scene) {
+  return simulate_frames(scene, SimulateExtras{});
+}
+
+SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras& extras) {
   SimulatedFrames out;
   out.capture = capture_header(scene);
   const bool noise = scene.camera.noise;
@@ -223,11 +227,27 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
   const std::vector<std::vector<double>> basis_scales = basis_scattering_scales(scene);
   const bool spectral = !basis_scales[0].empty();
   const bool surface_basis = has_surface_basis(scene);
+  if (spectral && extras.multiple_scattering)
+    throw ValueError(
+        "multiple scattering (the path tracer) needs grey materials: this scene has a spectral "
+        "material (scattering_spectrum)");
+  if (!scene.surfaces.empty() && extras.multiple_scattering)
+    throw ValueError(
+        "multiple scattering (the path tracer) does not model surfaces: this scene has " +
+        std::to_string(scene.surfaces.list.size()) + " surface(s)");
   std::vector<std::vector<float>> superpixels;
   for (std::size_t b = 0; b < basis_scales.size(); ++b) {
     auto basis_start = std::chrono::steady_clock::now();
-    StripeBasis basis = build_basis(scene, basis_scales[b],
-                                    !surface_basis || b + 1 == basis_scales.size(), &out.ray_march);
+    StripeBasis basis;
+    if (extras.multiple_scattering) {
+      PathTracedBasis traced =
+          build_path_traced_basis(scene.volume, scene.rig, *extras.multiple_scattering);
+      out.path_tracer = traced.stats;
+      basis = std::move(traced.basis);
+    } else {
+      basis = build_basis(scene, basis_scales[b], !surface_basis || b + 1 == basis_scales.size(),
+                          &out.ray_march);
+    }
     out.basis_seconds += seconds_since(basis_start);
     out.basis_nonzeros = std::max(out.basis_nonzeros, basis.nonzeros());
     out.width = basis.width;
@@ -247,7 +267,17 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
         }
         weights.push_back(std::move(w));
       }
-    basis.render_weighted(weights, scale, superpixels, b > 0);
+    if (extras.double_accumulation) {
+      if (b == 0) superpixels.assign(weights.size(), std::vector<float>(basis.pixels(), 0.0f));
+      tbb::parallel_for(std::size_t{0}, weights.size(), [&](std::size_t m) {
+        std::vector<double> w(weights[m].begin(), weights[m].end()), image;
+        basis.render(w, image);
+        for (std::size_t p = 0; p < image.size(); ++p)
+          superpixels[m][p] = static_cast<float>(superpixels[m][p] + scale[m] * image[p]);
+      });
+    } else {
+      basis.render_weighted(weights, scale, superpixels, b > 0);
+    }
   }
   out.frames = to_frames(superpixels, out.width, out.height, scene.camera.binning);
   out.integrator_seconds = seconds_since(start);
