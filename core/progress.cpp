@@ -51,6 +51,11 @@ void Progress::draw(std::int64_t done, bool final) {
   std::fprintf(stderr, "\r%-24s [", m_label.c_str());
   for (int i = 0; i < kWidth; ++i) std::fputc(i < filled ? '#' : '.', stderr);
   std::fprintf(stderr, "] %3d%% %6.1fs", static_cast<int>(fraction * 100.0), seconds);
+  // Remaining time at the mean rate so far.
+  if (!final && fraction > 0.0 && fraction < 1.0)
+    std::fprintf(stderr, " eta %6.1fs", seconds * (1.0 - fraction) / fraction);
+  else if (!final)
+    std::fputs("            ", stderr);
   if (final) std::fputc('\n', stderr);
   std::fflush(stderr);
 }

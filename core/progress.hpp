@@ -1,4 +1,5 @@
-// A progress bar for long work, drawn on stderr only when stderr is a terminal (and not
+// A progress bar for long work (fraction done, elapsed time and, while running, the remaining
+// time at the mean rate so far: "eta"), drawn on stderr only when stderr is a terminal (and not
 // disabled); silent otherwise, so logs and CI output stay clean. Thread-safe: step() may be
 // called from TBB workers.
 #pragma once

@@ -15,12 +15,19 @@ std::vector<SweepRow> run_sweep(const Dataset& data, const SweepConfig& config,
   if (config.fractions.empty()) throw ValueError("sweep: no fractions given");
   if (config.hidden.empty()) throw ValueError("sweep: no hidden sizes given");
   if (config.repeats < 1) throw ValueError("sweep: --repeats must be at least 1");
+  if (config.shard_count < 1 || config.shard_index < 1 || config.shard_index > config.shard_count)
+    throw ValueError("sweep: --shard must be K/N with 1 <= K <= N");
   std::vector<double> snrs{std::numeric_limits<double>::infinity()};
   for (double s : config.snr_db)
     if (std::isfinite(s)) snrs.push_back(s);
   std::vector<SweepRow> rows;
   for (int rep = 0; rep < config.repeats; ++rep) {
-    for (double fraction : config.fractions) {
+    for (std::size_t f = 0; f < config.fractions.size(); ++f) {
+      const double fraction = config.fractions[f];
+      const std::size_t point = static_cast<std::size_t>(rep) * config.fractions.size() + f;
+      if (point % static_cast<std::size_t>(config.shard_count) !=
+          static_cast<std::size_t>(config.shard_index - 1))
+        continue;  // another shard's point
       ClassifierConfig c = config.base;
       c.seed = config.base.seed + static_cast<std::uint64_t>(rep);
       c.measurements = 0;

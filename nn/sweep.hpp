@@ -21,6 +21,10 @@ struct SweepConfig {
   std::vector<double> snr_db;  // the clean test (infinity) is always included
   NoiseDomain noise_domain = NoiseDomain::image;
   int repeats = 1;  // seeds base.seed, base.seed + 1, ...
+  // One shard K/N (--shard): only the points i = repeat * fractions.size() + fraction index
+  // with i mod N = K - 1 run; each point's rows are those of the whole sweep.
+  int shard_index = 1;  // K, 1 <= K <= N
+  int shard_count = 1;  // N >= 1
 };
 
 struct SweepRow {

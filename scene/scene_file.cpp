@@ -49,9 +49,13 @@ namespace {
 // Returns the design's Dove prism angle (nothing without a design or with the prism disabled).
 std::optional<double> apply_projector_design(const ConfigNode& node, const fs::path& base,
                                              Scene& scene,
-                                             const std::vector<ConfigNode>& material_nodes) {
+                                             const std::vector<ConfigNode>& material_nodes,
+                                             const optics::DesignOverrides& design_overrides) {
   auto sets = node.child("pattern_sets").elements();
   if (!node.has("design")) {
+    if (!design_overrides.empty())
+      node.fail("projector.design." + design_overrides.front().first +
+                ": the scene has no projector.design file to change");
     for (const auto& s : sets)
       if (s.has("band"))
         s.fail_key("band",
@@ -65,7 +69,7 @@ std::optional<double> apply_projector_design(const ConfigNode& node, const fs::p
             "a spectral material needs the full projector model: set projector.design");
     return std::nullopt;
   }
-  optics::ProjectorDesign design = optics::load_projector_file(base / node.string("design"));
+  optics::ProjectorDesign design = optics::load_projector_file(base / node.string("design"), design_overrides);
   optics::ProjectorModel model(design, scene.projector.stripes);
   const optics::WavelengthGrid& grid = model.grid();
   bool spectral = false;
@@ -197,10 +201,14 @@ MaterialGrid load_material(const ConfigNode& node, const Volume& volume, const f
 }  // namespace
 
 Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
-  auto root = ConfigNode::load_file(path);
+  const std::string document = overrides.document ? overrides.document->dump(2) : "";
+  auto root = overrides.document
+                  ? ConfigNode::parse(document, path.string() + overrides.document_label)
+                  : ConfigNode::load_file(path);
+  const std::string text = overrides.document ? document : read_text_file(path);
   Scene scene;
   scene.file = path;
-  scene.file_fnv1a64 = hex64(fnv1a64(read_text_file(path)));
+  scene.file_fnv1a64 = hex64(fnv1a64(text));
   auto version = root.integer("version");
   if (version != kSceneFormatVersion)
     root.fail_key("version", "this hcsl reads scene format version " +
@@ -279,7 +287,8 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
       if (scene.volume.materials[a].material.name == scene.volume.materials.back().material.name)
         m.fail_key("name", "duplicate material name");
   }
-  if (auto dove = apply_projector_design(root.child("projector"), base, scene, materials))
+  if (auto dove = apply_projector_design(root.child("projector"), base, scene, materials,
+                                         overrides.projector_design))
     scene.rig.projector.dove_angle_deg = *dove;
   scene.aligned_layout = geometry::is_aligned_layout(scene.rig);
   if (scene.simulation.integrator == Integrator::aligned && !scene.aligned_layout) {

@@ -10,6 +10,7 @@
 
 #include "geometry/rig.hpp"
 #include "optics/camera.hpp"
+#include "optics/projector_design.hpp"
 #include "optics/white_projector.hpp"
 #include "scene/simulation_options.hpp"
 #include "scene/volume.hpp"
@@ -38,6 +39,13 @@ struct SceneOverrides {
   std::optional<bool> noise;
   std::optional<bool> attenuation;
   std::optional<std::uint64_t> seed;
+  // A design study's point (study/): the scene document after its key-path changes, read in
+  // place of the file's text (relative paths still resolve against the file's directory;
+  // `document_label` names the changes in messages), and key-path changes of the projector
+  // design file (projector.design), as optics::load_projector_file takes them.
+  std::optional<nlohmann::json> document;
+  std::string document_label;
+  optics::DesignOverrides projector_design;
 };
 
 // Loads and validates a scene, builds its density grids. Before allocating anything it

@@ -68,3 +68,14 @@ target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_
 
 # The light-transport operator of calibrated (v2) rigs (issue 11).
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp)
+
+# End-to-end design studies (study/): unit tests, the command line (shards, merge, resume, bad
+# input) and the regression suite against its shipped baseline (docs/studies.md).
+hcsl_add_test_exe(test_study
+  SOURCES study/test_study.cpp
+  LIBS hcsl_study TBB::tbb)
+add_test(NAME cli.study
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_study.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
+add_test(NAME study.regression
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_study_regression.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
+set_tests_properties(study.regression PROPERTIES TIMEOUT 300)

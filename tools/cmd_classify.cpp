@@ -19,6 +19,7 @@
 #include "nn/dataset.hpp"
 #include "nn/model_io.hpp"
 #include "nn/sweep.hpp"
+#include "study/shard.hpp"
 #include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
 #include "tools/global_scope.hpp"
@@ -63,6 +64,7 @@ struct SweepArgs : CommonArgs {
   std::vector<double> snr_db;
   std::string noise_domain = "image";
   int repeats = 1;
+  std::string shard = "1/1";
 };
 
 void add_common(CLI::App* cmd, CommonArgs& a) {
@@ -270,6 +272,7 @@ void run_test(const TestArgs& a, const GlobalOptions& global) {
 
 void run_sweep_cmd(const SweepArgs& a, const GlobalOptions& global) {
   GlobalScope scope(global);
+  const study::Shard shard = study::parse_shard(a.shard);  // before anything is read
   const auto start = std::chrono::steady_clock::now();
   nn::Dataset d = load(a.dataset, a.labels);
   const double read_s = seconds_since(start);
@@ -280,6 +283,8 @@ void run_sweep_cmd(const SweepArgs& a, const GlobalOptions& global) {
   s.snr_db = a.snr_db;
   s.noise_domain = nn::noise_domain_from_string(a.noise_domain);
   s.repeats = a.repeats;
+  s.shard_index = shard.index;
+  s.shard_count = shard.count;
   for (double f : s.fractions)
     nn::measurement_spec(
         [&] {
@@ -392,6 +397,10 @@ void add_classify_command(CLI::App& app, const GlobalOptions& global) {
   with_range(sweep->add_option("--repeats", sa->repeats,
                                "seeds seed, seed+1, ... (new measurement, split, weights each)"),
              integer_at_least<int>(1))
+      ->capture_default_str();
+  sweep->add_option("--shard", sa->shard,
+                    "K/N: run only the points (seed, fraction) i with i mod N = K - 1, i = "
+                    "repeat x fractions + fraction index")
       ->capture_default_str();
   sweep->add_option("-o,--output", sa->out, "output directory (sweep.csv, sweep.json, sweep.txt)")
       ->required();

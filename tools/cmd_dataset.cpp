@@ -7,6 +7,7 @@
 
 #include "core/errors.hpp"
 #include "core/log.hpp"
+#include "study/shard.hpp"
 #include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
 #include "tools/global_scope.hpp"
@@ -27,6 +28,7 @@ struct DatasetArgs {
   bool overwrite = false;
   double snr_db = 0.0;
   std::vector<double> band;
+  std::string shard = "1/1";
   veh::DatasetOptions options;
 };
 
@@ -57,6 +59,11 @@ void run_vehicles(DatasetArgs& args, const GlobalOptions& global, const CLI::App
   if (cmd.count("--counts")) o.counts = parse_counts(args.counts);
   if (per_class) o.counts.assign(veh::kVehicleClassCount, args.per_class);
   if (cmd.count("--snr-db")) o.snr_db = args.snr_db;
+  {
+    const study::Shard shard = study::parse_shard(args.shard);
+    o.shard_index = shard.index;
+    o.shard_count = shard.count;
+  }
   if (!args.band.empty()) {
     o.band_lo_um = args.band[0];
     o.band_hi_um = args.band[1];
@@ -202,6 +209,10 @@ void add_dataset_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   cmd->add_option("-o,--output", args->out, "data set directory to write")->required();
   cmd->add_flag("--overwrite", args->overwrite, "replace OUT_DIR if it exists");
+  cmd->add_option("--shard", args->shard,
+                  "K/N: render only images k with k mod N = K - 1 (same names and bytes as in "
+                  "the whole set)")
+      ->capture_default_str();
   cmd->add_option(
       "--preview", args->preview,
       "also write an 8-bit contact sheet PNG here (one row per class, 4-8 images each)");

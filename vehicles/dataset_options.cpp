@@ -61,6 +61,9 @@ std::string num(double v) {
 
 void validate(const DatasetOptions& o) {
   const std::string kind = kind_name(o.kind);
+  require(o.shard_count >= 1 && o.shard_index >= 1 && o.shard_index <= o.shard_count,
+          "--shard must be K/N with 1 <= K <= N (got " + std::to_string(o.shard_index) + "/" +
+              std::to_string(o.shard_count) + ")");
   require(o.counts.size() == kVehicleClassCount,
           "--counts needs 3 numbers (full_size_pickup, compact_sedan, mid_size_pickup), got " +
               std::to_string(o.counts.size()));

@@ -58,6 +58,12 @@ struct DatasetOptions {
   int vehicles_per_image = 1;  // all of the image's class, not overlapping
   // Video only.
   int frames_per_lap = 360;  // frames per lap of the elliptical route (one vehicle per lap)
+
+  // One shard K/N of the data set (--shard, study/shard.hpp): only the images k (class by class,
+  // in index order) with k mod N = K - 1 are rendered and listed; each keeps the name and bytes
+  // it has in the whole data set, so the shards' images together are the whole set's.
+  int shard_index = 1;  // K, 1 <= K <= N
+  int shard_count = 1;  // N >= 1
 };
 
 // Fills the defaults (counts, size, pixel size) for the kind. Does not validate.

@@ -71,6 +71,9 @@ DatasetSummary write_vehicle_dataset(const DatasetOptions& options,
                       static_cast<std::int64_t>(items.size()));
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, items.size()), [&](const auto& range) {
       for (std::size_t k = range.begin(); k != range.end(); ++k) {
+        if (k % static_cast<std::size_t>(o.shard_count) !=
+            static_cast<std::size_t>(o.shard_index - 1))
+          continue;  // another shard's image
         const auto [c, i] = items[k];
         Sample s = renderer.render(c, i);
         if (const auto slot = sheet_slot.find(k); slot != sheet_slot.end()) {
@@ -109,6 +112,13 @@ DatasetSummary write_vehicle_dataset(const DatasetOptions& options,
                              "65535 - value_zero) * value_scale"
                            : "band radiance, W/(m^2 sr) = (png / 65535 - value_zero) * value_scale";
   j["generator"] = generator_json(o);
+  if (o.shard_count > 1) {  // a partial data set: only this shard's images
+    j["shard"] = std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count);
+    std::vector<nlohmann::json> held;
+    for (auto& m : meta)
+      if (!m.is_null()) held.push_back(std::move(m));
+    meta = std::move(held);
+  }
   j[o.kind == DatasetKind::Video ? "frames" : "images"] = meta;
   write_text_file(staged.staging() / "dataset.json", j.dump(1) + "\n");
   if (!preview.empty()) {  // before the commit: a failure here leaves no data set either
@@ -128,7 +138,7 @@ DatasetSummary write_vehicle_dataset(const DatasetOptions& options,
   staged.commit();
 
   DatasetSummary summary;
-  summary.images = static_cast<int>(items.size());
+  summary.images = static_cast<int>(meta.size());
   summary.width_px = image_width_px(o);
   summary.height_px = image_height_px(o);
   summary.render_seconds = render_s;

@@ -1,0 +1,104 @@
+#!/usr/bin/env bash
+# hcsl study end to end: one run and three shards run as separate processes, merged, give
+# byte-identical tables; a study killed midway (kill -9) and restarted recomputes only the
+# missing rows and ends with the same files; bad input (a key path naming nothing, a wrong value
+# type, a figure the set-up cannot produce, shard 0/0 and 3/2) is one clear error before any
+# point runs, leaving no output; baseline + check pass on the same output and fail, listing the
+# point and seed and writing JUnit XML, on a worsened one.
+# Usage: test_cli_study.sh HCSL_BINARY SOURCE_DIR
+set -u
+hcsl=$1
+src=$2
+work=$(mktemp -d)
+source "$src/tests/cli/cli_checks.sh"
+trap 'rm -rf "$work"' EXIT
+failures=0
+fail() { echo "FAIL $*"; failures=$((failures + 1)); }
+
+scene="$src/scenes/thesis/bw-two-planes-32.json"
+cat >"$work/s.json" <<JSON
+{ "scene": "$scene",
+  "parameters": { "projector.pattern_sets.0.patterns": [6, 8, 10] },
+  "seeds": [1, 2] }
+JSON
+
+# --- one run vs three shards in separate processes ---
+"$hcsl" -q study "$work/s.json" -o "$work/whole" --no-plots >"$work/whole.txt" || fail "whole run exit code"
+grep -q "6 rows, 6 computed, 0 reused, complete" "$work/whole.txt" || fail "whole run counts: $(tail -1 "$work/whole.txt")"
+pids=()
+for k in 1 2 3; do
+  "$hcsl" -q --threads 1 study "$work/s.json" -o "$work/shard$k" --shard "$k/3" --no-plots >"$work/shard$k.txt" &
+  pids+=($!)
+done
+for p in "${pids[@]}"; do wait "$p" || fail "a shard exited non-zero"; done
+grep -q "shard 2/3: 2 rows, 2 computed" "$work/shard2.txt" || fail "shard 2/3 counts: $(tail -1 "$work/shard2.txt")"
+"$hcsl" -q study merge "$work/shard1" "$work/shard2" "$work/shard3" -o "$work/merged" --no-plots >/dev/null || fail "merge exit code"
+for f in results.csv results.json summary.txt pareto.csv manifest.json; do
+  cmp -s "$work/whole/$f" "$work/merged/$f" || fail "merge: $f differs from the single run"
+done
+diff -r "$work/whole/points" "$work/merged/points" >/dev/null || fail "merge: points differ"
+[ "$(wc -l <"$work/whole/results.csv")" -eq 7 ] || fail "results.csv: 6 rows + header expected"
+head -1 "$work/whole/results.csv" | grep -q "^point,seed,projector.pattern_sets.0.patterns,acquisition_s,relative_l2" || fail "results.csv header: $(head -1 "$work/whole/results.csv")"
+ANY_LINES=0 check_cli_error merge-missing "point 1 seed 1 is in none" "$work/out-merge" "$work" -- \
+  "$hcsl" -q study merge "$work/shard1" "$work/shard3" -o "$work/out-merge"
+
+# --- killed midway (kill -9), restarted: only the missing rows are computed ---
+"$hcsl" -q --threads 1 study "$work/s.json" -o "$work/killed" --no-plots >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do
+  [ "$(ls "$work/killed/points" 2>/dev/null | grep -c '\.json$')" -ge 2 ] && break
+  sleep 0.05
+done
+kill -9 "$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+done_before=$(ls "$work/killed/points" | grep -c '\.json$')
+"$hcsl" -q study "$work/s.json" -o "$work/killed" --no-plots >"$work/resumed.txt" || fail "resume exit code"
+line=$(grep "rows," "$work/resumed.txt")
+computed=$(echo "$line" | sed -E 's/.* ([0-9]+) computed.*/\1/')
+reused=$(echo "$line" | sed -E 's/.* ([0-9]+) reused.*/\1/')
+[ "$reused" -eq "$done_before" ] || fail "resume reused $reused rows, $done_before were finished"
+[ $((computed + reused)) -eq 6 ] || fail "resume computed $computed + reused $reused != 6"
+[ "$reused" -ge 2 ] && [ "$reused" -lt 6 ] || echo "note: the kill landed after $reused rows"
+for f in results.csv results.json summary.txt pareto.csv; do
+  cmp -s "$work/whole/$f" "$work/killed/$f" || fail "resumed: $f differs from the uninterrupted run"
+done
+[ ! -e "$work/killed/.scratch" ] || fail "resumed: scratch left behind"
+echo "ok   resume: $done_before rows finished before the kill, $computed computed after"
+
+# --- bad input: one line, before any point runs, no output ---
+expect_error() {
+  local name=$1 pattern=$2 file=$3
+  shift 3
+  check_cli_error "$name" "$pattern" "$work/out-$name" "$work" -- "$hcsl" -q study "$file" -o "$work/out-$name" "$@"
+}
+sed -e 's/projector.pattern_sets.0.patterns/projector.pattern_sets.0.patterns_count/' "$work/s.json" >"$work/bad-key.json"
+expect_error key-names-nothing "patterns_count" "$work/bad-key.json"
+sed -e 's/\[6, 8, 10\]/["six"]/' "$work/s.json" >"$work/bad-type.json"
+expect_error wrong-type "patterns" "$work/bad-type.json"
+cat >"$work/bad-figure.json" <<JSON
+{ "scene": "$scene", "figures": ["relative_l2", "classification_accuracy"] }
+JSON
+expect_error figure-not-produced "classification_accuracy.*cannot be produced" "$work/bad-figure.json"
+expect_error shard-0-0 "shard '0/0'" "$work/s.json" --shard 0/0
+expect_error shard-3-2 "shard '3/2'" "$work/s.json" --shard 3/2
+
+# --- baseline and check ---
+"$hcsl" -q study baseline "$work/whole" -o "$work/base.json" >/dev/null || fail "baseline exit code"
+"$hcsl" -q study check "$work/merged" --baseline "$work/base.json" --junit "$work/ok.xml" >"$work/check.txt" || fail "check of the same results failed: $(cat "$work/check.txt")"
+grep -q 'failures="0"' "$work/ok.xml" || fail "junit of a passing check"
+python3 - "$work/base.json" "$work/worse.json" <<'PY'
+import json, sys
+b = json.load(open(sys.argv[1]))
+for f in b["rows"][3]["figures"]:
+    if f["column"] == "relative_l2":
+        f["value"] *= 0.5   # the stored error was half: today's result is a regression
+json.dump(b, open(sys.argv[2], "w"))
+PY
+"$hcsl" -q study check "$work/whole" --baseline "$work/worse.json" --junit "$work/bad.xml" >"$work/check-bad.txt" 2>&1
+[ $? -ne 0 ] || fail "check of a worsened result exited 0"
+grep -q "REGRESSION point 1 seed 2 .*relative_l2" "$work/check-bad.txt" || fail "check output: $(cat "$work/check-bad.txt")"
+grep -q 'failures="1"' "$work/bad.xml" || fail "junit failure count"
+python3 -c "import sys, xml.dom.minidom as m; m.parse(sys.argv[1])" "$work/bad.xml" || fail "junit is not XML"
+
+[ "$failures" -eq 0 ] && echo "all study CLI checks passed"
+exit "$failures"
