@@ -60,6 +60,7 @@ void write_point(const fs::path& dir, const StudyLayout& layout, const PointResu
 // Creates OUT or checks that it holds this study's results.
 void open_output(const fs::path& out, const StudyLayout& layout) {
   if (fs::is_symlink(out)) throw IoError(out.string(), "is a symbolic link; refusing to write there");
+  check_not_an_input(out, true);  // before this run reads its own manifest and points
   if (fs::exists(out)) {
     if (!fs::is_directory(out)) throw IoError(out.string(), "exists and is not a directory");
     if (!fs::exists(out / kManifest)) {
@@ -74,10 +75,10 @@ void open_output(const fs::path& out, const StudyLayout& layout) {
                                         layout.study_fnv1a64 + "): use a new directory");
     }
   }
-  check_not_an_input(out, true);
   fs::create_directories(out / "points");
   if (!fs::exists(out / kOutputMarker)) write_text_file(out / kOutputMarker, "hcsl study output\n");
-  write_text_file(out / kManifest, to_json(layout).dump(1) + "\n");
+  // A resumed OUT keeps its manifest (the same study: the same layout).
+  if (!fs::exists(out / kManifest)) write_text_file(out / kManifest, to_json(layout).dump(1) + "\n");
 }
 
 }  // namespace

@@ -11,7 +11,8 @@
 //     "keep": false,
 //     "description": "free text" }
 // The points are every entry of "points" (one empty entry when absent) combined with every
-// combination of "parameters" (their cartesian product, the last key fastest: the order of
+// combination of "parameters" (their cartesian product, keys in sorted order since JSON objects
+// are unordered, the last key fastest: the order of
 // `hcsl optics sweep`); point i = list entry i / G, grid combination i mod G. A key set by both
 // takes the grid's value. A study file's seeds override simulation.seed (the noise and any
 // pattern set without its own seed).
@@ -45,7 +46,7 @@ struct StudySpec {
 
   std::size_t grid_size() const;
   std::size_t point_count() const { return list.size() * grid_size(); }
-  // The changes of point i, list entry first, then the grid's keys in file order.
+  // The changes of point i, list entry first, then the grid's keys in sorted order.
   Changes point_changes(std::size_t point) const;
   // Every key the study changes: the grid's keys, then those only the list sets (first use).
   std::vector<std::string> changed_keys() const;

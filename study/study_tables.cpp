@@ -242,8 +242,8 @@ void write_study_tables(const StudyLayout& layout, const std::vector<PointResult
                         const std::filesystem::path& dir) {
   const auto columns = figure_columns(results);
   std::string csv = "point,seed";
-  for (const auto& k : layout.keys) csv += "," + csv_field(k);
-  for (const auto& c : columns) csv += "," + csv_field(c);
+  for (const auto& k : layout.keys) csv.append(",").append(csv_field(k));
+  for (const auto& c : columns) csv.append(",").append(csv_field(c));
   csv += "\n";
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& r : results) {
@@ -251,13 +251,13 @@ void write_study_tables(const StudyLayout& layout, const std::vector<PointResult
     nlohmann::json params = nlohmann::json::object();
     for (const auto& k : layout.keys) {
       const nlohmann::json* v = find_change(r, k);
-      csv += "," + (v ? csv_field(value_text(*v)) : std::string());
+      csv.append(",").append((v ? csv_field(value_text(*v)) : std::string()));
       if (v) params[k] = *v;
     }
     nlohmann::json figures = nlohmann::json::object();
     for (const auto& c : columns) {
       const double* v = find_figure(r, c);
-      csv += "," + (v ? csv_number(*v) : std::string());
+      csv.append(",").append((v ? csv_number(*v) : std::string()));
       if (v) figures[c] = json_number(*v);
     }
     csv += "\n";
@@ -275,8 +275,9 @@ void write_study_tables(const StudyLayout& layout, const std::vector<PointResult
     ranking.push_back({{"point", p.point}, {"mean", json_number(p.mean)},
                        {"acquisition_s", json_number(p.acquisition_s)}, {"seeds", p.seeds}});
   const auto front = pareto_front(layout, ranked);
-  std::string pareto = "point," + csv_field(layout.rank_by) + ",acquisition_s";
-  for (const auto& k : layout.keys) pareto += "," + csv_field(k);
+  std::string pareto = "point,";
+  pareto.append(csv_field(layout.rank_by)).append(",acquisition_s");
+  for (const auto& k : layout.keys) pareto.append(",").append(csv_field(k));
   pareto += "\n";
   for (const auto& p : front) {
     pareto += fmt::format("{},{},{}", p.point, csv_number(p.mean), csv_number(p.acquisition_s));
@@ -288,7 +289,7 @@ void write_study_tables(const StudyLayout& layout, const std::vector<PointResult
       }
     for (const auto& k : layout.keys) {
       const nlohmann::json* v = first ? find_change(*first, k) : nullptr;
-      pareto += "," + (v ? csv_field(value_text(*v)) : std::string());
+      pareto.append(",").append((v ? csv_field(value_text(*v)) : std::string()));
     }
     pareto += "\n";
   }

@@ -23,6 +23,7 @@
 #include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
 #include "tools/global_scope.hpp"
+#include "tools/shard_option.hpp"
 
 namespace fs = std::filesystem;
 
@@ -398,9 +399,10 @@ void add_classify_command(CLI::App& app, const GlobalOptions& global) {
                                "seeds seed, seed+1, ... (new measurement, split, weights each)"),
              integer_at_least<int>(1))
       ->capture_default_str();
-  sweep->add_option("--shard", sa->shard,
-                    "K/N: run only the points (seed, fraction) i with i mod N = K - 1, i = "
-                    "repeat x fractions + fraction index")
+  with_range(sweep->add_option("--shard", sa->shard,
+                               "K/N: run only the points (seed, fraction) i with i mod N = K - 1, "
+                               "i = repeat x fractions + fraction index"),
+             shard_range())
       ->capture_default_str();
   sweep->add_option("-o,--output", sa->out, "output directory (sweep.csv, sweep.json, sweep.txt)")
       ->required();

@@ -11,6 +11,7 @@
 #include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
 #include "tools/global_scope.hpp"
+#include "tools/shard_option.hpp"
 #include "vehicles/dataset_writer.hpp"
 
 namespace hcsl::tools {
@@ -209,9 +210,10 @@ void add_dataset_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   cmd->add_option("-o,--output", args->out, "data set directory to write")->required();
   cmd->add_flag("--overwrite", args->overwrite, "replace OUT_DIR if it exists");
-  cmd->add_option("--shard", args->shard,
-                  "K/N: render only images k with k mod N = K - 1 (same names and bytes as in "
-                  "the whole set)")
+  with_range(cmd->add_option("--shard", args->shard,
+                             "K/N: render only images k with k mod N = K - 1 (same names and "
+                             "bytes as in the whole set)"),
+             shard_range())
       ->capture_default_str();
   cmd->add_option(
       "--preview", args->preview,

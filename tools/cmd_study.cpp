@@ -11,6 +11,7 @@
 #include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
 #include "tools/global_scope.hpp"
+#include "tools/shard_option.hpp"
 #include "tools/plot_study_script.hpp"
 #include "tools/python_script.hpp"
 
@@ -130,8 +131,9 @@ void add_study_command(CLI::App& app, const GlobalOptions& global) {
       "Example: hcsl study scenes/studies/grating-lens-recon.json -o out/glr");
   cmd->add_option("study", args->study, "study file (JSON), e.g. scenes/studies/regression.json");
   cmd->add_option("-o,--output", args->out, "output directory (resumed when it exists)");
-  cmd->add_option("--shard", args->shard,
-                  "K/N: run only the points i with i mod N = K - 1 (1 <= K <= N)")
+  with_range(cmd->add_option("--shard", args->shard,
+                             "K/N: run only the points i with i mod N = K - 1 (1 <= K <= N)"),
+             shard_range())
       ->capture_default_str();
   with_range(cmd->add_option("--max-rows", args->max_rows,
                              "compute at most this many new rows, then stop (resume later)"),

@@ -7,8 +7,8 @@
 # point and seed and writing JUnit XML, on a worsened one.
 # Usage: test_cli_study.sh HCSL_BINARY SOURCE_DIR
 set -u
-hcsl=$1
-src=$2
+hcsl=$(realpath "$1")
+src=$(realpath "$2")
 work=$(mktemp -d)
 source "$src/tests/cli/cli_checks.sh"
 trap 'rm -rf "$work"' EXIT
@@ -79,8 +79,8 @@ cat >"$work/bad-figure.json" <<JSON
 { "scene": "$scene", "figures": ["relative_l2", "classification_accuracy"] }
 JSON
 expect_error figure-not-produced "classification_accuracy.*cannot be produced" "$work/bad-figure.json"
-expect_error shard-0-0 "shard '0/0'" "$work/s.json" --shard 0/0
-expect_error shard-3-2 "shard '3/2'" "$work/s.json" --shard 3/2
+expect_error shard-0-0 "--shard: expected K/N with 1 <= K <= N, got 0/0" "$work/s.json" --shard 0/0
+expect_error shard-3-2 "--shard: expected K/N with 1 <= K <= N, got 3/2" "$work/s.json" --shard 3/2
 
 # --- baseline and check ---
 "$hcsl" -q study baseline "$work/whole" -o "$work/base.json" >/dev/null || fail "baseline exit code"
@@ -99,6 +99,34 @@ PY
 grep -q "REGRESSION point 1 seed 2 .*relative_l2" "$work/check-bad.txt" || fail "check output: $(cat "$work/check-bad.txt")"
 grep -q 'failures="1"' "$work/bad.xml" || fail "junit failure count"
 python3 -c "import sys, xml.dom.minidom as m; m.parse(sys.argv[1])" "$work/bad.xml" || fail "junit is not XML"
+
+# --- --shard for hcsl dataset vehicles and hcsl classify sweep ---
+"$hcsl" -q dataset vehicles --per-class 10 --size 16 -o "$work/ds" >/dev/null || fail "dataset exit code"
+for k in 1 2 3; do
+  "$hcsl" -q dataset vehicles --per-class 10 --size 16 --shard "$k/3" -o "$work/ds$k" >/dev/null || fail "dataset shard $k/3 exit code"
+done
+whole_n=$(cd "$work/ds" && find . -name '*.png' | wc -l)
+shard_n=$(cd "$work" && find ds1 ds2 ds3 -name '*.png' | wc -l)
+[ "$whole_n" -eq 30 ] && [ "$shard_n" -eq 30 ] || fail "dataset shards: $shard_n images, whole set $whole_n"
+for k in 1 2 3; do
+  (cd "$work/ds$k" && find . -name '*.png') | while read -r f; do
+    cmp -s "$work/ds$k/$f" "$work/ds/$f" || echo "differs $f"
+  done
+done | grep -q differs && fail "dataset shards: an image differs from the whole set's"
+grep -q '"shard": "2/3"' "$work/ds2/dataset.json" || fail "dataset shard: dataset.json names the shard"
+ANY_LINES=0 check_cli_error dataset-shard-3-2 "--shard: expected K/N.*got 3/2" "$work/out-ds" "$work" -- \
+  "$hcsl" -q dataset vehicles --per-class 2 --size 16 --shard 3/2 -o "$work/out-ds"
+sweep=(classify sweep "$work/ds" --fractions 0.1,0.3 --hidden 4 --repeats 2)
+"$hcsl" -q "${sweep[@]}" -o "$work/cs" >/dev/null || fail "classify sweep exit code"
+for k in 1 2; do
+  "$hcsl" -q "${sweep[@]}" --shard "$k/2" -o "$work/cs$k" >/dev/null || fail "classify sweep shard $k/2 exit code"
+done
+sort <(tail -n +2 "$work/cs/sweep.csv") >"$work/cs.sorted"
+sort <(tail -n +2 "$work/cs1/sweep.csv") <(tail -n +2 "$work/cs2/sweep.csv") >"$work/cs12.sorted"
+cmp -s "$work/cs.sorted" "$work/cs12.sorted" || fail "classify sweep: the shards' rows are not the whole sweep's rows"
+[ "$(wc -l <"$work/cs1/sweep.csv")" -lt "$(wc -l <"$work/cs/sweep.csv")" ] || fail "classify shard 1/2 ran everything"
+ANY_LINES=0 check_cli_error classify-shard-0-0 "--shard: expected K/N.*got 0/0" "$work/out-cs" "$work" -- \
+  "$hcsl" -q "${sweep[@]}" --shard 0/0 -o "$work/out-cs"
 
 [ "$failures" -eq 0 ] && echo "all study CLI checks passed"
 exit "$failures"

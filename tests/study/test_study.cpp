@@ -98,7 +98,7 @@ TEST_CASE("study: shard K/N holds every item exactly once and refuses 0/0 and 3/
   }
 }
 
-TEST_CASE("study: the grid runs in the optics sweep's order (last key fastest), list entries first") {
+TEST_CASE("study: the grid runs in the optics sweep's order (keys sorted, last fastest), list first") {
   test::TempDir dir;
   const auto path = write_study(
       dir, "{ \"scene\": \"" + kBw32 +
@@ -107,16 +107,20 @@ TEST_CASE("study: the grid runs in the optics sweep's order (last key fastest), 
                " \"projector.pattern_sets.0.exposure_s\": [0.01, 0.02] } }");
   StudySpec spec = load_study(path);
   REQUIRE(spec.point_count() == 12);
-  // Point 9 = list entry 1, grid combination 3 = (patterns index 1, exposure index 1).
+  // JSON objects are unordered: the grid's keys in sorted order, as in `hcsl optics sweep`
+  // (exposure_s before patterns). Point 9 = list entry 1, grid combination 3 = (exposure
+  // index 1, patterns index 0).
   Changes c = spec.point_changes(9);
   REQUIRE(c.size() == 3);
   CHECK(c[0].first == "camera.noise");
   CHECK(c[0].second == false);
-  CHECK(c[1].second == 6);
-  CHECK(c[2].second == 0.02);
+  CHECK(c[1].first == "projector.pattern_sets.0.exposure_s");
+  CHECK(c[1].second == 0.02);
+  CHECK(c[2].second == 4);
+  CHECK(spec.point_changes(4)[2].second == 6);
   const auto keys = spec.changed_keys();
   REQUIRE(keys.size() == 3);
-  CHECK(keys[0] == "projector.pattern_sets.0.patterns");
+  CHECK(keys[0] == "projector.pattern_sets.0.exposure_s");
 }
 
 TEST_CASE("study: bad input is refused before any point runs, naming the key") {
@@ -155,11 +159,11 @@ TEST_CASE("study: a point's figures equal a direct simulate, reconstruct and hcs
   test::TempDir dir;
   const auto path = write_study(dir, small_study());
   StudySpec spec = load_study(path);
-  // Point 1: M = 8, no noise; seed 4.
-  PointResult r = run_point(spec, 1, 4, dir.path / "scratch");
+  // Point 2: no noise (camera.noise sorts first, slowest), M = 8; seed 4.
+  PointResult r = run_point(spec, 2, 4, dir.path / "scratch");
   CHECK_FALSE(fs::exists(dir.path / "scratch"));
   // The same scene through files, as `hcsl simulate` + `hcsl reconstruct` + `hcsl evaluate`.
-  PointSetup setup = prepare_point(spec, 1, 4);
+  PointSetup setup = prepare_point(spec, 2, 4);
   CHECK(setup.scene.projector.pattern_sets[0].codes.size() == 8);
   CHECK_FALSE(setup.scene.camera.noise);
   twin::SimulatedFrames sim = twin::simulate_frames(setup.scene);
