@@ -100,6 +100,36 @@ grep -q "REGRESSION point 1 seed 2 .*relative_l2" "$work/check-bad.txt" || fail 
 grep -q 'failures="1"' "$work/bad.xml" || fail "junit failure count"
 python3 -c "import sys, xml.dom.minidom as m; m.parse(sys.argv[1])" "$work/bad.xml" || fail "junit is not XML"
 
+# --- a projector-design point equals hcsl simulate + reconstruct of the same design written out ---
+cat >"$work/design.json" <<JSON
+{ "scene": "$src/scenes/thesis/red-cyan-planes-32.json",
+  "points": [ { "projector.design.grating.grooves_per_mm": 600, "projector.design.slit.width_um": 25 } ],
+  "seeds": [5] }
+JSON
+"$hcsl" -q study "$work/design.json" -o "$work/design" --no-plots >/dev/null || fail "design study exit code"
+mkdir -p "$work/copy/thesis" "$work/copy/optics"
+cp "$src/scenes/thesis/red-cyan-planes-32.json" "$work/copy/thesis/"
+python3 - "$src/scenes/optics/thesis-projector.json" "$work/copy/optics/thesis-projector.json" <<'PY'
+import json, re, sys
+text = open(sys.argv[1]).read()
+doc = json.loads(re.sub(r"^\s*//.*$", "", text, flags=re.M))
+doc["grating"]["grooves_per_mm"] = 600
+doc["slit"]["width_um"] = 25
+json.dump(doc, open(sys.argv[2], "w"), indent=1)
+PY
+"$hcsl" -q simulate "$work/copy/thesis/red-cyan-planes-32.json" --seed 5 -o "$work/copy/cap" >/dev/null || fail "design: simulate"
+"$hcsl" -q reconstruct "$work/copy/cap" -o "$work/copy/rec" >/dev/null || fail "design: reconstruct"
+python3 - "$work/design/results.json" "$work/copy/rec/evaluation.json" <<'PY' || fail "design: study figures differ from simulate + reconstruct"
+import json, sys
+row = json.load(open(sys.argv[1]))["rows"][0]["figures"]
+ok = True
+for e in json.load(open(sys.argv[2])):
+    study, cli = row[e["set"] + ".relative_l2"], e["metrics"]["relative_l2"]
+    print(f"set {e['set']}: study {study!r}, simulate + reconstruct {cli!r}")
+    ok = ok and abs(study - cli) <= 1e-12 * abs(cli)
+sys.exit(0 if ok else 1)
+PY
+
 # --- --shard for hcsl dataset vehicles and hcsl classify sweep ---
 "$hcsl" -q dataset vehicles --per-class 10 --size 16 -o "$work/ds" >/dev/null || fail "dataset exit code"
 for k in 1 2 3; do
