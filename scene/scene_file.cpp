@@ -69,7 +69,8 @@ std::optional<double> apply_projector_design(const ConfigNode& node, const fs::p
             "a spectral material needs the full projector model: set projector.design");
     return std::nullopt;
   }
-  optics::ProjectorDesign design = optics::load_projector_file(base / node.string("design"), design_overrides);
+  optics::ProjectorDesign design =
+      optics::load_projector_file(base / node.string("design"), design_overrides);
   optics::ProjectorModel model(design, scene.projector.stripes);
   const optics::WavelengthGrid& grid = model.grid();
   bool spectral = false;

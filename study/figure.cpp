@@ -35,8 +35,8 @@ Figure figure_from_string(std::string_view text) {
     if (name == text) return f;
     known += (known.empty() ? "" : ", ") + std::string(name);
   }
-  throw ValueError("unknown figure of merit '" + std::string(text) + "' (expected one of " +
-                   known + ")");
+  throw ValueError("unknown figure of merit '" + std::string(text) + "' (expected one of " + known +
+                   ")");
 }
 
 bool scene_study_produces(Figure figure) {

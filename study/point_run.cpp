@@ -42,8 +42,8 @@ PointSetup prepare_point(const StudySpec& spec, std::size_t point, std::uint64_t
     switch (k.target) {
       case KeyTarget::kSceneFile:
         if (!value.is_string())
-          throw ValueError(spec.file.string() + label + ": 'scene' expects a scene file name, got " +
-                           json_type_name(value));
+          throw ValueError(spec.file.string() + label +
+                           ": 'scene' expects a scene file name, got " + json_type_name(value));
         scene_file = spec.file.parent_path() / value.get<std::string>();
         break;
       case KeyTarget::kProjectorDesign:
@@ -140,8 +140,8 @@ PointResult run_point(const StudySpec& spec, std::size_t point, std::uint64_t se
                                capture.geometry.volume_voxels, capture.geometry.voxel_size_mm);
       metrics = recon::evaluate(s.density, truth);
     } else {
-      throw ValueError(spec.file.string() + point_label(spec, point, result.changes) +
-                       ": set '" + s.name +
+      throw ValueError(spec.file.string() + point_label(spec, point, result.changes) + ": set '" +
+                       s.name +
                        "' has no ground truth to evaluate against (the scene states no single "
                        "sigma_s for it)");
     }
@@ -149,13 +149,15 @@ PointResult run_point(const StudySpec& spec, std::size_t point, std::uint64_t se
     sum_l2 += metrics.relative_l2;
     sum_psnr += metrics.psnr_db;
     sum_iou += metrics.iou;
-    if (spec.records(Figure::kRelativeL2)) per_set.emplace_back(s.name + ".relative_l2", metrics.relative_l2);
+    if (spec.records(Figure::kRelativeL2))
+      per_set.emplace_back(s.name + ".relative_l2", metrics.relative_l2);
     if (spec.records(Figure::kPsnrDb)) per_set.emplace_back(s.name + ".psnr_db", metrics.psnr_db);
     if (spec.records(Figure::kIou)) per_set.emplace_back(s.name + ".iou", metrics.iou);
     if (spec.records(Figure::kStructures))
       for (std::size_t k = 0; k < metrics.structures.size(); ++k) {
         const std::string name = fmt::format("{}.structure{}", s.name, k + 1);
-        per_set.emplace_back(name + ".fraction_recovered", metrics.structures[k].fraction_recovered);
+        per_set.emplace_back(name + ".fraction_recovered",
+                             metrics.structures[k].fraction_recovered);
         per_set.emplace_back(name + ".mass_ratio", metrics.structures[k].mass_ratio);
         result.structures.emplace_back(name, metrics.structures[k].name);
       }

@@ -31,12 +31,23 @@ std::string xml_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -65,8 +76,8 @@ Baseline make_baseline(const StudyOutput& output, const std::optional<Tolerance>
     for (const auto& [column, value] : r.figures) {
       const std::string last = last_segment(column);
       if (last == "twin_seconds" || last == "recon_seconds" || !std::isfinite(value)) continue;
-      row.figures.push_back({column, value, override.value_or(default_tolerance(column)),
-                             better_direction(column)});
+      row.figures.push_back(
+          {column, value, override.value_or(default_tolerance(column)), better_direction(column)});
     }
     b.rows.push_back(std::move(row));
   }
@@ -86,7 +97,8 @@ nlohmann::json to_json(const Baseline& b) {
     rows.push_back(
         {{"point", r.point}, {"seed", r.seed}, {"changes", r.changes}, {"figures", figures}});
   }
-  return {{"format", kBaselineFormat}, {"version", 1}, {"study_file", b.study_file}, {"rows", rows}};
+  return {
+      {"format", kBaselineFormat}, {"version", 1}, {"study_file", b.study_file}, {"rows", rows}};
 }
 
 Baseline baseline_from_json(const nlohmann::json& j, const std::string& source) {
@@ -171,12 +183,19 @@ CheckResult check_against_baseline(const StudyOutput& output, const Baseline& ba
       reg.value = *v;
       double worse = 0.0;  // > 0: moved the bad way by this much
       switch (f.better) {
-        case Better::kLower: worse = *v - f.value; break;
-        case Better::kHigher: worse = f.value - *v; break;
-        case Better::kCloserToOne: worse = std::abs(*v - 1.0) - std::abs(f.value - 1.0); break;
+        case Better::kLower:
+          worse = *v - f.value;
+          break;
+        case Better::kHigher:
+          worse = f.value - *v;
+          break;
+        case Better::kCloserToOne:
+          worse = std::abs(*v - 1.0) - std::abs(f.value - 1.0);
+          break;
       }
-      reg.message = fmt::format("{}: {:.6g} against baseline {:.6g} ({} is better, tolerance {:.3g})",
-                                f.column, *v, f.value, to_string(f.better), reg.tolerance);
+      reg.message =
+          fmt::format("{}: {:.6g} against baseline {:.6g} ({} is better, tolerance {:.3g})",
+                      f.column, *v, f.value, to_string(f.better), reg.tolerance);
       if (worse > reg.tolerance)
         result.regressions.push_back(reg);
       else if (-worse > reg.tolerance)
@@ -192,8 +211,8 @@ std::string junit_xml(const Baseline& baseline, const CheckResult& result,
   for (const auto& r : result.regressions) failed[{r.point, r.seed}].push_back(&r);
   std::string cases;
   for (const auto& b : baseline.rows) {
-    const std::string name =
-        fmt::format("point {} seed {}{}{}", b.point, b.seed, b.changes.empty() ? "" : ": ", b.changes);
+    const std::string name = fmt::format("point {} seed {}{}{}", b.point, b.seed,
+                                         b.changes.empty() ? "" : ": ", b.changes);
     cases += fmt::format("    <testcase classname=\"{}\" name=\"{}\"", xml_escape(suite_name),
                          xml_escape(name));
     auto it = failed.find({b.point, b.seed});
@@ -203,8 +222,9 @@ std::string junit_xml(const Baseline& baseline, const CheckResult& result,
     }
     std::string text;
     for (const auto* r : it->second) text += r->message + "\n";
-    cases += fmt::format(">\n      <failure message=\"{} regression(s)\">{}</failure>\n    </testcase>\n",
-                         it->second.size(), xml_escape(text));
+    cases += fmt::format(
+        ">\n      <failure message=\"{} regression(s)\">{}</failure>\n    </testcase>\n",
+        it->second.size(), xml_escape(text));
   }
   return fmt::format(
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites>\n  <testsuite name=\"{}\" "

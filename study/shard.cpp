@@ -15,7 +15,8 @@ Shard parse_shard(std::string_view text) {
   if (slash == std::string_view::npos) fail("no '/'");
   auto integer = [&](std::string_view s, int& out) {
     const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
-    if (s.empty() || ec != std::errc() || end != s.data() + s.size()) fail("'" + std::string(s) + "' is not an integer");
+    if (s.empty() || ec != std::errc() || end != s.data() + s.size())
+      fail(std::string(1, '\'').append(s).append("' is not an integer"));
   };
   Shard shard;
   integer(text.substr(0, slash), shard.index);

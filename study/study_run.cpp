@@ -47,9 +47,9 @@ std::optional<PointResult> read_point(const fs::path& dir, const StudyLayout& la
   }
   PointResult r = point_from_json(j, layout, file.string());
   if (r.point != point || r.seed != seed)
-    throw ConfigError(file.string(), 0, "point",
-                      fmt::format("holds point {} seed {}, not point {} seed {}", r.point, r.seed,
-                                  point, seed));
+    throw ConfigError(
+        file.string(), 0, "point",
+        fmt::format("holds point {} seed {}, not point {} seed {}", r.point, r.seed, point, seed));
   return r;
 }
 
@@ -59,7 +59,8 @@ void write_point(const fs::path& dir, const StudyLayout& layout, const PointResu
 
 // Creates OUT or checks that it holds this study's results.
 void open_output(const fs::path& out, const StudyLayout& layout) {
-  if (fs::is_symlink(out)) throw IoError(out.string(), "is a symbolic link; refusing to write there");
+  if (fs::is_symlink(out))
+    throw IoError(out.string(), "is a symbolic link; refusing to write there");
   check_not_an_input(out, true);  // before this run reads its own manifest and points
   if (fs::exists(out)) {
     if (!fs::is_directory(out)) throw IoError(out.string(), "exists and is not a directory");
@@ -78,7 +79,8 @@ void open_output(const fs::path& out, const StudyLayout& layout) {
   fs::create_directories(out / "points");
   if (!fs::exists(out / kOutputMarker)) write_text_file(out / kOutputMarker, "hcsl study output\n");
   // A resumed OUT keeps its manifest (the same study: the same layout).
-  if (!fs::exists(out / kManifest)) write_text_file(out / kManifest, to_json(layout).dump(1) + "\n");
+  if (!fs::exists(out / kManifest))
+    write_text_file(out / kManifest, to_json(layout).dump(1) + "\n");
 }
 
 }  // namespace
@@ -114,16 +116,20 @@ StudyRunReport run_study(const StudySpec& spec, const fs::path& out,
                        spec.file.string(), to_string(options.shard), report.rows, report.reused,
                        pending.size()));
   {
-    Progress progress("study points", static_cast<std::int64_t>(std::max<std::size_t>(pending.size(), 1)));
-    tbb::parallel_for(std::size_t{0}, pending.size(), [&](std::size_t i) {
-      const Row& row = pending[i];
-      const std::string name = fmt::format("p{:06d}-s{}", row.point, row.seed);
-      std::optional<fs::path> keep;
-      if (spec.keep) keep = out / "kept" / name;
-      PointResult r = run_point(spec, row.point, row.seed, out / ".scratch" / name, keep);
-      write_point(out, layout, r);
-      progress.step();
-    }, tbb::simple_partitioner());
+    Progress progress("study points",
+                      static_cast<std::int64_t>(std::max<std::size_t>(pending.size(), 1)));
+    tbb::parallel_for(
+        std::size_t{0}, pending.size(),
+        [&](std::size_t i) {
+          const Row& row = pending[i];
+          const std::string name = fmt::format("p{:06d}-s{}", row.point, row.seed);
+          std::optional<fs::path> keep;
+          if (spec.keep) keep = out / "kept" / name;
+          PointResult r = run_point(spec, row.point, row.seed, out / ".scratch" / name, keep);
+          write_point(out, layout, r);
+          progress.step();
+        },
+        tbb::simple_partitioner());
     progress.finish();
   }
   fs::remove_all(out / ".scratch", ec);
@@ -135,8 +141,7 @@ StudyRunReport run_study(const StudySpec& spec, const fs::path& out,
   }
   report.complete = report.results.size() == report.rows;
   write_study_tables(layout, report.results, out);
-  report.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }
 
@@ -149,11 +154,10 @@ MergeReport merge_study_shards(const std::vector<fs::path>& shard_dirs, const fs
   for (const auto& dir : shard_dirs) {
     const StudyLayout l = read_manifest(dir);
     if (l.study_fnv1a64 != report.layout.study_fnv1a64)
-      throw IoError(dir.string(), "holds the results of another study (" + l.study_file +
-                                      ", file hash " + l.study_fnv1a64 + ") than " +
-                                      shard_dirs.front().string() + " (" +
-                                      report.layout.study_file + ", " +
-                                      report.layout.study_fnv1a64 + ")");
+      throw IoError(dir.string(),
+                    "holds the results of another study (" + l.study_file + ", file hash " +
+                        l.study_fnv1a64 + ") than " + shard_dirs.front().string() + " (" +
+                        report.layout.study_file + ", " + report.layout.study_fnv1a64 + ")");
   }
   const auto& layout = report.layout;
   for (std::size_t p = 0; p < layout.points; ++p)
@@ -164,8 +168,9 @@ MergeReport merge_study_shards(const std::vector<fs::path>& shard_dirs, const fs
         auto r = read_point(dir, layout, p, seed);
         if (!r) continue;
         if (found && to_json(*found, layout) != to_json(*r, layout))
-          throw IoError(dir.string(), fmt::format("point {} seed {} differs from the same row in {}",
-                                                  p, seed, found_in));
+          throw IoError(
+              dir.string(),
+              fmt::format("point {} seed {} differs from the same row in {}", p, seed, found_in));
         if (!found) {
           found = std::move(r);
           found_in = dir.string();

@@ -29,8 +29,12 @@ std::string csv_field(const std::string& text) {
   return out + "\"";
 }
 
-std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : ""; }
-nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+std::string csv_number(double v) {
+  return std::isfinite(v) ? fmt::format("{:.17g}", v) : "";
+}
+nlohmann::json json_number(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
 
 const double* find_figure(const PointResult& r, const std::string& name) {
   for (const auto& [k, v] : r.figures)
@@ -85,9 +89,11 @@ StudyLayout study_layout(const StudySpec& spec) {
 }
 
 nlohmann::json to_json(const StudyLayout& l) {
-  return {{"format", kManifestFormat}, {"version", 1},         {"study_file", l.study_file},
-          {"study_fnv1a64", l.study_fnv1a64}, {"description", l.description}, {"keys", l.keys},
-          {"points", l.points},        {"seeds", l.seeds},     {"rank_by", l.rank_by}};
+  return {{"format", kManifestFormat},    {"version", 1},
+          {"study_file", l.study_file},   {"study_fnv1a64", l.study_fnv1a64},
+          {"description", l.description}, {"keys", l.keys},
+          {"points", l.points},           {"seeds", l.seeds},
+          {"rank_by", l.rank_by}};
 }
 
 StudyLayout layout_from_json(const nlohmann::json& j, const std::string& source) {
@@ -119,9 +125,9 @@ nlohmann::json to_json(const PointResult& r, const StudyLayout& layout) {
   for (const auto& [k, v] : r.figures) figures.push_back({k, json_number(v)});
   nlohmann::json structures = nlohmann::json::array();
   for (const auto& [k, v] : r.structures) structures.push_back({k, v});
-  return {{"format", kPointFormat}, {"study_fnv1a64", layout.study_fnv1a64},
-          {"point", r.point},       {"seed", r.seed},
-          {"changes", changes},     {"figures", figures},
+  return {{"format", kPointFormat},  {"study_fnv1a64", layout.study_fnv1a64},
+          {"point", r.point},        {"seed", r.seed},
+          {"changes", changes},      {"figures", figures},
           {"structures", structures}};
 }
 
@@ -137,11 +143,12 @@ PointResult point_from_json(const nlohmann::json& j, const StudyLayout& layout,
     PointResult r;
     r.point = j.at("point").get<std::size_t>();
     r.seed = j.at("seed").get<std::uint64_t>();
-    for (const auto& c : j.at("changes")) r.changes.emplace_back(c.at(0).get<std::string>(), c.at(1));
+    for (const auto& c : j.at("changes"))
+      r.changes.emplace_back(c.at(0).get<std::string>(), c.at(1));
     for (const auto& f : j.at("figures"))
-      r.figures.emplace_back(f.at(0).get<std::string>(),
-                             f.at(1).is_null() ? std::numeric_limits<double>::quiet_NaN()
-                                               : f.at(1).get<double>());
+      r.figures.emplace_back(
+          f.at(0).get<std::string>(),
+          f.at(1).is_null() ? std::numeric_limits<double>::quiet_NaN() : f.at(1).get<double>());
     for (const auto& s : j.at("structures"))
       r.structures.emplace_back(s.at(0).get<std::string>(), s.at(1).get<std::string>());
     return r;
@@ -168,7 +175,8 @@ std::vector<RankedPoint> rank_points(const StudyLayout& layout,
   }
   std::vector<RankedPoint> ranked;
   for (auto& [i, p] : by_point) {
-    p.mean = p.seeds ? p.mean / static_cast<double>(p.seeds) : std::numeric_limits<double>::quiet_NaN();
+    p.mean =
+        p.seeds ? p.mean / static_cast<double>(p.seeds) : std::numeric_limits<double>::quiet_NaN();
     p.acquisition_s = acquisitions[i] ? p.acquisition_s / static_cast<double>(acquisitions[i])
                                       : std::numeric_limits<double>::quiet_NaN();
     ranked.push_back(p);
@@ -197,15 +205,15 @@ std::vector<RankedPoint> pareto_front(const StudyLayout& layout,
     if (!dominated) front.push_back(p);
   }
   std::stable_sort(front.begin(), front.end(), [](const RankedPoint& a, const RankedPoint& b) {
-    return a.acquisition_s < b.acquisition_s || (a.acquisition_s == b.acquisition_s && a.point < b.point);
+    return a.acquisition_s < b.acquisition_s ||
+           (a.acquisition_s == b.acquisition_s && a.point < b.point);
   });
   return front;
 }
 
 namespace {
 
-std::string changes_of(const std::vector<PointResult>& results,
-                       std::size_t point) {
+std::string changes_of(const std::vector<PointResult>& results, std::size_t point) {
   for (const auto& r : results)
     if (r.point == point) return changes_label(r.changes);
   return "";
@@ -218,9 +226,10 @@ std::string study_summary(const StudyLayout& layout, const std::vector<PointResu
   const auto ranked = rank_points(layout, results);
   std::string out = fmt::format("study {}{}\n", layout.study_file,
                                 layout.description.empty() ? "" : ": " + layout.description);
-  out += fmt::format("{} points x {} seeds ({} rows), ranked by the mean over seeds of {} ({} is better)\n",
-                     layout.points, layout.seeds.size(), results.size(), layout.rank_by,
-                     to_string(better_direction(layout.rank_by)));
+  out += fmt::format(
+      "{} points x {} seeds ({} rows), ranked by the mean over seeds of {} ({} is better)\n",
+      layout.points, layout.seeds.size(), results.size(), layout.rank_by,
+      to_string(better_direction(layout.rank_by)));
   out += fmt::format("{:>4}  {:>6}  {:>14}  {:>13}  changes\n", "rank", "point", layout.rank_by,
                      "acquisition_s");
   for (std::size_t r = 0; r < std::min(top, ranked.size()); ++r) {
@@ -272,8 +281,10 @@ void write_study_tables(const StudyLayout& layout, const std::vector<PointResult
   const auto ranked = rank_points(layout, results);
   nlohmann::json ranking = nlohmann::json::array();
   for (const auto& p : ranked)
-    ranking.push_back({{"point", p.point}, {"mean", json_number(p.mean)},
-                       {"acquisition_s", json_number(p.acquisition_s)}, {"seeds", p.seeds}});
+    ranking.push_back({{"point", p.point},
+                       {"mean", json_number(p.mean)},
+                       {"acquisition_s", json_number(p.acquisition_s)},
+                       {"seeds", p.seeds}});
   const auto front = pareto_front(layout, ranked);
   std::string pareto = "point,";
   pareto.append(csv_field(layout.rank_by)).append(",acquisition_s");

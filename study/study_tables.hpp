@@ -48,8 +48,8 @@ PointResult point_from_json(const nlohmann::json& json, const StudyLayout& layou
 // Points ranked by the mean over their seeds of layout.rank_by (better first; ties by point).
 struct RankedPoint {
   std::size_t point = 0;
-  double mean = 0.0;             // of rank_by over the seeds that have it
-  double acquisition_s = 0.0;    // mean over seeds (NaN when not recorded)
+  double mean = 0.0;           // of rank_by over the seeds that have it
+  double acquisition_s = 0.0;  // mean over seeds (NaN when not recorded)
   std::size_t seeds = 0;
 };
 std::vector<RankedPoint> rank_points(const StudyLayout& layout,

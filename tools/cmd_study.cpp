@@ -11,9 +11,9 @@
 #include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
 #include "tools/global_scope.hpp"
-#include "tools/shard_option.hpp"
 #include "tools/plot_study_script.hpp"
 #include "tools/python_script.hpp"
+#include "tools/shard_option.hpp"
 
 namespace hcsl::tools {
 
@@ -160,7 +160,8 @@ void add_study_command(CLI::App& app, const GlobalOptions& global) {
 
   auto base = std::make_shared<BaselineArgs>();
   CLI::App* b = cmd->add_subcommand("baseline", "write a regression baseline from a study output");
-  b->footer("Example: hcsl study baseline out/regression -o scenes/studies/regression-baseline.json");
+  b->footer(
+      "Example: hcsl study baseline out/regression -o scenes/studies/regression-baseline.json");
   b->add_option("dir", base->dir, "study output directory")->required();
   b->add_option("-o,--output", base->out, "baseline file (JSON) to write")->required();
   with_range(b->add_option("--absolute", base->absolute,

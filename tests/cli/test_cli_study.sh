@@ -109,14 +109,9 @@ JSON
 "$hcsl" -q study "$work/design.json" -o "$work/design" --no-plots >/dev/null || fail "design study exit code"
 mkdir -p "$work/copy/thesis" "$work/copy/optics"
 cp "$src/scenes/thesis/red-cyan-planes-32.json" "$work/copy/thesis/"
-python3 - "$src/scenes/optics/thesis-projector.json" "$work/copy/optics/thesis-projector.json" <<'PY'
-import json, re, sys
-text = open(sys.argv[1]).read()
-doc = json.loads(re.sub(r"^\s*//.*$", "", text, flags=re.M))
-doc["grating"]["grooves_per_mm"] = 600
-doc["slit"]["width_um"] = 25
-json.dump(doc, open(sys.argv[2], "w"), indent=1)
-PY
+sed -e 's/"grooves_per_mm": 300/"grooves_per_mm": 600/; s/"width_um": 50/"width_um": 25/' \
+  "$src/scenes/optics/thesis-projector.json" >"$work/copy/optics/thesis-projector.json"
+grep -q '"grooves_per_mm": 600' "$work/copy/optics/thesis-projector.json" || fail "design: projector copy"
 "$hcsl" -q simulate "$work/copy/thesis/red-cyan-planes-32.json" --seed 5 -o "$work/copy/cap" >/dev/null || fail "design: simulate"
 "$hcsl" -q reconstruct "$work/copy/cap" -o "$work/copy/rec" >/dev/null || fail "design: reconstruct"
 python3 - "$work/design/results.json" "$work/copy/rec/evaluation.json" <<'PY' || fail "design: study figures differ from simulate + reconstruct"

@@ -59,7 +59,8 @@ std::string error_of(const std::function<void()>& f) {
 }  // namespace
 
 TEST_CASE("study: key paths set nested keys, list elements and every element with *") {
-  nlohmann::json doc = {{"projector", {{"pattern_sets", {{{"patterns", 24}}, {{"patterns", 24}}}}}}};
+  nlohmann::json doc = {
+      {"projector", {{"pattern_sets", {{{"patterns", 24}}, {{"patterns", 24}}}}}}};
   set_key_path(doc, "projector.pattern_sets.1.patterns", 8);
   CHECK(doc["projector"]["pattern_sets"][0]["patterns"] == 24);
   CHECK(doc["projector"]["pattern_sets"][1]["patterns"] == 8);
@@ -98,7 +99,8 @@ TEST_CASE("study: shard K/N holds every item exactly once and refuses 0/0 and 3/
   }
 }
 
-TEST_CASE("study: the grid runs in the optics sweep's order (keys sorted, last fastest), list first") {
+TEST_CASE(
+    "study: the grid runs in the optics sweep's order (keys sorted, last fastest), list first") {
   test::TempDir dir;
   const auto path = write_study(
       dir, "{ \"scene\": \"" + kBw32 +
@@ -171,8 +173,8 @@ TEST_CASE("study: a point's figures equal a direct simulate, reconstruct and hcs
   Capture capture = read_capture(dir.path / "capture");
   recon::Reconstruction rec = recon::reconstruct_capture(capture, recon::ReconstructOptions{});
   recon::write_reconstruction(dir.path / "recon", capture, rec, false);
-  recon::FileEvaluation e = recon::evaluate_files(dir.path / "recon/volume.vdb", "",
-                                                  dir.path / "capture/truth.vdb", "");
+  recon::FileEvaluation e =
+      recon::evaluate_files(dir.path / "recon/volume.vdb", "", dir.path / "capture/truth.vdb", "");
   auto figure = [&](const std::string& name) {
     for (const auto& [k, v] : r.figures)
       if (k == name) return v;
@@ -183,7 +185,8 @@ TEST_CASE("study: a point's figures equal a direct simulate, reconstruct and hcs
   CHECK(figure("white.psnr_db") == e.metrics.psnr_db);
   CHECK(figure("white.iou") == e.metrics.iou);
   REQUIRE(e.metrics.structures.size() == 2);
-  CHECK(figure("white.structure2.fraction_recovered") == e.metrics.structures[1].fraction_recovered);
+  CHECK(figure("white.structure2.fraction_recovered") ==
+        e.metrics.structures[1].fraction_recovered);
   // acquisition time = exposure x patterns = 0.01 s x 8.
   CHECK(figure("acquisition_s") == doctest::Approx(0.08).epsilon(1e-12));
   // Noise-free and over-determined enough to be a sane reconstruction.
@@ -268,7 +271,9 @@ TEST_CASE("study: the regression check flags a figure that moved the bad way bey
   r.point = 2;
   r.seed = 7;
   r.changes = {{"camera.noise", true}};
-  r.figures = {{"relative_l2", 0.10}, {"white.iou", 0.80}, {"white.structure1.mass_ratio", 0.95},
+  r.figures = {{"relative_l2", 0.10},
+               {"white.iou", 0.80},
+               {"white.structure1.mass_ratio", 0.95},
                {"twin_seconds", 1.0}};
   out.results = {r};
   Baseline b = make_baseline(out, std::nullopt);
