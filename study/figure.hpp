@@ -6,8 +6,8 @@
 //                   fraction_recovered and mass_ratio
 //   acquisition_s   simulated acquisition time: sum over sets of exposure_s x patterns (s;
 //                   dark frames and DMD switching not counted)
-//   twin_seconds    wall time of the simulation (s; varies from run to run)
-//   recon_seconds   wall time of the reconstruction (s; varies from run to run)
+//   twin_seconds    wall time of building the point's scene and simulating it (s; varies)
+//   recon_seconds   wall time of reading the capture and reconstructing it (s; varies)
 // unmixing_error, response_condition and classification_accuracy belong to set-ups a study of a
 // scene (simulate -> reconstruct) does not have: asking for them is refused before any point runs.
 #pragma once
