@@ -42,6 +42,15 @@ head -1 "$work/whole/results.csv" | grep -q "^point,seed,projector.pattern_sets.
 ANY_LINES=0 check_cli_error merge-missing "point 1 seed 1 is in none" "$work/out-merge" "$work" -- \
   "$hcsl" -q study merge "$work/shard1" "$work/shard3" -o "$work/out-merge"
 
+# --- tools/slurm-study.sbatch with faked array variables (0-based array: --array=0-2) ---
+for id in 0 1 2; do
+  SLURM_ARRAY_TASK_ID=$id SLURM_ARRAY_TASK_MIN=0 SLURM_ARRAY_TASK_COUNT=3 SLURM_CPUS_PER_TASK=1 HCSL="$hcsl" \
+    bash "$src/tools/slurm-study.sbatch" "$work/s.json" "$work/slurm" >/dev/null || fail "slurm task $id"
+done
+"$hcsl" -q study merge "$work"/slurm-shard*-of-3 -o "$work/slurm" --no-plots >/dev/null || fail "slurm merge"
+cmp -s "$work/whole/results.csv" "$work/slurm/results.csv" || fail "slurm: merged results differ from the single run"
+(unset SLURM_ARRAY_TASK_ID; bash "$src/tools/slurm-study.sbatch" "$work/s.json" "$work/x" 2>/dev/null) && fail "slurm script ran outside an array"
+
 # --- killed midway (kill -9), restarted: only the missing rows are computed ---
 "$hcsl" -q --threads 1 study "$work/s.json" -o "$work/killed" --no-plots >/dev/null 2>&1 &
 pid=$!
