@@ -79,3 +79,4 @@ add_test(NAME cli.study
 add_test(NAME study.regression
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_study_regression.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
 set_tests_properties(study.regression PROPERTIES TIMEOUT 300)
+set_tests_properties(cli.study PROPERTIES TIMEOUT 600)
