@@ -78,6 +78,7 @@ add_subdirectory(vehicles)
 add_subdirectory(twin)
 add_subdirectory(recon)
 add_subdirectory(nn)
+add_subdirectory(study)
 add_subdirectory(tools)
 # The Python module `hcsl` (python/, docs/python.md): on when pybind11 is found.
 add_subdirectory(python)

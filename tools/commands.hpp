@@ -20,5 +20,6 @@ void add_optics_command(CLI::App& app, const GlobalOptions& global);
 void add_classify_command(CLI::App& app, const GlobalOptions& global);
 void add_dataset_command(CLI::App& app, const GlobalOptions& global);
 void add_tradeoff_command(CLI::App& app, const GlobalOptions& global);
+void add_study_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace hcsl::tools
