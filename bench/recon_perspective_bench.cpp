@@ -15,6 +15,7 @@
 #include "core/capture.hpp"
 #include "geometry/capture_rig.hpp"
 #include "recon/calibrated_reconstruction.hpp"
+#include "recon/light_transport.hpp"
 #include "recon/nonneg_l1.hpp"
 #include "recon/output.hpp"
 #include "scene/scene_file.hpp"
@@ -25,6 +26,8 @@ using namespace hcsl;
 int main(int argc, char** argv) {
   std::string scene_file = "scenes/bench/perspective-two-planes-128.json";
   int twin_samples = 0, recon_samples = 1, iterations = 5000;
+  double distance_mm = 0.0, irradiance_scale = 0.0;
+  recon::Solver solver = recon::Solver::kNonnegL1;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     if (arg == "--twin-samples" && a + 1 < argc)
@@ -33,6 +36,12 @@ int main(int argc, char** argv) {
       recon_samples = std::atoi(argv[++a]);
     else if (arg == "--iterations" && a + 1 < argc)
       iterations = std::atoi(argv[++a]);
+    else if (arg == "--solver" && a + 1 < argc)
+      solver = recon::solver_from_string(argv[++a]);
+    else if (arg == "--distance" && a + 1 < argc)
+      distance_mm = std::atof(argv[++a]);
+    else if (arg == "--irradiance-scale" && a + 1 < argc)
+      irradiance_scale = std::atof(argv[++a]);
     else
       scene_file = arg;
   }
@@ -41,6 +50,24 @@ int main(int argc, char** argv) {
   overrides.attenuation = false;
   scene::Scene s = scene::load_scene(scene_file, overrides);
   if (twin_samples > 0) s.simulation.subpixel_samples = twin_samples;
+  if (distance_mm > 0) {
+    const geometry::Vec3 centre = s.rig.volume.pose.point(
+        0.5 * s.rig.volume.voxel_size_mm *
+        geometry::Vec3(s.volume.voxels[0], s.volume.voxels[1], s.volume.voxels[2]));
+    const geometry::Vec3 axis = s.rig.camera.pose.vector({0, 0, 1});
+    const geometry::Vec3 down = s.rig.camera.pose.vector({0, 1, 0});
+    const double before = glm::length(centre - s.rig.camera.pose.translation);
+    s.rig.camera.pose = geometry::look_at(centre - distance_mm * axis, centre, -down);
+    s.rig.camera.focal_length_mm *= distance_mm / before;
+  }
+  const std::filesystem::path clean_dir =
+      std::filesystem::temp_directory_path() /
+      ("hcsl-perspective-bench-clean-" + std::to_string(::getpid()));
+  if (irradiance_scale > 0) {
+    s.projector.stripe_irradiance_photons_per_s_mm2 *= irradiance_scale;
+    twin::write_simulated_capture(s, twin::simulate_frames(s), clean_dir, true);
+    s.camera.noise = true;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   const twin::SimulatedFrames sim = twin::simulate_frames(s);
   const std::filesystem::path dir = std::filesystem::temp_directory_path() /
@@ -49,7 +76,34 @@ int main(int argc, char** argv) {
   const double simulate_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const Capture capture = read_capture(dir);
+  double snr_db = INFINITY;
+  if (irradiance_scale > 0) {
+    const std::string name = capture.pattern_sets.at(0).name;
+    const recon::Matrix noisy = recon::load_calibrated_measurements(capture, name).y;
+    const recon::Matrix clean =
+        recon::load_calibrated_measurements(read_capture(clean_dir), name).y;
+    snr_db = 20.0 * std::log10(clean.norm() / (noisy - clean).norm());
+    std::filesystem::remove_all(clean_dir);
+  }
+  // The model gap: recon's operator applied to the true scattering depth against the frames.
+  double model_gap = 0.0;
+  if (irradiance_scale <= 0) {
+    const auto& ps = capture.pattern_sets.at(0);
+    recon::LightTransportOptions lt;
+    lt.subpixel_samples = recon_samples;
+    const recon::LightTransportOperator a(
+        recon::LightTransport::build(geometry::rig_from_capture(capture.geometry, ps.stripes), lt),
+        ps.codes, ps.stripe_irradiance_relative);
+    const auto& d = s.volume.materials[0].density.values;
+    const double to_depth = s.volume.materials[0].material.scattering_per_mm * s.volume.voxel_size_mm;
+    recon::Vector x(static_cast<Eigen::Index>(d.size())), ax;
+    for (std::size_t v = 0; v < d.size(); ++v) x[static_cast<Eigen::Index>(v)] = d[v] * to_depth;
+    a.apply(x, ax);
+    const recon::Matrix y = recon::load_calibrated_measurements(capture, ps.name).y;
+    model_gap = (ax - Eigen::Map<const recon::Vector>(y.data(), y.size())).norm() / y.norm();
+  }
   recon::ReconstructOptions options;
+  options.solver = solver;
   options.attenuation_correction = false;
   recon::SolveOptions solve;
   solve.tolerance = recon::default_tolerance(options.solver);
@@ -87,7 +141,7 @@ int main(int argc, char** argv) {
         recon::load_calibrated_measurements(ortho, set, options.preprocess);
     const recon::Matrix phi = recon::measurement_matrix(ps.codes, n[0]);
     recon::SolveOptions o = solve;
-    o.epsilon = 0.0;
+    o.epsilon = options.epsilon.value_or(p.noise_sigma * std::sqrt(p.patterns()));
     const recon::Matrix x = recon::solve_nonneg_l1(phi, p.y, o, nullptr, nullptr);
     scene::DenseGrid grid = recon::to_grid(x, n[0], n[1], n[2]);
     const double to_density =
@@ -105,13 +159,23 @@ int main(int argc, char** argv) {
               s.name.c_str(), s.volume.voxels[0], s.volume.voxels[1], s.volume.voxels[2],
               r.report.patterns, s.simulation.subpixel_samples, recon_samples);
   std::printf("simulate + write %.2f s\n", simulate_s);
+  if (distance_mm > 0) std::printf("camera distance %.1f mm\n", distance_mm);
+  if (irradiance_scale > 0)
+    std::printf("noisy camera, irradiance x %g: measurement SNR %.2f dB\n", irradiance_scale,
+                snr_db);
+  else
+    std::printf("model gap ||A x_true - y|| / ||y|| = %.3g (recon S = %d on twin S = %d frames)\n",
+                model_gap, recon_samples, s.simulation.subpixel_samples);
   std::printf("operator build %.2f s: %llu entries, %llu runs, %.1f MiB held (estimate %.1f MiB)\n",
               t.build_seconds, static_cast<unsigned long long>(t.entries),
               static_cast<unsigned long long>(t.runs), t.memory_bytes / 1048576.0,
               t.estimated_bytes / 1048576.0);
-  std::printf("%s: %d iterations, %.2f s (%.3f s per iteration), stopping measure %.3g\n",
-              solved.solver.c_str(), solved.iterations, solved.seconds,
-              solved.seconds / std::max(1, solved.iterations), solved.stopping_measure);
+  std::printf(
+      "%s: %d iterations, %.2f s (%.3f s per iteration), stopping measure %.3g, lambda %.3g\n"
+      "  stop: %s\n",
+      solved.solver.c_str(), solved.iterations, solved.seconds,
+      solved.seconds / std::max(1, solved.iterations), solved.stopping_measure, solved.lambda,
+      solved.stop_reason.c_str());
   std::printf("load + build + solve %.2f s; peak resident %.1f MiB\n", total_s,
               usage.ru_maxrss / 1024.0);
   std::printf("relative L2 error against the truth density %.4g (light-transport operator)\n",

@@ -14,6 +14,8 @@ add_library(hcsl_recon STATIC
   operator.cpp
   output.cpp
   volume_solvers.cpp
+  volume_l1.cpp
+  volume_tv.cpp
   light_transport.cpp
   calibrated_reconstruction.cpp
   reconstruct.cpp

@@ -9,6 +9,8 @@
 #include "core/log.hpp"
 #include "geometry/capture_rig.hpp"
 #include "recon/output.hpp"
+#include "recon/volume_l1.hpp"
+#include "recon/volume_tv.hpp"
 #include "recon/volume_solvers.hpp"
 
 namespace hcsl::recon {
@@ -36,39 +38,27 @@ class MaskedOperator final : public MeasurementOperator {
   }
   Vector gram_diagonal() const override { return m_a.gram_diagonal(); }  // an upper bound
   std::size_t memory_bytes() const override { return m_a.memory_bytes(); }
+  bool nonnegative() const override { return m_a.nonnegative(); }
 
  private:
   const MeasurementOperator& m_a;
   const std::vector<std::uint8_t>& m_valid;
 };
 
-// A D, D = diag(d): the Jacobi (column) scaling of the solve, x = D z (z >= 0 iff x >= 0).
-class ScaledOperator final : public MeasurementOperator {
- public:
-  ScaledOperator(const MeasurementOperator& a, const Vector& d) : m_a(a), m_d(d) {}
-  Eigen::Index measurements() const override { return m_a.measurements(); }
-  Eigen::Index voxels() const override { return m_a.voxels(); }
-  Eigen::Index group_size() const override { return m_a.group_size(); }
-  void apply(const Vector& z, Vector& y) const override {
-    m_a.apply(Vector(m_d.cwiseProduct(z)), y);
-  }
-  void adjoint(const Vector& y, Vector& z) const override {
-    m_a.adjoint(y, z);
-    z = z.cwiseProduct(m_d);
-  }
-  Vector gram_diagonal() const override {
-    return m_a.gram_diagonal().cwiseProduct(m_d.cwiseAbs2());
-  }
-  std::size_t memory_bytes() const override {
-    return m_a.memory_bytes() + sizeof(double) * m_d.size();
-  }
-
- private:
-  const MeasurementOperator& m_a;
-  const Vector& m_d;
-};
-
 }  // namespace
+
+double estimate_calibrated_memory_bytes(const Capture& capture, const std::string& set_name,
+                                        const LightTransportOptions& transport) {
+  const PatternSet& set = capture.pattern_set(set_name);
+  const geometry::Rig rig = geometry::rig_from_capture(capture.geometry, set.stripes);
+  const double superpixels =
+      static_cast<double>(rig.camera.superpixel_columns()) * rig.camera.superpixel_rows();
+  const auto& v = capture.geometry.volume_voxels;
+  const double voxels = static_cast<double>(v[0]) * v[1] * v[2];
+  const double measurements = superpixels * static_cast<double>(set.codes.size());
+  return estimate_light_transport_bytes(rig, transport.subpixel_samples) +
+         8.0 * (8.0 * measurements + 12.0 * voxels);
+}
 
 CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
                                                const ReconstructOptions& options,
@@ -77,9 +67,6 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
                                                const LightTransportOptions& transport) {
   const auto start = std::chrono::steady_clock::now();
   const std::string file = (capture.directory / "capture.json").string();
-  if (options.solver == Solver::kTvRows || options.solver == Solver::kTv3d)
-    throw ValueError(file + ": solver '" + std::string(to_string(options.solver)) +
-                     "' is not available for a calibrated (version 2) capture: use l1, nnls or ls");
   AlignedProblem problem = load_calibrated_measurements(capture, set_name, options.preprocess);
   const PatternSet& set = capture.pattern_set(set_name);
   const geometry::Rig rig = geometry::rig_from_capture(capture.geometry, set.stripes);
@@ -134,16 +121,29 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   const MeasurementOperator& op =
       problem.valid.empty() ? static_cast<const MeasurementOperator&>(a) : masked;
   SolveReport report;
-  // Columns scaled to unit norm (voxels no measurement sees stay 0): the divergent light's
-  // inverse square and the camera's varying chord lengths spread the column norms widely.
-  const Vector gram = a.gram_diagonal();
-  Vector d(gram.size());
-  for (Eigen::Index v = 0; v < gram.size(); ++v)
-    d[v] = gram[v] > 0.0 ? 1.0 / std::sqrt(gram[v]) : 0.0;
-  const ScaledOperator scaled(op, d);
-  Vector x = options.solver == Solver::kLeastSquares ? solve_cgls(scaled, y, solve, &report)
-                                                     : solve_nnls_fista(scaled, y, solve, &report);
-  x = x.cwiseProduct(d);
+  Vector x;
+  switch (options.solver) {
+    case Solver::kLeastSquares:
+    case Solver::kNnls: {
+      // Columns scaled to unit norm (voxels no measurement sees stay 0): the divergent light's
+      // inverse square and the camera's varying chord lengths spread the column norms widely.
+      const Vector d = unit_column_scaling(op);
+      const ColumnScaledOperator scaled(op, d);
+      x = options.solver == Solver::kLeastSquares ? solve_cgls(scaled, y, solve, &report)
+                                                  : solve_nnls_fista(scaled, y, solve, &report);
+      x = x.cwiseProduct(d);
+      break;
+    }
+    case Solver::kNonnegL1:
+      x = solve_nonneg_l1_volume(op, y, solve, &report);
+      break;
+    case Solver::kTvRows:
+    case Solver::kTv3d:
+      // The rows are coupled by the geometry: both run the isotropic 3-D TV of the volume.
+      x = solve_tv_volume(op, y, {problem.nx, problem.ny, problem.nz}, TvNorm::kIsotropic, solve,
+                          &report);
+      break;
+  }
   std::snprintf(
       text, sizeof text,
       "set '%s': %s over the light-transport operator: %d iterations, stopping measure %.3g",
@@ -169,6 +169,9 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   r.saturated_pixels = problem.saturated_pixels;
   r.non_finite_pixels = problem.non_finite_pixels;
   r.missing_measurements = problem.missing_measurements;
+  r.operator_bytes = static_cast<double>(a.memory_bytes());
+  r.operator_estimated_bytes = out.transport.estimated_bytes;
+  r.operator_build_seconds = out.transport.build_seconds;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }

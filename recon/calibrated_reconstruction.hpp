@@ -25,6 +25,13 @@ struct CalibratedSetResult {
   LightTransportStats transport;
 };
 
+// Bytes the reconstruction of one set of a calibrated capture needs at its peak: the
+// light-transport build (estimate_light_transport_bytes) plus the solver's vectors (about 8 of
+// the measurements' size and 12 of the volume's, in doubles). reconstruct_capture refuses up
+// front a set whose estimate exceeds the memory available.
+double estimate_calibrated_memory_bytes(const Capture& capture, const std::string& set_name,
+                                        const LightTransportOptions& transport = {});
+
 // `solve`: tolerance, iteration cap and progress resolved by the caller (epsilon is set here).
 CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
                                                const ReconstructOptions& options,

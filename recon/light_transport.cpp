@@ -21,7 +21,12 @@ using geometry::Vec3;
 
 namespace {
 
-constexpr double kBytesPerEntryEstimate = 36.0;
+// The build's peak per merged entry: the per-row lists (voxel + weight) and the forward storage
+// they are copied into (16 bytes), or, once the rows are freed, the forward and transposed
+// storage (16 bytes). Per run: the row lists' stripe and length (8) and the forward stripe and
+// start (12). Per voxel: the transposed start and its fill cursor (16).
+constexpr double kBytesPerEntryPeak = 16.0;
+constexpr double kBytesPerRunPeak = 20.0;
 
 std::uint32_t voxel_index(const std::array<int, 3>& n, int i, int j, int k) {
   return static_cast<std::uint32_t>(
@@ -40,6 +45,50 @@ struct Piece {
   std::uint32_t stripe, voxel;
   double weight;
 };
+
+struct Scratch {
+  std::vector<geometry::VoxelSegment> segments;
+  std::vector<geometry::StripePiece> pieces;
+  std::vector<Piece> entries;
+};
+
+// The pieces of superpixel (col, row): S x S rays walked through the grid, cut at stripe edges,
+// then stably sorted by (stripe, voxel) (equal keys stay in ray order). Returns how many of the
+// rays hit the volume's box; adds the voxel segments visited to `segments`.
+std::uint64_t pixel_pieces(const geometry::Rig& rig, int col, int row, int S, Scratch& s,
+                           std::uint64_t& segments) {
+  const auto n = rig.volume.voxels;
+  const double inv_h = 1.0 / rig.volume.voxel_size_mm;
+  const double per_ray = 1.0 / (static_cast<double>(S) * S);
+  const geometry::Box box = rig.volume.local_box_mm();
+  std::uint64_t hits = 0;
+  s.entries.clear();
+  for (int sy = 0; sy < S; ++sy)
+    for (int sx = 0; sx < S; ++sx) {
+      const Ray ray = sample_ray(rig, col, row, sx, sy, S);
+      if (box.intersect(rig.volume.to_local(ray))) ++hits;
+      s.segments.clear();
+      geometry::walk_voxels(rig.volume, nullptr, ray, 0.0, HUGE_VAL, s.segments);
+      segments += s.segments.size();
+      for (const auto& seg : s.segments) {
+        const double length = seg.t1 - seg.t0;
+        s.pieces.clear();
+        rig.projector.segment_coverage(ray.at(seg.t0), ray.at(seg.t1), s.pieces);
+        const std::uint32_t v = voxel_index(n, seg.i, seg.j, seg.k);
+        for (const auto& piece : s.pieces) {
+          const double l = (piece.t1 - piece.t0) * length;
+          const Vec3 mid = ray.at(seg.t0 + 0.5 * (piece.t0 + piece.t1) * length);
+          const double w = l * inv_h * rig.projector.relative_irradiance(mid) * per_ray;
+          if (w > 0.0) s.entries.push_back({static_cast<std::uint32_t>(piece.stripe), v, w});
+        }
+      }
+    }
+  // Merge equal (stripe, voxel) keys: stable, so the sums run in ray order.
+  std::stable_sort(s.entries.begin(), s.entries.end(), [](const Piece& a, const Piece& b) {
+    return a.stripe != b.stripe ? a.stripe < b.stripe : a.voxel < b.voxel;
+  });
+  return hits;
+}
 
 // One superpixel row of B before concatenation.
 struct RowOut {
@@ -73,27 +122,28 @@ void parallel_items(std::int64_t count, F&& f) {
 double estimate_light_transport_bytes(const geometry::Rig& rig, int subpixel_samples) {
   const int width = rig.camera.superpixel_columns(), height = rig.camera.superpixel_rows();
   if (width <= 0 || height <= 0) return 0.0;
+  const int S = std::clamp(subpixel_samples, 1, 16);
   const int step_x = std::max(1, width / 64), step_y = std::max(1, height / 64);
-  std::vector<geometry::VoxelSegment> segments;
-  std::vector<geometry::StripePiece> pieces;
-  double counted = 0.0, sampled = 0.0;
+  Scratch s;
+  std::uint64_t segments = 0;
+  double entries = 0.0, runs = 0.0, sampled = 0.0;
   for (int row = step_y / 2; row < height; row += step_y)
     for (int col = step_x / 2; col < width; col += step_x) {
-      const Ray ray = sample_ray(rig, col, row, 0, 0, 1);
-      segments.clear();
-      geometry::walk_voxels(rig.volume, nullptr, ray, 0.0, HUGE_VAL, segments);
-      for (const auto& s : segments) {
-        pieces.clear();
-        rig.projector.segment_coverage(ray.at(s.t0), ray.at(s.t1), pieces);
-        counted += static_cast<double>(pieces.size());
+      pixel_pieces(rig, col, row, S, s, segments);
+      // Distinct (stripe, voxel) keys and distinct stripes: the merged entries and runs.
+      for (std::size_t e = 0; e < s.entries.size(); ++e) {
+        const bool new_stripe = e == 0 || s.entries[e].stripe != s.entries[e - 1].stripe;
+        if (new_stripe || s.entries[e].voxel != s.entries[e - 1].voxel) entries += 1.0;
+        if (new_stripe) runs += 1.0;
       }
       sampled += 1.0;
     }
-  const double per_pixel = sampled > 0 ? counted / sampled : 0.0;
-  const double entries = per_pixel * width * height * subpixel_samples * subpixel_samples;
+  const double pixels = static_cast<double>(width) * height;
+  const double scale = sampled > 0 ? pixels / sampled : 0.0;
   const double voxels =
       static_cast<double>(rig.volume.voxels[0]) * rig.volume.voxels[1] * rig.volume.voxels[2];
-  return entries * kBytesPerEntryEstimate + 8.0 * (voxels + static_cast<double>(width) * height);
+  return kBytesPerEntryPeak * entries * scale + kBytesPerRunPeak * runs * scale +
+         16.0 * voxels + 8.0 * pixels;
 }
 
 LightTransport LightTransport::build(const geometry::Rig& rig, const LightTransportOptions& options,
@@ -125,47 +175,14 @@ LightTransport LightTransport::build(const geometry::Rig& rig, const LightTransp
         ", but only " + bytes_text(limit) + " is available");
 
   const int width = rig.camera.superpixel_columns(), height = rig.camera.superpixel_rows();
-  const double inv_h = 1.0 / rig.volume.voxel_size_mm;
-  const double per_ray = 1.0 / (static_cast<double>(S) * S);
-  const geometry::Box box = rig.volume.local_box_mm();
-
   std::vector<RowOut> rows(static_cast<std::size_t>(height));
-  struct Scratch {
-    std::vector<geometry::VoxelSegment> segments;
-    std::vector<geometry::StripePiece> pieces;
-    std::vector<Piece> entries;
-  };
   tbb::enumerable_thread_specific<Scratch> scratch;
   tbb::parallel_for(0, height, [&](int row) {
     Scratch& s = scratch.local();
     RowOut& out = rows[static_cast<std::size_t>(row)];
     out.pixel_runs.assign(static_cast<std::size_t>(width), 0);
     for (int col = 0; col < width; ++col) {
-      s.entries.clear();
-      for (int sy = 0; sy < S; ++sy)
-        for (int sx = 0; sx < S; ++sx) {
-          const Ray ray = sample_ray(rig, col, row, sx, sy, S);
-          if (box.intersect(rig.volume.to_local(ray))) ++out.hits;
-          s.segments.clear();
-          geometry::walk_voxels(rig.volume, nullptr, ray, 0.0, HUGE_VAL, s.segments);
-          out.segments += s.segments.size();
-          for (const auto& seg : s.segments) {
-            const double length = seg.t1 - seg.t0;
-            s.pieces.clear();
-            rig.projector.segment_coverage(ray.at(seg.t0), ray.at(seg.t1), s.pieces);
-            const std::uint32_t v = voxel_index(n, seg.i, seg.j, seg.k);
-            for (const auto& piece : s.pieces) {
-              const double l = (piece.t1 - piece.t0) * length;
-              const Vec3 mid = ray.at(seg.t0 + 0.5 * (piece.t0 + piece.t1) * length);
-              const double w = l * inv_h * rig.projector.relative_irradiance(mid) * per_ray;
-              if (w > 0.0) s.entries.push_back({static_cast<std::uint32_t>(piece.stripe), v, w});
-            }
-          }
-        }
-      // Merge equal (stripe, voxel) keys: stable, so the sums run in ray order.
-      std::stable_sort(s.entries.begin(), s.entries.end(), [](const Piece& a, const Piece& b) {
-        return a.stripe != b.stripe ? a.stripe < b.stripe : a.voxel < b.voxel;
-      });
+      out.hits += pixel_pieces(rig, col, row, S, s, out.segments);
       std::size_t e = 0;
       while (e < s.entries.size()) {
         const std::uint32_t stripe = s.entries[e].stripe;

@@ -57,9 +57,11 @@ struct LightTransportStats {
   double build_seconds = 0.0;
 };
 
-// The estimated peak bytes of building B for `rig` at S x S rays (the centre rays of up to
-// 64 x 64 superpixels are walked and their pieces counted; 36 bytes per entry: the build's
-// per-pixel scratch plus the forward and transposed storage).
+// The estimated peak bytes of building B for `rig` at S x S rays: up to 64 x 64 superpixels
+// are walked with all their S x S rays and their pieces merged exactly as the build merges
+// them; the distinct entries and runs, scaled to all superpixels, cost 16 bytes per entry and
+// 20 per run at the build's peak, plus 16 per voxel and 8 per superpixel (the measured ratio to
+// the held memory is in docs/performance.md).
 double estimate_light_transport_bytes(const geometry::Rig& rig, int subpixel_samples);
 
 // B of a rig (the camera's superpixels x the projector's stripes x the volume's voxels).
@@ -107,6 +109,7 @@ class LightTransportOperator final : public MeasurementOperator {
   void adjoint(const Vector& y, Vector& x) const override;
   Vector gram_diagonal() const override;
   std::size_t memory_bytes() const override;
+  bool nonnegative() const override { return true; }  // weights > 0, C g >= 0
   const LightTransport& transport() const { return m_b; }
 
  private:

@@ -49,9 +49,46 @@ double MeasurementOperator::norm_estimate() const {
   return 1.01 * std::sqrt(lambda);
 }
 
+ColumnScaledOperator::ColumnScaledOperator(const MeasurementOperator& a, const Vector& d)
+    : m_a(a), m_d(d) {
+  if (d.size() != a.voxels())
+    throw ValueError("ColumnScaledOperator: the scaling has " + std::to_string(d.size()) +
+                     " entries, the operator " + std::to_string(a.voxels()) + " voxels");
+}
+
+void ColumnScaledOperator::apply(const Vector& z, Vector& y) const {
+  m_a.apply(Vector(m_d.cwiseProduct(z)), y);
+}
+
+void ColumnScaledOperator::adjoint(const Vector& y, Vector& z) const {
+  m_a.adjoint(y, z);
+  z = z.cwiseProduct(m_d);
+}
+
+Vector ColumnScaledOperator::gram_diagonal() const {
+  return m_a.gram_diagonal().cwiseProduct(m_d.cwiseAbs2());
+}
+
+std::size_t ColumnScaledOperator::memory_bytes() const {
+  return m_a.memory_bytes() + sizeof(double) * static_cast<std::size_t>(m_d.size());
+}
+
+bool ColumnScaledOperator::nonnegative() const {
+  return m_a.nonnegative() && (m_d.size() == 0 || m_d.minCoeff() >= 0.0);
+}
+
+Vector unit_column_scaling(const MeasurementOperator& a) {
+  const Vector gram = a.gram_diagonal();
+  Vector d(gram.size());
+  for (Eigen::Index v = 0; v < gram.size(); ++v)
+    d[v] = gram[v] > 0.0 ? 1.0 / std::sqrt(gram[v]) : 0.0;
+  return d;
+}
+
 AlignedOperator::AlignedOperator(Matrix phi, Eigen::Index rows)
     : m_phi(std::move(phi)), m_rows(rows) {
   if (rows < 0) throw ValueError("AlignedOperator: negative row count");
+  m_nonnegative = m_phi.size() == 0 || m_phi.minCoeff() >= 0.0;
 }
 
 void AlignedOperator::apply(const Vector& x, Vector& y) const {
@@ -91,6 +128,9 @@ SparseOperator::SparseOperator(SparseMatrixF a, Eigen::Index group_size)
   m_a.makeCompressed();
   m_at = SparseMatrixF(m_a.transpose());
   m_at.makeCompressed();
+  m_nonnegative = true;
+  for (Eigen::Index k = 0; k < m_a.nonZeros(); ++k)
+    if (!(m_a.valuePtr()[k] >= 0.0f)) m_nonnegative = false;
 }
 
 void SparseOperator::apply(const Vector& x, Vector& y) const {

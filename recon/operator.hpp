@@ -13,6 +13,7 @@
 //                    M x nx Phi (the aligned v1 geometry). Apply and adjoint are one GEMM each;
 //                    the per-row solvers (recon/nonneg_l1.hpp ...) use phi() directly, keeping
 //                    their certificates and batching.
+//   ColumnScaledOperator  A D (Jacobi scaling of the unknowns).
 //   SparseOperator   any A as an Eigen sparse matrix with float weights (CSR; built, e.g., from
 //                    a v2 capture geometry by ray marching): a pixel's ray crosses voxels of many
 //                    rows. Apply and adjoint run in parallel over fixed row blocks of A and of
@@ -39,6 +40,9 @@ class MeasurementOperator {
   virtual Vector gram_diagonal() const = 0;  // diag(A^T A), nx R
   // Bytes held by the operator (the report names it).
   virtual std::size_t memory_bytes() const = 0;
+  // True when every entry of A is >= 0: then |A| = A, and A 1, A^T 1 are the row and column
+  // sums of |A| that diagonally preconditioned primal-dual steps use (recon/volume_tv.hpp).
+  virtual bool nonnegative() const { return false; }
 };
 
 class AlignedOperator final : public MeasurementOperator {
@@ -52,12 +56,14 @@ class AlignedOperator final : public MeasurementOperator {
   double norm_estimate() const override;  // sigma_max(Phi), exact
   Vector gram_diagonal() const override;
   std::size_t memory_bytes() const override;
+  bool nonnegative() const override { return m_nonnegative; }
   const Matrix& phi() const { return m_phi; }
   Eigen::Index rows() const { return m_rows; }
 
  private:
   Matrix m_phi;
   Eigen::Index m_rows;
+  bool m_nonnegative = false;
 };
 
 using SparseMatrixF = Eigen::SparseMatrix<float, Eigen::RowMajor, std::int64_t>;
@@ -73,12 +79,37 @@ class SparseOperator final : public MeasurementOperator {
   void adjoint(const Vector& y, Vector& x) const override;
   Vector gram_diagonal() const override;
   std::size_t memory_bytes() const override;
+  bool nonnegative() const override { return m_nonnegative; }
   const SparseMatrixF& matrix() const { return m_a; }
 
  private:
   SparseMatrixF m_a, m_at;  // A and A^T, both row-major
   Eigen::Index m_group;
+  bool m_nonnegative = false;
 };
+
+// A D with D = diag(d) >= 0: the column (Jacobi) scaling of a whole-volume solve, x = D z
+// (z >= 0 iff x >= 0). Holds references: `a` and `d` must outlive it.
+class ColumnScaledOperator final : public MeasurementOperator {
+ public:
+  ColumnScaledOperator(const MeasurementOperator& a, const Vector& d);
+  Eigen::Index measurements() const override { return m_a.measurements(); }
+  Eigen::Index voxels() const override { return m_a.voxels(); }
+  Eigen::Index group_size() const override { return m_a.group_size(); }
+  void apply(const Vector& z, Vector& y) const override;
+  void adjoint(const Vector& y, Vector& z) const override;
+  Vector gram_diagonal() const override;
+  std::size_t memory_bytes() const override;
+  bool nonnegative() const override;
+
+ private:
+  const MeasurementOperator& m_a;
+  const Vector& m_d;
+};
+
+// d_v = 1 / sqrt(diag(A^T A)_v), 0 for voxels no measurement sees (they stay 0): the unit-column
+// scaling the whole-volume solvers use.
+Vector unit_column_scaling(const MeasurementOperator& a);
 
 // The aligned problem as an explicit sparse matrix I_R (x) Phi (for tests and as a reference).
 SparseMatrixF aligned_as_sparse(const Matrix& phi, Eigen::Index rows);

@@ -94,6 +94,7 @@ void validate(const ReconstructOptions& o) {
 
 double estimate_memory_bytes(const Capture& capture, const ReconstructOptions& options,
                              const std::string& set_name) {
+  if (!is_aligned_capture(capture)) return estimate_calibrated_memory_bytes(capture, set_name);
   const auto& v = capture.geometry.volume_voxels;
   const double voxels = static_cast<double>(v[0]) * v[1] * v[2];
   const double rows = static_cast<double>(v[1]) * v[2];
@@ -153,6 +154,7 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
       SolveOptions solve;
       solve.tolerance = options.tolerance.value_or(default_tolerance(options.solver));
       solve.max_iterations = options.max_iterations;
+      solve.tv_weight = options.tv_weight.value_or(0.0);
       solve.progress = options.progress;
       CalibratedSetResult result = reconstruct_calibrated_set(capture, options, name, solve);
       result.report.extinction_per_scattering = extinction_ratio(capture, options, name);

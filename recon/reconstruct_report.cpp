@@ -13,7 +13,9 @@ nlohmann::json to_json(const SolveReport& r) {
           {"rows_certified_unique", r.rows_certified_unique},
           {"rows_noisy", r.rows_noisy},
           {"rows_exact_lp", r.rows_exact_lp},
-          {"stopping_measure", r.stopping_measure}};
+          {"stopping_measure", r.stopping_measure},
+          {"stop_reason", r.stop_reason},
+          {"lambda", r.lambda}};
 }
 
 nlohmann::json to_json(const SetReport& r) {
@@ -36,7 +38,10 @@ nlohmann::json to_json(const SetReport& r) {
           {"non_finite_pixels", r.non_finite_pixels},
           {"missing_measurements", r.missing_measurements},
           {"warnings", r.warnings},
-          {"seconds", r.seconds}};
+          {"seconds", r.seconds},
+          {"operator_bytes", r.operator_bytes},
+          {"operator_estimated_bytes", r.operator_estimated_bytes},
+          {"operator_build_seconds", r.operator_build_seconds}};
 }
 
 nlohmann::json to_json(const ReconstructionReport& r) {

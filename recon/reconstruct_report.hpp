@@ -31,6 +31,11 @@ struct SetReport {
   long missing_measurements = 0;     // superpixel measurements without a valid pixel
   std::vector<std::string> warnings;
   double seconds = 0.0;
+  // The measurement operator of a calibrated (v2) capture (recon/light_transport.hpp): bytes
+  // held, the up-front estimate of the build's peak, and the build time (0 on aligned captures).
+  double operator_bytes = 0.0;
+  double operator_estimated_bytes = 0.0;
+  double operator_build_seconds = 0.0;
 };
 
 struct ReconstructionReport {

@@ -35,6 +35,8 @@ struct SolveReport {
   // Whole-volume solvers (recon/volume_solvers.hpp): the stopping measure reached, e.g. the
   // relative duality gap of L1 or the relative residual of CGLS (0 for the per-row solvers).
   double stopping_measure = 0.0;
+  std::string stop_reason;  // whole-volume solvers: which rule ended the solve
+  double lambda = 0.0;      // whole-volume L1 / TV: the final penalty weight
 };
 
 }  // namespace hcsl::recon

@@ -2,7 +2,9 @@
 // dot-product test and diag(A^T A) on a perspective rig with a divergent, Dove-rotated projector
 // and a tilted volume; equality with the aligned I (x) Phi on the aligned rig written as a
 // calibrated geometry; 1-vs-2-thread bit-identity; the refusals; and a reconstruction without
-// inverse crime (the twin at 4 x 4 rays per superpixel, recon at 1) of the Dove-45 scene.
+// inverse crime (the twin at 4 x 4 rays per superpixel, recon at 1) of the Dove-45 scene and of
+// the perspective 32^3 two-plane scene by the whole-volume nonneg L1 (recon/volume_l1.hpp),
+// against the orthographic operator on the same frames.
 #include <doctest/doctest.h>
 #include <tbb/global_control.h>
 
@@ -16,6 +18,7 @@
 #include "recon/problem.hpp"
 #include "recon/reconstruct.hpp"
 #include "scene/scene_file.hpp"
+#include "tests/recon/perspective_case.hpp"
 #include "tests/test_support.hpp"
 #include "twin/simulate.hpp"
 
@@ -208,6 +211,7 @@ TEST_CASE("light transport: reconstructs the Dove-45 capture of the twin without
   MESSAGE("Dove-45 32^3, twin S = 4 vs recon S = 1: relative L2 error "
           << error << " after " << solve.iterations << " " << solve.solver << " iterations");
   CHECK(error <= 1e-2);
+  CHECK(solve.solver == "nonneg-l1-fista");
   CHECK(r.report.sets[0].attenuation_decision.find("does not model attenuation") !=
         std::string::npos);
   // Written exactly as the aligned path writes it.
@@ -215,9 +219,25 @@ TEST_CASE("light transport: reconstructs the Dove-45 capture of the twin without
   CHECK(std::filesystem::exists(dir.path / "recon" / "volume.vdb"));
   CHECK(std::filesystem::exists(dir.path / "recon" / "reconstruction.json"));
   CHECK(std::filesystem::exists(dir.path / "recon" / "evaluation.json"));
-  // The TV solvers do not run over an operator yet: refused with the capture's name.
+  // The TV solvers run over the operator too (isotropic 3-D TV by PDHG), named in the report.
   options.solver = recon::Solver::kTv3d;
-  CHECK_THROWS_WITH_AS(recon::reconstruct_capture(capture, options),
-                       doctest::Contains("is not available for a calibrated (version 2) capture"),
-                       ValueError);
+  options.max_iterations = 200;
+  const recon::Reconstruction tv = recon::reconstruct_capture(capture, options);
+  CHECK(tv.report.sets[0].solve.solver == "tv3d-iso-pdhg");
+  CHECK(tv.report.sets[0].solve.iterations >= 1);
+}
+
+TEST_CASE(
+    "light transport: perspective 32^3 two-plane capture by nonneg L1 within 1e-2, "
+    "orthographic operator worse") {
+  // The twin at 4 x 4 rays per superpixel (dilute, noise-free) against recon's operator at 1 ray
+  // per superpixel: the fidelity gap.
+  const test::PerspectiveResult r = test::reconstruct_perspective(
+      "scenes/bench/perspective-two-planes-32.json", 4, recon::Solver::kNonnegL1);
+  MESSAGE("perspective 32^3, twin S = 4 vs recon S = 1: light-transport L1 error "
+          << r.error << " (" << r.report.solve.iterations << " iterations, "
+          << r.report.solve.stop_reason << "); orthographic operator " << r.aligned_error);
+  CHECK(r.report.solve.solver == "nonneg-l1-fista");
+  CHECK(r.error <= 1e-2);
+  CHECK(r.aligned_error >= 10.0 * r.error);
 }

@@ -1,0 +1,280 @@
+#include "recon/volume_l1.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "core/errors.hpp"
+
+namespace hcsl::recon {
+
+namespace {
+
+// The penalised problem in the scaled unknowns z (x = D z): B = A D, c = D w.
+struct Problem {
+  const MeasurementOperator& b;
+  const Vector& y;
+  const Vector& c;
+  double lipschitz = 0.0;  // current L (grows by backtracking)
+  int iterations = 0;      // FISTA + CGLS iterations so far
+  int budget = 0;          // options.max_iterations
+  std::function<void(double)> progress;
+};
+
+double objective(const Problem& p, const Vector& z, const Vector& bz, double lambda) {
+  return 0.5 * (bz - p.y).squaredNorm() + lambda * p.c.dot(z);
+}
+
+// The relative duality gap of P_lambda at z (bz = B z): one adjoint.
+double relative_gap(const Problem& p, const Vector& z, const Vector& bz, double lambda) {
+  const Vector r = p.y - bz;
+  Vector g;
+  p.b.adjoint(r, g);
+  double worst = 0.0;
+  for (Eigen::Index v = 0; v < g.size(); ++v)
+    if (p.c[v] > 0.0) worst = std::max(worst, g[v] / p.c[v]);
+  const double s = worst > lambda ? lambda / worst : 1.0;
+  const double dual = s * r.dot(p.y) - 0.5 * s * s * r.squaredNorm();
+  const double primal = objective(p, z, bz, lambda);
+  return primal > 0.0 ? std::max(0.0, primal - dual) / primal : 0.0;
+}
+
+// FISTA on P_lambda from z (bz = B z) until the relative gap is <= gap_tol or the budget ends.
+// Returns the gap reached.
+double fista_stage(Problem& p, double lambda, Vector& z, Vector& bz, double gap_tol) {
+  Vector x = z, bx = bz, v = z, bv = bz, g, xn, bxn;
+  double t = 1.0, obj = objective(p, x, bx, lambda), gap = INFINITY;
+  int since_check = 0;
+  while (p.iterations < p.budget) {
+    const Vector rv = bv - p.y;
+    p.b.adjoint(rv, g);
+    g += lambda * p.c;
+    const double fv = 0.5 * rv.squaredNorm();
+    double fn = 0.0;
+    for (;;) {  // backtracking on L
+      xn = (v - g / p.lipschitz).cwiseMax(0.0);
+      p.b.apply(xn, bxn);
+      fn = 0.5 * (bxn - p.y).squaredNorm();
+      const Vector d = xn - v;
+      const double bound = fv + (g - lambda * p.c).dot(d) + 0.5 * p.lipschitz * d.squaredNorm();
+      if (fn <= bound + 1e-12 * std::max(fv, 1e-300)) break;
+      p.lipschitz *= 2.0;
+    }
+    ++p.iterations;
+    if (p.progress && p.iterations % 10 == 0)
+      p.progress(static_cast<double>(p.iterations) / p.budget);
+    const double objn = fn + lambda * p.c.dot(xn);
+    if (objn > obj) {  // restart: drop the momentum, step again from x
+      t = 1.0;
+      v = x;
+      bv = bx;
+      continue;
+    }
+    const double tn = 0.5 * (1.0 + std::sqrt(1.0 + 4.0 * t * t));
+    const double beta = (t - 1.0) / tn;
+    v = xn + beta * (xn - x);
+    bv = bxn + beta * (bxn - bx);
+    x.swap(xn);
+    bx.swap(bxn);
+    t = tn;
+    obj = objn;
+    if (++since_check >= 10) {
+      since_check = 0;
+      gap = relative_gap(p, x, bx, lambda);
+      if (gap <= gap_tol) break;
+    }
+  }
+  if (!std::isfinite(gap)) gap = relative_gap(p, x, bx, lambda);
+  z.swap(x);
+  p.b.apply(z, bz);  // fresh: the carried B z has drifted by rounding
+  return gap;
+}
+
+// CGLS on the support of z (z > 0), warm-started; negatives leave the support. Returns the
+// relative residual ||P_S B^T r|| / ||P_S B^T y|| reached.
+double debias(Problem& p, Vector& z, Vector& bz, double tol) {
+  double measure = 0.0;
+  for (int round = 0; round < 4 && p.iterations < p.budget; ++round) {
+    const Vector mask = (z.array() > 0.0).cast<double>().matrix();
+    Vector aty;
+    p.b.adjoint(p.y, aty);
+    const double scale = std::max(aty.cwiseProduct(mask).norm(), 1e-300);
+    Vector r = p.y - bz, s, q;
+    p.b.adjoint(r, s);
+    s = s.cwiseProduct(mask);
+    Vector d = s;
+    double gamma = s.squaredNorm();
+    measure = std::sqrt(gamma) / scale;
+    while (measure > tol && p.iterations < p.budget) {
+      p.b.apply(d, q);
+      const double qq = q.squaredNorm();
+      if (qq == 0.0) break;
+      const double alpha = gamma / qq;
+      z += alpha * d;
+      r -= alpha * q;
+      p.b.adjoint(r, s);
+      s = s.cwiseProduct(mask);
+      const double next = s.squaredNorm();
+      d = s + (next / gamma) * d;
+      gamma = next;
+      ++p.iterations;
+      measure = std::sqrt(gamma) / scale;
+    }
+    const bool negative = (z.array() < 0.0).any();
+    z = z.cwiseMax(0.0);
+    p.b.apply(z, bz);
+    if (!negative) break;
+  }
+  return measure;
+}
+
+}  // namespace
+
+Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
+                              const SolveOptions& options, SolveReport* report,
+                              const Vector* weights, const Vector* x0) {
+  const auto start = std::chrono::steady_clock::now();
+  if (y.size() != a.measurements())
+    throw ValueError("whole-volume nonneg L1: y has " + std::to_string(y.size()) +
+                     " entries, the operator " + std::to_string(a.measurements()) +
+                     " measurements");
+  if (!y.allFinite()) throw ValueError("whole-volume nonneg L1: non-finite measurements");
+  if (x0 && x0->size() != a.voxels())
+    throw ValueError("whole-volume nonneg L1: the warm start has the wrong size");
+  if (weights && (weights->size() != a.voxels() || !weights->allFinite() ||
+                  (weights->array() < 0.0).any()))
+    throw ValueError("whole-volume nonneg L1: weights must be nx R finite values >= 0");
+
+  const Vector d = unit_column_scaling(a);
+  const ColumnScaledOperator b(a, d);
+  const Vector c = weights ? Vector(weights->cwiseProduct(d)) : d;
+  Problem p{b, y, c, 0.0, 0, 0, {}};
+  p.budget = std::max(options.max_iterations, 1);
+  p.progress = options.progress;
+
+  Vector z = Vector::Zero(a.voxels()), bz;
+  if (x0)
+    for (Eigen::Index v = 0; v < z.size(); ++v)
+      z[v] = d[v] > 0.0 ? std::max(0.0, (*x0)[v]) / d[v] : 0.0;
+  b.apply(z, bz);
+
+  // ||B||^2 from 10 power iterations (a lower estimate: backtracking raises it when needed).
+  {
+    Vector u = Vector::Ones(a.voxels()).cwiseProduct((d.array() > 0.0).cast<double>().matrix()),
+           w;
+    double l = 0.0;
+    for (int it = 0; it < 10 && u.norm() > 0.0; ++it) {
+      u /= u.norm();
+      b.apply(u, w);
+      b.adjoint(w, u);
+      l = u.norm();
+    }
+    p.lipschitz = std::max(l, 1e-300);
+  }
+
+  Vector bty;
+  b.adjoint(y, bty);
+  double lambda_max = 0.0;
+  for (Eigen::Index v = 0; v < bty.size(); ++v)
+    if (c[v] > 0.0) lambda_max = std::max(lambda_max, bty[v] / c[v]);
+
+  const Eigen::Index groups = a.measurements() / std::max<Eigen::Index>(a.group_size(), 1);
+  const double rho = options.epsilon * std::sqrt(static_cast<double>(groups));
+  std::string reason;
+  double measure = 0.0, lambda = lambda_max;
+  if (!(lambda_max > 0.0)) {  // x = 0 is optimal for every lambda
+    z.setZero();
+    b.apply(z, bz);
+    reason = "x = 0 is optimal (A^T y <= 0)";
+  } else if (rho > 0.0 && std::sqrt(y.squaredNorm()) <= rho) {
+    z.setZero();
+    b.apply(z, bz);
+    reason = "x = 0 fits within the noise radius";
+  } else if (rho > 0.0) {
+    // Continuation down to the first stage inside the ball, then bisection on log lambda.
+    double upper = lambda_max, lower = 0.0;  // residual(upper) < rho <= residual(lower)...
+    Vector z_upper = z, bz_upper = bz;
+    for (;;) {
+      lambda /= 4.0;
+      measure = fista_stage(p, lambda, z, bz, kStageGap);
+      const double res = (bz - y).norm();
+      if (res <= rho) {
+        lower = lambda;
+        break;
+      }
+      upper = lambda;
+      z_upper = z;
+      bz_upper = bz;
+      if (p.iterations >= p.budget) break;
+      if (lambda < 1e-12 * lambda_max) break;
+    }
+    if (lower > 0.0) {
+      // residual(lower) <= rho < residual(upper): bisect, keeping the point inside the ball.
+      Vector z_in = z, bz_in = bz;
+      double lambda_in = lower, measure_in = measure;
+      for (int step = 0; step < 4 && p.iterations < p.budget; ++step) {
+        if ((bz_in - y).norm() >= 0.9 * rho) break;
+        const double mid = std::sqrt(lambda_in * upper);
+        Vector zm = z_in, bzm = bz_in;
+        const double gm = fista_stage(p, mid, zm, bzm, kStageGap);
+        if ((bzm - y).norm() <= rho) {
+          z_in.swap(zm);
+          bz_in.swap(bzm);
+          lambda_in = mid;
+          measure_in = gm;
+        } else {
+          upper = mid;
+        }
+      }
+      z.swap(z_in);
+      bz.swap(bz_in);
+      lambda = lambda_in;
+      measure = measure_in;
+      reason = "discrepancy principle: residual within the noise radius rho = epsilon sqrt(groups)";
+    } else {
+      reason = p.iterations >= p.budget ? "iteration cap before the residual reached rho"
+                                        : "lambda floor before the residual reached rho";
+    }
+    (void)z_upper;
+    (void)bz_upper;
+  } else {
+    // Noise-free: continuation to kNoiseFreeLambdaRatio lambda_max, then debiasing.
+    const double target = kNoiseFreeLambdaRatio * lambda_max;
+    while (lambda > target && p.iterations < p.budget) {
+      lambda = std::max(target, lambda / 4.0);
+      measure = fista_stage(p, lambda, z, bz, kStageGap);
+    }
+    if (p.iterations < p.budget) {
+      measure = debias(p, z, bz, options.tolerance);
+      reason = measure <= options.tolerance
+                   ? "noise-free: lambda = 1e-4 lambda_max, debiased on the support to tolerance"
+                   : "noise-free: lambda = 1e-4 lambda_max, debiasing hit the iteration cap";
+    } else {
+      reason = "iteration cap during continuation";
+    }
+  }
+
+  Vector x = z.cwiseProduct(d);
+  if (report) {
+    Vector ax;
+    a.apply(x, ax);
+    const Eigen::Index g = std::max<Eigen::Index>(a.group_size(), 1);
+    double worst = 0.0;
+    for (Eigen::Index r = 0; r < groups; ++r)
+      worst = std::max(worst, (ax - y).segment(r * g, g).norm());
+    report->solver = "nonneg-l1-fista";
+    report->iterations = p.iterations;
+    report->rows = static_cast<int>(groups);
+    report->rows_converged = p.iterations < p.budget ? report->rows : 0;
+    report->max_residual = worst;
+    report->objective = weights ? weights->dot(x) : x.sum();
+    report->stopping_measure = measure;
+    report->stop_reason = reason;
+    report->lambda = lambda;
+    report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  return x;
+}
+
+}  // namespace hcsl::recon

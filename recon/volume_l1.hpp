@@ -1,0 +1,49 @@
+// Whole-volume non-negative L1 (thesis eq. 11) over any measurement operator A
+// (recon/operator.hpp), for geometries where a pixel's ray crosses many voxel rows. Penalised
+// form, with lambda chosen by a stated rule:
+//   min_x  P(x) = 1/2 ||A x - y||_2^2 + lambda w^T x     s.t. x >= 0               (P_lambda)
+// (w = 1 unless weighted). By strong duality the P_lambda solution whose residual is rho also
+// solves min w^T x s.t. ||A x - y||_2 <= rho, x >= 0 (eq. 11 with one ball for the whole
+// capture), and lambda -> 0 ends at the eq. 11 optimum of noise-free data.
+//
+// Algorithm:
+//  * Jacobi scaling x = D z, D = unit_column_scaling(A) (voxels no measurement sees stay 0).
+//  * FISTA (Beck & Teboulle 2009) on z with the prox z = max(v - (g + lambda c) / L, 0), c = D w;
+//    L from 10 power iterations, then backtracking (L doubles whenever the quadratic upper bound
+//    fails), momentum restarted when P rises (O'Donoghue & Candes 2015). A z is carried along by
+//    linearity, so an iteration costs one apply and one adjoint.
+//  * Continuation: lambda_k = lambda_max / 4^(k+1), lambda_max = max_v (A^T y)_v / w_v (the
+//    smallest lambda at which x = 0 is optimal), each stage warm-started from the last and run
+//    until its relative duality gap (P - D) / P <= kStageGap, with the dual point
+//    u = s (y - A x), s = min(1, lambda / max_v ((A^T (y - A x))_v / w_v)),
+//    D(u) = u^T y - 1/2 ||u||^2 (every 10 iterations, one extra adjoint).
+//  * Final lambda (the rule, recorded in the report):
+//      epsilon > 0 (noisy): the discrepancy principle, residual rho = epsilon sqrt(groups) (the
+//        per-group radius of eq. 11 summed over the groups' balls): the first stage whose
+//        residual is <= rho, then 4 bisections on log lambda to put it in [0.9 rho, rho].
+//      epsilon = 0 (noise-free): lambda = kNoiseFreeLambdaRatio lambda_max, then debiasing.
+//  * Debiasing (noise-free only): least squares restricted to the support {z > 0} of the last
+//    stage by CGLS; voxels that turn negative leave the support (at most 4 rounds). When the
+//    eq. 11 optimum is unique and supported there, this is that optimum.
+// Stopping: report->stopping_measure is the final relative duality gap of P_lambda (noisy) or
+// the relative CGLS residual ||P_S A^T r|| / ||P_S A^T y|| of the debiasing (noise-free),
+// report->stop_reason says which rule ended the solve, report->lambda the final lambda (in the
+// units of x), report->iterations counts FISTA and CGLS iterations (two products each).
+// options.max_iterations caps them all.
+#pragma once
+
+#include "recon/operator.hpp"
+#include "recon/solve_options.hpp"
+
+namespace hcsl::recon {
+
+inline constexpr double kStageGap = 1e-3;
+inline constexpr double kNoiseFreeLambdaRatio = 1e-4;
+
+// Throws ValueError for mismatched sizes or non-finite data. x0: warm start (nx R), weights: w
+// (nx R, >= 0; empty = 1). Finite for every finite input (y = 0 gives x = 0).
+Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
+                              const SolveOptions& options, SolveReport* report = nullptr,
+                              const Vector* weights = nullptr, const Vector* x0 = nullptr);
+
+}  // namespace hcsl::recon
