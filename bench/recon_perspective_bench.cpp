@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   std::string scene_file = "scenes/bench/perspective-two-planes-128.json";
   int twin_samples = 0, recon_samples = 1, iterations = 5000;
   double distance_mm = 0.0, irradiance_scale = 0.0;
+  bool only_camera = false;
   recon::Solver solver = recon::Solver::kNonnegL1;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -40,6 +41,8 @@ int main(int argc, char** argv) {
       solver = recon::solver_from_string(argv[++a]);
     else if (arg == "--distance" && a + 1 < argc)
       distance_mm = std::atof(argv[++a]);
+    else if (arg == "--only-camera-perspective")
+      only_camera = true;
     else if (arg == "--irradiance-scale" && a + 1 < argc)
       irradiance_scale = std::atof(argv[++a]);
     else
@@ -50,6 +53,22 @@ int main(int argc, char** argv) {
   overrides.attenuation = false;
   scene::Scene s = scene::load_scene(scene_file, overrides);
   if (twin_samples > 0) s.simulation.subpixel_samples = twin_samples;
+  if (only_camera) {
+    // The aligned layout except for the camera: volume unturned at the origin, the aligned
+    // collimated projector; the pinhole camera keeps its pixels and looks along the aligned
+    // camera's axis (so only the perspective differs from the orthographic model).
+    const geometry::Rig aligned = geometry::aligned_rig(
+        s.volume.voxels, s.volume.voxel_size_mm, s.projector.stripes,
+        s.rig.camera.width_px / s.volume.voxels[1], 1e-3);
+    s.rig.volume = aligned.volume;
+    s.rig.projector = aligned.projector;
+    const geometry::Vec3 centre = aligned.volume.pose.point(
+        0.5 * s.volume.voxel_size_mm *
+        geometry::Vec3(s.volume.voxels[0], s.volume.voxels[1], s.volume.voxels[2]));
+    const geometry::Vec3 axis = aligned.camera.pose.vector({0, 0, 1});
+    const geometry::Vec3 down = aligned.camera.pose.vector({0, 1, 0});
+    s.rig.camera.pose = geometry::look_at(centre - 300.0 * axis, centre, -down);
+  }
   if (distance_mm > 0) {
     const geometry::Vec3 centre = s.rig.volume.pose.point(
         0.5 * s.rig.volume.voxel_size_mm *

@@ -94,7 +94,11 @@ void validate(const ReconstructOptions& o) {
 
 double estimate_memory_bytes(const Capture& capture, const ReconstructOptions& options,
                              const std::string& set_name) {
-  if (!is_aligned_capture(capture)) return estimate_calibrated_memory_bytes(capture, set_name);
+  if (!is_aligned_capture(capture)) {
+    LightTransportOptions transport;
+    transport.subpixel_samples = options.light_transport_samples;
+    return estimate_calibrated_memory_bytes(capture, set_name, transport);
+  }
   const auto& v = capture.geometry.volume_voxels;
   const double voxels = static_cast<double>(v[0]) * v[1] * v[2];
   const double rows = static_cast<double>(v[1]) * v[2];
@@ -156,7 +160,10 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
       solve.max_iterations = options.max_iterations;
       solve.tv_weight = options.tv_weight.value_or(0.0);
       solve.progress = options.progress;
-      CalibratedSetResult result = reconstruct_calibrated_set(capture, options, name, solve);
+      LightTransportOptions transport;
+      transport.subpixel_samples = options.light_transport_samples;
+      CalibratedSetResult result =
+          reconstruct_calibrated_set(capture, options, name, solve, transport);
       result.report.extinction_per_scattering = extinction_ratio(capture, options, name);
       out.report.sets.push_back(std::move(result.report));
       out.sets.push_back(std::move(result.set));

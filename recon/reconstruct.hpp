@@ -40,6 +40,9 @@ struct ReconstructOptions {
   std::optional<bool> attenuation_correction;
   std::optional<double> extinction_per_scattering;  // (sigma_s + sigma_a) / sigma_s, >= 1
   std::vector<std::string> sets;                    // empty: every pattern set
+  // Calibrated (v2) captures: S x S rays per superpixel of the light-transport operator
+  // (recon/light_transport.hpp), 1..16.
+  int light_transport_samples = 1;
   PreprocessOptions preprocess;
   AttenuationOptions attenuation;  // its extinction_per_scattering is set per set
   std::function<void(double fraction_done)> progress;  // empty: a progress bar on a terminal

@@ -193,8 +193,7 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
     reason = "x = 0 fits within the noise radius";
   } else if (rho > 0.0) {
     // Continuation down to the first stage inside the ball, then bisection on log lambda.
-    double upper = lambda_max, lower = 0.0;  // residual(upper) < rho <= residual(lower)...
-    Vector z_upper = z, bz_upper = bz;
+    double upper = lambda_max, lower = 0.0;  // residual(lower) <= rho < residual(upper)
     for (;;) {
       lambda /= 4.0;
       measure = fista_stage(p, lambda, z, bz, kStageGap);
@@ -204,8 +203,6 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
         break;
       }
       upper = lambda;
-      z_upper = z;
-      bz_upper = bz;
       if (p.iterations >= p.budget) break;
       if (lambda < 1e-12 * lambda_max) break;
     }
@@ -236,8 +233,6 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
       reason = p.iterations >= p.budget ? "iteration cap before the residual reached rho"
                                         : "lambda floor before the residual reached rho";
     }
-    (void)z_upper;
-    (void)bz_upper;
   } else {
     // Noise-free: continuation to kNoiseFreeLambdaRatio lambda_max, then debiasing.
     const double target = kNoiseFreeLambdaRatio * lambda_max;
@@ -248,8 +243,8 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
     if (p.iterations < p.budget) {
       measure = debias(p, z, bz, options.tolerance);
       reason = measure <= options.tolerance
-                   ? "noise-free: lambda = 1e-4 lambda_max, debiased on the support to tolerance"
-                   : "noise-free: lambda = 1e-4 lambda_max, debiasing hit the iteration cap";
+                   ? "noise-free: lambda = lambda_max / 256, debiased on the support to tolerance"
+                   : "noise-free: lambda = lambda_max / 256, debiasing hit the iteration cap";
     } else {
       reason = "iteration cap during continuation";
     }

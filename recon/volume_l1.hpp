@@ -21,7 +21,9 @@
 //      epsilon > 0 (noisy): the discrepancy principle, residual rho = epsilon sqrt(groups) (the
 //        per-group radius of eq. 11 summed over the groups' balls): the first stage whose
 //        residual is <= rho, then 4 bisections on log lambda to put it in [0.9 rho, rho].
-//      epsilon = 0 (noise-free): lambda = kNoiseFreeLambdaRatio lambda_max, then debiasing.
+//      epsilon = 0 (noise-free): lambda = kNoiseFreeLambdaRatio lambda_max (4 stages), then
+//        debiasing. (On the perspective 32^3 capture at the twin's own sampling this reaches
+//        1.7e-4; 1/64 and 1/256 identify supports that debias alike: docs/performance.md.)
 //  * Debiasing (noise-free only): least squares restricted to the support {z > 0} of the last
 //    stage by CGLS; voxels that turn negative leave the support (at most 4 rounds). When the
 //    eq. 11 optimum is unique and supported there, this is that optimum.
@@ -38,7 +40,7 @@
 namespace hcsl::recon {
 
 inline constexpr double kStageGap = 1e-3;
-inline constexpr double kNoiseFreeLambdaRatio = 1e-4;
+inline constexpr double kNoiseFreeLambdaRatio = 1.0 / 256.0;
 
 // Throws ValueError for mismatched sizes or non-finite data. x0: warm start (nx R), weights: w
 // (nx R, >= 0; empty = 1). Finite for every finite input (y = 0 gives x = 0).

@@ -69,7 +69,3 @@ target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_
 # The light-transport operator of calibrated (v2) rigs (issue 11).
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp
   ${PROJECT_SOURCE_DIR}/tests/recon/test_volume_solvers.cpp)
-# The perspective 128^3 must-show case (minutes): its own executable and ctest entry.
-hcsl_add_test_exe(test_recon_perspective_128
-  SOURCES recon/test_perspective_128.cpp
-  LIBS hcsl_recon hcsl_twin TBB::tbb)

@@ -1,7 +1,7 @@
 // A calibrated (v2) capture simulated by the ray-march twin and reconstructed by recon/, for the
 // perspective tests: the twin renders at `twin_samples` x `twin_samples` rays per superpixel
-// (dilute, noise-free), recon builds its operator at its default (1 ray per superpixel) - the
-// fidelity gap that keeps the test free of the inverse crime. Also reconstructs the same frames
+// (dilute, noise-free), recon builds its operator at `recon_samples` (fewer) - the fidelity gap
+// that keeps the test free of the inverse crime. Also reconstructs the same frames
 // under the orthographic (aligned) assumption, per-row nonneg L1 with I (x) Phi.
 #pragma once
 
@@ -37,7 +37,7 @@ inline double relative_l2(const std::vector<float>& got, const std::vector<float
 }
 
 inline PerspectiveResult reconstruct_perspective(const std::string& scene_file, int twin_samples,
-                                                 recon::Solver solver) {
+                                                 int recon_samples, recon::Solver solver) {
   scene::SceneOverrides overrides;
   overrides.noise = false;
   overrides.attenuation = false;
@@ -48,6 +48,7 @@ inline PerspectiveResult reconstruct_perspective(const std::string& scene_file, 
   const Capture capture = read_capture(dir.path / "capture");
   recon::ReconstructOptions options;
   options.solver = solver;
+  options.light_transport_samples = recon_samples;
   options.attenuation_correction = false;
   options.progress = [](double) {};
   const recon::Reconstruction r = recon::reconstruct_capture(capture, options);
