@@ -57,9 +57,9 @@ int main(int argc, char** argv) {
     // The aligned layout except for the camera: volume unturned at the origin, the aligned
     // collimated projector; the pinhole camera keeps its pixels and looks along the aligned
     // camera's axis (so only the perspective differs from the orthographic model).
-    const geometry::Rig aligned = geometry::aligned_rig(
-        s.volume.voxels, s.volume.voxel_size_mm, s.projector.stripes,
-        s.rig.camera.width_px / s.volume.voxels[1], 1e-3);
+    const geometry::Rig aligned =
+        geometry::aligned_rig(s.volume.voxels, s.volume.voxel_size_mm, s.projector.stripes,
+                              s.rig.camera.width_px / s.volume.voxels[1], 1e-3);
     s.rig.volume = aligned.volume;
     s.rig.projector = aligned.projector;
     const geometry::Vec3 centre = aligned.volume.pose.point(
@@ -114,7 +114,8 @@ int main(int argc, char** argv) {
         recon::LightTransport::build(geometry::rig_from_capture(capture.geometry, ps.stripes), lt),
         ps.codes, ps.stripe_irradiance_relative);
     const auto& d = s.volume.materials[0].density.values;
-    const double to_depth = s.volume.materials[0].material.scattering_per_mm * s.volume.voxel_size_mm;
+    const double to_depth =
+        s.volume.materials[0].material.scattering_per_mm * s.volume.voxel_size_mm;
     recon::Vector x(static_cast<Eigen::Index>(d.size())), ax;
     for (std::size_t v = 0; v < d.size(); ++v) x[static_cast<Eigen::Index>(v)] = d[v] * to_depth;
     a.apply(x, ax);

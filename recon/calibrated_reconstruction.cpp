@@ -10,8 +10,8 @@
 #include "geometry/capture_rig.hpp"
 #include "recon/output.hpp"
 #include "recon/volume_l1.hpp"
-#include "recon/volume_tv.hpp"
 #include "recon/volume_solvers.hpp"
+#include "recon/volume_tv.hpp"
 
 namespace hcsl::recon {
 

@@ -1,14 +1,18 @@
 // Reconstruction of one pattern set of a calibrated (capture format v2) capture: the superpixels
-// see the volume through the light-transport operator of its rig (recon/light_transport.hpp),
-// solved over the whole volume (recon/volume_solvers.hpp):
-//   l1, nnls  FISTA non-negative least squares (noise-free, the non-negative L1 solution of a
-//             sparse volume is the unique non-negative solution of A x = y, which NNLS finds;
-//             with noise NNLS fits the noise instead of stopping at the eq. 11 ball)
-//   ls        CGLS (minimum-norm least squares)
-//   tv, tv3d  refused (not available over an operator yet)
+// see the volume through the light-transport operator of its rig (recon/light_transport.hpp, at
+// ReconstructOptions::light_transport_samples rays per superpixel), solved over the whole volume;
+// the report's solve.solver names what ran:
+//   l1        whole-volume non-negative L1, eq. 11 (recon/volume_l1.hpp: FISTA with continuation,
+//             the discrepancy principle with epsilon, debiasing when noise-free) "nonneg-l1-fista"
+//   nnls      FISTA non-negative least squares, Jacobi-scaled (recon/volume_solvers.hpp)
+//             "nnls-fista"
+//   ls        CGLS (minimum-norm least squares), Jacobi-scaled "cgls"
+//   tv, tv3d  isotropic 3-D TV by Chambolle-Pock (recon/volume_tv.hpp) "tv3d-iso-pdhg": the
+//             geometry couples the rows, so per-row TV does not apply
 // Measurements without a valid pixel are excluded (their rows of A are zeroed). The
 // light-transport operator does not model attenuation: the correction is off on this path,
-// with a warning when the capture is attenuated or the correction was asked for.
+// with a warning when the capture is attenuated or the correction was asked for. The report
+// records the operator's bytes, estimate and build time.
 #pragma once
 
 #include <string>

@@ -142,8 +142,8 @@ double estimate_light_transport_bytes(const geometry::Rig& rig, int subpixel_sam
   const double scale = sampled > 0 ? pixels / sampled : 0.0;
   const double voxels =
       static_cast<double>(rig.volume.voxels[0]) * rig.volume.voxels[1] * rig.volume.voxels[2];
-  return kBytesPerEntryPeak * entries * scale + kBytesPerRunPeak * runs * scale +
-         16.0 * voxels + 8.0 * pixels;
+  return kBytesPerEntryPeak * entries * scale + kBytesPerRunPeak * runs * scale + 16.0 * voxels +
+         8.0 * pixels;
 }
 
 LightTransport LightTransport::build(const geometry::Rig& rig, const LightTransportOptions& options,

@@ -73,8 +73,8 @@ struct Reconstruction {
 
 // Bytes the reconstruction of one set needs at its peak (Y, X and the solver's working copies;
 // an estimate within ~2x; a calibrated capture: estimate_calibrated_memory_bytes, the
-// light-transport operator included). reconstruct_capture refuses a set whose estimate exceeds the memory
-// available (scene::available_memory_bytes), naming both.
+// light-transport operator included). reconstruct_capture refuses a set whose estimate exceeds the
+// memory available (scene::available_memory_bytes), naming both.
 double estimate_memory_bytes(const Capture& capture, const ReconstructOptions& options,
                              const std::string& set_name);
 

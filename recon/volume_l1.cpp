@@ -142,8 +142,8 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
   if (!y.allFinite()) throw ValueError("whole-volume nonneg L1: non-finite measurements");
   if (x0 && x0->size() != a.voxels())
     throw ValueError("whole-volume nonneg L1: the warm start has the wrong size");
-  if (weights && (weights->size() != a.voxels() || !weights->allFinite() ||
-                  (weights->array() < 0.0).any()))
+  if (weights &&
+      (weights->size() != a.voxels() || !weights->allFinite() || (weights->array() < 0.0).any()))
     throw ValueError("whole-volume nonneg L1: weights must be nx R finite values >= 0");
 
   const Vector d = unit_column_scaling(a);
@@ -161,8 +161,7 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
 
   // ||B||^2 from 10 power iterations (a lower estimate: backtracking raises it when needed).
   {
-    Vector u = Vector::Ones(a.voxels()).cwiseProduct((d.array() > 0.0).cast<double>().matrix()),
-           w;
+    Vector u = Vector::Ones(a.voxels()).cwiseProduct((d.array() > 0.0).cast<double>().matrix()), w;
     double l = 0.0;
     for (int it = 0; it < 10 && u.norm() > 0.0; ++it) {
       u /= u.norm();
@@ -267,7 +266,8 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
     report->stopping_measure = measure;
     report->stop_reason = reason;
     report->lambda = lambda;
-    report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    report->seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   return x;
 }

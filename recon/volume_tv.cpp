@@ -163,8 +163,7 @@ Vector solve_tv_volume(const MeasurementOperator& a, const Vector& y, std::array
       qd_old = qd;
     }
     gradient(g, xbar, dxbar);
-    qa = (qa + sigma_a.cwiseProduct(axbar - y)).cwiseQuotient(
-        (sigma_a.array() + 1.0).matrix());
+    qa = (qa + sigma_a.cwiseProduct(axbar - y)).cwiseQuotient((sigma_a.array() + 1.0).matrix());
     qd += sigma_d * dxbar;
     project(g, norm, lambda, qd);
     a.adjoint(qa, atq);
@@ -185,8 +184,7 @@ Vector solve_tv_volume(const MeasurementOperator& a, const Vector& y, std::array
       Vector dxn;
       gradient(g, xn, dxn);
       const double kx = std::sqrt(axn.squaredNorm() + dxn.squaredNorm());
-      const double dual =
-          std::sqrt(ra.squaredNorm() + rd.squaredNorm()) / std::max(kx, scale_y);
+      const double dual = std::sqrt(ra.squaredNorm() + rd.squaredNorm()) / std::max(kx, scale_y);
       measure = std::max(primal, dual);
     }
     x.swap(xn);
@@ -214,7 +212,8 @@ Vector solve_tv_volume(const MeasurementOperator& a, const Vector& y, std::array
     report->stopping_measure = measure;
     report->stop_reason = reason;
     report->lambda = lambda;
-    report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    report->seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   return x;
 }

@@ -32,7 +32,9 @@ Matrix sparse_rows(int nx, int rows, int k, std::mt19937& rng) {
   return x;
 }
 
-Vector flat(const Matrix& m) { return Eigen::Map<const Vector>(m.data(), m.size()); }
+Vector flat(const Matrix& m) {
+  return Eigen::Map<const Vector>(m.data(), m.size());
+}
 
 }  // namespace
 
@@ -51,8 +53,7 @@ TEST_CASE("volume solvers: noise-free whole-volume L1 agrees with the per-row LP
   const Vector x = recon::solve_nonneg_l1_volume(a, flat(y), o, &whole);
   const double objective_rows = x_rows.sum(), objective_whole = x.sum();
   MESSAGE("per-row objective " << objective_rows << ", whole-volume " << objective_whole << " ("
-                               << whole.iterations << " iterations, " << whole.stop_reason
-                               << ")");
+                               << whole.iterations << " iterations, " << whole.stop_reason << ")");
   CHECK(std::abs(objective_whole - objective_rows) <= 1e-4 * objective_rows);
   CHECK((x - flat(x_rows)).norm() <= 1e-4 * x_rows.norm());
   CHECK(whole.solver == "nonneg-l1-fista");
@@ -114,8 +115,8 @@ TEST_CASE("volume solvers: whole-volume anisotropic TV agrees with the ADMM 3-D 
            o.tv_weight * recon::total_variation(v, {nx, ny, nz}, recon::TvNorm::kAnisotropic);
   };
   const double f_admm = objective(flat(x_admm)), f_pdhg = objective(x);
-  MESSAGE("ADMM objective " << f_admm << " (" << admm.iterations << " iterations), PDHG "
-                            << f_pdhg << " (" << pdhg.iterations << " iterations, measure "
+  MESSAGE("ADMM objective " << f_admm << " (" << admm.iterations << " iterations), PDHG " << f_pdhg
+                            << " (" << pdhg.iterations << " iterations, measure "
                             << pdhg.stopping_measure << ")");
   CHECK(std::abs(f_pdhg - f_admm) <= 1e-4 * f_admm);
   CHECK(std::abs(pdhg.objective - f_pdhg) <= 1e-12 * f_pdhg);
