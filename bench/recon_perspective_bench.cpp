@@ -78,6 +78,10 @@ int main(int argc, char** argv) {
     const double before = glm::length(centre - s.rig.camera.pose.translation);
     s.rig.camera.pose = geometry::look_at(centre - distance_mm * axis, centre, -down);
     s.rig.camera.focal_length_mm *= distance_mm / before;
+    if (only_camera)  // the superpixels tile the volume's face at its centre, as the aligned
+                      // operator assumes (pixel footprint = voxel / binning there)
+      s.rig.camera.focal_length_mm = s.rig.camera.width_px * s.rig.camera.pixel_pitch_um * 1e-3 *
+                                     distance_mm / (s.volume.voxels[1] * s.volume.voxel_size_mm);
   }
   const std::filesystem::path clean_dir =
       std::filesystem::temp_directory_path() /
