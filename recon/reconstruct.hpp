@@ -40,6 +40,9 @@ struct ReconstructOptions {
   std::optional<bool> attenuation_correction;
   std::optional<double> extinction_per_scattering;  // (sigma_s + sigma_a) / sigma_s, >= 1
   std::vector<std::string> sets;                    // empty: every pattern set
+  // Calibrated (v2) captures: S x S rays per superpixel of the light-transport operator
+  // (recon/light_transport.hpp), 1..16.
+  int light_transport_samples = 1;
   PreprocessOptions preprocess;
   AttenuationOptions attenuation;  // its extinction_per_scattering is set per set
   std::function<void(double fraction_done)> progress;  // empty: a progress bar on a terminal
@@ -69,8 +72,9 @@ struct Reconstruction {
 };
 
 // Bytes the reconstruction of one set needs at its peak (Y, X and the solver's working copies;
-// an estimate within ~2x). reconstruct_capture refuses a set whose estimate exceeds the memory
-// available (scene::available_memory_bytes), naming both.
+// an estimate within ~2x; a calibrated capture: estimate_calibrated_memory_bytes, the
+// light-transport operator included). reconstruct_capture refuses a set whose estimate exceeds the
+// memory available (scene::available_memory_bytes), naming both.
 double estimate_memory_bytes(const Capture& capture, const ReconstructOptions& options,
                              const std::string& set_name);
 

@@ -68,7 +68,8 @@ target_sources(test_core PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_v
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_v2_recon.cpp)
 
 # The light-transport operator of calibrated (v2) rigs (issue 11).
-target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp)
+target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp
+  ${PROJECT_SOURCE_DIR}/tests/recon/test_volume_solvers.cpp)
 
 # The Python module (python/, docs/python.md): pytest from the build tree, one entry per file,
 # and the module imported from a `cmake --install` prefix.
