@@ -77,6 +77,7 @@ add_subdirectory(vehicles)
 add_subdirectory(twin)
 add_subdirectory(recon)
 add_subdirectory(nn)
+add_subdirectory(spc)
 add_subdirectory(tools)
 
 if(HCSL_BUILD_TESTS)

@@ -22,3 +22,7 @@ set_target_properties(raymarch_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJE
 add_executable(recon_perspective_bench recon_perspective_bench.cpp)
 target_link_libraries(recon_perspective_bench PRIVATE hcsl_recon hcsl_twin hcsl_scene TBB::tbb hcsl_warnings)
 set_target_properties(recon_perspective_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(spc_bench spc_bench.cpp)
+target_link_libraries(spc_bench PRIVATE hcsl_spc hcsl_warnings)
+set_target_properties(spc_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -68,3 +68,8 @@ target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_
 
 # The light-transport operator of calibrated (v2) rigs (issue 11).
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp)
+
+# Single-pixel-camera captures and image reconstruction (issue 14).
+hcsl_add_test_exe(test_spc
+  SOURCES spc/test_spc_io.cpp spc/test_spc_operators.cpp spc/test_spc_recon.cpp
+  LIBS hcsl_spc matio)

@@ -7,7 +7,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_S
 
 add_executable(hcsl hcsl_main.cpp cmd_simulate.cpp cmd_reconstruct.cpp cmd_evaluate.cpp cmd_demo.cpp
   cmd_patterns.cpp cmd_optics.cpp python_script.cpp cmd_classify.cpp cmd_dataset.cpp
-  cli_options.cpp)
-target_link_libraries(hcsl PRIVATE hcsl_nn hcsl_vehicles hcsl_recon hcsl_twin hcsl_scene hcsl_optics hcsl_core CLI11::CLI11 TBB::tbb hcsl_warnings)
+  cli_options.cpp cmd_import.cpp)
+target_link_libraries(hcsl PRIVATE hcsl_spc hcsl_nn hcsl_vehicles hcsl_recon hcsl_twin hcsl_scene hcsl_optics hcsl_core CLI11::CLI11 TBB::tbb hcsl_warnings)
 set_target_properties(hcsl PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_include_directories(hcsl PRIVATE ${PROJECT_BINARY_DIR}/generated)

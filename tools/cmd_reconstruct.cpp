@@ -6,6 +6,8 @@
 #include "core/capture.hpp"
 #include "core/errors.hpp"
 #include "recon/reconstruct.hpp"
+#include "spc/spc_capture.hpp"
+#include "spc/spc_output.hpp"
 #include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
 #include "tools/global_scope.hpp"
@@ -31,8 +33,29 @@ struct ReconstructArgs {
   bool keep_saturated = false;
 };
 
+// A single-pixel capture (spc/spc_capture.hpp): an image, not volumes (docs/spc.md).
+void run_spc(const ReconstructArgs& args) {
+  spc::SpcReconstructOptions o;
+  o.solver = spc::spc_solver_from_string(args.solver);
+  if (args.tv_weight != 0.0) o.lambda = args.tv_weight;
+  if (args.tolerance) o.tolerance = *args.tolerance;
+  const spc::SpcCapture capture = spc::read_spc_capture(args.capture);
+  const spc::SpcReconstruction r = spc::reconstruct_spc(capture, o);
+  spc::write_spc_reconstruction(args.out, capture, r, args.overwrite);
+  for (const auto& s : r.results)
+    std::printf("%s: %s (%s), %d iterations, residual %.4g (noise %.4g per reading)%s\n",
+                args.capture.c_str(), std::string(spc::to_string(s.solver)).c_str(),
+                s.algorithm.c_str(),
+                s.solver == spc::SpcSolver::kLeastSquares ? s.cgls.iterations : s.pdhg.iterations,
+                s.data_residual, r.noise_sigma,
+                s.solver == spc::SpcSolver::kLeastSquares
+                    ? ""
+                    : (", relative gap " + std::to_string(s.pdhg.relative_gap)).c_str());
+}
+
 void run(const ReconstructArgs& args, const GlobalOptions& global) {
   GlobalScope scope(global);
+  if (spc::is_spc_capture(args.capture)) return run_spc(args);
   Capture capture = read_capture(args.capture);
   recon::ReconstructOptions o;
   o.solver = recon::solver_from_string(args.solver);
@@ -81,6 +104,8 @@ void add_reconstruct_command(CLI::App& app, const GlobalOptions& global) {
       "Writes OUT: volume.vdb (per set: scattering depth per voxel, and <set>_density when the\n"
       "capture names the material), reconstruction.json, slices_{x,y,z}.png, mip_x.png,\n"
       "view3d.png, and evaluation.json when the capture has a ground truth.\n"
+      "A single-pixel capture (docs/spc.md) gives image.png, image.exr, spc_reconstruction.json\n"
+      "and figure.png (LS / L1 / TV); --solver ls, l1 or tv, --tv-weight sets lambda.\n"
       "Example: hcsl reconstruct out/bw-two-planes-32 -o out/bw32-recon");
   cmd->add_option("capture", args->capture, "capture directory (capture.json + frames)")
       ->required();

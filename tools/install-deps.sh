@@ -12,6 +12,7 @@ packages=(
   libopenexr-dev libimath-dev libglm-dev libeigen3-dev libtbb-dev
   doctest-dev libcli11-dev nlohmann-json3-dev libpng-dev libfmt-dev
   libglpk-dev
+  libmatio-dev
   python3 python3-numpy python3-matplotlib python3-sklearn
 )
 # The libFuzzer build (make fuzz, tools/run-fuzzers.sh): clang 14 and its runtime libraries

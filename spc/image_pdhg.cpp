@@ -1,0 +1,125 @@
+#include "spc/image_pdhg.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/errors.hpp"
+
+namespace hcsl::spc {
+
+namespace {
+
+double regulariser_value(const Eigen::VectorXd& c, const ImageTransform& l,
+                         const Eigen::VectorXd& w) {
+  double r = 0.0;
+  if (l.isotropic_pairs()) {
+    const Eigen::Index g = c.size() / 2;
+    for (Eigen::Index i = 0; i < g; ++i) r += w[i] * std::hypot(c[i], c[g + i]);
+  } else {
+    for (Eigen::Index i = 0; i < c.size(); ++i) r += w[i] * std::abs(c[i]);
+  }
+  return r;
+}
+
+void project_dual(Eigen::VectorXd& q, const ImageTransform& l, const Eigen::VectorXd& radius) {
+  if (l.isotropic_pairs()) {
+    const Eigen::Index g = q.size() / 2;
+    for (Eigen::Index i = 0; i < g; ++i) {
+      const double n = std::hypot(q[i], q[g + i]);
+      if (n > radius[i]) {
+        const double f = radius[i] > 0.0 ? radius[i] / n : 0.0;
+        q[i] *= f;
+        q[g + i] *= f;
+      }
+    }
+  } else {
+    for (Eigen::Index i = 0; i < q.size(); ++i) q[i] = std::clamp(q[i], -radius[i], radius[i]);
+  }
+}
+
+}  // namespace
+
+Eigen::VectorXd solve_pdhg(const recon::MeasurementOperator& a, const Eigen::VectorXd& y,
+                           const ImageTransform& l, const PdhgOptions& o,
+                           const Eigen::VectorXd& x_start, PdhgReport* report) {
+  const auto start = std::chrono::steady_clock::now();
+  const Eigen::Index n = a.voxels();
+  if (y.size() != a.measurements() || l.pixels() != n || x_start.size() != n)
+    throw ValueError("solve_pdhg: sizes of the operator, readings, transform and start differ");
+  if (!(o.lambda > 0.0) || !std::isfinite(o.lambda))
+    throw ValueError("solve_pdhg: lambda must be finite and > 0");
+  if (!(o.tolerance > 0.0)) throw ValueError("solve_pdhg: tolerance must be > 0");
+  if (!y.allFinite() || !x_start.allFinite()) throw ValueError("solve_pdhg: non-finite input");
+  PdhgReport rep;
+  double s = a.norm_estimate();
+  if (!(s > 0.0)) s = 1.0;  // an all-zero A: any scale works
+  const Eigen::VectorXd yh = y / s;
+  const double lam = o.lambda / (s * s);
+  const Eigen::VectorXd w = l.group_weights();
+  const Eigen::VectorXd radius = lam * w;
+  const double lb = l.norm_bound();
+  const double step = 0.99 / std::sqrt(1.0 + lb * lb);
+  const double tau = step, sigma = step;
+
+  Eigen::VectorXd x = x_start.cwiseMax(0.0);
+  double upper = o.box_upper > 0.0 ? o.box_upper : 4.0 * std::max(x.maxCoeff(), 1e-300);
+  if (!(upper > 0.0) || !std::isfinite(upper)) upper = 1.0;
+  x = x.cwiseMin(upper);
+  Eigen::VectorXd xbar = x, p = Eigen::VectorXd::Zero(y.size()),
+                  q = Eigen::VectorXd::Zero(l.coefficients());
+  Eigen::VectorXd ax, lx, atp, ltq, g, xn;
+  auto primal_at = [&](const Eigen::VectorXd& v, double* residual, double* reg) {
+    a.apply(v, ax);
+    ax /= s;
+    l.apply(v, lx);
+    const double res2 = (ax - yh).squaredNorm();
+    const double r = regulariser_value(lx, l, w);
+    if (residual) *residual = std::sqrt(res2) * s;
+    if (reg) *reg = r;
+    return 0.5 * res2 + lam * r;
+  };
+  int it = 0;
+  for (;;) {
+    a.apply(xbar, ax);
+    ax /= s;
+    l.apply(xbar, lx);
+    p = (p + sigma * (ax - yh)) / (1.0 + sigma);
+    q += sigma * lx;
+    project_dual(q, l, radius);
+    a.adjoint(p, atp);
+    atp /= s;
+    l.adjoint(q, ltq);
+    g = atp + ltq;
+    xn = (x - tau * g).cwiseMax(0.0).cwiseMin(upper);
+    xbar = 2.0 * xn - x;
+    x.swap(xn);
+    ++it;
+    if (it % 10 == 0 || it >= o.max_iterations) {
+      const double primal = primal_at(x, nullptr, nullptr);
+      const double dual = -0.5 * p.squaredNorm() - p.dot(yh) - upper * (-g).cwiseMax(0.0).sum();
+      rep.relative_gap = (primal - dual) / std::max(std::abs(primal), 1e-300);
+      if (x.maxCoeff() > 0.98 * upper && rep.box_enlargements < 60) {
+        upper *= 2.0;
+        ++rep.box_enlargements;
+        continue;  // the gap refers to the old box: never stop on it
+      }
+      if (rep.relative_gap <= o.tolerance) {
+        rep.converged = true;
+        break;
+      }
+      if (it >= o.max_iterations) break;
+    }
+  }
+  rep.iterations = it;
+  const double primal = primal_at(x, &rep.data_residual, &rep.regulariser);
+  rep.primal = primal * s * s;
+  rep.dual = (-0.5 * p.squaredNorm() - p.dot(yh) - upper * (-g).cwiseMax(0.0).sum()) * s * s;
+  rep.box_upper = upper;
+  rep.box_active = x.maxCoeff() > 0.98 * upper;
+  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (report) *report = rep;
+  return x;
+}
+
+}  // namespace hcsl::spc

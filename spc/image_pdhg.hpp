@@ -1,0 +1,55 @@
+// Penalised image reconstruction from SPC readings by the primal-dual hybrid gradient method
+// (Chambolle & Pock 2011, algorithm 1):
+//   min_x  1/2 ||A x - y||_2^2 + lambda sum_g w_g ||(L x)_g||_2    subject to 0 <= x <= U
+// A: the SPC operator (recon/operator.hpp), L: an ImageTransform (isotropic TV, Haar, DCT),
+// x >= 0 the image (radiance cannot be negative) and U a box bound that is enlarged (doubled)
+// whenever the iterate comes within 2 % of it, so that at the end no pixel is held by it
+// (report.box_active says so): the result then solves the problem with x >= 0 alone.
+// Internally A and y are scaled by 1 / s, s = ||A||_2 (norm_estimate), lambda by 1 / s^2, so
+// that ||K||^2 <= 1 + ||L||^2 for K = [A / s; L] and tau = sigma = 0.99 / ||K||.
+// Iteration (z = [p; q]):
+//   p <- (p + sigma (A x_bar - y)) / (1 + sigma)          prox of F1*(p) = 1/2 ||p||^2 + <p, y>
+//   q <- projection of q + sigma L x_bar on {||q_g|| <= lambda w_g}
+//   x_new <- clip(x - tau (A^T p + L^T q), 0, U),  x_bar = 2 x_new - x
+// Duality gap (checked every 10 iterations, rigorous for the box problem):
+//   P(x) = 1/2 ||A x - y||^2 + lambda R(L x)
+//   D(p, q) = -1/2 ||p||^2 - <p, y> - U sum_i max(0, -(A^T p + L^T q)_i)
+//   relative gap = (P - D) / P; stop when it is <= tolerance (or at max_iterations).
+// Deterministic and single-threaded apart from what A itself does.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+#include "recon/operator.hpp"
+#include "spc/image_transform.hpp"
+
+namespace hcsl::spc {
+
+struct PdhgOptions {
+  double lambda = 0.0;      // > 0, reading^2 per unit of R
+  double tolerance = 1e-4;  // relative duality gap
+  int max_iterations = 20000;
+  double box_upper = 0.0;  // initial U (0: 4 x max of the start image, at least tiny)
+};
+
+struct PdhgReport {
+  int iterations = 0;
+  double seconds = 0.0;
+  double primal = 0.0;  // P(x) in the original units
+  double dual = 0.0;
+  double relative_gap = 0.0;
+  bool converged = false;
+  double data_residual = 0.0;  // ||A x - y||_2
+  double regulariser = 0.0;    // R(L x)
+  double box_upper = 0.0;      // U at the end
+  int box_enlargements = 0;
+  bool box_active = false;  // a pixel within 2 % of U at the end
+};
+
+// x_start: the starting image (e.g. least squares), pixels(); negative values are clipped.
+Eigen::VectorXd solve_pdhg(const recon::MeasurementOperator& a, const Eigen::VectorXd& y,
+                           const ImageTransform& l, const PdhgOptions& options,
+                           const Eigen::VectorXd& x_start, PdhgReport* report = nullptr);
+
+}  // namespace hcsl::spc

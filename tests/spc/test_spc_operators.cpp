@@ -1,0 +1,134 @@
+// The SPC operators and image transforms: adjoint dot-product tests for each, the FWHT operator
+// against a dense matrix built here from the Sylvester formula, orthonormality of Haar and DCT.
+#include <doctest/doctest.h>
+
+#include <bit>
+#include <cmath>
+
+#include "core/random.hpp"
+#include "nn/measurement.hpp"
+#include "spc/dct_2d.hpp"
+#include "spc/dense_pattern_operator.hpp"
+#include "spc/haar_wavelet.hpp"
+#include "spc/hadamard_pattern_operator.hpp"
+#include "spc/image_gradient.hpp"
+#include "spc/spc_problem.hpp"
+
+using namespace hcsl;
+using namespace hcsl::spc;
+
+namespace {
+
+Eigen::VectorXd random_vector(Eigen::Index n, std::uint64_t seed) {
+  Rng rng(seed);
+  Eigen::VectorXd v(n);
+  for (Eigen::Index i = 0; i < n; ++i) v[i] = rng.uniform(-1.0, 1.0);
+  return v;
+}
+
+// <A x, y> = <x, A^T y> for random x, y: relative difference.
+template <typename Apply, typename Adjoint>
+double adjoint_mismatch(Eigen::Index n, Eigen::Index m, Apply apply, Adjoint adjoint) {
+  const Eigen::VectorXd x = random_vector(n, 11), y = random_vector(m, 12);
+  Eigen::VectorXd ax, aty;
+  apply(x, ax);
+  adjoint(y, aty);
+  const double lhs = ax.dot(y), rhs = x.dot(aty);
+  return std::abs(lhs - rhs) / std::max(std::abs(lhs), 1e-300);
+}
+
+}  // namespace
+
+TEST_CASE("spc: every operator and transform passes the adjoint dot-product test") {
+  const Eigen::MatrixXd p =
+      Eigen::MatrixXd::NullaryExpr(30, 64, [](Eigen::Index i, Eigen::Index j) {
+        return std::sin(1.0 + 3.0 * static_cast<double>(i) + 7.0 * static_cast<double>(j));
+      });
+  DensePatternOperator dense(p);
+  CHECK(adjoint_mismatch(
+            64, 30, [&](auto& x, auto& y) { dense.apply(x, y); },
+            [&](auto& y, auto& x) { dense.adjoint(y, x); }) < 1e-13);
+  nn::MeasurementSpec spec;
+  spec.pixels = 64;
+  spec.measurements = 20;
+  spec.seed = 5;
+  nn::Measurement m(spec);
+  for (auto w : {HadamardWeights::kPlusMinusOne, HadamardWeights::kZeroOne}) {
+    HadamardPatternOperator h(m.column_permutation(), m.rows(), w);
+    CHECK(adjoint_mismatch(
+              64, 20, [&](auto& x, auto& y) { h.apply(x, y); },
+              [&](auto& y, auto& x) { h.adjoint(y, x); }) < 1e-13);
+  }
+  ImageGradient g(8, 6);
+  CHECK(adjoint_mismatch(
+            48, 96, [&](auto& x, auto& y) { g.apply(x, y); },
+            [&](auto& y, auto& x) { g.adjoint(y, x); }) < 1e-13);
+  HaarWavelet haar(8, 4);
+  CHECK(haar.levels() == 2);
+  CHECK(adjoint_mismatch(
+            32, 32, [&](auto& x, auto& y) { haar.apply(x, y); },
+            [&](auto& y, auto& x) { haar.adjoint(y, x); }) < 1e-13);
+  Dct2d dct(8, 4);
+  CHECK(adjoint_mismatch(
+            32, 32, [&](auto& x, auto& y) { dct.apply(x, y); },
+            [&](auto& y, auto& x) { dct.adjoint(y, x); }) < 1e-13);
+}
+
+TEST_CASE("spc: the FWHT pattern operator equals the dense Sylvester-Hadamard rows it stands for") {
+  const int n = 64;
+  nn::MeasurementSpec spec;
+  spec.pixels = n;
+  spec.measurements = 25;
+  spec.seed = 3;
+  spec.exclude_dc = false;
+  nn::Measurement m(spec);
+  // the capture's patterns are column-major 8 x 8: compose the map as build_spc_problem does
+  std::vector<std::int64_t> map(n);
+  for (int i = 0; i < n; ++i)
+    map[i] = row_major_index(m.column_permutation()[i], PixelOrder::kColumnMajor, 8, 8);
+  HadamardPatternOperator pm(map, m.rows(), HadamardWeights::kPlusMinusOne);
+  HadamardPatternOperator zo(map, m.rows(), HadamardWeights::kZeroOne);
+  // dense: pattern k at capture pixel j_o = perm[i] has weight H(r_k, i) = (-1)^popcount(r_k & i)
+  Eigen::MatrixXd h(25, n);
+  for (int k = 0; k < 25; ++k)
+    for (int i = 0; i < n; ++i)
+      h(k, map[i]) = std::popcount(static_cast<unsigned>(m.rows()[k] & i)) % 2 ? -1.0 : 1.0;
+  const Eigen::VectorXd x = random_vector(n, 4);
+  Eigen::VectorXd y;
+  pm.apply(x, y);
+  CHECK((y - h * x).cwiseAbs().maxCoeff() < 1e-12);
+  zo.apply(x, y);
+  CHECK((y - 0.5 * (h.array() + 1.0).matrix() * x).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK(
+      (zo.gram_diagonal() - (0.5 * (h.array() + 1.0)).matrix().colwise().squaredNorm().transpose())
+          .cwiseAbs()
+          .maxCoeff() < 1e-12);
+  CHECK(pm.norm_estimate() == doctest::Approx(8.0));
+}
+
+TEST_CASE("spc: Haar and DCT are orthonormal and the DCT of a constant is its DC term") {
+  const Eigen::VectorXd x = random_vector(16 * 8, 9);
+  HaarWavelet haar(16, 8);
+  Dct2d dct(16, 8);
+  Eigen::VectorXd c, back;
+  for (const ImageTransform* t : std::vector<const ImageTransform*>{&haar, &dct}) {
+    t->apply(x, c);
+    CHECK(c.norm() == doctest::Approx(x.norm()).epsilon(1e-13));
+    t->adjoint(c, back);
+    CHECK((back - x).cwiseAbs().maxCoeff() < 1e-13);
+  }
+  dct.apply(Eigen::VectorXd::Constant(128, 2.0), c);
+  CHECK(c[0] == doctest::Approx(2.0 * std::sqrt(128.0)));
+  CHECK(c.tail(127).cwiseAbs().maxCoeff() < 1e-12);
+  haar.apply(Eigen::VectorXd::Constant(128, 2.0), c);
+  const Eigen::VectorXd w = haar.group_weights();
+  for (Eigen::Index i = 0; i < c.size(); ++i)
+    if (w[i] > 0.0) CHECK(std::abs(c[i]) < 1e-12);  // only the unpenalised block is non-zero
+}
+
+TEST_CASE("spc: total variation of a step image is the step height times its length") {
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(10 * 6);
+  for (int r = 0; r < 6; ++r)
+    for (int q = 5; q < 10; ++q) x[r * 10 + q] = 3.0;
+  CHECK(total_variation(x, 10, 6) == doctest::Approx(3.0 * 6));
+}
