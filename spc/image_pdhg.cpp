@@ -60,7 +60,8 @@ Eigen::VectorXd solve_pdhg(const recon::MeasurementOperator& a, const Eigen::Vec
   const Eigen::VectorXd radius = lam * w;
   const double lb = l.norm_bound();
   const double step = 0.99 / std::sqrt(1.0 + lb * lb);
-  const double tau = step, sigma = step;
+  double tau = step, sigma = step;  // tau sigma = step^2 always (balanced below)
+  double alpha = 0.5;                 // adaptive balancing (Goldstein, Li, Yuan 2015)
 
   Eigen::VectorXd x = x_start.cwiseMax(0.0);
   double upper = o.box_upper > 0.0 ? o.box_upper : 4.0 * std::max(x.maxCoeff(), 1e-300);
@@ -68,7 +69,7 @@ Eigen::VectorXd solve_pdhg(const recon::MeasurementOperator& a, const Eigen::Vec
   x = x.cwiseMin(upper);
   Eigen::VectorXd xbar = x, p = Eigen::VectorXd::Zero(y.size()),
                   q = Eigen::VectorXd::Zero(l.coefficients());
-  Eigen::VectorXd ax, lx, atp, ltq, g, xn;
+  Eigen::VectorXd ax, lx, atp, ltq, g, xn, x_prev, p_prev, q_prev, g_prev, ax_prev, lx_prev;
   auto primal_at = [&](const Eigen::VectorXd& v, double* residual, double* reg) {
     a.apply(v, ax);
     ax /= s;
@@ -81,6 +82,14 @@ Eigen::VectorXd solve_pdhg(const recon::MeasurementOperator& a, const Eigen::Vec
   };
   int it = 0;
   for (;;) {
+    // one iteration before every check, keep z_k and K^T z_k for the residuals
+    const bool before_check = (it + 1) % 10 == 0;
+    if (before_check) {
+      x_prev = x;
+      p_prev = p;
+      q_prev = q;
+      g_prev = g;
+    }
     a.apply(xbar, ax);
     ax /= s;
     l.apply(xbar, lx);
@@ -96,9 +105,29 @@ Eigen::VectorXd solve_pdhg(const recon::MeasurementOperator& a, const Eigen::Vec
     x.swap(xn);
     ++it;
     if (it % 10 == 0 || it >= o.max_iterations) {
-      const double primal = primal_at(x, nullptr, nullptr);
+      // K x_prev, for the dual residual
+      a.apply(x_prev.size() == n ? x_prev : x, ax_prev);
+      ax_prev /= s;
+      l.apply(x_prev.size() == n ? x_prev : x, lx_prev);
+      const double primal = primal_at(x, nullptr, nullptr);  // leaves K x in ax, lx
       const double dual = -0.5 * p.squaredNorm() - p.dot(yh) - upper * (-g).cwiseMax(0.0).sum();
       rep.relative_gap = (primal - dual) / std::max(std::abs(primal), 1e-300);
+      if (x_prev.size() == n && g_prev.size() == n && it < o.max_iterations / 2) {
+        // primal residual (x_k - x_k+1) / tau - K^T (z_k - z_k+1), dual residual
+        // (z_k - z_k+1) / sigma - K (x_k - x_k+1)
+        const double r_primal = ((x_prev - x) / tau - (g_prev - g)).norm();
+        const double r_dual = std::sqrt(((p_prev - p) / sigma - (ax_prev - ax)).squaredNorm() +
+                                        ((q_prev - q) / sigma - (lx_prev - lx)).squaredNorm());
+        if (r_primal > 1.5 * r_dual) {
+          tau /= 1.0 - alpha;
+          sigma *= 1.0 - alpha;
+          alpha *= 0.95;
+        } else if (r_dual > 1.5 * r_primal) {
+          tau *= 1.0 - alpha;
+          sigma /= 1.0 - alpha;
+          alpha *= 0.95;
+        }
+      }
       if (x.maxCoeff() > 0.98 * upper && rep.box_enlargements < 60) {
         upper *= 2.0;
         ++rep.box_enlargements;

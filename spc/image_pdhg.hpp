@@ -6,7 +6,11 @@
 // whenever the iterate comes within 2 % of it, so that at the end no pixel is held by it
 // (report.box_active says so): the result then solves the problem with x >= 0 alone.
 // Internally A and y are scaled by 1 / s, s = ||A||_2 (norm_estimate), lambda by 1 / s^2, so
-// that ||K||^2 <= 1 + ||L||^2 for K = [A / s; L] and tau = sigma = 0.99 / ||K||.
+// that ||K||^2 <= 1 + ||L||^2 for K = [A / s; L]; steps start at tau = sigma = 0.99 / ||K|| and
+// are rebalanced at every check (adaptive PDHG, Goldstein, Li & Yuan 2015): when the primal
+// residual exceeds 1.5 x the dual one, tau /= 1 - a and sigma *= 1 - a (and the reverse), a
+// starting at 0.5 and shrinking by 0.95 per change, tau sigma constant; no changes in the second
+// half of max_iterations, so the fixed-step convergence guarantee applies.
 // Iteration (z = [p; q]):
 //   p <- (p + sigma (A x_bar - y)) / (1 + sigma)          prox of F1*(p) = 1/2 ||p||^2 + <p, y>
 //   q <- projection of q + sigma L x_bar on {||q_g|| <= lambda w_g}

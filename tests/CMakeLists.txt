@@ -73,3 +73,5 @@ target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_t
 hcsl_add_test_exe(test_spc
   SOURCES spc/test_spc_io.cpp spc/test_spc_operators.cpp spc/test_spc_recon.cpp
   LIBS hcsl_spc matio)
+add_test(NAME cli.spc
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_spc.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})

@@ -80,7 +80,7 @@ TEST_CASE("spc: npy reader reads arrays NumPy wrote in every supported layout") 
       "np.save(d + '/b1.npy', np.array([[True, False]]))\n"
       "np.save(d + '/c16.npy', np.zeros(3, dtype=np.complex128))\n";
   { std::ofstream(d / "make.py") << script; }
-  REQUIRE(std::system(("python3 " + (d / "make.py").string() + " " + d.string()).c_str()) == 0);
+  REQUIRE(std::system((python() + " " + (d / "make.py").string() + " " + d.string()).c_str()) == 0);
   const Eigen::MatrixXd c = read_npy(d / "c_f8.npy");
   REQUIRE(c.rows() == 3);
   REQUIRE(c.cols() == 4);
@@ -99,7 +99,7 @@ TEST_CASE("spc: npy reader reads arrays NumPy wrote in every supported layout") 
   Eigen::MatrixXd w(2, 3);
   w << 1, 2, 3, 4, 5, 6.25;
   write_npy(d / "ours.npy", w);
-  const std::string check = "python3 -c \"import numpy as np; a = np.load('" +
+  const std::string check = python() + " -c \"import numpy as np; a = np.load('" +
                             (d / "ours.npy").string() +
                             "'); assert a.shape == (2, 3) and a[1, 2] == 6.25 and a[0, 1] == 2\"";
   CHECK(std::system(check.c_str()) == 0);
