@@ -9,6 +9,7 @@
 #include <string>
 
 #include "bench/median_seconds.hpp"
+#include "core/random.hpp"
 #include "nn/measurement.hpp"
 #include "spc/dense_pattern_operator.hpp"
 #include "spc/hadamard_pattern_operator.hpp"
@@ -101,6 +102,7 @@ void study(const std::string& mug) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // one line at a time, also into a pipe
   bool do_study = false;
   std::string mug = "/work/shared/data/spc/Mug32_singlepixcam.mat";
   for (int i = 1; i < argc; ++i) {
@@ -137,19 +139,25 @@ int main(int argc, char** argv) {
         ls.cgls.iterations, t_ls, tv.pdhg.relative_gap, tv.pdhg.iterations, t_tv, t_tv / t_ls);
   }
   {
+    // A realistic capture: readings with white noise at 40 dB (sigma = 1 % of the RMS reading,
+    // seeded), lambda from the rule with that sigma.
     const Eigen::VectorXd truth = test_image(256);
     SpcProblem p = hadamard(truth, 256, 0.25);
+    const double sigma = 0.01 * p.y.norm() / std::sqrt(static_cast<double>(p.y.size()));
+    Rng rng(2026);
+    for (Eigen::Index k = 0; k < p.y.size(); ++k) p.y[k] += sigma * rng.normal();
     SpcSolveResult tv, ls;
     const double t_ls =
-        bench::median_seconds(3, [&] { ls = solve_spc(p, SpcSolver::kLeastSquares, o, 0.0); });
-    const double t_tv =
-        bench::median_seconds(3, [&] { tv = solve_spc(p, SpcSolver::kTv, o, 0.0); });
-    std::printf(
-        "256 x 256 WHT, M/N = 0.25 (M = %lld, FWHT operator): LS %.3f s; TV to relative gap "
-        "%.1e: %d iterations%s, %.3f s (median of 3), error vs truth %.4f (LS %.3f)\n",
-        static_cast<long long>(p.y.size()), t_ls, tv.pdhg.relative_gap, tv.pdhg.iterations,
-        tv.pdhg.converged ? "" : " (not converged)", t_tv, rel(tv.image, truth),
-        rel(ls.image, truth));
+        bench::median_seconds(3, [&] { ls = solve_spc(p, SpcSolver::kLeastSquares, o, sigma); });
+    const double t_tv = bench::median_seconds(3, [&] { tv = solve_spc(p, SpcSolver::kTv, o, sigma); });
+    std::printf("256 x 256 WHT, M/N = 0.25 (M = %lld, FWHT operator), 40 dB noise: LS %.3f s; TV "
+                "to relative gap %.1e: %d iterations%s, %.3f s (median of 3, %.2f ms per "
+                "iteration), error vs truth %.4f (LS %.3f)\n",
+                static_cast<long long>(p.y.size()), t_ls, tv.pdhg.relative_gap, tv.pdhg.iterations,
+                tv.pdhg.converged ? "" : " (not converged)", t_tv,
+                1e3 * t_tv / std::max(tv.pdhg.iterations, 1), rel(tv.image, truth),
+                rel(ls.image, truth));
+    std::fflush(stdout);
   }
   return 0;
 }

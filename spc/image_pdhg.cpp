@@ -15,7 +15,7 @@ double regulariser_value(const Eigen::VectorXd& c, const ImageTransform& l,
   double r = 0.0;
   if (l.isotropic_pairs()) {
     const Eigen::Index g = c.size() / 2;
-    for (Eigen::Index i = 0; i < g; ++i) r += w[i] * std::hypot(c[i], c[g + i]);
+    for (Eigen::Index i = 0; i < g; ++i) r += w[i] * std::sqrt(c[i] * c[i] + c[g + i] * c[g + i]);
   } else {
     for (Eigen::Index i = 0; i < c.size(); ++i) r += w[i] * std::abs(c[i]);
   }
@@ -26,7 +26,7 @@ void project_dual(Eigen::VectorXd& q, const ImageTransform& l, const Eigen::Vect
   if (l.isotropic_pairs()) {
     const Eigen::Index g = q.size() / 2;
     for (Eigen::Index i = 0; i < g; ++i) {
-      const double n = std::hypot(q[i], q[g + i]);
+      const double n = std::sqrt(q[i] * q[i] + q[g + i] * q[g + i]);
       if (n > radius[i]) {
         const double f = radius[i] > 0.0 ? radius[i] / n : 0.0;
         q[i] *= f;

@@ -22,8 +22,14 @@ using hcsl::spc::test::fresh_dir;
 
 namespace {
 
+// The system python3 (Debian's python3-numpy), else whatever python3 is on PATH.
+std::string python() {
+  if (std::system("/usr/bin/python3 -c 'import numpy' >/dev/null 2>&1") == 0)
+    return "/usr/bin/python3";
+  return "python3";
+}
 bool have_numpy() {
-  return std::system("python3 -c 'import numpy' >/dev/null 2>&1") == 0;
+  return std::system((python() + " -c 'import numpy' >/dev/null 2>&1").c_str()) == 0;
 }
 
 std::string error_of(const std::function<void()>& f) {
