@@ -149,14 +149,15 @@ int main(int argc, char** argv) {
     SpcSolveResult tv, ls;
     const double t_ls =
         bench::median_seconds(3, [&] { ls = solve_spc(p, SpcSolver::kLeastSquares, o, sigma); });
-    const double t_tv = bench::median_seconds(3, [&] { tv = solve_spc(p, SpcSolver::kTv, o, sigma); });
-    std::printf("256 x 256 WHT, M/N = 0.25 (M = %lld, FWHT operator), 40 dB noise: LS %.3f s; TV "
-                "to relative gap %.1e: %d iterations%s, %.3f s (median of 3, %.2f ms per "
-                "iteration), error vs truth %.4f (LS %.3f)\n",
-                static_cast<long long>(p.y.size()), t_ls, tv.pdhg.relative_gap, tv.pdhg.iterations,
-                tv.pdhg.converged ? "" : " (not converged)", t_tv,
-                1e3 * t_tv / std::max(tv.pdhg.iterations, 1), rel(tv.image, truth),
-                rel(ls.image, truth));
+    const double t_tv =
+        bench::median_seconds(3, [&] { tv = solve_spc(p, SpcSolver::kTv, o, sigma); });
+    std::printf(
+        "256 x 256 WHT, M/N = 0.25 (M = %lld, FWHT operator), 40 dB noise: LS %.3f s; TV "
+        "to relative gap %.1e: %d iterations%s, %.3f s (median of 3, %.2f ms per "
+        "iteration), error vs truth %.4f (LS %.3f)\n",
+        static_cast<long long>(p.y.size()), t_ls, tv.pdhg.relative_gap, tv.pdhg.iterations,
+        tv.pdhg.converged ? "" : " (not converged)", t_tv,
+        1e3 * t_tv / std::max(tv.pdhg.iterations, 1), rel(tv.image, truth), rel(ls.image, truth));
     std::fflush(stdout);
   }
   return 0;

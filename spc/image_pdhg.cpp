@@ -61,7 +61,7 @@ Eigen::VectorXd solve_pdhg(const recon::MeasurementOperator& a, const Eigen::Vec
   const double lb = l.norm_bound();
   const double step = 0.99 / std::sqrt(1.0 + lb * lb);
   double tau = step, sigma = step;  // tau sigma = step^2 always (balanced below)
-  double alpha = 0.5;                 // adaptive balancing (Goldstein, Li, Yuan 2015)
+  double alpha = 0.5;               // adaptive balancing (Goldstein, Li, Yuan 2015)
 
   Eigen::VectorXd x = x_start.cwiseMax(0.0);
   double upper = o.box_upper > 0.0 ? o.box_upper : 4.0 * std::max(x.maxCoeff(), 1e-300);

@@ -32,7 +32,7 @@ expect_error() {
   shift 2
   check_cli_error "$name" "$pattern" "$work/out-$name" "$work" -- "$hcsl" -q import spc "$@" -o "$work/out-$name"
 }
-expect_error missing_variable "Mug32_singlepixcam\.mat: no variable 'Phi' .*\(it holds: A, y\)" \
+expect_error missing_variable "Mug32_singlepixcam\.mat: no variable 'Phi' .*\(it holds: y, A\)" \
   "$mug" --A Phi --y y --shape 32x32
 expect_error shape_vs_n "Mug32_singlepixcam\.mat: variable 'A': 410 x 1024 patterns, but --shape 16x16 has N = 256" \
   "$mug" --A A --y y --shape 16x16
