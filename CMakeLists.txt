@@ -79,6 +79,7 @@ add_subdirectory(twin)
 add_subdirectory(recon)
 add_subdirectory(nn)
 add_subdirectory(study)
+add_subdirectory(spc)
 add_subdirectory(tools)
 # The Python module `hcsl` (python/, docs/python.md): on when pybind11 is found.
 add_subdirectory(python)

@@ -101,3 +101,11 @@ add_test(NAME study.regression
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_study_regression.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
 set_tests_properties(study.regression PROPERTIES TIMEOUT 300)
 set_tests_properties(cli.study PROPERTIES TIMEOUT 600)
+target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp)
+
+# Single-pixel-camera captures and image reconstruction (issue 14).
+hcsl_add_test_exe(test_spc
+  SOURCES spc/test_spc_io.cpp spc/test_spc_operators.cpp spc/test_spc_recon.cpp
+  LIBS hcsl_spc matio)
+add_test(NAME cli.spc
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_spc.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})

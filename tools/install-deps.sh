@@ -12,6 +12,7 @@ packages=(
   libopenexr-dev libimath-dev libglm-dev libeigen3-dev libtbb-dev
   doctest-dev libcli11-dev nlohmann-json3-dev libpng-dev libfmt-dev
   libglpk-dev
+  libmatio-dev
   python3 python3-numpy python3-matplotlib python3-sklearn
   python3-dev pybind11-dev python3-pybind11 python3-pytest
 )
