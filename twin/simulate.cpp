@@ -195,7 +195,8 @@ std::vector<StripeBasis> stripe_bases(const scene::Scene& scene) {
   const std::vector<std::vector<double>> scales = basis_scattering_scales(scene);
   const bool surface_basis = has_surface_basis(scene);
   for (std::size_t b = 0; b < scales.size(); ++b)
-    bases.push_back(build_basis(scene, scales[b], !surface_basis || b + 1 == scales.size(), &stats));
+    bases.push_back(
+        build_basis(scene, scales[b], !surface_basis || b + 1 == scales.size(), &stats));
   return bases;
 }
 
