@@ -168,6 +168,7 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   r.warnings = problem.warnings;
   r.saturated_pixels = problem.saturated_pixels;
   r.non_finite_pixels = problem.non_finite_pixels;
+  r.dead_pixels = problem.dead_pixels;
   r.missing_measurements = problem.missing_measurements;
   r.operator_bytes = static_cast<double>(a.memory_bytes());
   r.operator_estimated_bytes = out.transport.estimated_bytes;
