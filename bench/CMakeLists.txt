@@ -22,3 +22,9 @@ set_target_properties(raymarch_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJE
 add_executable(recon_perspective_bench recon_perspective_bench.cpp)
 target_link_libraries(recon_perspective_bench PRIVATE hcsl_recon hcsl_twin hcsl_scene TBB::tbb hcsl_warnings)
 set_target_properties(recon_perspective_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# Joint spectral unmixing (three dyes, 64^3): simulate + unmix, time vs J.
+add_executable(unmixing_bench unmixing_bench.cpp)
+target_link_libraries(unmixing_bench PRIVATE hcsl_recon hcsl_twin hcsl_scene TBB::tbb hcsl_warnings)
+target_compile_definitions(unmixing_bench PRIVATE HCSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(unmixing_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -104,6 +104,14 @@ nlohmann::json to_json(const Capture& c) {
     if (!s.dark_frames.empty()) j["pattern_sets"].back()["dark_frames"] = s.dark_frames;
     if (!s.scattering_factors.empty())
       j["pattern_sets"].back()["scattering_factors"] = s.scattering_factors;
+    if (!s.material_responses.empty()) {
+      json responses = json::array();
+      for (const auto& r : s.material_responses)
+        responses.push_back({{"material", r.material},
+                             {"scattering_per_mm", r.scattering_per_mm},
+                             {"extinction_per_mm", r.extinction_per_mm}});
+      j["pattern_sets"].back()["material_responses"] = responses;
+    }
     if (!s.stripe_irradiance_relative.empty())
       j["pattern_sets"].back()["stripe_irradiance_relative"] = s.stripe_irradiance_relative;
     if (!s.stripe_scattering_factors.empty())
@@ -211,6 +219,51 @@ void validate_version2(const Capture& c, const std::string& source) {
   }
 }
 
+// pattern_sets[].material_responses: all sets or none, the same materials in the same order,
+// finite 0 <= scattering <= extinction, every material a ground-truth grid when there is one.
+void validate_material_responses(const Capture& c, const std::string& source) {
+  const PatternSet* first = nullptr;
+  for (const auto& set : c.pattern_sets)
+    if (!set.material_responses.empty()) first = first ? first : &set;
+  if (!first) return;
+  for (std::size_t s = 0; s < c.pattern_sets.size(); ++s) {
+    const auto& set = c.pattern_sets[s];
+    const std::string key = "pattern_sets[" + std::to_string(s) + "].material_responses";
+    if (set.material_responses.size() != first->material_responses.size())
+      fail(source, key,
+           "expected responses for the " + std::to_string(first->material_responses.size()) +
+               " materials of set '" + first->name + "' (every set or none carries them), got " +
+               std::to_string(set.material_responses.size()));
+    std::set<std::string> names;
+    for (std::size_t k = 0; k < set.material_responses.size(); ++k) {
+      const auto& r = set.material_responses[k];
+      const std::string item = key + "[" + std::to_string(k) + "]";
+      if (r.material != first->material_responses[k].material)
+        fail(source, item + ".material",
+             "'" + r.material + "' where set '" + first->name + "' has '" +
+                 first->material_responses[k].material +
+                 "' (every set lists the same materials in the same order)");
+      if (r.material.empty() || !names.insert(r.material).second)
+        fail(source, item + ".material",
+             "'" + r.material + "': material names must be non-empty and unique");
+      if (!(std::isfinite(r.scattering_per_mm) && r.scattering_per_mm >= 0.0))
+        fail(source, item + ".scattering_per_mm", "must be a finite number >= 0");
+      if (!(std::isfinite(r.extinction_per_mm) && r.extinction_per_mm >= r.scattering_per_mm))
+        fail(source, item + ".extinction_per_mm",
+             "must be a finite number >= scattering_per_mm (extinction = scattering + "
+             "absorption)");
+      if (c.ground_truth) {
+        const auto& grids = c.ground_truth->grids;
+        if (std::find(grids.begin(), grids.end(), r.material) == grids.end())
+          fail(source, item + ".material",
+               "'" + r.material +
+                   "' is not a material of the scene (no ground_truth grid of "
+                   "that name)");
+      }
+    }
+  }
+}
+
 // Version 1 only: the aligned layout's axes and frame size.
 void validate_version1_geometry(const CaptureGeometry& g, const std::string& source) {
   // Axis names index volume_voxels below: anything but the names read_capture accepts is an error.
@@ -294,6 +347,7 @@ void validate_capture(const Capture& c, const std::string& source) {
     seen[set.name].assign(set.codes.size(), 0);
   }
   if (c.pattern_sets.empty()) fail(source, "pattern_sets", "needs at least one pattern set");
+  validate_material_responses(c, source);
   for (std::size_t f = 0; f < c.frames.size(); ++f) {
     const auto& frame = c.frames[f];
     std::string key = "frames[" + std::to_string(f) + "]";
@@ -401,6 +455,14 @@ Capture read_capture(const fs::path& directory) {
     if (auto dark = s.optional_child("dark_frames"))
       for (const auto& item : dark->elements()) set.dark_frames.push_back(item.as_string());
     if (auto f = s.optional_child("scattering_factors")) set.scattering_factors = f->as_numbers();
+    if (auto responses = s.optional_child("material_responses"))
+      for (const auto& r : responses->elements()) {
+        MaterialResponse response;
+        response.material = r.string("material");
+        response.scattering_per_mm = r.number("scattering_per_mm");
+        response.extinction_per_mm = r.number("extinction_per_mm");
+        set.material_responses.push_back(std::move(response));
+      }
     for (const char* key : {"stripe_irradiance_relative", "stripe_scattering_factors"})
       if (version < 2 && s.has(key))
         s.fail_key(key, "is a version-2 key (per-stripe spectra); this file says \"version\": 1");

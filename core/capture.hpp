@@ -57,6 +57,18 @@ struct CaptureCamera {
   double full_well_electrons = 0.0;  // 0 = not stated
 };
 
+// The spectral response of one material to one pattern set (the capture's own calibration, no
+// ground truth needed): the band-integrated effective scattering and extinction coefficients
+// per unit density (1/mm), i.e. the material's sigma_s(lambda) and sigma_t(lambda) weighted by
+// the set's photon spectrum. The set measures sum_k scattering_per_mm_k density_k h (times the
+// stripe coverage and codes); light in this band decays with sum_k extinction_per_mm_k density_k.
+// Validated: finite, 0 <= scattering_per_mm <= extinction_per_mm.
+struct MaterialResponse {
+  std::string material;  // the material's name (its density grid in volume.vdb)
+  double scattering_per_mm = 0.0;
+  double extinction_per_mm = 0.0;
+};
+
 // One set of patterns sharing a spectral band (black-and-white captures have one set).
 struct PatternSet {
   std::string name;
@@ -75,6 +87,9 @@ struct PatternSet {
   // grid, the factor on its scattering_per_mm that this set's band sees (a spectral material).
   // The set measures sum_g density_g * scattering_per_mm_g * factor_g * voxel size.
   std::vector<double> scattering_factors;
+  // Optional (versions 1 and 2): the response of each named material to this set's band. Either
+  // every set carries responses for the same materials in the same order, or none does.
+  std::vector<MaterialResponse> material_responses;
   // Version 2 only, optional. Per-stripe spectra: stripe s's lit irradiance divided by the
   // irradiance behind dn_per_unit_scattering_depth (N values >= 0; empty = all 1), and, per
   // ground-truth grid, the factor on its scattering_per_mm that stripe s's light sees (one list

@@ -23,6 +23,10 @@ struct PatternSetSpec {
   // Per material (scene order): the set's effective scattering factor, the material's
   // scattering spectrum weighted by the set's photon spectrum. Empty = every material grey.
   std::vector<double> material_scattering_factors;
+  // Per material (scene order): the band-effective extinction sigma_t (1/mm at unit density),
+  // the material's sigma_t(lambda) weighted by the set's photon spectrum. Empty = every
+  // material's grey extinction (scattering_per_mm + absorption_per_mm).
+  std::vector<double> material_extinction_per_mm;
   // Per stripe, from the full model's L(s, lambda): the lit stripe's irradiance relative to
   // the set's mean (stripe_irradiance_photons_per_s_mm2), and per material (scene order) the
   // stripe's own scattering factor. Empty = every stripe gets the set's mean and factors.

@@ -18,6 +18,11 @@ add_library(hcsl_recon STATIC
   calibrated_reconstruction.cpp
   reconstruct.cpp
   reconstruct_report.cpp
+  response_matrix.cpp
+  set_operators.cpp
+  response_calibration.cpp
+  unmixing_operator.cpp
+  unmixing.cpp
   solver.cpp
 )
 find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)

@@ -1,5 +1,6 @@
 #include "recon/reconstruct.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -142,6 +143,24 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
   }
   Reconstruction out;
   out.report.capture = capture.directory.string();
+  if (options.unmix.value_or(true) &&
+      (options.unmix.value_or(false) || can_unmix(capture, options.sets))) {
+    UnmixingOptions u;
+    u.sets = options.sets;
+    u.epsilon = options.epsilon;
+    u.tolerance = options.tolerance.value_or(default_tolerance(Solver::kNonnegL1));
+    u.max_iterations = options.max_iterations;
+    u.preprocess = options.preprocess;
+    if (options.solver != Solver::kNonnegL1)
+      log_warning(
+          "unmixing solves the joint problem with its own solver (recon/unmixing.hpp): "
+          "--solver " +
+          std::string(to_string(options.solver)) +
+          " applies to per-set "
+          "volumes (--no-unmix)");
+    out.unmixing = unmix_capture(capture, u);
+    return out;
+  }
   out.report.solver = options.solver;
   out.report.attenuation_correction = attenuation_mode_to_string(options.attenuation_correction);
   for (const auto& name : names) {
@@ -339,6 +358,36 @@ std::string write_reconstruction(const fs::path& out, const Capture& capture,
   StagedDirectory staged(out, overwrite);
   const fs::path& dir = staged.staging();
   std::vector<scene::NamedGrid> grids;
+  if (reconstruction.unmixing) {  // one density grid per material, evaluated against its truth
+    const auto& u = *reconstruction.unmixing;
+    for (const auto& m : u.materials) grids.push_back({m.name, &m.density});
+    scene::write_vdb(dir / "volume.vdb", grids, capture.geometry.voxel_size_mm);
+    nlohmann::json report = to_json(reconstruction.report);
+    report["unmixing"] = to_json(u.report);
+    std::string table;
+    nlohmann::json evaluation = nlohmann::json::array();
+    for (const auto& m : u.materials) {
+      const fs::path figures = dir / m.name;
+      fs::create_directories(figures);
+      write_reconstruction_figures(figures, m.density);
+      if (!capture.ground_truth) continue;
+      const auto& g = capture.ground_truth->grids;
+      if (std::find(g.begin(), g.end(), m.name) == g.end()) continue;
+      scene::DenseGrid truth =
+          scene::read_vdb_grid(capture.directory / capture.ground_truth->file, m.name,
+                               capture.geometry.volume_voxels, capture.geometry.voxel_size_mm);
+      Metrics metrics = evaluate(m.density, truth);
+      evaluation.push_back({{"material", m.name},
+                            {"truth_grid", m.name},
+                            {"metrics", nlohmann::json::parse(metrics_json(metrics))}});
+      table += "material '" + m.name + "' (unmixed) against truth grid '" + m.name + "':\n" +
+               metrics_table(metrics);
+    }
+    write_text_file(dir / "reconstruction.json", report.dump(2) + "\n");
+    if (!evaluation.empty()) write_text_file(dir / "evaluation.json", evaluation.dump(2) + "\n");
+    staged.commit();
+    return table;
+  }
   for (const auto& s : reconstruction.sets) {
     grids.push_back({s.name, &s.scattering_depth});
     if (!s.density.values.empty()) grids.push_back({s.name + "_density", &s.density});

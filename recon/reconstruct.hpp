@@ -20,6 +20,7 @@
 #include "recon/reconstruct_report.hpp"
 #include "recon/solve_options.hpp"
 #include "recon/solver.hpp"
+#include "recon/unmixing.hpp"
 #include "scene/volume.hpp"
 
 namespace hcsl::recon {
@@ -43,6 +44,10 @@ struct ReconstructOptions {
   PreprocessOptions preprocess;
   AttenuationOptions attenuation;  // its extinction_per_scattering is set per set
   std::function<void(double fraction_done)> progress;  // empty: a progress bar on a terminal
+  // Joint spectral unmixing (recon/unmixing.hpp): nullopt = auto, on when the capture carries
+  // material responses for K materials and J >= K of the chosen sets; true = required (refused
+  // with the reason otherwise); false = per-set volumes.
+  std::optional<bool> unmix;
 };
 
 // "auto" -> nullopt, "on" -> true, "off" -> false; throws ValueError naming the text otherwise.
@@ -64,8 +69,9 @@ struct ReconstructedSet {
 void fill_density(const Capture& capture, double voxel_size_mm, ReconstructedSet& set);
 
 struct Reconstruction {
-  std::vector<ReconstructedSet> sets;
-  ReconstructionReport report;  // to_json(report) is reconstruction.json
+  std::vector<ReconstructedSet> sets;      // empty when unmixed
+  std::optional<UnmixingResult> unmixing;  // one density per material instead of sets
+  ReconstructionReport report;             // to_json(report) is reconstruction.json
 };
 
 // Bytes the reconstruction of one set needs at its peak (Y, X and the solver's working copies;
@@ -77,7 +83,8 @@ double estimate_memory_bytes(const Capture& capture, const ReconstructOptions& o
 Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOptions& options);
 
 // Writes OUT (atomically): volume.vdb (one float grid per set, scattering depth per voxel, plus
-// "<set>_density" when the material's sigma_s is known), reconstruction.json, the figures of
+// "<set>_density" when the material's sigma_s is known; unmixed: one density grid per material,
+// named after it), reconstruction.json, the figures of
 // recon/figures.hpp per set, and, when the capture has a ground truth, evaluation.json. Returns
 // the evaluation table text (empty if none).
 std::string write_reconstruction(const std::filesystem::path& out, const Capture& capture,

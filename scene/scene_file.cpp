@@ -58,6 +58,13 @@ std::optional<double> apply_projector_design(const ConfigNode& node, const fs::p
                    "a spectral band needs the full projector model: set projector.design to a "
                    "projector file (e.g. ../optics/thesis-projector.json)");
     for (std::size_t i = 0; i < material_nodes.size(); ++i)
+      if (scene.volume.materials[i].material.spectral_extinction)
+        material_nodes[i].fail_key(material_nodes[i].has("absorption_per_mm_spectrum")
+                                       ? "absorption_per_mm_spectrum"
+                                       : "scattering_per_mm_spectrum",
+                                   "spectral extinction needs the full projector model: set "
+                                   "projector.design");
+    for (std::size_t i = 0; i < material_nodes.size(); ++i)
       if (!scene.volume.materials[i].material.scattering_spectrum.empty())
         material_nodes[i].fail_key(
             material_nodes[i].has("scattering_spectrum") ? "scattering_spectrum"
@@ -68,9 +75,12 @@ std::optional<double> apply_projector_design(const ConfigNode& node, const fs::p
   optics::ProjectorDesign design = optics::load_projector_file(base / node.string("design"));
   optics::ProjectorModel model(design, scene.projector.stripes);
   const optics::WavelengthGrid& grid = model.grid();
-  bool spectral = false;
-  for (const auto& m : scene.volume.materials)
-    spectral = spectral || !m.material.scattering_spectrum.empty();
+  bool spectral = false, spectral_extinction = false;
+  for (const auto& m : scene.volume.materials) {
+    spectral =
+        spectral || !m.material.scattering_spectrum.empty() || m.material.spectral_extinction;
+    spectral_extinction = spectral_extinction || m.material.spectral_extinction;
+  }
   for (std::size_t i = 0; i < sets.size(); ++i) {
     optics::SpectralSelection band =
         optics::parse_spectral_selection(sets[i], "band", base.string());
@@ -111,6 +121,30 @@ std::optional<double> apply_projector_design(const ConfigNode& node, const fs::p
         f.push_back(factor(m.material.scattering_spectrum, stripe));
       set.stripe_material_factors.push_back(std::move(f));
     }
+    // Spectral extinction: each material's band-effective sigma_t, photon-weighted.
+    set.material_extinction_per_mm.clear();
+    const double total = optics::integrate(grid, photons);
+    for (const auto& m : scene.volume.materials) {
+      if (!spectral_extinction) break;
+      const auto& mat = m.material;
+      if (!mat.spectral_extinction || !(total > 0.0)) {
+        set.material_extinction_per_mm.push_back(mat.extinction_per_mm());
+        continue;
+      }
+      std::vector<double> weighted(photons.size());
+      for (int k = 0; k < grid.count; ++k) {
+        const double nm = grid.at(k);
+        const double f = mat.scattering_spectrum.empty()
+                             ? 1.0
+                             : std::clamp(mat.scattering_spectrum.at(nm), 0.0, 1.0);
+        const double sa = mat.absorption_per_mm_spectrum.empty()
+                              ? mat.absorption_per_mm
+                              : mat.absorption_per_mm_spectrum.at(nm);
+        weighted[static_cast<std::size_t>(k)] =
+            photons[static_cast<std::size_t>(k)] * (mat.scattering_per_mm * f + sa);
+      }
+      set.material_extinction_per_mm.push_back(optics::integrate(grid, weighted) / total);
+    }
   }
   if (!design.dove_prism.enabled) return std::nullopt;
   return design.dove_prism.rotation_deg;
@@ -135,9 +169,45 @@ MaterialGrid load_material(const ConfigNode& node, const Volume& volume, const f
   MaterialGrid m;
   m.material.name = node.string("name");
   if (m.material.name.empty()) node.fail_key("name", "must not be empty");
-  m.material.scattering_per_mm = node.number_in("scattering_per_mm", 0.0, 1e9);
+  // Spectral extinction tables: [[nm, coefficient in 1/mm], ...], coefficients >= 0.
+  auto coefficient_table = [&](const char* key) {
+    std::vector<double> nm, value;
+    for (const auto& e : node.child(key).elements()) {
+      auto v = e.as_numbers(2);
+      if (!(std::isfinite(v[1]) && v[1] >= 0.0 && v[1] <= 1e9))
+        e.fail("expected [wavelength_nm, coefficient per mm] with a coefficient in [0, 1e9]");
+      nm.push_back(v[0]);
+      value.push_back(v[1]);
+    }
+    try {
+      return optics::make_spectrum(nm, value, key);
+    } catch (const ValueError& e) {
+      node.fail_key(key, e.what());
+    }
+  };
+  if (node.has("scattering_per_mm_spectrum")) {
+    for (const char* other :
+         {"scattering_per_mm", "scattering_spectrum", "scattering_spectrum_csv"})
+      if (node.has(other))
+        node.fail_key(other,
+                      "give either scattering_per_mm_spectrum (sigma_s(lambda)) or "
+                      "scattering_per_mm with an optional scattering_spectrum, not both");
+    optics::SampledSpectrum table = coefficient_table("scattering_per_mm_spectrum");
+    const double peak = *std::max_element(table.value.begin(), table.value.end());
+    m.material.scattering_per_mm = peak;
+    for (double& v : table.value) v = peak > 0.0 ? v / peak : 0.0;
+    m.material.scattering_spectrum = table;  // f(lambda) = sigma_s(lambda) / max sigma_s
+    m.material.spectral_extinction = true;
+  } else {
+    m.material.scattering_per_mm = node.number_in("scattering_per_mm", 0.0, 1e9);
+  }
   m.material.absorption_per_mm = node.number_in("absorption_per_mm", 0.0, 1e9, 0.0);
-  if (node.has("scattering_spectrum") || node.has("scattering_spectrum_csv")) {
+  if (node.has("absorption_per_mm_spectrum")) {
+    m.material.absorption_per_mm_spectrum = coefficient_table("absorption_per_mm_spectrum");
+    m.material.spectral_extinction = true;
+  }
+  if (!node.has("scattering_per_mm_spectrum") &&
+      (node.has("scattering_spectrum") || node.has("scattering_spectrum_csv"))) {
     if (node.has("scattering_spectrum")) {
       std::vector<double> nm, f;
       for (const auto& e : node.child("scattering_spectrum").elements()) {
@@ -281,6 +351,15 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
   }
   if (auto dove = apply_projector_design(root.child("projector"), base, scene, materials))
     scene.rig.projector.dove_angle_deg = *dove;
+  if (scene.simulation.integrator == Integrator::ray_march)
+    for (std::size_t i = 0; i < materials.size(); ++i)
+      if (scene.volume.materials[i].material.spectral_extinction)
+        materials[i].fail_key(materials[i].has("absorption_per_mm_spectrum")
+                                  ? "absorption_per_mm_spectrum"
+                                  : "scattering_per_mm_spectrum",
+                              "spectral extinction is simulated by the aligned integrator only "
+                              "(the ray-march integrator attenuates with grey extinction): use "
+                              "simulation.integrator \"aligned\"");
   scene.aligned_layout = geometry::is_aligned_layout(scene.rig);
   if (scene.simulation.integrator == Integrator::aligned && !scene.aligned_layout) {
     const std::string why =

@@ -48,6 +48,13 @@ struct Material {
   // and what is not scattered is absorbed, sigma_a(l) = sigma_a + sigma_s (1 - f(l)), so the
   // extinction stays grey. Empty = grey (f = 1). Needs the full projector (projector.design).
   optics::SampledSpectrum scattering_spectrum;
+  // Optional spectral extinction (scene keys scattering_per_mm_spectrum and
+  // absorption_per_mm_spectrum, docs/scene-format.md): sigma_a(lambda) in 1/mm at density 1
+  // (empty: absorption_per_mm at every wavelength). With spectral_extinction the extinction is
+  // sigma_t(lambda) = scattering_per_mm f(lambda) + sigma_a(lambda) (what a dye does not scatter
+  // is not absorbed unless sigma_a says so); without it, it stays grey (above).
+  optics::SampledSpectrum absorption_per_mm_spectrum;
+  bool spectral_extinction = false;
   double extinction_per_mm() const { return scattering_per_mm + absorption_per_mm; }
 };
 

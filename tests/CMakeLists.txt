@@ -68,3 +68,12 @@ target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_
 
 # The light-transport operator of calibrated (v2) rigs (issue 11).
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp)
+
+# Spectral extinction, material responses, joint unmixing and response calibration (issue 13):
+# twin and recon end to end on simulated spectral captures, its own executable (heavier).
+hcsl_add_test_exe(test_spectral
+  SOURCES recon/test_unmixing.cpp twin/test_spectral_extinction.cpp
+  LIBS hcsl_recon hcsl_twin TBB::tbb)
+# Joint spectral unmixing and calibrate-response from the command line.
+add_test(NAME cli.unmixing
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_unmixing.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})

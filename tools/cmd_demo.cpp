@@ -30,7 +30,7 @@ void run(const DemoArgs& args, const GlobalOptions& global) {
   namespace fs = std::filesystem;
   const std::vector<std::string> scenes = {
       "thesis/bw-two-planes-32.json", "thesis/bw-two-planes-128.json", "gu2008/ec-cv-slabs.json",
-      "thesis/red-cyan-planes-32.json"};
+      "thesis/red-cyan-planes-32.json", "thesis/red-c-cyan-v-32.json"};
   struct Row {
     std::string name;
     std::string voxels;
@@ -56,11 +56,14 @@ void run(const DemoArgs& args, const GlobalOptions& global) {
     nlohmann::json evaluation =
         nlohmann::json::parse(read_text_file(recon_dir / "evaluation.json"));
     const auto& v = s.volume.voxels;
-    for (const auto& e : evaluation) {  // one row per pattern set (spectral scenes have several)
-      const std::string set = e["set"].get<std::string>();
-      const auto& ps = capture.pattern_set(set);
+    for (const auto& e : evaluation) {  // one row per pattern set, or per unmixed material
+      const bool unmixed = e.contains("material");
+      const std::string set = e[unmixed ? "material" : "set"].get<std::string>();
+      int patterns = 0;  // an unmixed material is seen by every set
+      for (const auto& ps : capture.pattern_sets)
+        if (unmixed || ps.name == set) patterns += static_cast<int>(ps.codes.size());
       rows.push_back({evaluation.size() > 1 ? s.name + ":" + set : s.name,
-                      std::to_string(v[0]) + "^3", static_cast<int>(ps.codes.size()),
+                      std::to_string(v[0]) + "^3", patterns,
                       std::chrono::duration<double>(t1 - t0).count(),
                       std::chrono::duration<double>(t2 - t1).count(), e["metrics"]});
     }

@@ -29,6 +29,7 @@ struct ReconstructArgs {
   bool no_dark = false;
   bool mask_non_finite = false;
   bool keep_saturated = false;
+  bool unmix = false, no_unmix = false;  // neither: auto (recon/reconstruct.hpp)
 };
 
 void run(const ReconstructArgs& args, const GlobalOptions& global) {
@@ -52,6 +53,8 @@ void run(const ReconstructArgs& args, const GlobalOptions& global) {
   o.preprocess.subtract_dark = !args.no_dark;
   o.preprocess.mask_non_finite = args.mask_non_finite;
   o.preprocess.censor_saturated = !args.keep_saturated;
+  if (args.unmix) o.unmix = true;
+  if (args.no_unmix) o.unmix = false;
   for (const auto& s : o.sets) {  // an unknown set: a clear error now, naming what there is
     bool found = false;
     std::string names;
@@ -69,6 +72,15 @@ void run(const ReconstructArgs& args, const GlobalOptions& global) {
     std::printf("%s: set '%s', %s, %d patterns, %.3f s, max residual %.3g -> %s\n",
                 args.capture.c_str(), set.set.c_str(), args.solver.c_str(), set.patterns,
                 set.seconds, set.solve.max_residual, args.out.c_str());
+  if (r.unmixing) {
+    const auto& u = r.unmixing->report;
+    std::printf(
+        "%s: unmixed %zu materials from %zu sets (%s), condition number %.4g, %.3f s -> "
+        "%s\n",
+        args.capture.c_str(), u.materials.size(), u.sets.size(), u.solver.c_str(),
+        u.condition_number, u.seconds, args.out.c_str());
+    for (const auto& w : u.warnings) std::printf("warning: %s\n", w.c_str());
+  }
   if (!table.empty()) std::printf("%s", table.c_str());
 }
 
@@ -80,7 +92,9 @@ void add_reconstruct_command(CLI::App& app, const GlobalOptions& global) {
   cmd->footer(
       "Writes OUT: volume.vdb (per set: scattering depth per voxel, and <set>_density when the\n"
       "capture names the material), reconstruction.json, slices_{x,y,z}.png, mip_x.png,\n"
-      "view3d.png, and evaluation.json when the capture has a ground truth.\n"
+      "view3d.png, and evaluation.json when the capture has a ground truth. A capture with\n"
+      "material responses for K materials and J >= K sets is unmixed: one density grid per\n"
+      "material, named after it (docs/reconstruction.md, Unmixing).\n"
       "Example: hcsl reconstruct out/bw-two-planes-32 -o out/bw32-recon");
   cmd->add_option("capture", args->capture, "capture directory (capture.json + frames)")
       ->required();
@@ -113,6 +127,11 @@ void add_reconstruct_command(CLI::App& app, const GlobalOptions& global) {
                 "exclude NaN/Inf pixels from the fit (default: refuse the capture)");
   cmd->add_flag("--keep-saturated", args->keep_saturated,
                 "fit pixels at the ADC ceiling or full well too (default: exclude them)");
+  auto* unmix = cmd->add_flag("--unmix", args->unmix,
+                              "joint spectral unmixing: one density per material (default when "
+                              "the capture carries material responses and J >= K sets)");
+  cmd->add_flag("--no-unmix", args->no_unmix, "per-set volumes even when unmixing is possible")
+      ->excludes(unmix);
   cmd->add_flag("--overwrite", args->overwrite, "replace OUT if it exists");
   cmd->callback([args, &global] { run(*args, global); });
 }

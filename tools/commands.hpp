@@ -19,5 +19,6 @@ void add_patterns_command(CLI::App& app, const GlobalOptions& global);
 void add_optics_command(CLI::App& app, const GlobalOptions& global);
 void add_classify_command(CLI::App& app, const GlobalOptions& global);
 void add_dataset_command(CLI::App& app, const GlobalOptions& global);
+void add_calibrate_response_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace hcsl::tools

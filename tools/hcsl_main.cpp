@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   hcsl::tools::add_optics_command(app, global);
   hcsl::tools::add_classify_command(app, global);
   hcsl::tools::add_dataset_command(app, global);
+  hcsl::tools::add_calibrate_response_command(app, global);
   using hcsl::tools::kExitRuntimeError;
   try {
     app.parse(argc, argv);

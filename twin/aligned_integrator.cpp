@@ -151,12 +151,16 @@ AlignedRows::AlignedRows(const scene::Volume& volume, int stripes, const Aligned
   if (!options.scattering_scale.empty() &&
       options.scattering_scale.size() != volume.materials.size())
     throw ValueError("scattering_scale needs one factor per material");
+  if (!options.extinction_per_mm.empty() &&
+      options.extinction_per_mm.size() != volume.materials.size())
+    throw ValueError("extinction_per_mm needs one coefficient per material");
   for (std::size_t i = 0; i < volume.materials.size(); ++i) {
     const auto& m = volume.materials[i];
     m_density.push_back(m.density.values.data());
     m_scattering.push_back(m.material.scattering_per_mm *
                            (options.scattering_scale.empty() ? 1.0 : options.scattering_scale[i]));
-    m_extinction.push_back(m.material.extinction_per_mm());
+    m_extinction.push_back(options.extinction_per_mm.empty() ? m.material.extinction_per_mm()
+                                                             : options.extinction_per_mm[i]);
   }
 }
 

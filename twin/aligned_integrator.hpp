@@ -14,6 +14,9 @@
 // (eq. 8) w = sigma_s h. The phase function is isotropic and the scattering angle fixed
 // (pi/2), so p = 1/(4 pi) is a constant factor applied with the radiometry.
 //
+// Spectral extinction: sigma_t is per band (AlignedOptions::extinction_per_mm), one basis per
+// pattern set then; within a band it is the band-effective (photon-weighted mean) coefficient.
+//
 // The basis B(s, p) = sum_i f(s, i) w(i, p), f = fraction of voxel i covered by stripe s, holds
 // everything that does not depend on the pattern; a pattern's image is sum_s code_s B(s, p).
 #pragma once
@@ -33,6 +36,12 @@ struct AlignedOptions {
   // pattern set's band seen by a spectral material); extinction is unchanged (the dye absorbs
   // what it does not scatter). Empty = 1 for every material.
   std::vector<double> scattering_scale;
+  // Per material (volume order): the extinction coefficient sigma_t at unit density (1/mm) the
+  // light of this basis's band sees (spectral extinction: the material's sigma_t(lambda) weighted
+  // by the band's photon spectrum, optics/white_projector.hpp material_extinction_per_mm). Empty
+  // = each material's grey scattering_per_mm + absorption_per_mm (bit for bit what a grey scene
+  // always got).
+  std::vector<double> extinction_per_mm;
 };
 
 // The aligned integrator: the basis for the aligned layout (superpixels = ny x nz voxel rows).

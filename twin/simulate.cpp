@@ -76,6 +76,24 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// The capture's own spectral calibration (core/capture.hpp MaterialResponse): written for a
+// spectral scene only (a material with a spectrum), whose sets see the materials differently.
+std::vector<MaterialResponse> material_responses(const scene::Scene& scene,
+                                                 const optics::PatternSetSpec& spec) {
+  std::vector<MaterialResponse> out;
+  const auto& materials = scene.volume.materials;
+  if (spec.material_scattering_factors.size() != materials.size()) return out;
+  for (std::size_t m = 0; m < materials.size(); ++m) {
+    const auto& mat = materials[m].material;
+    const double extinction = m < spec.material_extinction_per_mm.size()
+                                  ? spec.material_extinction_per_mm[m]
+                                  : mat.extinction_per_mm();
+    out.push_back(
+        {mat.name, mat.scattering_per_mm * spec.material_scattering_factors[m], extinction});
+  }
+  return out;
+}
+
 Capture capture_header(const scene::Scene& scene) {
   Capture c;
   auto& g = c.geometry;
@@ -111,6 +129,7 @@ Capture capture_header(const scene::Scene& scene) {
     set.stripe_irradiance_relative = spec.stripe_irradiance_relative;
     set.stripe_scattering_factors = spec.stripe_material_factors;
     set.dn_per_unit_scattering_depth = dn_per_unit_scattering_depth(scene, spec);
+    set.material_responses = material_responses(scene, spec);
     for (std::size_t m = 0; m < spec.codes.size(); ++m) {
       char name[128];
       std::snprintf(name, sizeof name, "frames/%s_%04zu.exr", spec.name.c_str(), m);
@@ -169,14 +188,39 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
     basis_scales.emplace_back(materials.size(), 0.0);
     basis_scales.back()[m] = 1.0;
   }
+  // Spectral extinction (a set with band-effective extinction coefficients): light decays per
+  // band, so every set gets its own bases (scene validation keeps this to the aligned
+  // integrator). Otherwise one pass serves every set (set_only = -1).
+  bool per_set = false;
+  for (const auto& set : scene.projector.pattern_sets)
+    per_set = per_set || !set.material_extinction_per_mm.empty();
+  struct Pass {
+    std::size_t material;  // index into basis_scales
+    int set_only;          // -1: every set
+  };
+  std::vector<Pass> passes;
+  for (std::size_t b = 0; b < basis_scales.size(); ++b)
+    if (!per_set)
+      passes.push_back({b, -1});
+    else
+      for (std::size_t j = 0; j < scene.projector.pattern_sets.size(); ++j)
+        passes.push_back({b, static_cast<int>(j)});
   std::vector<std::vector<float>> superpixels;
-  for (std::size_t b = 0; b < basis_scales.size(); ++b) {
+  for (std::size_t pass = 0; pass < passes.size(); ++pass) {
+    const std::size_t b = passes[pass].material;
     auto basis_start = std::chrono::steady_clock::now();
     StripeBasis basis;
     if (scene.simulation.integrator == scene::Integrator::aligned) {
-      basis = build_aligned_basis(scene.volume, scene.projector.stripes,
-                                  AlignedOptions{scene.simulation.attenuation, basis_scales[b]});
+      AlignedOptions aligned{scene.simulation.attenuation, basis_scales[b]};
+      if (passes[pass].set_only >= 0)
+        aligned.extinction_per_mm =
+            scene.projector.pattern_sets[static_cast<std::size_t>(passes[pass].set_only)]
+                .material_extinction_per_mm;
+      basis = build_aligned_basis(scene.volume, scene.projector.stripes, aligned);
     } else {
+      if (per_set)
+        throw ValueError(scene.file.string() +
+                         ": spectral extinction needs simulation.integrator 'aligned'");
       RayMarchOptions options;
       options.attenuation = scene.simulation.attenuation;
       options.subpixel_samples = scene.simulation.subpixel_samples;
@@ -194,11 +238,14 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
     out.width = basis.width;
     out.height = basis.height;
     std::vector<std::vector<float>> weights;
-    for (const auto& set : scene.projector.pattern_sets)
+    for (std::size_t j = 0; j < scene.projector.pattern_sets.size(); ++j) {
+      const auto& set = scene.projector.pattern_sets[j];
+      const bool in_pass =
+          passes[pass].set_only < 0 || passes[pass].set_only == static_cast<int>(j);
       for (const auto& code : set.codes) {
         std::vector<float> w(code.size());
         for (std::size_t s = 0; s < code.size(); ++s) {
-          double f = code[s];
+          double f = in_pass ? code[s] : 0.0;
           if (!set.stripe_irradiance_relative.empty()) f *= set.stripe_irradiance_relative[s];
           if (spectral)
             f *= !set.stripe_material_factors.empty()       ? set.stripe_material_factors[b][s]
@@ -208,7 +255,8 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
         }
         weights.push_back(std::move(w));
       }
-    basis.render_weighted(weights, scale, superpixels, b > 0);
+    }
+    basis.render_weighted(weights, scale, superpixels, pass > 0);
   }
   out.frames = to_frames(superpixels, out.width, out.height, scene.camera.binning);
   out.integrator_seconds = seconds_since(start);

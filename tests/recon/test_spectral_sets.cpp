@@ -27,7 +27,9 @@ TEST_CASE("spectral sets: each band reconstructs its own object") {
   twin::SimulatedFrames frames = twin::simulate_frames(sc);
   twin::write_simulated_capture(sc, frames, dir.path / "capture", false);
   Capture capture = read_capture(dir.path / "capture");
-  recon::Reconstruction r = recon::reconstruct_capture(capture, {});
+  recon::ReconstructOptions per_set;  // the capture carries responses: unmixed by default
+  per_set.unmix = false;
+  recon::Reconstruction r = recon::reconstruct_capture(capture, per_set);
   REQUIRE(r.sets.size() == 2);
   for (std::size_t s = 0; s < 2; ++s) {
     const auto& factors = capture.pattern_sets[s].scattering_factors;

@@ -1,0 +1,53 @@
+// The response matrix of a spectral capture: R (J x K), R_jk = the band-effective scattering
+// coefficient per unit density (1/mm) of material k in pattern set j, read from the capture's
+// own pattern_sets[].material_responses (core/capture.hpp; no ground truth needed), with the
+// matching extinction matrix. Set j measures, per voxel, sum_k R_jk density_k h (scattering
+// depth): unmixing (recon/unmixing.hpp) inverts that sum.
+//
+// Separability: the bands separate the materials when R has full column rank K. The figure of
+// merit is the 2-norm condition number of R with unit-norm columns, kappa = s_max / s_min (SVD):
+// it does not depend on each material's density unit, is 1 for bands that each see one material
+// alone and infinite when two materials' responses are parallel (the bands see them in the same
+// proportion). Noise in the measurements is amplified up to kappa-fold in the densities.
+#pragma once
+
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/capture.hpp"
+#include "recon/problem.hpp"
+
+namespace hcsl::recon {
+
+// Above this kappa the bands are reported as unable to separate the materials (a warning; the
+// unmixing still runs). Provisional: noise is amplified up to 100-fold beyond it.
+inline constexpr double kMaxSeparableCondition = 100.0;
+
+struct ResponseMatrix {
+  std::vector<std::string> sets;       // J, capture order (rows)
+  std::vector<std::string> materials;  // K, the capture's order (columns)
+  Matrix scattering_per_mm;            // J x K
+  Matrix extinction_per_mm;            // J x K
+};
+
+// The responses of `sets` (empty: every set), or nullopt when the capture carries none.
+// Throws ValueError naming a set that is not in the capture.
+std::optional<ResponseMatrix> read_response_matrix(const Capture& capture,
+                                                   const std::vector<std::string>& sets = {});
+
+struct Separability {
+  // kappa of the column-normalised R; +infinity when a column is zero or R is rank deficient
+  // (s_min <= 1e-12 s_max), and for J < K.
+  double condition_number = std::numeric_limits<double>::infinity();
+  bool separable = false;  // condition_number <= max_condition
+  // Why not, naming the materials: J < K, a material no band sees, or the two materials whose
+  // normalised responses are closest to parallel (their cosine). Empty when separable.
+  std::string reason;
+};
+
+Separability analyse_separability(const ResponseMatrix& r,
+                                  double max_condition = kMaxSeparableCondition);
+
+}  // namespace hcsl::recon
