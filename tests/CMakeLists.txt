@@ -109,3 +109,11 @@ hcsl_add_test_exe(test_spc
   LIBS hcsl_spc matio)
 add_test(NAME cli.spc
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_spc.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
+# Spectral extinction, material responses, joint unmixing and response calibration (issue 13):
+# twin and recon end to end on simulated spectral captures, its own executable (heavier).
+hcsl_add_test_exe(test_spectral
+  SOURCES recon/test_unmixing.cpp twin/test_spectral_extinction.cpp
+  LIBS hcsl_recon hcsl_twin TBB::tbb)
+# Joint spectral unmixing and calibrate-response from the command line.
+add_test(NAME cli.unmixing
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_unmixing.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})

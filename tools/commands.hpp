@@ -22,5 +22,6 @@ void add_dataset_command(CLI::App& app, const GlobalOptions& global);
 void add_tradeoff_command(CLI::App& app, const GlobalOptions& global);
 void add_study_command(CLI::App& app, const GlobalOptions& global);
 void add_import_command(CLI::App& app, const GlobalOptions& global);
+void add_calibrate_response_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace hcsl::tools

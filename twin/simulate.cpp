@@ -76,6 +76,24 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// The capture's own spectral calibration (core/capture.hpp MaterialResponse): written for a
+// spectral scene only (a material with a spectrum), whose sets see the materials differently.
+std::vector<MaterialResponse> material_responses(const scene::Scene& scene,
+                                                 const optics::PatternSetSpec& spec) {
+  std::vector<MaterialResponse> out;
+  const auto& materials = scene.volume.materials;
+  if (spec.material_scattering_factors.size() != materials.size()) return out;
+  for (std::size_t m = 0; m < materials.size(); ++m) {
+    const auto& mat = materials[m].material;
+    const double extinction = m < spec.material_extinction_per_mm.size()
+                                  ? spec.material_extinction_per_mm[m]
+                                  : mat.extinction_per_mm();
+    out.push_back(
+        {mat.name, mat.scattering_per_mm * spec.material_scattering_factors[m], extinction});
+  }
+  return out;
+}
+
 Capture capture_header(const scene::Scene& scene) {
   Capture c;
   auto& g = c.geometry;
@@ -110,6 +128,7 @@ Capture capture_header(const scene::Scene& scene) {
     set.scattering_factors = spec.material_scattering_factors;
     set.stripe_irradiance_relative = spec.stripe_irradiance_relative;
     set.stripe_scattering_factors = spec.stripe_material_factors;
+    set.material_responses = material_responses(scene, spec);
     set.dn_per_unit_scattering_depth = dn_per_unit_scattering_depth(scene, spec);
     for (std::size_t m = 0; m < spec.codes.size(); ++m) {
       char name[128];
@@ -135,6 +154,13 @@ Capture capture_header(const scene::Scene& scene) {
   prov.attenuation = scene.simulation.attenuation;
   c.provenance = prov;
   return c;
+}
+
+// A set with band-effective extinction coefficients (materials with extinction spectra).
+bool has_spectral_extinction(const scene::Scene& scene) {
+  for (const auto& set : scene.projector.pattern_sets)
+    if (!set.material_extinction_per_mm.empty()) return true;
+  return false;
 }
 
 bool has_spectral_materials(const scene::Scene& scene) {
@@ -165,11 +191,19 @@ std::vector<std::vector<double>> basis_scattering_scales(const scene::Scene& sce
   return scales;
 }
 
+// extinction_per_mm: one set's band-effective extinction per material (spectral extinction), or
+// null for the materials' grey extinction.
 StripeBasis build_basis(const scene::Scene& scene, const std::vector<double>& scattering_scale,
-                        bool surface_radiance, RayMarchStats* totals) {
-  if (scene.simulation.integrator == scene::Integrator::aligned)
-    return build_aligned_basis(scene.volume, scene.projector.stripes,
-                               AlignedOptions{scene.simulation.attenuation, scattering_scale});
+                        bool surface_radiance, const std::vector<double>* extinction_per_mm,
+                        RayMarchStats* totals) {
+  if (scene.simulation.integrator == scene::Integrator::aligned) {
+    AlignedOptions aligned{scene.simulation.attenuation, scattering_scale};
+    if (extinction_per_mm) aligned.extinction_per_mm = *extinction_per_mm;
+    return build_aligned_basis(scene.volume, scene.projector.stripes, aligned);
+  }
+  if (extinction_per_mm)
+    throw ValueError(scene.file.string() +
+                     ": spectral extinction needs simulation.integrator 'aligned'");
   RayMarchOptions options;
   options.attenuation = scene.simulation.attenuation;
   options.subpixel_samples = scene.simulation.subpixel_samples;
@@ -194,9 +228,13 @@ std::vector<StripeBasis> stripe_bases(const scene::Scene& scene) {
   RayMarchStats stats;
   const std::vector<std::vector<double>> scales = basis_scattering_scales(scene);
   const bool surface_basis = has_surface_basis(scene);
+  if (has_spectral_extinction(scene))
+    throw ValueError(scene.file.string() +
+                     ": spectral extinction gives one basis per pattern set; stripe_bases() "
+                     "returns grey-extinction bases only");
   for (std::size_t b = 0; b < scales.size(); ++b)
     bases.push_back(
-        build_basis(scene, scales[b], !surface_basis || b + 1 == scales.size(), &stats));
+        build_basis(scene, scales[b], !surface_basis || b + 1 == scales.size(), nullptr, &stats));
   return bases;
 }
 
@@ -236,8 +274,29 @@ SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras&
     throw ValueError(
         "multiple scattering (the path tracer) does not model surfaces: this scene has " +
         std::to_string(scene.surfaces.list.size()) + " surface(s)");
+  // Spectral extinction (a set with band-effective extinction coefficients): light decays per
+  // band, so every set gets its own bases (the aligned integrator only). Otherwise one pass
+  // serves every set (set_only = -1).
+  const bool per_set = has_spectral_extinction(scene);
+  if (per_set && extras.multiple_scattering)
+    throw ValueError(
+        "multiple scattering (the path tracer) needs grey extinction: this scene has spectral "
+        "extinction (absorption_per_mm_spectrum or scattering_per_mm_spectrum)");
+  struct Pass {
+    std::size_t material;  // index into basis_scales
+    int set_only;          // -1: every set
+  };
+  std::vector<Pass> passes;
+  for (std::size_t b = 0; b < basis_scales.size(); ++b)
+    if (!per_set)
+      passes.push_back({b, -1});
+    else
+      for (std::size_t j = 0; j < scene.projector.pattern_sets.size(); ++j)
+        passes.push_back({b, static_cast<int>(j)});
   std::vector<std::vector<float>> superpixels;
-  for (std::size_t b = 0; b < basis_scales.size(); ++b) {
+  for (std::size_t pass = 0; pass < passes.size(); ++pass) {
+    const std::size_t b = passes[pass].material;
+    const int set_only = passes[pass].set_only;
     auto basis_start = std::chrono::steady_clock::now();
     StripeBasis basis;
     if (extras.multiple_scattering) {
@@ -246,19 +305,25 @@ SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras&
       out.path_tracer = traced.stats;
       basis = std::move(traced.basis);
     } else {
+      const std::vector<double>* extinction =
+          set_only >= 0 ? &scene.projector.pattern_sets[static_cast<std::size_t>(set_only)]
+                               .material_extinction_per_mm
+                        : nullptr;
       basis = build_basis(scene, basis_scales[b], !surface_basis || b + 1 == basis_scales.size(),
-                          &out.ray_march);
+                          extinction, &out.ray_march);
     }
     out.basis_seconds += seconds_since(basis_start);
     out.basis_nonzeros = std::max(out.basis_nonzeros, basis.nonzeros());
     out.width = basis.width;
     out.height = basis.height;
     std::vector<std::vector<float>> weights;
-    for (const auto& set : scene.projector.pattern_sets)
+    for (std::size_t j = 0; j < scene.projector.pattern_sets.size(); ++j) {
+      const auto& set = scene.projector.pattern_sets[j];
+      const bool in_pass = set_only < 0 || set_only == static_cast<int>(j);
       for (const auto& code : set.codes) {
         std::vector<float> w(code.size());
         for (std::size_t s = 0; s < code.size(); ++s) {
-          double f = code[s];
+          double f = in_pass ? code[s] : 0.0;
           if (!set.stripe_irradiance_relative.empty()) f *= set.stripe_irradiance_relative[s];
           if (spectral && !(surface_basis && b + 1 == basis_scales.size()))
             f *= !set.stripe_material_factors.empty()       ? set.stripe_material_factors[b][s]
@@ -268,8 +333,9 @@ SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras&
         }
         weights.push_back(std::move(w));
       }
+    }
     if (extras.double_accumulation) {
-      if (b == 0) superpixels.assign(weights.size(), std::vector<float>(basis.pixels(), 0.0f));
+      if (pass == 0) superpixels.assign(weights.size(), std::vector<float>(basis.pixels(), 0.0f));
       tbb::parallel_for(std::size_t{0}, weights.size(), [&](std::size_t m) {
         std::vector<double> w(weights[m].begin(), weights[m].end()), image;
         basis.render(w, image);
@@ -277,7 +343,7 @@ SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras&
           superpixels[m][p] = static_cast<float>(superpixels[m][p] + scale[m] * image[p]);
       });
     } else {
-      basis.render_weighted(weights, scale, superpixels, b > 0);
+      basis.render_weighted(weights, scale, superpixels, pass > 0);
     }
   }
   out.frames = to_frames(superpixels, out.width, out.height, scene.camera.binning);
