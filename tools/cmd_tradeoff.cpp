@@ -154,10 +154,10 @@ void add_tradeoff_command(CLI::App& app, const GlobalOptions& global) {
                              "timed runs per setting, the median reported (default 3)"),
              integer_at_least<int>(1));
   cmd->add_flag("--no-monte-carlo", args->no_monte_carlo, "leave out the scattering-order knob");
-  cmd->add_option("--reconstruction", args->reconstruction,
-                  "also reconstruct every setting with this solver (l1, ls, nnls, tv, tv3d) and "
-                  "report the volume's error; default none")
-      ->check(CLI::IsMember({"none", "l1", "ls", "nnls", "tv", "tv3d"}));
+  with_range(cmd->add_option("--reconstruction", args->reconstruction,
+                             "also reconstruct every setting with this solver (l1, ls, nnls, tv, "
+                             "tv3d) and report the volume's error; default none"),
+             one_of({"none", "l1", "ls", "nnls", "tv", "tv3d"}));
   cmd->add_flag("--overwrite", args->overwrite, "replace OUT if it exists");
   cmd->add_flag("--no-plots", args->no_plots, "skip tradeoff.png");
   cmd->callback([args, &global] { run_tradeoff(*args, global); });

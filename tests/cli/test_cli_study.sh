@@ -122,7 +122,7 @@ sed -e 's/"grooves_per_mm": 300/"grooves_per_mm": 600/; s/"width_um": 50/"width_
   "$src/scenes/optics/thesis-projector.json" >"$work/copy/optics/thesis-projector.json"
 grep -q '"grooves_per_mm": 600' "$work/copy/optics/thesis-projector.json" || fail "design: projector copy"
 "$hcsl" -q simulate "$work/copy/thesis/red-cyan-planes-32.json" --seed 5 -o "$work/copy/cap" >/dev/null || fail "design: simulate"
-"$hcsl" -q reconstruct "$work/copy/cap" -o "$work/copy/rec" >/dev/null || fail "design: reconstruct"
+"$hcsl" -q reconstruct "$work/copy/cap" -o "$work/copy/rec" --no-unmix >/dev/null || fail "design: reconstruct"
 python3 - "$work/design/results.json" "$work/copy/rec/evaluation.json" <<'PY' || fail "design: study figures differ from simulate + reconstruct"
 import json, sys
 row = json.load(open(sys.argv[1]))["rows"][0]["figures"]
