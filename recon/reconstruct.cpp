@@ -148,8 +148,21 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
   }
   Reconstruction out;
   out.report.capture = capture.directory.string();
-  if (options.unmix.value_or(true) &&
-      (options.unmix.value_or(false) || can_unmix(capture, options.sets))) {
+  // Auto unmixing skips a capture whose provenance says it is attenuated (unless the correction
+  // is turned off): joint unmixing models the dilute capture only, and per-set reconstruction
+  // with attenuation correction is far closer there (demo red/cyan: 0.58 unmixed vs 0.036 per
+  // set). --unmix forces it.
+  bool unmix = options.unmix.value_or(false);
+  if (!options.unmix && can_unmix(capture, options.sets)) {
+    const bool attenuated = capture.provenance && capture.provenance->attenuation &&
+                            options.attenuation_correction.value_or(true);
+    if (attenuated)
+      log_warning(
+          "unmixing: skipped (auto): the capture is attenuated and joint unmixing does not "
+          "correct attenuation yet; per-set volumes instead (--unmix forces unmixing)");
+    unmix = !attenuated;
+  }
+  if (unmix) {
     UnmixingOptions u;
     u.sets = options.sets;
     u.epsilon = options.epsilon;

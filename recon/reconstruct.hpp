@@ -48,8 +48,9 @@ struct ReconstructOptions {
   AttenuationOptions attenuation;  // its extinction_per_scattering is set per set
   std::function<void(double fraction_done)> progress;  // empty: a progress bar on a terminal
   // Joint spectral unmixing (recon/unmixing.hpp): nullopt = auto, on when the capture carries
-  // material responses for K materials and J >= K of the chosen sets; true = required (refused
-  // with the reason otherwise); false = per-set volumes.
+  // material responses for K materials and J >= K of the chosen sets and its provenance does not
+  // say it is attenuated (unmixing does not correct attenuation yet; a warning says so); true =
+  // required (refused with the reason otherwise); false = per-set volumes.
   std::optional<bool> unmix;
 };
 
