@@ -140,10 +140,17 @@ for sig in INT TERM; do
   rc=$(run_and_signal "$work/d8-$sig" $sig)
   left=$(ls -a "$work/d8-$sig" | grep -c '\.tmp-')
   expected=$((128 + $(kill -l $sig)))
-  if [ "$rc" -eq $expected ] && [ "$left" -eq 0 ] && [ ! -e "$work/d8-$sig/out" ]; then
+  # The signal may land after the atomic rename (the run had finished writing): then OUT is the
+  # complete capture, never a partial one.
+  if [ ! -e "$work/d8-$sig/out" ] || [ -f "$work/d8-$sig/out/capture.json" ]; then
+    whole=1
+  else
+    whole=0
+  fi
+  if [ "$rc" -eq $expected ] && [ "$left" -eq 0 ] && [ "$whole" -eq 1 ]; then
     ok "SIG$sig during simulate: exit $rc, no staging left"
   else
-    fail "SIG$sig during simulate: exit $rc (expected $expected), $left staging entries left"
+    fail "SIG$sig during simulate: exit $rc (expected $expected), $left staging entries left, out complete or absent: $whole"
   fi
 done
 mkdir -p "$work/d8-KILL"
