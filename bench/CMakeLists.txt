@@ -29,6 +29,7 @@ target_compile_definitions(fidelity_bench PRIVATE HCSL_SOURCE_DIR="${PROJECT_SOU
 set_target_properties(fidelity_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 add_executable(spc_bench spc_bench.cpp)
 target_link_libraries(spc_bench PRIVATE hcsl_spc hcsl_warnings)
+target_compile_definitions(spc_bench PRIVATE HCSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(spc_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # Joint spectral unmixing (three dyes, 64^3): simulate + unmix, time vs J.
 add_executable(unmixing_bench unmixing_bench.cpp)

@@ -104,7 +104,7 @@ void study(const std::string& mug) {
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // one line at a time, also into a pipe
   bool do_study = false;
-  std::string mug = "/work/shared/data/spc/Mug32_singlepixcam.mat";
+  std::string mug = HCSL_SOURCE_DIR "/../shared/data/spc/Mug32_singlepixcam.mat";
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--study") == 0)
       do_study = true;

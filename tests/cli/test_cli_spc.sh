@@ -12,7 +12,6 @@ failures=0
 fail() { echo "FAIL $*"; failures=$((failures + 1)); }
 
 mug=${HCSL_MUG32:-$src/../shared/data/spc/Mug32_singlepixcam.mat}
-[ -f "$mug" ] || mug=/work/shared/data/spc/Mug32_singlepixcam.mat
 if [ ! -f "$mug" ]; then
   echo "skipped: Mug32_singlepixcam.mat is absent"
   exit 0

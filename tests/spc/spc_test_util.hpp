@@ -22,10 +22,7 @@ inline std::filesystem::path mug32_path() {
 }
 inline std::filesystem::path mug32_file() {
   if (const char* env = std::getenv("HCSL_MUG32")) return env;
-  std::filesystem::path p = mug32_path();
-  std::error_code ec;
-  if (std::filesystem::exists(p, ec)) return p;
-  return "/work/shared/data/spc/Mug32_singlepixcam.mat";
+  return mug32_path();
 }
 inline bool have_mug32() {
   std::error_code ec;
