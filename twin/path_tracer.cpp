@@ -13,6 +13,7 @@
 #include "core/random.hpp"
 #include "geometry/voxel_grid.hpp"
 #include "twin/ray_march.hpp"
+#include "twin/voxel_coefficients.hpp"
 
 namespace hcsl::twin {
 
@@ -132,20 +133,9 @@ Medium make_medium(const scene::Volume& volume, const PathTracerOptions& options
   Medium m;
   m.n = volume.voxels;
   m.h = volume.voxel_size_mm;
-  const std::size_t count = volume.voxel_count();
-  m.scattering.assign(count, 0.0f);
-  m.extinction.assign(count, 0.0f);
-  for (std::size_t g = 0; g < volume.materials.size(); ++g) {
-    const auto& mat = volume.materials[g];
-    const double s = mat.material.scattering_per_mm *
-                     (options.scattering_scale.empty() ? 1.0 : options.scattering_scale[g]);
-    const double t = mat.material.extinction_per_mm();
-    const float* rho = mat.density.values.data();
-    for (std::size_t v = 0; v < count; ++v) {
-      m.scattering[v] += static_cast<float>(rho[v] * s);
-      m.extinction[v] += static_cast<float>(rho[v] * t);
-    }
-  }
+  VoxelCoefficients c = voxel_coefficients(volume, options.scattering_scale);
+  m.scattering = std::move(c.scattering_per_mm);
+  m.extinction = std::move(c.extinction_per_mm);
   for (float e : m.extinction) m.majorant = std::max(m.majorant, static_cast<double>(e));
   m.placement.voxels = m.n;
   m.placement.voxel_size_mm = m.h;

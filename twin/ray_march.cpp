@@ -10,6 +10,7 @@
 #include "core/errors.hpp"
 #include "geometry/voxel_transmittance.hpp"
 #include "twin/surface_optics.hpp"
+#include "twin/voxel_coefficients.hpp"
 
 namespace hcsl::twin {
 
@@ -31,25 +32,11 @@ struct Medium {
 };
 
 Medium make_medium(const scene::Volume& volume, const RayMarchOptions& options) {
-  if (!options.scattering_scale.empty() &&
-      options.scattering_scale.size() != volume.materials.size())
-    throw ValueError("scattering_scale needs one factor per material");
   Medium m;
   m.n = volume.voxels;
-  const std::size_t count = volume.voxel_count();
-  m.scattering.assign(count, 0.0f);
-  m.extinction.assign(count, 0.0f);
-  for (std::size_t g = 0; g < volume.materials.size(); ++g) {
-    const auto& mat = volume.materials[g];
-    const double s = mat.material.scattering_per_mm *
-                     (options.scattering_scale.empty() ? 1.0 : options.scattering_scale[g]);
-    const double t = mat.material.extinction_per_mm();
-    const float* rho = mat.density.values.data();
-    for (std::size_t v = 0; v < count; ++v) {
-      m.scattering[v] += static_cast<float>(rho[v] * s);
-      m.extinction[v] += static_cast<float>(rho[v] * t);
-    }
-  }
+  VoxelCoefficients c = voxel_coefficients(volume, options.scattering_scale);
+  m.scattering = std::move(c.scattering_per_mm);
+  m.extinction = std::move(c.extinction_per_mm);
   m.mask = geometry::BlockMask(m.n, [&](int i, int j, int k) {
     const std::size_t v = m.index(i, j, k);
     return m.scattering[v] != 0.0f || m.extinction[v] != 0.0f;
