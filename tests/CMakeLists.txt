@@ -8,6 +8,10 @@ function(hcsl_add_test_exe name)
   target_compile_definitions(${name} PRIVATE HCSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     HCSL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   doctest_discover_tests(${name})
+  # CTest splits a discovered name at ';', so a case so named would filter to nothing and
+  # "pass" without running: no case may hold one.
+  add_test(NAME ${name}.case_names
+    COMMAND sh -c "! $<TARGET_FILE:${name}> --list-test-cases | grep -n ';'")
 endfunction()
 
 hcsl_add_test_exe(test_core

@@ -52,7 +52,7 @@ TEST_CASE("geometry: look_at gives the camera convention, inverse undoes a pose"
   CHECK_THROWS_AS(g::look_at(Vec3(0), Vec3(0, 0, 1), Vec3(0, 0, 2)), hcsl::ValueError);
 }
 
-TEST_CASE("geometry: axis-angle rotation matches the closed form; defects are named") {
+TEST_CASE("geometry: axis-angle rotation matches the closed form, and defects are named") {
   const g::Mat3 r = g::axis_angle_rotation(Vec3(0, 0, 1), 90.0);
   CHECK(glm::length(r * Vec3(1, 0, 0) - Vec3(0, 1, 0)) < 1e-12);
   g::Mat3 skew(1.0);

@@ -46,8 +46,8 @@ double relative_error(const recon::Reconstruction& r, const Matrix& truth) {
 }  // namespace
 
 TEST_CASE(
-    "attenuation: a dilute foreign capture: auto skips the correction; a wrong ratio diverges and "
-    "is abandoned") {
+    "attenuation: a dilute foreign capture: auto skips the correction, and a wrong ratio diverges "
+    "and is abandoned") {
   test::TempDir dir("hcsl-test-foreign");
   const Matrix truth = foreign_capture(dir.path / "cap", 1e-3, false);
   Capture c = read_capture(dir.path / "cap");
@@ -83,7 +83,8 @@ TEST_CASE(
 }
 
 TEST_CASE(
-    "attenuation: a dense capture without provenance is corrected by auto; a wrong ratio is never "
+    "attenuation: a dense capture without provenance is corrected by auto, and a wrong ratio is "
+    "never "
     "reported converged") {
   test::TempDir dir("hcsl-test-dense");
   // 4x the thesis material (optical depth ~7.8 down the planes along the light path).

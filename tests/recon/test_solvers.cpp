@@ -138,7 +138,8 @@ TEST_CASE("recon: attenuation correction reduces the error at least 3x") {
   CHECK(after < 1e-3);
 }
 
-TEST_CASE("recon: with camera noise every solver degrades gracefully; 3-D TV beats per-row L1") {
+TEST_CASE(
+    "recon: with camera noise every solver degrades gracefully, and 3-D TV beats per-row L1") {
   Simulated s;
   simulate(s, "thesis/bw-two-planes-32.json", false, false);
   // Gaussian noise at 10 dB SNR on the measurements (seeded), sigma from the signal power.

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "core/atomic_file.hpp"
 #include "core/errors.hpp"
@@ -102,8 +103,8 @@ TEST_CASE("full projector: a Dove prism that turns the stripes is refused by the
 }
 
 TEST_CASE(
-    "spectral materials: each band sees its dye; equals the grey scene with the effective "
-    "coefficients") {
+    "spectral materials: each band sees its dye, and its frames are the sum of per-material grey "
+    "scenes") {
   scene::SceneOverrides o;
   o.noise = false;
   scene::Scene spectral =
@@ -120,24 +121,41 @@ TEST_CASE(
   twin::SimulatedFrames sim = twin::simulate_frames(spectral);
   CHECK(sim.capture.pattern_sets[0].scattering_factors == red.material_scattering_factors);
 
-  // Second method: per set, a grey scene whose materials carry sigma_s f and sigma_a + sigma_s (1 -
-  // f).
+  // Second method, by linearity in the light: per set and per material m, a grey scene in
+  // which only m scatters (the other material keeps its extinction as absorption) and each
+  // stripe's irradiance carries m's own per-stripe factor; the spectral frame is their sum.
   for (std::size_t set = 0; set < 2; ++set) {
-    scene::Scene grey = spectral;
-    grey.projector.pattern_sets = {spectral.projector.pattern_sets[set]};
-    const auto factors = grey.projector.pattern_sets[0].material_scattering_factors;
-    grey.projector.pattern_sets[0].material_scattering_factors.clear();
+    const auto& spec = spectral.projector.pattern_sets[set];
+    REQUIRE(spec.stripe_material_factors.size() == 2);
+    std::vector<std::vector<float>> reference(24);
     for (std::size_t m = 0; m < 2; ++m) {
-      auto& mat = grey.volume.materials[m].material;
-      mat.absorption_per_mm += mat.scattering_per_mm * (1.0 - factors[m]);
-      mat.scattering_per_mm *= factors[m];
-      mat.scattering_spectrum = {};
+      scene::Scene grey = spectral;
+      auto& grey_set = grey.projector.pattern_sets[0];
+      grey_set = spec;
+      grey.projector.pattern_sets.resize(1);
+      grey_set.material_scattering_factors.clear();
+      grey_set.stripe_material_factors.clear();
+      for (std::size_t s = 0; s < grey_set.stripe_irradiance_relative.size(); ++s)
+        grey_set.stripe_irradiance_relative[s] *= spec.stripe_material_factors[m][s];
+      for (std::size_t n = 0; n < 2; ++n) {
+        auto& mat = grey.volume.materials[n].material;
+        mat.scattering_spectrum = {};
+        if (n == m) continue;
+        mat.absorption_per_mm += mat.scattering_per_mm;
+        mat.scattering_per_mm = 0.0;
+      }
+      twin::SimulatedFrames part = twin::simulate_frames(grey);
+      for (std::size_t f = 0; f < 24; ++f) {
+        reference[f].resize(part.frames[f].data.size(), 0.0f);
+        for (std::size_t i = 0; i < reference[f].size(); ++i)
+          reference[f][i] += part.frames[f].data[i];
+      }
     }
-    twin::SimulatedFrames reference = twin::simulate_frames(grey);
     double worst = 0.0, peak = 0.0;
     for (std::size_t f = 0; f < 24; ++f) {
       const auto& a = sim.frames[set * 24 + f].data;
-      const auto& b = reference.frames[f].data;
+      const auto& b = reference[f];
+      REQUIRE(a.size() == b.size());
       for (std::size_t i = 0; i < a.size(); ++i) {
         worst = std::max(worst, static_cast<double>(std::abs(a[i] - b[i])));
         peak = std::max(peak, static_cast<double>(b[i]));
@@ -145,7 +163,7 @@ TEST_CASE(
     }
     CAPTURE(set);
     CHECK(peak > 0.0);
-    CHECK(worst <= 1e-5 * peak);
+    CHECK(worst <= 1e-6 * peak);
   }
 }
 
