@@ -109,6 +109,13 @@ nlohmann::json sweep_json(const std::vector<SweepRow>& rows, const SweepConfig& 
   j["measurement_kind"] = to_string(config.base.kind);
   j["noise_domain"] = to_string(config.noise_domain);
   j["snr_definition"] = "10 log10(mean(s^2) / sigma^2) per sample";
+  // The point grid (point i = repeat x fractions + fraction index, seed first_seed + repeat),
+  // so that shard outputs can be joined in the whole sweep's order.
+  j["points"] = {{"fractions", config.fractions},
+                 {"repeats", config.repeats},
+                 {"first_seed", config.base.seed}};
+  if (config.shard_count > 1)
+    j["shard"] = std::to_string(config.shard_index) + "/" + std::to_string(config.shard_count);
   j["rows"] = nlohmann::json::array();
   for (const auto& r : rows)
     j["rows"].push_back(
@@ -122,6 +129,30 @@ nlohmann::json sweep_json(const std::vector<SweepRow>& rows, const SweepConfig& 
          {"total", r.total},
          {"accuracy", r.accuracy()}});
   return j;
+}
+
+SweepRow sweep_row_from_json(const nlohmann::json& row) {
+  SweepRow r;
+  r.method = row.at("method").get<std::string>();
+  r.hidden = row.at("hidden").get<int>();
+  r.fraction = row.at("fraction").get<double>();
+  r.measurements = row.at("measurements").get<std::int64_t>();
+  const auto& snr = row.at("snr_db");
+  if (snr.is_string()) {
+    if (snr.get<std::string>() != "inf")
+      throw ValueError("snr_db: expected a number or \"inf\", got \"" + snr.get<std::string>() +
+                       "\"");
+    r.snr_db = std::numeric_limits<double>::infinity();
+  } else {
+    r.snr_db = snr.get<double>();
+  }
+  r.seed = row.at("seed").get<std::uint64_t>();
+  r.correct = row.at("correct").get<long long>();
+  r.total = row.at("total").get<long long>();
+  if (r.total < 0 || r.correct < 0 || r.correct > r.total)
+    throw ValueError("correct/total: expected 0 <= correct <= total, got " +
+                     std::to_string(r.correct) + "/" + std::to_string(r.total));
+  return r;
 }
 
 std::string sweep_table(const std::vector<SweepRow>& rows) {

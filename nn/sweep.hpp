@@ -43,7 +43,12 @@ struct SweepRow {
 std::vector<SweepRow> run_sweep(const Dataset& data, const SweepConfig& config,
                                 const std::function<void(const std::string&)>& on_point = {});
 std::string sweep_csv(const std::vector<SweepRow>& rows);
+// sweep.json: the trainer, measurement kind and noise domain, the point grid ("points":
+// fractions, repeats, first_seed; and "shard": "K/N" for one shard of several) and the rows.
 nlohmann::json sweep_json(const std::vector<SweepRow>& rows, const SweepConfig& config);
+// One entry of sweep.json's "rows" back (a finite snr_db or "inf"). Throws
+// nlohmann::json::exception for a missing or mistyped field, ValueError for a bad value.
+SweepRow sweep_row_from_json(const nlohmann::json& row);
 // Mean accuracy over seeds, one line per (method, hidden, fraction, snr): a readable table.
 std::string sweep_table(const std::vector<SweepRow>& rows);
 

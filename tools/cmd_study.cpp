@@ -7,6 +7,7 @@
 #include "core/atomic_file.hpp"
 #include "core/errors.hpp"
 #include "study/regression.hpp"
+#include "study/shard_merge.hpp"
 #include "study/study_run.hpp"
 #include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
@@ -75,11 +76,19 @@ void run_study_command(const StudyArgs& args, const GlobalOptions& global) {
 void run_merge(const MergeArgs& args, const GlobalOptions& global) {
   GlobalScope scope(global);
   std::vector<std::filesystem::path> dirs(args.shards.begin(), args.shards.end());
-  study::MergeReport report = study::merge_study_shards(dirs, args.out, args.overwrite);
-  const std::string figures = plots(args.out, args.no_plots);
-  std::printf("%s", study::study_summary(report.layout, report.results, args.top).c_str());
-  std::printf("merged %zu shard outputs, %zu rows -> %s (%s)\n", report.shards, report.rows,
-              args.out.c_str(), figures.c_str());
+  const study::ShardMergeReport report = study::merge_shard_outputs(dirs, args.out, args.overwrite);
+  if (report.study) {
+    const std::string figures = plots(args.out, args.no_plots);
+    std::printf(
+        "%s", study::study_summary(report.study->layout, report.study->results, args.top).c_str());
+    std::printf("merged %zu study shard outputs, %zu rows -> %s (%s)\n", report.shards,
+                report.items, args.out.c_str(), figures.c_str());
+    return;
+  }
+  const bool dataset = report.kind == study::ShardOutputKind::kDataset;
+  std::printf("merged %zu %s shard outputs, %zu %s -> %s\n", report.shards,
+              std::string(study::to_string(report.kind)).c_str(), report.items,
+              dataset ? "images" : "rows", args.out.c_str());
 }
 
 void run_baseline(const BaselineArgs& args, const GlobalOptions& global) {
@@ -150,8 +159,13 @@ void add_study_command(CLI::App& app, const GlobalOptions& global) {
   });
 
   auto merge = std::make_shared<MergeArgs>();
-  CLI::App* m = cmd->add_subcommand("merge", "join the outputs of a study's shards");
-  m->footer("Example: hcsl study merge out/s1 out/s2 out/s3 -o out/all");
+  CLI::App* m = cmd->add_subcommand(
+      "merge", "join shard outputs (of a study, dataset vehicles or classify sweep)");
+  m->footer(
+      "Joins the outputs of `--shard K/N` runs of one hcsl study, hcsl dataset vehicles or\n"
+      "hcsl classify sweep (told by manifest.json, dataset.json or sweep.json) into the files\n"
+      "one unsharded run writes, byte for byte. Every shard 1..N must be given once.\n"
+      "Example: hcsl study merge out/s1 out/s2 out/s3 -o out/all");
   m->add_option("shards", merge->shards, "shard output directories")->required();
   m->add_option("-o,--output", merge->out, "output directory")->required();
   m->add_flag("--overwrite", merge->overwrite, "replace OUT if it exists");

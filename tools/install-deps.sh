@@ -15,6 +15,7 @@ packages=(
   libmatio-dev
   python3 python3-numpy python3-matplotlib python3-sklearn
   python3-dev pybind11-dev python3-pybind11 python3-pytest
+  parallel
 )
 # The libFuzzer build (make fuzz, tools/run-fuzzers.sh): clang 14 and its runtime libraries
 # (libFuzzer, ASan, UBSan).

@@ -148,6 +148,15 @@ for k in 1 2 3; do
   done
 done | grep -q differs && fail "dataset shards: an image differs from the whole set's"
 grep -q '"shard": "2/3"' "$work/ds2/dataset.json" || fail "dataset shard: dataset.json names the shard"
+"$hcsl" -q study merge "$work/ds3" "$work/ds1" "$work/ds2" -o "$work/ds-merged" >/dev/null || fail "dataset merge exit code"
+diff -r "$work/ds" "$work/ds-merged" >/dev/null || fail "dataset merge: not the whole set's files ($(diff -rq "$work/ds" "$work/ds-merged" | head -2))"
+ANY_LINES=0 check_cli_error dataset-merge-missing "shard 2/3 is missing" "$work/out-dsm" "$work" -- \
+  "$hcsl" -q study merge "$work/ds1" "$work/ds3" -o "$work/out-dsm"
+ANY_LINES=0 check_cli_error dataset-merge-twice "shard 1/3 is given twice" "$work/out-dsm" "$work" -- \
+  "$hcsl" -q study merge "$work/ds1" "$work/ds1" "$work/ds2" "$work/ds3" -o "$work/out-dsm"
+"$hcsl" -q dataset vehicles --per-class 10 --size 16 --seed 7 --shard 2/3 -o "$work/ds2-seed7" >/dev/null || fail "dataset shard seed 7"
+ANY_LINES=0 check_cli_error dataset-merge-other-run "generator: differs from .*: the directories are not shards of one run" "$work/out-dsm" "$work" -- \
+  "$hcsl" -q study merge "$work/ds1" "$work/ds2-seed7" "$work/ds3" -o "$work/out-dsm"
 ANY_LINES=0 check_cli_error dataset-shard-3-2 "--shard: expected K/N.*got 3/2" "$work/out-ds" "$work" -- \
   "$hcsl" -q dataset vehicles --per-class 2 --size 16 --shard 3/2 -o "$work/out-ds"
 sweep=(classify sweep "$work/ds" --fractions 0.1,0.3 --hidden 4 --repeats 2)
@@ -159,6 +168,26 @@ sort <(tail -n +2 "$work/cs/sweep.csv") >"$work/cs.sorted"
 sort <(tail -n +2 "$work/cs1/sweep.csv") <(tail -n +2 "$work/cs2/sweep.csv") >"$work/cs12.sorted"
 cmp -s "$work/cs.sorted" "$work/cs12.sorted" || fail "classify sweep: the shards' rows are not the whole sweep's rows"
 [ "$(wc -l <"$work/cs1/sweep.csv")" -lt "$(wc -l <"$work/cs/sweep.csv")" ] || fail "classify shard 1/2 ran everything"
+"$hcsl" -q study merge "$work/cs2" "$work/cs1" -o "$work/cs-merged" >/dev/null || fail "classify sweep merge exit code"
+for f in sweep.csv sweep.json sweep.txt; do
+  cmp -s "$work/cs/$f" "$work/cs-merged/$f" || fail "classify sweep merge: $f differs from the single run"
+done
+ANY_LINES=0 check_cli_error merge-mixed-kinds "is a dataset output, .* a classify sweep output" "$work/out-csm" "$work" -- \
+  "$hcsl" -q study merge "$work/cs1" "$work/ds2" -o "$work/out-csm"
+ANY_LINES=0 check_cli_error merge-not-an-output "not a shard output" "$work/out-csm" "$work" -- \
+  "$hcsl" -q study merge "$work/cs1" "$src/scenes" -o "$work/out-csm"
+
+# --- GNU parallel (docs/cluster.md): three study shards as parallel jobs, then one merge ---
+if command -v parallel >/dev/null; then
+  parallel --will-cite -j 2 "$hcsl" -q --threads 1 study "$work/s.json" -o "$work/gnu{}" --shard {}/3 --no-plots ::: 1 2 3 >/dev/null ||
+    fail "GNU parallel: a shard failed"
+  "$hcsl" -q study merge "$work"/gnu1 "$work"/gnu2 "$work"/gnu3 -o "$work/gnu" --no-plots >/dev/null || fail "GNU parallel merge"
+  for f in results.csv results.json summary.txt pareto.csv; do
+    cmp -s "$work/whole/$f" "$work/gnu/$f" || fail "GNU parallel: merged $f differs from the single run"
+  done
+else
+  echo "skip GNU parallel: not installed (tools/install-deps.sh installs it)"
+fi
 ANY_LINES=0 check_cli_error classify-shard-0-0 "--shard: expected K/N.*got 0/0" "$work/out-cs" "$work" -- \
   "$hcsl" -q "${sweep[@]}" --shard 0/0 -o "$work/out-cs"
 
