@@ -40,8 +40,7 @@ Figure figure_from_string(std::string_view text) {
 }
 
 bool scene_study_produces(Figure figure) {
-  return figure != Figure::kUnmixingError && figure != Figure::kResponseCondition &&
-         figure != Figure::kClassificationAccuracy;
+  return figure != Figure::kClassificationAccuracy;
 }
 
 Better better_direction(std::string_view column) {

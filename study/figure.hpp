@@ -8,8 +8,13 @@
 //                   dark frames and DMD switching not counted)
 //   twin_seconds    wall time of building the point's scene and simulating it (s; varies)
 //   recon_seconds   wall time of reading the capture and reconstructing it (s; varies)
-// unmixing_error, response_condition and classification_accuracy belong to set-ups a study of a
-// scene (simulate -> reconstruct) does not have: asking for them is refused before any point runs.
+//   unmixing_error  mean over materials of the relative L2 of each unmixed density against its
+//                   truth grid (the per-material columns are "<material>.relative_l2" etc.)
+//   response_condition  condition number of the unit-column response matrix R (J x K)
+// The last two are recorded by the points that unmix (solver "unmix": true and a scene whose
+// capture carries responses for K materials in J >= K sets) and refused when no point does;
+// classification_accuracy belongs to a set-up a study of a scene (simulate -> reconstruct)
+// does not have. Both refusals come before any point runs.
 #pragma once
 
 #include <string>

@@ -1,7 +1,10 @@
 #include "study/point_run.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <string>
 #include <system_error>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -113,11 +116,26 @@ PointResult run_point(const StudySpec& spec, std::size_t point, std::uint64_t se
   for (const auto& set : capture.pattern_sets)
     acquisition_s += set.exposure_s * static_cast<double>(set.codes.size());
 
-  // Per set, against the truth `hcsl reconstruct` evaluates it against.
-  std::vector<std::pair<std::string, double>> per_set;
-  double sum_l2 = 0.0, sum_psnr = 0.0, sum_iou = 0.0;
-  int evaluated = 0;
+  // Per set (or, unmixed, per material), against the truth `hcsl reconstruct` evaluates it
+  // against.
+  struct Evaluated {
+    std::string name;
+    recon::Metrics metrics;
+  };
+  std::vector<Evaluated> evaluated;
   const auto& info = capture.ground_truth;
+  if (reconstruction.unmixing) {
+    for (const auto& m : reconstruction.unmixing->materials) {
+      if (!info || std::find(info->grids.begin(), info->grids.end(), m.name) == info->grids.end())
+        throw ValueError(spec.file.string() + point_label(spec, point, result.changes) +
+                         ": material '" + m.name +
+                         "' has no ground-truth grid to evaluate against");
+      const scene::DenseGrid truth =
+          scene::read_vdb_grid(capture.directory / info->file, m.name,
+                               capture.geometry.volume_voxels, capture.geometry.voxel_size_mm);
+      evaluated.push_back({m.name, recon::evaluate(m.density, truth)});
+    }
+  }
   for (std::size_t i = 0; i < reconstruction.sets.size(); ++i) {
     const auto& s = reconstruction.sets[i];
     const auto& factors = capture.pattern_set(s.name).scattering_factors;
@@ -145,26 +163,38 @@ PointResult run_point(const StudySpec& spec, std::size_t point, std::uint64_t se
                        "' has no ground truth to evaluate against (the scene states no single "
                        "sigma_s for it)");
     }
-    ++evaluated;
+    evaluated.push_back({s.name, metrics});
+  }
+  std::vector<std::pair<std::string, double>> per_set;
+  double sum_l2 = 0.0, sum_psnr = 0.0, sum_iou = 0.0;
+  for (const auto& [name, metrics] : evaluated) {
     sum_l2 += metrics.relative_l2;
     sum_psnr += metrics.psnr_db;
     sum_iou += metrics.iou;
     if (spec.records(Figure::kRelativeL2))
-      per_set.emplace_back(s.name + ".relative_l2", metrics.relative_l2);
-    if (spec.records(Figure::kPsnrDb)) per_set.emplace_back(s.name + ".psnr_db", metrics.psnr_db);
-    if (spec.records(Figure::kIou)) per_set.emplace_back(s.name + ".iou", metrics.iou);
+      per_set.emplace_back(name + ".relative_l2", metrics.relative_l2);
+    if (spec.records(Figure::kPsnrDb)) per_set.emplace_back(name + ".psnr_db", metrics.psnr_db);
+    if (spec.records(Figure::kIou)) per_set.emplace_back(name + ".iou", metrics.iou);
     if (spec.records(Figure::kStructures))
       for (std::size_t k = 0; k < metrics.structures.size(); ++k) {
-        const std::string name = fmt::format("{}.structure{}", s.name, k + 1);
-        per_set.emplace_back(name + ".fraction_recovered",
+        const std::string column = fmt::format("{}.structure{}", name, k + 1);
+        per_set.emplace_back(column + ".fraction_recovered",
                              metrics.structures[k].fraction_recovered);
-        per_set.emplace_back(name + ".mass_ratio", metrics.structures[k].mass_ratio);
-        result.structures.emplace_back(name, metrics.structures[k].name);
+        per_set.emplace_back(column + ".mass_ratio", metrics.structures[k].mass_ratio);
+        result.structures.emplace_back(column, metrics.structures[k].name);
       }
   }
+  const int evaluated_count = static_cast<int>(evaluated.size());
   if (spec.records(Figure::kAcquisitionSeconds))
     result.figures.emplace_back("acquisition_s", acquisition_s);
-  const double n = std::max(evaluated, 1);
+  const double n = std::max(evaluated_count, 1);
+  if (reconstruction.unmixing) {  // only the points that unmix record these two
+    if (spec.records(Figure::kUnmixingError))
+      result.figures.emplace_back("unmixing_error", sum_l2 / n);
+    if (spec.records(Figure::kResponseCondition))  // +inf (rank deficient) recorded as 1e300
+      result.figures.emplace_back(
+          "response_condition", std::min(reconstruction.unmixing->report.condition_number, 1e300));
+  }
   if (spec.records(Figure::kRelativeL2)) result.figures.emplace_back("relative_l2", sum_l2 / n);
   if (spec.records(Figure::kPsnrDb)) result.figures.emplace_back("psnr_db", sum_psnr / n);
   if (spec.records(Figure::kIou)) result.figures.emplace_back("iou", sum_iou / n);

@@ -27,9 +27,8 @@ recon::ReconstructOptions parse_solver_options(const nlohmann::json& solver,
       root.choice("attenuation_correction", {"auto", "on", "off"}, "auto"));
   if (root.has("extinction_ratio"))
     o.extinction_per_scattering = root.number_in("extinction_ratio", 1.0, 1e300);
-  // Studies record per-set figures, so a capture with material responses is reconstructed per
-  // set unless the study asks for joint unmixing (whose per-material figures it does not
-  // record yet).
+  // A capture with material responses is reconstructed per set (per-set figures) unless the
+  // study asks for joint unmixing (per-material figures, unmixing_error, response_condition).
   o.unmix = root.boolean("unmix", false);
   root.reject_unknown_keys();
   recon::validate(o);

@@ -133,7 +133,8 @@ StudySpec load_study(const std::filesystem::path& path) {
                                      "' cannot be produced by this set-up: a scene study "
                                      "(simulate -> reconstruct -> evaluate) records "
                                      "relative_l2, psnr_db, iou, structures, acquisition_s, "
-                                     "twin_seconds, recon_seconds");
+                                     "twin_seconds, recon_seconds, unmixing_error, "
+                                     "response_condition");
       if (!spec.records(figure)) spec.figures.push_back(figure);
     }
     if (spec.figures.empty()) root.fail_key("figures", "expected at least one figure of merit");
@@ -141,7 +142,15 @@ StudySpec load_study(const std::filesystem::path& path) {
     spec.figures = {Figure::kRelativeL2, Figure::kPsnrDb, Figure::kIou, Figure::kStructures,
                     Figure::kAcquisitionSeconds};
   }
-  spec.rank_by = root.string("rank_by", "relative_l2");
+  // Default: relative_l2 when recorded, else the first recorded figure with a column of its own.
+  std::string default_rank = "relative_l2";
+  if (!spec.records(Figure::kRelativeL2))
+    for (Figure f : spec.figures)
+      if (f != Figure::kStructures) {
+        default_rank = std::string(to_string(f));
+        break;
+      }
+  spec.rank_by = root.string("rank_by", default_rank);
   {
     // The column's figure must be recorded: "relative_l2" or "<set>.relative_l2", etc.
     const auto dot = spec.rank_by.rfind('.');
@@ -161,18 +170,52 @@ StudySpec load_study(const std::filesystem::path& path) {
 }
 
 void check_points(const StudySpec& spec) {
+  const bool needs_unmixing =
+      spec.records(Figure::kUnmixingError) || spec.records(Figure::kResponseCondition);
   std::vector<std::string> columns;
+  bool any_unmixes = false;
+  std::string why_not;  // of the first point that does not unmix
   for (std::size_t i = 0; i < spec.point_count(); ++i) {
     PointSetup setup = prepare_point(spec, i, spec.seeds.front());
-    // rank_by "<set>.figure" must name a pattern set of some point's scene.
-    for (const auto& set : setup.scene.projector.pattern_sets) columns.push_back(set.name);
+    // Whether the point's capture will be unmixed: the twin writes material responses for a
+    // set when it knows every material's factor, and unmixing needs J >= K such sets.
+    const auto& scene = setup.scene;
+    const std::size_t materials = scene.volume.materials.size();
+    std::size_t sets_with_responses = 0;
+    for (const auto& set : scene.projector.pattern_sets)
+      sets_with_responses += set.material_scattering_factors.size() == materials ? 1 : 0;
+    const bool unmixable = materials > 0 && sets_with_responses >= materials;
+    const bool unmixes = setup.options.unmix.value_or(false) && unmixable;
+    any_unmixes = any_unmixes || unmixes;
+    if (!unmixes && why_not.empty())
+      why_not = fmt::format(
+          "point {}{}{}{} {}", i, spec.point_changes(i).empty() ? "" : " (",
+          changes_label(spec.point_changes(i)), spec.point_changes(i).empty() ? "" : ")",
+          !setup.options.unmix.value_or(false)
+              ? "has solver.unmix false (set \"solver\": {\"unmix\": true})"
+              : fmt::format("has {} materials but {} pattern sets with material responses "
+                            "(spectral materials and J >= K sets are needed)",
+                            materials, sets_with_responses));
+    // rank_by "<name>.figure" must name a pattern set (or, unmixed, a material) of some point.
+    if (unmixes)
+      for (const auto& m : scene.volume.materials) columns.push_back(m.material.name);
+    else
+      for (const auto& set : scene.projector.pattern_sets) columns.push_back(set.name);
   }
+  // The unmixing figures are recorded by the points that unmix; no such point: refused.
+  if (needs_unmixing && !any_unmixes)
+    throw ConfigError(
+        spec.file.string(), 0, "figures",
+        "unmixing_error and response_condition need a point that unmixes; " + why_not);
   const auto dot = spec.rank_by.find('.');
   if (dot != std::string::npos) {
     const std::string set = spec.rank_by.substr(0, dot);
     if (std::find(columns.begin(), columns.end(), set) == columns.end())
       throw ConfigError(spec.file.string(), 0, "rank_by",
-                        "'" + spec.rank_by + "': no point has a pattern set named '" + set + "'");
+                        "'" + spec.rank_by +
+                            "': no point has a pattern set (or unmixed material) "
+                            "named '" +
+                            set + "'");
   }
 }
 

@@ -234,8 +234,11 @@ std::string study_summary(const StudyLayout& layout, const std::vector<PointResu
                      "acquisition_s");
   for (std::size_t r = 0; r < std::min(top, ranked.size()); ++r) {
     const auto& p = ranked[r];
-    out += fmt::format("{:>4}  {:>6}  {:>14.6g}  {:>13.6g}  {}\n", r + 1, p.point, p.mean,
-                       p.acquisition_s, changes_of(results, p.point));
+    // acquisition_s not recorded: "-" (not "nan").
+    out += fmt::format(
+        "{:>4}  {:>6}  {:>14.6g}  {:>13}  {}\n", r + 1, p.point, p.mean,
+        std::isfinite(p.acquisition_s) ? fmt::format("{:.6g}", p.acquisition_s) : std::string("-"),
+        changes_of(results, p.point));
   }
   const auto front = pareto_front(layout, ranked);
   if (!front.empty()) {

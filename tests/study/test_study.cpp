@@ -147,8 +147,10 @@ TEST_CASE("study: bad input is refused before any point runs, naming the key") {
   CHECK(refused(head + "\"parameters\": { \"solver.name\": [\"simplex\"] } }").find("name") !=
         std::string::npos);
   // A figure of merit this set-up cannot produce; an unrecorded rank_by; bad seeds.
-  CHECK(refused(head + "\"figures\": [\"relative_l2\", \"unmixing_error\"] }")
+  CHECK(refused(head + "\"figures\": [\"relative_l2\", \"classification_accuracy\"] }")
             .find("cannot be produced") != std::string::npos);
+  CHECK(refused(head + "\"figures\": [\"relative_l2\", \"unmixing_error\"] }")
+            .find("need a point that unmixes") != std::string::npos);
   CHECK(refused(head + "\"figures\": [\"relative_l2\"], \"rank_by\": \"iou\" }").find("rank_by") !=
         std::string::npos);
   CHECK(refused(head + "\"rank_by\": \"cyan.relative_l2\" }").find("no point has a pattern set") !=
@@ -191,6 +193,73 @@ TEST_CASE("study: a point's figures equal a direct simulate, reconstruct and hcs
   CHECK(figure("acquisition_s") == doctest::Approx(0.08).epsilon(1e-12));
   // Noise-free and over-determined enough to be a sane reconstruction.
   CHECK(e.metrics.relative_l2 < 1.0);
+}
+
+TEST_CASE(
+    "study: unmixing figures equal a direct unmix of the point's capture, and the response "
+    "condition the closed form") {
+  test::TempDir dir;
+  const std::string scene = std::string(HCSL_SOURCE_DIR) + "/scenes/thesis/red-c-cyan-v-32.json";
+  const auto path = write_study(dir, "{ \"scene\": \"" + scene +
+                                         "\",\n"
+                                         "  \"points\": [ { \"solver.unmix\": true }, {} ],\n"
+                                         "  \"parameters\": { \"camera.noise\": [false],\n"
+                                         "    \"simulation.attenuation\": [false] },\n"
+                                         "  \"figures\": [\"relative_l2\", \"unmixing_error\",\n"
+                                         "    \"response_condition\"] }\n");
+  StudySpec spec = load_study(path);
+  PointResult unmixed = run_point(spec, 0, 1, dir.path / "scratch0");
+  PointResult per_set = run_point(spec, 1, 1, dir.path / "scratch1");
+  auto figure = [](const PointResult& r, const std::string& name) {
+    for (const auto& [k, v] : r.figures)
+      if (k == name) return v;
+    return -1.0;
+  };
+  // The same point through files: simulate, reconstruct with unmixing, evaluate each material.
+  PointSetup setup = prepare_point(spec, 0, 1);
+  twin::SimulatedFrames sim = twin::simulate_frames(setup.scene);
+  twin::write_simulated_capture(setup.scene, sim, dir.path / "capture", false);
+  Capture capture = read_capture(dir.path / "capture");
+  recon::ReconstructOptions options;
+  options.unmix = true;
+  recon::Reconstruction rec = recon::reconstruct_capture(capture, options);
+  REQUIRE(rec.unmixing);
+  recon::write_reconstruction(dir.path / "recon", capture, rec, false);
+  double sum = 0.0;
+  for (const char* m : {"red", "cyan"}) {
+    recon::FileEvaluation e =
+        recon::evaluate_files(dir.path / "recon/volume.vdb", m, dir.path / "capture/truth.vdb", m);
+    CAPTURE(m);
+    CHECK(figure(unmixed, std::string(m) + ".relative_l2") == e.metrics.relative_l2);
+    CHECK(e.metrics.relative_l2 < 1e-2);  // noise-free, dilute: unmixing recovers each dye
+    sum += e.metrics.relative_l2;
+  }
+  CHECK(figure(unmixed, "unmixing_error") == doctest::Approx(sum / 2).epsilon(1e-12));
+  // Two unit columns at cosine c: cond = sqrt((1 + c) / (1 - c)).
+  const auto& sets = capture.pattern_sets;
+  REQUIRE(sets.size() == 2);
+  double r[2][2];
+  for (int j = 0; j < 2; ++j)
+    for (int k = 0; k < 2; ++k) r[j][k] = sets[j].material_responses[k].scattering_per_mm;
+  const double c = (r[0][0] * r[0][1] + r[1][0] * r[1][1]) / std::hypot(r[0][0], r[1][0]) /
+                   std::hypot(r[0][1], r[1][1]);
+  CHECK(figure(unmixed, "response_condition") ==
+        doctest::Approx(std::sqrt((1 + c) / (1 - c))).epsilon(1e-9));
+  // The point that reconstructs per set records per-set figures and no unmixing figures.
+  CHECK(figure(per_set, "unmixing_error") == -1.0);
+  CHECK(figure(per_set, "response_condition") == -1.0);
+  CHECK(figure(per_set, "red.relative_l2") > 0.0);
+
+  // No point unmixes: refused before any point runs, with the reason.
+  const auto none = write_study(dir,
+                                "{ \"scene\": \"" + kBw32 +
+                                    "\", \"solver\": { \"unmix\": true },\n"
+                                    "  \"figures\": [\"unmixing_error\"] }\n",
+                                "none.json");
+  const std::string error = error_of([&] { load_study(none); });
+  CAPTURE(error);
+  CHECK(error.find("need a point that unmixes; point 0 has 1 materials but 0 pattern sets") !=
+        std::string::npos);
 }
 
 TEST_CASE("study: a point's figures do not depend on the thread count") {
