@@ -10,6 +10,7 @@ add_library(hcsl_study STATIC
   study_run.cpp
   regression.cpp
   shard_merge.cpp
+  classification_point.cpp
 )
-target_link_libraries(hcsl_study PUBLIC hcsl_recon hcsl_twin hcsl_nn hcsl_scene hcsl_optics hcsl_core TBB::tbb
+target_link_libraries(hcsl_study PUBLIC hcsl_recon hcsl_twin hcsl_nn hcsl_vehicles hcsl_scene hcsl_optics hcsl_core TBB::tbb
   PRIVATE hcsl_warnings)

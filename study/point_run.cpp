@@ -86,8 +86,68 @@ PointSetup prepare_point(const StudySpec& spec, std::size_t point, std::uint64_t
   return setup;
 }
 
+ClassificationSetup prepare_classification_point(const StudySpec& spec, std::size_t point,
+                                                 std::uint64_t seed) {
+  const Changes changes = spec.point_changes(point);
+  const std::string label =
+      spec.file.string() + " classification" + point_label(spec, point, changes);
+  nlohmann::json document = spec.classification;
+  for (const auto& [key, value] : changes) {
+    if (parse_key_path(key).target != KeyTarget::kScene)
+      throw ValueError(label + ": '" + key +
+                       "' does not apply to a classification set-up (its keys: dataset.*, "
+                       "classifier.*, test.*)");
+    try {
+      set_key_path(document, key, value);
+    } catch (const ValueError& e) {
+      throw ValueError(label + ": " + e.what());
+    }
+  }
+  return parse_classification_setup(document, label, seed);
+}
+
+namespace {
+
+void keep_or_remove(const fs::path& scratch, const std::optional<fs::path>& keep_dir) {
+  std::error_code ec;
+  if (!keep_dir) {
+    fs::remove_all(scratch, ec);
+    return;
+  }
+  fs::create_directories(keep_dir->parent_path());
+  fs::remove_all(*keep_dir, ec);
+  fs::rename(scratch, *keep_dir, ec);
+  if (ec) throw IoError(keep_dir->string(), "cannot keep the point's files: " + ec.message());
+}
+
+PointResult run_classification_point(const StudySpec& spec, std::size_t point, std::uint64_t seed,
+                                     const fs::path& scratch,
+                                     const std::optional<fs::path>& keep_dir) {
+  PointResult result;
+  result.point = point;
+  result.seed = seed;
+  result.changes = spec.point_changes(point);
+  const ClassificationSetup setup = prepare_classification_point(spec, point, seed);
+  ClassificationFigures figures;
+  try {
+    figures = run_classification(setup, scratch);
+  } catch (...) {
+    keep_or_remove(scratch, std::nullopt);
+    throw;
+  }
+  keep_or_remove(scratch, keep_dir);
+  result.figures.emplace_back("classification_accuracy", figures.network_accuracy);
+  result.figures.emplace_back("smashed_filter.classification_accuracy",
+                              figures.smashed_filter_accuracy);
+  return result;
+}
+
+}  // namespace
+
 PointResult run_point(const StudySpec& spec, std::size_t point, std::uint64_t seed,
                       const fs::path& scratch, const std::optional<fs::path>& keep_dir) {
+  if (spec.is_classification())
+    return run_classification_point(spec, point, seed, scratch, keep_dir);
   PointResult result;
   result.point = point;
   result.seed = seed;

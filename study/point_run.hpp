@@ -10,6 +10,8 @@
 //      (sum_g density_g sigma_s,g factor_g h), otherwise its density against its truth grid
 //   4. the scratch directory is removed (moved to `keep_dir` with the reconstruction beside it
 //      when the study keeps points).
+// A classification study (study/classification_point.hpp) renders the point's data set into the
+// scratch directory instead, trains and tests, and records classification_accuracy.
 // The figures depend only on the study file, the point and the seed: the twin and the solvers
 // are deterministic whatever the thread count, and no state is shared between points.
 #pragma once
@@ -23,6 +25,7 @@
 
 #include "recon/reconstruct.hpp"
 #include "scene/scene_file.hpp"
+#include "study/classification_point.hpp"
 #include "study/study_spec.hpp"
 
 namespace hcsl::study {
@@ -35,6 +38,9 @@ struct PointSetup {
 // The scene and solver options of `point` with `seed`. Throws ConfigError/ValueError naming
 // the study file, the point and its changes for a change the scene, design or solver refuses.
 PointSetup prepare_point(const StudySpec& spec, std::size_t point, std::uint64_t seed);
+// The same for a classification study: the set-up document with the point's changes.
+ClassificationSetup prepare_classification_point(const StudySpec& spec, std::size_t point,
+                                                 std::uint64_t seed);
 
 struct PointResult {
   std::size_t point = 0;

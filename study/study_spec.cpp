@@ -8,6 +8,7 @@
 #include "core/config.hpp"
 #include "core/errors.hpp"
 #include "core/hash.hpp"
+#include "study/classification_point.hpp"
 #include "study/point_run.hpp"
 
 namespace hcsl::study {
@@ -72,7 +73,19 @@ StudySpec load_study(const std::filesystem::path& path) {
   spec.file = path;
   spec.file_fnv1a64 = hex64(fnv1a64(read_text_file(path)));
   spec.description = root.string("description", "");
-  spec.scene_file = path.parent_path() / root.string("scene");
+  if (root.has("classification")) {
+    if (root.has("scene"))
+      root.fail_key("classification", "give either scene or classification, not both");
+    const ConfigNode setup = root.child("classification");
+    if (!setup.is_object())
+      root.fail_key("classification", "expected an object with dataset, classifier and test");
+    spec.classification = setup.json();
+    (void)parse_classification_setup(setup, 1);  // the base set-up, with the file's lines
+    if (root.has("solver"))
+      root.fail_key("solver", "a classification study has no reconstruction to configure");
+  } else {
+    spec.scene_file = path.parent_path() / root.string("scene");
+  }
   if (auto solver = root.optional_child("solver")) {
     if (!solver->is_object()) root.fail_key("solver", "expected an object of solver options");
     spec.solver = solver->json();
@@ -128,16 +141,23 @@ StudySpec load_study(const std::filesystem::path& path) {
       } catch (const ValueError& e) {
         root.fail_key("figures", e.what());
       }
-      if (!scene_study_produces(figure))
-        root.fail_key("figures", "'" + f.as_string() +
-                                     "' cannot be produced by this set-up: a scene study "
-                                     "(simulate -> reconstruct -> evaluate) records "
-                                     "relative_l2, psnr_db, iou, structures, acquisition_s, "
-                                     "twin_seconds, recon_seconds, unmixing_error, "
-                                     "response_condition");
+      if (spec.is_classification() ? figure != Figure::kClassificationAccuracy
+                                   : !scene_study_produces(figure))
+        root.fail_key("figures",
+                      "'" + f.as_string() + "' cannot be produced by this set-up: " +
+                          (spec.is_classification()
+                               ? std::string("a classification study records "
+                                             "classification_accuracy")
+                               : std::string("a scene study (simulate -> reconstruct -> "
+                                             "evaluate) records relative_l2, psnr_db, iou, "
+                                             "structures, acquisition_s, twin_seconds, "
+                                             "recon_seconds, unmixing_error, "
+                                             "response_condition")));
       if (!spec.records(figure)) spec.figures.push_back(figure);
     }
     if (spec.figures.empty()) root.fail_key("figures", "expected at least one figure of merit");
+  } else if (spec.is_classification()) {
+    spec.figures = {Figure::kClassificationAccuracy};
   } else {
     spec.figures = {Figure::kRelativeL2, Figure::kPsnrDb, Figure::kIou, Figure::kStructures,
                     Figure::kAcquisitionSeconds};
@@ -170,6 +190,17 @@ StudySpec load_study(const std::filesystem::path& path) {
 }
 
 void check_points(const StudySpec& spec) {
+  if (spec.is_classification()) {
+    for (std::size_t i = 0; i < spec.point_count(); ++i)
+      (void)prepare_classification_point(spec, i, spec.seeds.front());
+    if (spec.rank_by != "classification_accuracy" &&
+        spec.rank_by != "smashed_filter.classification_accuracy")
+      throw ConfigError(spec.file.string(), 0, "rank_by",
+                        "'" + spec.rank_by +
+                            "': a classification study ranks by classification_accuracy or "
+                            "smashed_filter.classification_accuracy");
+    return;
+  }
   const bool needs_unmixing =
       spec.records(Figure::kUnmixingError) || spec.records(Figure::kResponseCondition);
   std::vector<std::string> columns;

@@ -16,6 +16,9 @@
 // `hcsl optics sweep`); point i = list entry i / G, grid combination i mod G. A key set by both
 // takes the grid's value. A study file's seeds override simulation.seed (the noise and any
 // pattern set without its own seed).
+// Instead of "scene", a study may give "classification": a vehicle data set and a compressive
+// classifier (study/classification_point.hpp); its points change keys of that document
+// (dataset.*, classifier.*, test.*) and record classification_accuracy.
 #pragma once
 
 #include <cstdint>
@@ -36,6 +39,9 @@ struct StudySpec {
   std::string file_fnv1a64;  // of the study file's bytes: identifies the study's results
   std::string description;
   std::filesystem::path scene_file;  // the base scene (relative to the study file)
+  // A classification study's set-up document (study/classification_point.hpp); null for a
+  // scene study.
+  nlohmann::json classification;
   nlohmann::json solver = nlohmann::json::object();
   std::vector<std::pair<std::string, std::vector<nlohmann::json>>> grid;
   std::vector<Changes> list;  // never empty (one empty entry without "points")
@@ -51,6 +57,7 @@ struct StudySpec {
   // Every key the study changes: the grid's keys, then those only the list sets (first use).
   std::vector<std::string> changed_keys() const;
   bool records(Figure figure) const;
+  bool is_classification() const { return !classification.is_null(); }
 };
 
 // Reads and checks a study file: syntax, keys (unknown keys refused), seeds, figures (refusing

@@ -191,5 +191,35 @@ fi
 ANY_LINES=0 check_cli_error classify-shard-0-0 "--shard: expected K/N.*got 0/0" "$work/out-cs" "$work" -- \
   "$hcsl" -q "${sweep[@]}" --shard 0/0 -o "$work/out-cs"
 
+# --- a classification study: a point equals hcsl dataset + classify train + classify test ---
+cat >"$work/cls.json" <<'JSON'
+{ "classification": {
+    "dataset": { "kind": "chips", "per_class": 20, "size": 16, "seed": 3 },
+    "classifier": { "fraction": 0.1, "hidden": 6 },
+    "test": { "snr_db": 20 } },
+  "parameters": { "classifier.fraction": [0.05, 0.2] },
+  "seeds": [4] }
+JSON
+"$hcsl" -q study "$work/cls.json" -o "$work/cls" --no-plots >/dev/null || fail "classification study exit code"
+"$hcsl" -q dataset vehicles --per-class 20 --size 16 --seed 3 -o "$work/cls-ds" >/dev/null || fail "cls dataset"
+"$hcsl" -q classify train "$work/cls-ds" --fraction 0.2 --hidden 6 --seed 4 -o "$work/cls-m" >/dev/null || fail "cls train"
+"$hcsl" -q classify test "$work/cls-m" "$work/cls-ds" --snr-db 20 --noise-seed 1004 -o "$work/cls-t" >/dev/null || fail "cls test"
+python3 - "$work/cls/results.json" "$work/cls-t/results.json" <<'PY' || fail "classification study point differs from classify train + test"
+import json, sys
+rows = json.load(open(sys.argv[1]))["rows"]
+row = [r for r in rows if r["point"] == 1][0]["figures"]
+cli = json.load(open(sys.argv[2]))
+print("study", row["classification_accuracy"], row["smashed_filter.classification_accuracy"],
+      "cli", cli["network"]["accuracy"], cli["smashed_filter"]["accuracy"])
+sys.exit(0 if row["classification_accuracy"] == cli["network"]["accuracy"] and
+         row["smashed_filter.classification_accuracy"] == cli["smashed_filter"]["accuracy"] else 1)
+PY
+sed -e 's/"seeds": \[4\]/"figures": ["relative_l2"]/' "$work/cls.json" >"$work/cls-bad.json"
+expect_error cls-figure "relative_l2.*cannot be produced by this set-up: a classification study" "$work/cls-bad.json"
+sed -e 's/"hidden": 6/"hiden": 6/' "$work/cls.json" >"$work/cls-typo.json"
+expect_error cls-typo "classification.classifier.hiden: unknown key .did you mean 'hidden'" "$work/cls-typo.json"
+sed -e 's/"classifier.fraction"/"solver.name"/; s/\[0.05, 0.2\]/["l1"]/' "$work/cls.json" >"$work/cls-key.json"
+expect_error cls-key "'solver.name' does not apply to a classification set-up" "$work/cls-key.json"
+
 [ "$failures" -eq 0 ] && echo "all study CLI checks passed"
 exit "$failures"

@@ -281,6 +281,49 @@ TEST_CASE("study: a point's figures do not depend on the thread count") {
   }
 }
 
+TEST_CASE(
+    "study: a classification point does not depend on the thread count, and more measurements "
+    "classify better") {
+  test::TempDir dir;
+  const auto path =
+      write_study(dir,
+                  "{ \"classification\": {\n"
+                  "    \"dataset\": { \"per_class\": 20, \"size\": 16, \"seed\": 2 },\n"
+                  "    \"classifier\": { \"fraction\": 0.1, \"hidden\": 6 } },\n"
+                  "  \"parameters\": { \"classifier.measurements\": [1, 64] },\n"
+                  "  \"seeds\": [5] }\n");
+  // "fraction" in the base and "measurements" from the grid: both given is refused.
+  CHECK(error_of([&] { load_study(path); }).find("either fraction or measurements") !=
+        std::string::npos);
+  const auto ok = write_study(dir,
+                              "{ \"classification\": {\n"
+                              "    \"dataset\": { \"per_class\": 20, \"size\": 16, \"seed\": 2 },\n"
+                              "    \"classifier\": { \"fraction\": 0.1, \"hidden\": 6 } },\n"
+                              "  \"parameters\": { \"classifier.fraction\": [0.004, 0.5] },\n"
+                              "  \"seeds\": [5] }\n",
+                              "ok.json");
+  StudySpec spec = load_study(ok);
+  CHECK(spec.rank_by == "classification_accuracy");
+  std::vector<std::pair<std::string, double>> one, two;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    one = run_point(spec, 1, 5, dir.path / "a").figures;
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+    two = run_point(spec, 1, 5, dir.path / "b").figures;
+  }
+  CHECK_FALSE(fs::exists(dir.path / "a"));
+  REQUIRE(one.size() == 2);
+  CHECK(one == two);
+  // M = 1 (M/N 0.004 of 256 pixels) against M = 128: the latter is far better than chance.
+  const auto few = run_point(spec, 0, 5, dir.path / "c").figures;
+  CHECK(few[0].first == "classification_accuracy");
+  CHECK(std::isfinite(few[0].second));
+  CHECK(one[0].second > few[0].second);
+  CHECK(one[0].second > 0.5);
+}
+
 TEST_CASE("study: an interrupted study resumes, computing only the missing rows") {
   test::TempDir dir;
   StudySpec spec = load_study(write_study(dir, small_study()));
