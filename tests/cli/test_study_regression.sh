@@ -4,21 +4,23 @@
 # `hcsl study baseline` from the code of the commit that shipped it). A change that worsens a
 # reconstruction beyond the baseline's tolerances fails here, listing point and seed; JUnit XML
 # goes to $HCSL_JUNIT_DIR/study-regression.xml when that is set (for a CI system).
-# Usage: test_study_regression.sh HCSL_BINARY SOURCE_DIR
+# Usage: test_study_regression.sh HCSL_BINARY SOURCE_DIR [SUITE]   (SUITE: regression (default)
+# or regression-large: scenes/studies/SUITE.json against SUITE-baseline.json)
 set -u
 hcsl=$(realpath "$1")
 src=$(realpath "$2")
+suite=${3:-regression}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-junit="${HCSL_JUNIT_DIR:-$work}/study-regression.xml"
+junit="${HCSL_JUNIT_DIR:-$work}/study-$suite.xml"
 start=$(date +%s)
-"$hcsl" -q study "$src/scenes/studies/regression.json" -o "$work/out" --no-plots >"$work/run.txt" || {
+"$hcsl" -q study "$src/scenes/studies/$suite.json" -o "$work/out" --no-plots >"$work/run.txt" || {
   cat "$work/run.txt"
   echo "FAIL the regression study did not run"
   exit 1
 }
 tail -1 "$work/run.txt"
-"$hcsl" -q study check "$work/out" --baseline "$src/scenes/studies/regression-baseline.json" --junit "$junit"
+"$hcsl" -q study check "$work/out" --baseline "$src/scenes/studies/$suite-baseline.json" --junit "$junit"
 rc=$?
-echo "regression suite: $(($(date +%s) - start)) s, JUnit XML: $junit"
+echo "$suite suite: $(($(date +%s) - start)) s, JUnit XML: $junit"
 exit $rc
