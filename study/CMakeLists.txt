@@ -11,6 +11,7 @@ add_library(hcsl_study STATIC
   regression.cpp
   shard_merge.cpp
   classification_point.cpp
+  spc_point.cpp
 )
-target_link_libraries(hcsl_study PUBLIC hcsl_recon hcsl_twin hcsl_nn hcsl_vehicles hcsl_scene hcsl_optics hcsl_core TBB::tbb
+target_link_libraries(hcsl_study PUBLIC hcsl_recon hcsl_twin hcsl_nn hcsl_vehicles hcsl_spc hcsl_scene hcsl_optics hcsl_core TBB::tbb
   PRIVATE hcsl_warnings)

@@ -106,6 +106,25 @@ ClassificationSetup prepare_classification_point(const StudySpec& spec, std::siz
   return parse_classification_setup(document, label, seed);
 }
 
+SpcSetup prepare_spc_point(const StudySpec& spec, std::size_t point, std::uint64_t seed) {
+  const Changes changes = spec.point_changes(point);
+  const std::string label = spec.file.string() + " spc" + point_label(spec, point, changes);
+  nlohmann::json document = spec.spc;
+  for (const auto& [key, value] : changes) {
+    if (parse_key_path(key).target != KeyTarget::kScene &&
+        parse_key_path(key).target != KeyTarget::kSolver)
+      throw ValueError(label + ": '" + key +
+                       "' does not apply to an spc set-up (its keys: image, patterns.*, "
+                       "detector.*, solver.*)");
+    try {
+      set_key_path(document, key, value);
+    } catch (const ValueError& e) {
+      throw ValueError(label + ": " + e.what());
+    }
+  }
+  return parse_spc_setup(document, label, spec.file.parent_path(), seed);
+}
+
 namespace {
 
 void keep_or_remove(const fs::path& scratch, const std::optional<fs::path>& keep_dir) {
@@ -148,6 +167,23 @@ PointResult run_point(const StudySpec& spec, std::size_t point, std::uint64_t se
                       const fs::path& scratch, const std::optional<fs::path>& keep_dir) {
   if (spec.is_classification())
     return run_classification_point(spec, point, seed, scratch, keep_dir);
+  if (spec.is_spc()) {  // in memory: nothing is written, nothing to keep
+    PointResult result;
+    result.point = point;
+    result.seed = seed;
+    result.changes = spec.point_changes(point);
+    const SpcSetup setup = prepare_spc_point(spec, point, seed);
+    const auto start = std::chrono::steady_clock::now();
+    const SpcFigures f = run_spc(setup);
+    const double seconds = seconds_since(start);
+    if (spec.records(Figure::kAcquisitionSeconds))
+      result.figures.emplace_back("acquisition_s", f.acquisition_s);
+    if (spec.records(Figure::kRelativeL2))
+      result.figures.emplace_back("relative_l2", f.relative_l2);
+    if (spec.records(Figure::kPsnrDb)) result.figures.emplace_back("psnr_db", f.psnr_db);
+    if (spec.records(Figure::kReconSeconds)) result.figures.emplace_back("recon_seconds", seconds);
+    return result;
+  }
   PointResult result;
   result.point = point;
   result.seed = seed;

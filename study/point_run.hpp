@@ -11,7 +11,8 @@
 //   4. the scratch directory is removed (moved to `keep_dir` with the reconstruction beside it
 //      when the study keeps points).
 // A classification study (study/classification_point.hpp) renders the point's data set into the
-// scratch directory instead, trains and tests, and records classification_accuracy.
+// scratch directory instead, trains and tests, and records classification_accuracy; an spc
+// study (study/spc_point.hpp) simulates its readings and reconstructs in memory.
 // The figures depend only on the study file, the point and the seed: the twin and the solvers
 // are deterministic whatever the thread count, and no state is shared between points.
 #pragma once
@@ -26,6 +27,7 @@
 #include "recon/reconstruct.hpp"
 #include "scene/scene_file.hpp"
 #include "study/classification_point.hpp"
+#include "study/spc_point.hpp"
 #include "study/study_spec.hpp"
 
 namespace hcsl::study {
@@ -41,6 +43,8 @@ PointSetup prepare_point(const StudySpec& spec, std::size_t point, std::uint64_t
 // The same for a classification study: the set-up document with the point's changes.
 ClassificationSetup prepare_classification_point(const StudySpec& spec, std::size_t point,
                                                  std::uint64_t seed);
+// And for a single-pixel-camera study.
+SpcSetup prepare_spc_point(const StudySpec& spec, std::size_t point, std::uint64_t seed);
 
 struct PointResult {
   std::size_t point = 0;

@@ -10,6 +10,7 @@
 #include "core/hash.hpp"
 #include "study/classification_point.hpp"
 #include "study/point_run.hpp"
+#include "study/spc_point.hpp"
 
 namespace hcsl::study {
 
@@ -73,7 +74,17 @@ StudySpec load_study(const std::filesystem::path& path) {
   spec.file = path;
   spec.file_fnv1a64 = hex64(fnv1a64(read_text_file(path)));
   spec.description = root.string("description", "");
-  if (root.has("classification")) {
+  if (root.has("spc")) {
+    if (root.has("scene") || root.has("classification"))
+      root.fail_key("spc", "give one of scene, classification and spc");
+    const ConfigNode setup = root.child("spc");
+    if (!setup.is_object())
+      root.fail_key("spc", "expected an object with image, patterns, detector and solver");
+    spec.spc = setup.json();
+    (void)parse_spc_setup(setup, path.parent_path(), 1);  // the base set-up, with the file's lines
+    if (root.has("solver"))
+      root.fail_key("solver", "an spc study configures its solver in spc.solver");
+  } else if (root.has("classification")) {
     if (root.has("scene"))
       root.fail_key("classification", "give either scene or classification, not both");
     const ConfigNode setup = root.child("classification");
@@ -141,23 +152,32 @@ StudySpec load_study(const std::filesystem::path& path) {
       } catch (const ValueError& e) {
         root.fail_key("figures", e.what());
       }
-      if (spec.is_classification() ? figure != Figure::kClassificationAccuracy
-                                   : !scene_study_produces(figure))
-        root.fail_key("figures",
-                      "'" + f.as_string() + "' cannot be produced by this set-up: " +
-                          (spec.is_classification()
-                               ? std::string("a classification study records "
-                                             "classification_accuracy")
-                               : std::string("a scene study (simulate -> reconstruct -> "
-                                             "evaluate) records relative_l2, psnr_db, iou, "
-                                             "structures, acquisition_s, twin_seconds, "
-                                             "recon_seconds, unmixing_error, "
-                                             "response_condition")));
+      const bool produced =
+          spec.is_classification() ? figure == Figure::kClassificationAccuracy
+          : spec.is_spc()
+              ? (figure == Figure::kRelativeL2 || figure == Figure::kPsnrDb ||
+                 figure == Figure::kAcquisitionSeconds || figure == Figure::kReconSeconds)
+              : scene_study_produces(figure);
+      if (!produced)
+        root.fail_key(
+            "figures",
+            "'" + f.as_string() + "' cannot be produced by this set-up: " +
+                (spec.is_classification() ? std::string("a classification study records "
+                                                        "classification_accuracy")
+                 : spec.is_spc() ? std::string("an spc study records relative_l2, psnr_db, "
+                                               "acquisition_s, recon_seconds")
+                                 : std::string("a scene study (simulate -> reconstruct -> "
+                                               "evaluate) records relative_l2, psnr_db, iou, "
+                                               "structures, acquisition_s, twin_seconds, "
+                                               "recon_seconds, unmixing_error, "
+                                               "response_condition")));
       if (!spec.records(figure)) spec.figures.push_back(figure);
     }
     if (spec.figures.empty()) root.fail_key("figures", "expected at least one figure of merit");
   } else if (spec.is_classification()) {
     spec.figures = {Figure::kClassificationAccuracy};
+  } else if (spec.is_spc()) {
+    spec.figures = {Figure::kRelativeL2, Figure::kPsnrDb, Figure::kAcquisitionSeconds};
   } else {
     spec.figures = {Figure::kRelativeL2, Figure::kPsnrDb, Figure::kIou, Figure::kStructures,
                     Figure::kAcquisitionSeconds};
@@ -190,6 +210,14 @@ StudySpec load_study(const std::filesystem::path& path) {
 }
 
 void check_points(const StudySpec& spec) {
+  if (spec.is_spc()) {
+    for (std::size_t i = 0; i < spec.point_count(); ++i)
+      (void)prepare_spc_point(spec, i, spec.seeds.front());
+    if (spec.rank_by.find('.') != std::string::npos)
+      throw ConfigError(spec.file.string(), 0, "rank_by",
+                        "'" + spec.rank_by + "': an spc study has one image, no sets");
+    return;
+  }
   if (spec.is_classification()) {
     for (std::size_t i = 0; i < spec.point_count(); ++i)
       (void)prepare_classification_point(spec, i, spec.seeds.front());

@@ -18,7 +18,10 @@
 // pattern set without its own seed).
 // Instead of "scene", a study may give "classification": a vehicle data set and a compressive
 // classifier (study/classification_point.hpp); its points change keys of that document
-// (dataset.*, classifier.*, test.*) and record classification_accuracy.
+// (dataset.*, classifier.*, test.*) and record classification_accuracy. Or "spc": a known
+// image measured by a single-pixel camera and reconstructed (study/spc_point.hpp; keys
+// image, patterns.*, detector.*, solver.*; figures relative_l2, psnr_db, acquisition_s,
+// recon_seconds).
 #pragma once
 
 #include <cstdint>
@@ -42,6 +45,8 @@ struct StudySpec {
   // A classification study's set-up document (study/classification_point.hpp); null for a
   // scene study.
   nlohmann::json classification;
+  // A single-pixel-camera study's set-up document (study/spc_point.hpp); null otherwise.
+  nlohmann::json spc;
   nlohmann::json solver = nlohmann::json::object();
   std::vector<std::pair<std::string, std::vector<nlohmann::json>>> grid;
   std::vector<Changes> list;  // never empty (one empty entry without "points")
@@ -58,6 +63,7 @@ struct StudySpec {
   std::vector<std::string> changed_keys() const;
   bool records(Figure figure) const;
   bool is_classification() const { return !classification.is_null(); }
+  bool is_spc() const { return !spc.is_null(); }
 };
 
 // Reads and checks a study file: syntax, keys (unknown keys refused), seeds, figures (refusing

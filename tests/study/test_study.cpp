@@ -11,12 +11,15 @@
 #include "core/atomic_file.hpp"
 #include "core/capture.hpp"
 #include "core/errors.hpp"
+#include "core/image.hpp"
 #include "recon/evaluate.hpp"
 #include "recon/reconstruct.hpp"
+#include "spc/spc_problem.hpp"
 #include "study/key_path.hpp"
 #include "study/point_run.hpp"
 #include "study/regression.hpp"
 #include "study/shard.hpp"
+#include "study/spc_point.hpp"
 #include "study/study_run.hpp"
 #include "study/study_spec.hpp"
 #include "tests/test_support.hpp"
@@ -322,6 +325,73 @@ TEST_CASE(
   CHECK(std::isfinite(few[0].second));
   CHECK(one[0].second > few[0].second);
   CHECK(one[0].second > 0.5);
+}
+
+TEST_CASE(
+    "study: an spc point equals hcsl reconstruct of the capture its readings make, and the "
+    "readings are the pattern-image products") {
+  test::TempDir dir;
+  const std::string image = std::string(HCSL_SOURCE_DIR) + "/scenes/spc/shapes-32.png";
+  // Point 0: TV, noise off (the noise-free lambda rule); point 1: TV, shot + read noise stated
+  // by the capture; point 2: least squares, noise off. A noise-free capture cannot state zero
+  // noise in the EMVA model (hcsl reconstruct would estimate it), so point 0 is checked by its
+  // error only, points 1 and 2 against hcsl reconstruct of the written capture.
+  const auto path =
+      write_study(dir, "{ \"spc\": { \"image\": \"" + image +
+                           "\",\n"
+                           "    \"patterns\": { \"fraction\": 0.4, \"seed\": 3 },\n"
+                           "    \"detector\": { \"noise\": false, \"exposure_s\": 1e-4 },\n"
+                           "    \"solver\": { \"name\": \"tv\" } },\n"
+                           "  \"points\": [ {}, { \"detector.noise\": true },\n"
+                           "    { \"solver.name\": \"ls\" } ] }\n");
+  StudySpec spec = load_study(path);
+  std::vector<double> errors;
+  for (std::size_t point = 0; point < 3; ++point) {
+    CAPTURE(point);
+    const SpcSetup setup = prepare_spc_point(spec, point, 1);
+    const PointResult r = run_point(spec, point, 1, dir.path / "scratch");
+    // Readings: noise off, each equals the product of its 0/1 pattern row with the image (the
+    // pattern rows from the operator's adjoint of unit vectors, independent of its apply).
+    spc::SpcCapture capture = simulate_spc_capture(setup);
+    if (point == 0) {
+      const spc::SpcProblem p = spc::build_spc_problem(capture);
+      Eigen::VectorXd row, unit = Eigen::VectorXd::Zero(p.op->measurements());
+      double worst = 0.0;
+      for (Eigen::Index k = 0; k < unit.size(); k += 7) {
+        unit.setZero();
+        unit[k] = 1.0;
+        p.op->adjoint(unit, row);
+        for (Eigen::Index j = 0; j < row.size(); ++j) REQUIRE((row[j] == 0.0 || row[j] == 1.0));
+        const double expected =
+            setup.electrons_per_pixel_per_s * setup.exposure_s * row.dot(setup.image);
+        worst = std::max(
+            worst, std::abs(capture.readings[static_cast<std::size_t>(k)] - expected) / expected);
+      }
+      CHECK(worst < 1e-12);
+    }
+    // The same readings through files, reconstructed as `hcsl reconstruct` does.
+    const fs::path cap = dir.path / ("capture" + std::to_string(point));
+    fs::create_directories(cap);
+    Image truth(setup.width, setup.height);
+    for (std::size_t i = 0; i < truth.data.size(); ++i)
+      truth.data[i] = static_cast<float>(setup.image[static_cast<Eigen::Index>(i)] *
+                                         setup.electrons_per_pixel_per_s * setup.exposure_s);
+    write_exr(cap / "truth.exr", truth);
+    capture.truth_file = "truth.exr";
+    spc::write_spc_capture_json(cap, capture);
+    spc::SpcReconstructOptions options = setup.solver;
+    const spc::SpcReconstruction rec = spc::reconstruct_spc(spc::read_spc_capture(cap), options);
+    REQUIRE(rec.results.front().relative_error);
+    const double via_files = *rec.results.front().relative_error;
+    double study_l2 = -1.0;
+    for (const auto& [k, v] : r.figures)
+      if (k == "relative_l2") study_l2 = v;
+    if (point > 0) CHECK(study_l2 == doctest::Approx(via_files).epsilon(1e-5));
+    errors.push_back(study_l2);
+  }
+  // TV beats least squares on the piecewise-constant image, noise-free and noisy.
+  CHECK(errors[0] < 0.5 * errors[2]);
+  CHECK(errors[1] < errors[2]);
 }
 
 TEST_CASE("study: an interrupted study resumes, computing only the missing rows") {
