@@ -7,6 +7,7 @@ endif()
 add_library(hcsl_nn STATIC
   fwht.cpp
   measurement.cpp
+  detector_model.cpp
   dataset.cpp
   normalize.cpp
   mlp.cpp

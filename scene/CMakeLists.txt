@@ -7,5 +7,6 @@ add_library(hcsl_scene STATIC
   rig_file.cpp
   mesh_file.cpp
   surfaces.cpp
+  instrument.cpp
 )
 target_link_libraries(hcsl_scene PUBLIC hcsl_core hcsl_optics hcsl_geometry PRIVATE OpenVDB::openvdb TBB::tbb assimp::assimp hcsl_warnings)

@@ -286,6 +286,10 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
     root.fail_key("version", "this hcsl reads scene format version " +
                                  std::to_string(kSceneFormatVersion) + ", got " +
                                  std::to_string(version));
+  if (root.choice("instrument", {"camera-stack", "single-pixel"}, "camera-stack") != "camera-stack")
+    root.fail_key("instrument",
+                  "a single-pixel scene is read by twin::load_spc_scene (hcsl simulate handles "
+                  "both); this command needs a camera-stack scene");
   scene.name = root.string("name", path.stem().string());
   scene.description = root.string("description", "");
 

@@ -108,6 +108,10 @@ set_tests_properties(cli.study PROPERTIES TIMEOUT 600)
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp)
 
 # Single-pixel-camera captures and image reconstruction (issue 14).
+# The twin's single-pixel camera (twin/spc_*.hpp, twin/dmd_footprint.hpp).
+hcsl_add_test_exe(test_twin_spc
+  SOURCES twin/test_spc_twin.cpp
+  LIBS hcsl_twin hcsl_spc)
 hcsl_add_test_exe(test_spc
   SOURCES spc/test_spc_io.cpp spc/test_spc_operators.cpp spc/test_spc_recon.cpp
   LIBS hcsl_spc matio)

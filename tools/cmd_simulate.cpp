@@ -8,11 +8,13 @@
 
 #include "core/log.hpp"
 #include "core/progress.hpp"
+#include "scene/instrument.hpp"
 #include "scene/scene_file.hpp"
 #include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
 #include "tools/global_scope.hpp"
 #include "twin/simulate.hpp"
+#include "twin/spc_simulate.hpp"
 
 namespace hcsl::tools {
 
@@ -30,6 +32,21 @@ struct SimulateArgs {
 void run_simulate(const SimulateArgs& args, const GlobalOptions& global) {
   GlobalScope scope(global);
 
+  if (scene::scene_instrument(args.scene) == scene::Instrument::kSinglePixel) {
+    twin::SpcSceneOverrides o;
+    if (args.no_noise) o.noise = false;
+    if (args.seed) o.seed = *args.seed;
+    const twin::SpcScene spc = twin::load_spc_scene(args.scene, o);
+    const twin::SpcSimulation sim = twin::simulate_spc(spc, twin::load_spc_image(spc));
+    twin::write_spc_simulation(sim, args.out, args.overwrite);
+    std::printf(
+        "%s: single-pixel camera, %d x %d pattern pixels, %zu readings (%s DMD, detector "
+        "noise %s) -> %s\n",
+        spc.name.c_str(), sim.capture.width_px, sim.capture.height_px, sim.capture.readings.size(),
+        std::string(twin::to_string(spc.dmd.layout)).c_str(),
+        nn::to_string(spc.detector.noise).c_str(), args.out.c_str());
+    return;
+  }
   auto start = std::chrono::steady_clock::now();
   scene::SceneOverrides overrides;
   if (args.no_noise) overrides.noise = false;
@@ -63,6 +80,8 @@ void add_simulate_command(CLI::App& app, const GlobalOptions& global) {
       "Writes CAPTURE_DIR: capture.json, frames/*.exr (one per pattern, camera DN), dark frames\n"
       "(noisy camera), truth.vdb (the ground-truth densities), preview.png and\n"
       "truth_projection.png. Nothing is left at CAPTURE_DIR if the run fails.\n"
+      "A single-pixel scene (\"instrument\": \"single-pixel\") writes an SPC capture instead:\n"
+      "capture.json (one reading per pattern), truth.exr, effective_photons.exr (docs/twin.md).\n"
       "Example: hcsl simulate scenes/thesis/bw-two-planes-32.json -o out/bw32 --no-noise");
   cmd->add_option("scene", args->scene,
                   "scene file (JSON), e.g. scenes/thesis/bw-two-planes-32.json")

@@ -7,5 +7,8 @@ add_library(hcsl_twin STATIC
   simulate.cpp
   path_tracer.cpp
   tradeoff.cpp
+  spc_scene.cpp
+  dmd_footprint.cpp
+  spc_simulate.cpp
 )
-target_link_libraries(hcsl_twin PUBLIC hcsl_core hcsl_optics hcsl_geometry hcsl_scene TBB::tbb PRIVATE hcsl_warnings)
+target_link_libraries(hcsl_twin PUBLIC hcsl_core hcsl_optics hcsl_geometry hcsl_scene hcsl_spc hcsl_nn TBB::tbb PRIVATE hcsl_vehicles hcsl_warnings)
