@@ -102,82 +102,136 @@ double noise_sigma(double mean_square, double snr_db) {
 
 }  // namespace
 
-void Measurement::apply(const float* x, double* y, std::vector<double>& work,
-                        const NoiseOptions& noise, std::uint64_t sample_id) const {
+template <typename T>
+double Measurement::transform(const T* x, std::vector<double>& work) const {
   const auto n = static_cast<std::size_t>(m_n);
-  const std::int64_t pixels = m_spec.pixels;
+  const auto pixels = static_cast<std::uint32_t>(m_spec.pixels);
   work.resize(n);
-  const bool any_noise = noise.enabled();
-  // The noise stream of this sample, only when there is noise to draw.
-  std::optional<Rng> rng;
-  if (any_noise) rng.emplace(noise.seed, 3, sample_id);
-  double sigma_image = 0.0;
-  if (any_noise && noise.domain == NoiseDomain::image) {
-    double ms = 0.0;
-    for (std::int64_t i = 0; i < pixels; ++i) ms += static_cast<double>(x[i]) * x[i];
-    sigma_image = noise_sigma(ms / static_cast<double>(pixels), noise.snr_db);
-  }
-  // x' = P_c x: a gather through the 32-bit permutation; padding positions read zero. Noise on
-  // the image is drawn in pixel order (independent of the permutation).
+  // x' = P_c x: a gather through the 32-bit permutation; padding positions read zero.
   const std::uint32_t* perm = m_columns32.data();
   double* w = work.data();
-  if (sigma_image > 0.0 || pixels != m_n) {
-    std::vector<double> padded(n, 0.0);
-    for (std::int64_t i = 0; i < pixels; ++i)
-      padded[static_cast<std::size_t>(i)] =
-          x[i] + (sigma_image > 0.0 ? sigma_image * rng->normal() : 0.0);
-    for (std::size_t i = 0; i < n; ++i) w[i] = padded[perm[i]];
+  if (pixels != n) {
+    for (std::size_t i = 0; i < n; ++i)
+      w[i] = perm[i] < pixels ? static_cast<double>(x[perm[i]]) : 0.0;
   } else {
     for (std::size_t i = 0; i < n; ++i) w[i] = x[perm[i]];
   }
   double sum = 0.0;
   if (m_spec.kind != MeasurementKind::hadamard)
     for (std::size_t i = 0; i < n; ++i) sum += w[i];
-  fwht(work.data(), n);
+  fwht(w, n);
+  return sum;
+}
+
+void Measurement::apply(const float* x, double* y, std::vector<double>& work) const {
+  const double sum = transform(x, work);
   const double scale = 1.0 / std::sqrt(static_cast<double>(m_n));
   const auto m = static_cast<std::size_t>(m_spec.measurements);
-  const bool detector_noise = noise.enabled() && noise.domain == NoiseDomain::detector;
-  // White Gaussian detector noise at the requested SNR of these measurements.
-  auto add_detector_noise = [&] {
-    double ms = 0.0;
-    for (std::size_t k = 0; k < m; ++k) ms += y[k] * y[k];
-    const double sigma = noise_sigma(ms / static_cast<double>(m), noise.snr_db);
-    for (std::size_t k = 0; k < m; ++k) y[k] += sigma * rng->normal();
-  };
-  switch (m_spec.kind) {
-    case MeasurementKind::hadamard: {
-      for (std::size_t k = 0; k < m; ++k) y[k] = work[m_rows[k]] * scale;
-      if (detector_noise) add_detector_noise();
-      break;
-    }
-    case MeasurementKind::binary: {
-      // B x' = (H x' + sum(x') 1) / 2
-      for (std::size_t k = 0; k < m; ++k) y[k] = 0.5 * (work[m_rows[k]] + sum) * scale;
-      if (detector_noise) add_detector_noise();
-      break;
-    }
-    case MeasurementKind::complementary: {
-      // Frames B x' and (1 - B) x' = sum(x') - B x'; feature = their difference = H x'.
-      if (!detector_noise) {
-        for (std::size_t k = 0; k < m; ++k) y[k] = work[m_rows[k]] * scale;
-        break;
-      }
-      std::vector<double> plus(m), minus(m);
-      double ms = 0.0;
-      for (std::size_t k = 0; k < m; ++k) {
-        plus[k] = 0.5 * (work[m_rows[k]] + sum) * scale;
-        minus[k] = sum * scale - plus[k];
-        ms += plus[k] * plus[k] + minus[k] * minus[k];
-      }
-      double sigma = noise_sigma(ms / static_cast<double>(2 * m), noise.snr_db);
-      for (std::size_t k = 0; k < m; ++k) {
-        double a = plus[k] + sigma * rng->normal();
-        double b = minus[k] + sigma * rng->normal();
-        y[k] = a - b;
-      }
-      break;
-    }
+  if (m_spec.kind == MeasurementKind::binary) {
+    // B x' = (H x' + sum(x') 1) / 2
+    for (std::size_t k = 0; k < m; ++k) y[k] = 0.5 * (work[m_rows[k]] + sum) * scale;
+  } else {
+    // hadamard, and complementary: B x' - (1 - B) x' = H x'
+    for (std::size_t k = 0; k < m; ++k) y[k] = work[m_rows[k]] * scale;
   }
+}
+
+void Measurement::apply(const double* x, double* y, std::vector<double>& work) const {
+  const double sum = transform(x, work);
+  const double scale = 1.0 / std::sqrt(static_cast<double>(m_n));
+  const auto m = static_cast<std::size_t>(m_spec.measurements);
+  if (m_spec.kind == MeasurementKind::binary) {
+    for (std::size_t k = 0; k < m; ++k) y[k] = 0.5 * (work[m_rows[k]] + sum) * scale;
+  } else {
+    for (std::size_t k = 0; k < m; ++k) y[k] = work[m_rows[k]] * scale;
+  }
+}
+
+void Measurement::adjoint(const double* y, double* x, std::vector<double>& work) const {
+  const auto n = static_cast<std::size_t>(m_n);
+  const auto m = static_cast<std::size_t>(m_spec.measurements);
+  work.assign(n, 0.0);
+  double sum_y = 0.0;
+  for (std::size_t k = 0; k < m; ++k) {
+    work[static_cast<std::size_t>(m_rows[k])] = y[k];
+    sum_y += y[k];
+  }
+  fwht(work.data(), n);  // H^T = H
+  const double scale = 1.0 / std::sqrt(static_cast<double>(m_n));
+  const bool binary = m_spec.kind == MeasurementKind::binary;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t j = m_columns[i];
+    if (j >= m_spec.pixels) continue;  // a padding position
+    x[j] = binary ? 0.5 * (work[i] + sum_y) * scale : work[i] * scale;
+  }
+}
+
+std::int64_t Measurement::reading_count() const {
+  return m_spec.kind == MeasurementKind::complementary ? 2 * m_spec.measurements
+                                                       : m_spec.measurements;
+}
+
+void Measurement::readings(const double* x, double* r, std::vector<double>& work) const {
+  if (m_spec.kind != MeasurementKind::complementary) {
+    apply(x, r, work);
+    return;
+  }
+  // Frames B x' and (1 - B) x' = sum(x') - B x', interleaved.
+  const double sum = transform(x, work);
+  const double scale = 1.0 / std::sqrt(static_cast<double>(m_n));
+  const auto m = static_cast<std::size_t>(m_spec.measurements);
+  for (std::size_t k = 0; k < m; ++k) {
+    const double plus = 0.5 * (work[m_rows[k]] + sum) * scale;
+    r[2 * k] = plus;
+    r[2 * k + 1] = sum * scale - plus;
+  }
+}
+
+void Measurement::features_from_readings(const double* r, double* y) const {
+  const auto m = static_cast<std::size_t>(m_spec.measurements);
+  if (m_spec.kind == MeasurementKind::complementary) {
+    for (std::size_t k = 0; k < m; ++k) y[k] = r[2 * k] - r[2 * k + 1];
+  } else {
+    std::copy(r, r + m, y);
+  }
+}
+
+DetectorModel Measurement::detector_for(const NoiseOptions& noise) {
+  DetectorModel d;
+  d.noise = DetectorNoise::kSnr;
+  d.snr_db = noise.snr_db;
+  d.quantum_efficiency = 1.0;
+  d.gain_dn_per_electron = 1.0;
+  d.offset_dn = 0.0;
+  d.bits = 0;
+  return d;
+}
+
+void Measurement::measure_one(const float* x, double* y, const NoiseOptions& noise,
+                              std::uint64_t sample_id, std::vector<double>& work,
+                              std::vector<double>& noisy, std::vector<double>& r) const {
+  if (!noise.enabled()) {
+    apply(x, y, work);
+    return;
+  }
+  Rng rng(noise.seed, 3, sample_id);
+  const std::int64_t pixels = m_spec.pixels;
+  if (noise.domain == NoiseDomain::image) {
+    // Noise on the image, drawn in pixel order (independent of the permutation).
+    double ms = 0.0;
+    for (std::int64_t i = 0; i < pixels; ++i) ms += static_cast<double>(x[i]) * x[i];
+    const double sigma = noise_sigma(ms / static_cast<double>(pixels), noise.snr_db);
+    noisy.resize(static_cast<std::size_t>(pixels));
+    for (std::int64_t i = 0; i < pixels; ++i)
+      noisy[static_cast<std::size_t>(i)] = x[i] + (sigma > 0.0 ? sigma * rng.normal() : 0.0);
+    apply(noisy.data(), y, work);
+    return;
+  }
+  noisy.assign(x, x + pixels);
+  r.resize(static_cast<std::size_t>(reading_count()));
+  readings(noisy.data(), r.data(), work);
+  expose_readings(detector_for(noise), r.data(), r.size(), rng);
+  features_from_readings(r.data(), y);
 }
 
 Eigen::MatrixXd Measurement::measure(const Eigen::MatrixXf& images, const NoiseOptions& noise,
@@ -190,11 +244,12 @@ Eigen::MatrixXd Measurement::measure(const Eigen::MatrixXf& images, const NoiseO
   Eigen::MatrixXd y(m_spec.measurements, images.cols());
   tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, images.cols(), 8),
                     [&](const tbb::blocked_range<Eigen::Index>& range) {
-                      std::vector<double> work;
+                      std::vector<double> work, noisy, r;
                       for (Eigen::Index j = range.begin(); j != range.end(); ++j) {
                         auto id = sample_ids.empty() ? static_cast<std::uint64_t>(j)
                                                      : static_cast<std::uint64_t>(sample_ids[j]);
-                        apply(images.col(j).data(), y.col(j).data(), work, noise, id);
+                        measure_one(images.col(j).data(), y.col(j).data(), noise, id, work, noisy,
+                                    r);
                       }
                     });
   return y;

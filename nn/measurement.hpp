@@ -14,10 +14,19 @@
 // Permutation seeds: P_c from Rng(seed, 1), P_r from Rng(seed, 2)
 // (core/random.hpp: SplitMix64 streams and its own Fisher-Yates, identical on every platform).
 //
+// As an operator: apply (y = Phi x, noise-free) and adjoint (x = Phi^T y; binary:
+// B^T y = ((H^T S^T y) + sum y) / 2 / sqrt(N); padded positions dropped), so <Phi x, y> =
+// <x, Phi^T y>. The detector readings are separate from the features: readings() gives what a
+// detector records (hadamard and binary: the M values of y; complementary: the 2 M frames B x'
+// and (1 - B) x', interleaved +, -, each scaled by 1/sqrt(N)), features_from_readings() turns
+// them into y (complementary: the pair differences).
+//
 // Noise at a given SNR, in dB as the thesis adds it ("Gaussian noise added in the fashion of
 // SNR", Matlab awgn(x, snr, 'measured')): SNR_dB = 10 log10(mean(s^2) / sigma^2), per sample,
-// with s the image pixels (domain image: the thesis' noise study) or the detector readings
-// (domain detector: the DMD frames for binary/complementary, y for hadamard).
+// with s the image pixels (domain image: the thesis' noise study, added to the image before the
+// operator) or the detector readings (domain detector: nn/detector_model.hpp's SNR detector on
+// readings(), the same detector model the twin's single-pixel camera uses). measure() applies
+// it; apply() never adds noise.
 #pragma once
 
 #include <Eigen/Core>
@@ -25,6 +34,8 @@
 #include <limits>
 #include <string>
 #include <vector>
+
+#include "nn/detector_model.hpp"
 
 namespace hcsl::nn {
 
@@ -69,12 +80,23 @@ class Measurement {
   // FNV-1a hash of the spec and both permutations (stored in models, checked on load).
   std::uint64_t fingerprint() const;
 
-  // y[0..M) for one image x[0..pixels). `work` is resized to N. `noise_rng_seed` is used only
-  // when noise.enabled().
-  void apply(const float* x, double* y, std::vector<double>& work, const NoiseOptions& noise = {},
-             std::uint64_t sample_id = 0) const;
+  // y[0..M) = Phi x for one image x[0..pixels) (no noise). `work` is resized to N.
+  void apply(const float* x, double* y, std::vector<double>& work) const;
+  void apply(const double* x, double* y, std::vector<double>& work) const;
+  // x[0..pixels) = Phi^T y for y[0..M).
+  void adjoint(const double* y, double* x, std::vector<double>& work) const;
+  // The detector readings of one image: reading_count() values (2 M for complementary).
+  std::int64_t reading_count() const;
+  void readings(const double* x, double* r, std::vector<double>& work) const;
+  // y[0..M) from the readings (complementary: r[2k] - r[2k+1]; else a copy).
+  void features_from_readings(const double* r, double* y) const;
+  // The detector the detector-domain noise of `noise` stands for: SNR noise at noise.snr_db, unit
+  // gain and quantum efficiency (so readings stay in feature units).
+  static DetectorModel detector_for(const NoiseOptions& noise);
   // Measures the columns of `images` (pixels x count) in parallel (TBB; results independent of
-  // the thread count). sample_ids (one per column, default 0..count-1) seed the noise.
+  // the thread count), with noise: image domain (added to the image, pixel order) or detector
+  // domain (detector_for(noise) on readings(), then features_from_readings). Sample j draws
+  // from Rng(noise.seed, 3, sample_ids[j]) (default 0..count-1).
   Eigen::MatrixXd measure(const Eigen::MatrixXf& images, const NoiseOptions& noise = {},
                           const std::vector<std::int64_t>& sample_ids = {}) const;
 
@@ -84,6 +106,14 @@ class Measurement {
   std::vector<std::int64_t> m_columns;
   std::vector<std::int64_t> m_rows;
   std::vector<std::uint32_t> m_columns32;  // m_columns as 32-bit (a smaller gather table)
+
+  // The transform of one image: work = H P_c x (unscaled); returns sum(x') (binary and
+  // complementary only, else 0).
+  template <typename T>
+  double transform(const T* x, std::vector<double>& work) const;
+  void measure_one(const float* x, double* y, const NoiseOptions& noise, std::uint64_t sample_id,
+                   std::vector<double>& work, std::vector<double>& noisy,
+                   std::vector<double>& r) const;
 };
 
 // M from a fraction of N: round(fraction * N), at least 1 (ValueError if fraction not in (0, 1]).

@@ -1,6 +1,6 @@
 # nn tests (owned by the nn work)
 hcsl_add_test_exe(test_nn
-  SOURCES nn/test_fwht.cpp nn/test_training.cpp nn/test_data.cpp
+  SOURCES nn/test_fwht.cpp nn/test_training.cpp nn/test_data.cpp nn/test_measurement_operator.cpp
   LIBS hcsl_nn TBB::tbb ZLIB::ZLIB)
 # The command line: bad input gives one clear error line and leaves nothing behind.
 add_test(NAME nn.cli_errors
