@@ -20,6 +20,16 @@ Trainer trainer_from_string(const std::string& name) {
   throw ValueError("unknown trainer '" + name + "' (expected scg or adam)");
 }
 
+std::string to_string(ClassifierInput input) {
+  return input == ClassifierInput::kSpcReadings ? "spc-readings" : "images";
+}
+
+ClassifierInput classifier_input_from_string(const std::string& name) {
+  if (name == "images") return ClassifierInput::kImages;
+  if (name == "spc-readings") return ClassifierInput::kSpcReadings;
+  throw ValueError("unknown classifier input '" + name + "' (expected images or spc-readings)");
+}
+
 MeasurementSpec measurement_spec(const ClassifierConfig& c, std::int64_t pixels) {
   MeasurementSpec s;
   s.pixels = pixels;
@@ -85,38 +95,28 @@ std::vector<int> Classifier::predict_network(const Eigen::MatrixXd& y) const {
   return fit.network.predict(fit.normalizer.apply(y));
 }
 
-TrainOutput train_classifier(const Dataset& data, const ClassifierConfig& config) {
-  if (data.size() < 3) throw ValueError(data.source + ": need at least 3 samples to split");
-  TrainOutput out;
+namespace {
+
+// Split, network, smashed filter and metrics on out.measurements (all samples).
+void train_on_measurements(TrainOutput& out, const std::vector<int>& labels, int classes,
+                           const std::string& source, const ClassifierConfig& config,
+                           double measure_seconds) {
   Classifier& m = out.model;
-  std::error_code ec;
-  fs::path absolute = fs::absolute(data.source, ec);
-  m.dataset = ec ? data.source : absolute.lexically_normal().string();
-  m.width = data.width;
-  m.height = data.height;
-  m.classes = data.class_names;
-  m.seed = config.seed;
-  m.measurement = measurement_spec(config, data.pixels());
-  Measurement op(m.measurement);
-  m.measurement_fingerprint = op.fingerprint();
-  auto t0 = std::chrono::steady_clock::now();
-  out.measurements = op.measure(data.images);
   auto t1 = std::chrono::steady_clock::now();
   SplitOptions so = config.split;
   so.seed = config.seed;
-  m.split = split_dataset(data.labels, data.classes(), so);
-  if (m.split.test.empty()) throw ValueError(data.source + ": the test split is empty");
-  m.fit = fit_network(out.measurements, data.labels, data.classes(), m.split, config);
+  m.split = split_dataset(labels, classes, so);
+  if (m.split.test.empty()) throw ValueError(source + ": the test split is empty");
+  m.fit = fit_network(out.measurements, labels, classes, m.split, config);
   auto t2 = std::chrono::steady_clock::now();
-  m.smashed =
-      SmashedFilter(columns(out.measurements, m.split.train), pick(data.labels, m.split.train));
+  m.smashed = SmashedFilter(columns(out.measurements, m.split.train), pick(labels, m.split.train));
   Eigen::MatrixXd y_test = columns(out.measurements, m.split.test);
-  std::vector<int> truth = pick(data.labels, m.split.test);
+  std::vector<int> truth = pick(labels, m.split.test);
   out.network_test = Confusion::from(truth, m.predict_network(y_test), m.classes);
   out.smashed_test = Confusion::from(truth, m.predict_smashed(y_test), m.classes);
   auto accuracy_of = [&](const std::vector<std::int64_t>& idx) {
     if (idx.empty()) return nlohmann::json(nullptr);
-    return nlohmann::json(Confusion::from(pick(data.labels, idx),
+    return nlohmann::json(Confusion::from(pick(labels, idx),
                                           m.predict_network(columns(out.measurements, idx)),
                                           m.classes)
                               .accuracy());
@@ -138,13 +138,76 @@ TrainOutput train_classifier(const Dataset& data, const ClassifierConfig& config
                  {"best_train_crossentropy", r.best_perf},
                  {"best_validation_crossentropy", r.best_vperf},
                  {"final_gradient_norm", r.final_grad_norm},
-                 {"measure_seconds", std::chrono::duration<double>(t1 - t0).count()},
+                 {"measure_seconds", measure_seconds},
                  {"train_seconds", std::chrono::duration<double>(t2 - t1).count()}}},
                {"samples",
                 {{"train", m.split.train.size()},
                  {"validation", m.split.validation.size()},
                  {"test", m.split.test.size()}}}};
+}
+
+std::string absolute_source(const std::string& source) {
+  std::error_code ec;
+  fs::path absolute = fs::absolute(source, ec);
+  return ec ? source : absolute.lexically_normal().string();
+}
+
+}  // namespace
+
+TrainOutput train_classifier(const Dataset& data, const ClassifierConfig& config) {
+  if (data.size() < 3) throw ValueError(data.source + ": need at least 3 samples to split");
+  TrainOutput out;
+  Classifier& m = out.model;
+  m.dataset = absolute_source(data.source);
+  m.width = data.width;
+  m.height = data.height;
+  m.classes = data.class_names;
+  m.seed = config.seed;
+  m.measurement = measurement_spec(config, data.pixels());
+  Measurement op(m.measurement);
+  m.measurement_fingerprint = op.fingerprint();
+  auto t0 = std::chrono::steady_clock::now();
+  out.measurements = op.measure(data.images);
+  auto t1 = std::chrono::steady_clock::now();
+  train_on_measurements(out, data.labels, data.classes(), data.source, config,
+                        std::chrono::duration<double>(t1 - t0).count());
   return out;
+}
+
+TrainOutput train_classifier(const FeatureSet& data, const ClassifierConfig& config) {
+  if (data.size() < 3) throw ValueError(data.source + ": need at least 3 samples to split");
+  TrainOutput out;
+  Classifier& m = out.model;
+  m.input = ClassifierInput::kSpcReadings;
+  m.dataset = absolute_source(data.source);
+  m.width = data.width;
+  m.height = data.height;
+  m.classes = data.class_names;
+  m.seed = config.seed;
+  m.measurement = data.measurement;
+  m.measurement_fingerprint = Measurement(data.measurement).fingerprint();
+  out.measurements = data.features;
+  train_on_measurements(out, data.labels, data.classes(), data.source, config, 0.0);
+  return out;
+}
+
+TestOutput test_classifier(const Classifier& model, const FeatureSet& data,
+                           const std::vector<std::int64_t>& indices) {
+  if (model.input != ClassifierInput::kSpcReadings)
+    throw ValueError(data.source + ": the model was trained on images, not on SPC readings");
+  if (Measurement(data.measurement).fingerprint() != model.measurement_fingerprint)
+    throw ValueError(data.source +
+                     ": the captures' patterns differ from those the model was trained on "
+                     "(measurement fingerprint mismatch: seed, N, M, DC row or form)");
+  if (data.class_names != model.classes)
+    throw ValueError(data.source + ": the class folders differ from the model's classes");
+  std::vector<std::int64_t> idx = indices;
+  if (idx.empty())
+    for (std::int64_t i = 0; i < data.size(); ++i) idx.push_back(i);
+  Eigen::MatrixXd y = columns(data.features, idx);
+  std::vector<int> truth = pick(data.labels, idx);
+  return {Confusion::from(truth, model.predict_network(y), model.classes),
+          Confusion::from(truth, model.predict_smashed(y), model.classes)};
 }
 
 void check_compatible(const Classifier& model, const Dataset& data) {
@@ -164,6 +227,10 @@ void check_compatible(const Classifier& model, const Dataset& data) {
 
 TestOutput test_classifier(const Classifier& model, const Dataset& data,
                            const std::vector<std::int64_t>& indices, const NoiseOptions& noise) {
+  if (model.input != ClassifierInput::kImages)
+    throw ValueError(data.source +
+                     ": the model was trained on SPC readings; test it on a folder "
+                     "of SPC captures");
   check_compatible(model, data);
   Measurement op(model.measurement);
   if (op.fingerprint() != model.measurement_fingerprint)

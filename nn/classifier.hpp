@@ -57,7 +57,29 @@ struct NetworkFit {
 NetworkFit fit_network(const Eigen::MatrixXd& y, const std::vector<int>& labels, int classes,
                        const Split& split, const ClassifierConfig& config);
 
+// What a classifier reads: images it measures itself (nn/measurement.hpp), or the readings of
+// single-pixel-camera captures taken with the same double-permuted Walsh-Hadamard patterns
+// (spc/spc_dataset.hpp turns a folder of SPC captures into a FeatureSet): no reconstruction.
+enum class ClassifierInput { kImages, kSpcReadings };
+std::string to_string(ClassifierInput input);                           // "images", "spc-readings"
+ClassifierInput classifier_input_from_string(const std::string& name);  // ValueError
+
+// Measurements taken elsewhere: one column per sample, their measurement definition (the spec
+// whose rows and permutations the patterns were, and its fingerprint).
+struct FeatureSet {
+  std::string source;
+  int width = 0, height = 0;  // image shape the patterns were defined on
+  std::vector<std::string> class_names;
+  std::vector<int> labels;
+  std::vector<std::string> sample_names;
+  Eigen::MatrixXd features;  // M x samples
+  MeasurementSpec measurement;
+  std::int64_t size() const { return features.cols(); }
+  int classes() const { return static_cast<int>(class_names.size()); }
+};
+
 struct Classifier {
+  ClassifierInput input = ClassifierInput::kImages;
   std::string dataset;
   int width = 0, height = 0;
   std::vector<std::string> classes;
@@ -91,5 +113,13 @@ TestOutput test_classifier(const Classifier& model, const Dataset& data,
 
 // Checks that data fits the model (pixel count, classes); ValueError otherwise.
 void check_compatible(const Classifier& model, const Dataset& data);
+
+// The same on measurements taken elsewhere (input kSpcReadings): split, network and smashed
+// filter on `data.features` as they are.
+TrainOutput train_classifier(const FeatureSet& data, const ClassifierConfig& config);
+// Classifies samples `indices` (all when empty); the model must have been trained on features of
+// the same measurement (fingerprint) and classes (ValueError otherwise).
+TestOutput test_classifier(const Classifier& model, const FeatureSet& data,
+                           const std::vector<std::int64_t>& indices);
 
 }  // namespace hcsl::nn

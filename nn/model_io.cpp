@@ -32,6 +32,7 @@ nlohmann::json model_json(const Classifier& m) {
   j["format"] = "hcsl-classifier";
   j["version"] = 2;  // 2: permutations from core/random.hpp (1: mt19937_64)
   j["hcsl_version"] = kVersion;
+  j["input"] = to_string(m.input);
   j["dataset"] = m.dataset;
   j["image"] = {{"width", m.width}, {"height", m.height}, {"pixels", s.pixels}};
   j["classes"] = m.classes;
@@ -99,6 +100,9 @@ Classifier read_model(const fs::path& dir) {
                         "generator; retrain the model (expected version 2)");
     if (j.at("version") != 2) throw ConfigError(file.string(), 0, key, "expected version 2");
     Classifier m;
+    key = "input";
+    if (j.contains("input"))
+      m.input = classifier_input_from_string(j.at("input").get<std::string>());
     key = "dataset";
     m.dataset = j.at("dataset").get<std::string>();
     key = "image";

@@ -20,6 +20,7 @@ add_library(hcsl_spc STATIC
   spc_reconstruct.cpp
   spc_import.cpp
   spc_output.cpp
+  spc_dataset.cpp
 )
 target_include_directories(hcsl_spc PRIVATE ${MATIO_INCLUDE_DIR})
 target_link_libraries(hcsl_spc PUBLIC hcsl_core hcsl_nn hcsl_recon Eigen3::Eigen

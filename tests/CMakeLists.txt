@@ -112,6 +112,8 @@ target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_t
 hcsl_add_test_exe(test_twin_spc
   SOURCES twin/test_spc_twin.cpp
   LIBS hcsl_twin hcsl_spc)
+add_test(NAME cli.spc_twin
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_spc_twin.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
 hcsl_add_test_exe(test_spc
   SOURCES spc/test_spc_io.cpp spc/test_spc_operators.cpp spc/test_spc_recon.cpp
   LIBS hcsl_spc matio)

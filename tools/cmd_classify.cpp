@@ -19,6 +19,7 @@
 #include "nn/dataset.hpp"
 #include "nn/model_io.hpp"
 #include "nn/sweep.hpp"
+#include "spc/spc_dataset.hpp"
 #include "study/shard.hpp"
 #include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
@@ -70,8 +71,9 @@ struct SweepArgs : CommonArgs {
 
 void add_common(CLI::App* cmd, CommonArgs& a) {
   cmd->add_option("dataset", a.dataset,
-                  "a folder DIR/<class>/*.png (optional DIR/dataset.json), an IDX images file "
-                  "(with --labels), or a .csv/.csv.gz (pixels..., label)")
+                  "a folder DIR/<class>/*.png (optional DIR/dataset.json), a folder of SPC "
+                  "captures DIR/<class>/<capture>/ (classified from their readings), an IDX "
+                  "images file (with --labels), or a .csv/.csv.gz (pixels..., label)")
       ->required();
   cmd->add_option("--labels", a.labels, "IDX labels file (for an IDX images dataset)");
   with_range(cmd->add_option("--kind", a.kind,
@@ -131,17 +133,18 @@ nn::Dataset load(const std::string& path, const std::string& labels) {
 }
 
 // Measurements of every sample with its split, for an independent check (sklearn).
-std::string measurements_csv(const nn::TrainOutput& out, const nn::Dataset& d) {
-  std::vector<std::string> split(static_cast<std::size_t>(d.size()), "unused");
+std::string measurements_csv(const nn::TrainOutput& out, const std::vector<int>& labels) {
+  const auto samples = static_cast<std::int64_t>(labels.size());
+  std::vector<std::string> split(static_cast<std::size_t>(samples), "unused");
   for (auto i : out.model.split.train) split[static_cast<std::size_t>(i)] = "train";
   for (auto i : out.model.split.validation) split[static_cast<std::size_t>(i)] = "validation";
   for (auto i : out.model.split.test) split[static_cast<std::size_t>(i)] = "test";
   std::string csv = "index,split,label";
   for (Eigen::Index k = 0; k < out.measurements.rows(); ++k) csv += fmt::format(",y{}", k);
   csv += "\n";
-  for (std::int64_t j = 0; j < d.size(); ++j) {
+  for (std::int64_t j = 0; j < samples; ++j) {
     csv += fmt::format("{},{},{}", j, split[static_cast<std::size_t>(j)],
-                       d.labels[static_cast<std::size_t>(j)]);
+                       labels[static_cast<std::size_t>(j)]);
     for (Eigen::Index k = 0; k < out.measurements.rows(); ++k)
       csv += fmt::format(",{:.17g}", out.measurements(k, j));
     csv += "\n";
@@ -175,10 +178,30 @@ std::string measurement_summary(const nn::MeasurementSpec& spec) {
                      nn::to_string(spec.kind));
 }
 
-void run_train(const TrainArgs& a, const GlobalOptions& global) {
+// A folder of SPC captures (spc/spc_dataset.hpp), its readings as the features.
+nn::FeatureSet load_spc(const std::string& path) {
+  nn::FeatureSet f = spc::read_spc_dataset(path);
+  log_info(
+      fmt::format("{}: {} SPC captures of {} x {} pattern pixels, {} features each, {} classes",
+                  path, f.size(), f.width, f.height, f.features.rows(), f.classes()));
+  return f;
+}
+
+void run_train(const TrainArgs& a, const GlobalOptions& global, bool m_or_f_given) {
   GlobalScope scope(global);
+  const bool spc_input = spc::is_spc_dataset(a.dataset);
+  if (spc_input && m_or_f_given)
+    throw UsageError("--measurements",
+                     "the SPC captures fix their patterns (M); drop --measurements/--fraction");
+  if (!spc_input && !m_or_f_given)
+    throw UsageError("--measurements", "give --measurements M or --fraction F");
   const auto start = std::chrono::steady_clock::now();
-  nn::Dataset d = load(a.dataset, a.labels);
+  nn::Dataset d;
+  nn::FeatureSet f;
+  if (spc_input)
+    f = load_spc(a.dataset);
+  else
+    d = load(a.dataset, a.labels);
   const double read_s = seconds_since(start);
   nn::ClassifierConfig c = config_of(a);
   c.measurements = a.measurements;
@@ -186,12 +209,13 @@ void run_train(const TrainArgs& a, const GlobalOptions& global) {
   c.hidden = a.hidden;
   StagedDirectory staged(a.out, a.overwrite);  // before the work: an existing OUT fails fast
   const auto train_start = std::chrono::steady_clock::now();
-  nn::TrainOutput out = nn::train_classifier(d, c);
+  nn::TrainOutput out = spc_input ? nn::train_classifier(f, c) : nn::train_classifier(d, c);
   const double train_total_s = seconds_since(train_start);
   const auto write_start = std::chrono::steady_clock::now();
   nn::write_model(staged.staging(), out.model);
   write_confusions(staged.staging(), out.network_test, out.smashed_test, "test split");
-  if (!a.export_csv.empty()) write_text_file(a.export_csv, measurements_csv(out, d));
+  if (!a.export_csv.empty())
+    write_text_file(a.export_csv, measurements_csv(out, spc_input ? f.labels : d.labels));
   staged.commit();
   const auto& m = out.model.metrics;
   const double measure_s = m["training"]["measure_seconds"].get<double>();
@@ -201,7 +225,9 @@ void run_train(const TrainArgs& a, const GlobalOptions& global) {
       "test {:.3f} s, writing {:.3f} s",
       read_s, measure_s, fit_s, std::max(0.0, train_total_s - measure_s - fit_s),
       seconds_since(write_start)));
-  std::printf("%s: %lld samples, %s\n", a.dataset.c_str(), static_cast<long long>(d.size()),
+  std::printf("%s: %lld %s, %s\n", a.dataset.c_str(),
+              static_cast<long long>(spc_input ? f.size() : d.size()),
+              spc_input ? "SPC captures (their readings)" : "samples",
               measurement_summary(out.model.measurement).c_str());
   std::printf("network %d-%d-%d trained by %s: %d epochs, stop: %s (best epoch %d)\n",
               out.model.fit.network.shape.inputs, out.model.fit.network.shape.hidden,
@@ -218,24 +244,39 @@ void run_test(const TestArgs& a, const GlobalOptions& global) {
   GlobalScope scope(global);
   const auto start = std::chrono::steady_clock::now();
   nn::Classifier model = nn::read_model(a.model);
-  nn::Dataset d = load(a.dataset, a.labels);
+  const bool spc_input = model.input == nn::ClassifierInput::kSpcReadings;
+  if (spc_input && a.snr_db < std::numeric_limits<double>::infinity())
+    throw UsageError("--snr-db",
+                     "an SPC capture's noise is in its readings (simulate noisy captures)");
+  nn::Dataset d;
+  nn::FeatureSet f;
+  if (spc_input) {
+    if (!spc::is_spc_dataset(a.dataset))
+      throw ValueError(a.dataset +
+                       ": the model was trained on SPC readings; expected a folder "
+                       "of SPC captures (DIR/<class>/<capture>/capture.json)");
+    f = load_spc(a.dataset);
+  } else {
+    d = load(a.dataset, a.labels);
+    nn::check_compatible(model, d);
+  }
+  const std::int64_t samples = spc_input ? f.size() : d.size();
   const double read_s = seconds_since(start);
-  nn::check_compatible(model, d);
   std::size_t split_total =
       model.split.train.size() + model.split.validation.size() + model.split.test.size();
   std::string split = a.split;
   if (split == "auto") {
     std::error_code ec;
     bool same = fs::equivalent(a.dataset, model.dataset, ec) &&
-                static_cast<std::size_t>(d.size()) == split_total;
+                static_cast<std::size_t>(samples) == split_total;
     split = same ? "test" : "all";
   }
   std::vector<std::int64_t> idx;
   if (split != "all") {
-    if (static_cast<std::size_t>(d.size()) != split_total)
+    if (static_cast<std::size_t>(samples) != split_total)
       throw ValueError(
           a.dataset + ": --split " + split + " needs the dataset the model was trained on (" +
-          std::to_string(split_total) + " samples), this one has " + std::to_string(d.size()));
+          std::to_string(split_total) + " samples), this one has " + std::to_string(samples));
     idx = split == "test"         ? model.split.test
           : split == "validation" ? model.split.validation
                                   : model.split.train;
@@ -247,7 +288,8 @@ void run_test(const TestArgs& a, const GlobalOptions& global) {
   std::unique_ptr<StagedDirectory> staged;
   if (!a.out.empty()) staged = std::make_unique<StagedDirectory>(a.out, a.overwrite);
   const auto test_start = std::chrono::steady_clock::now();
-  nn::TestOutput r = nn::test_classifier(model, d, idx, noise);
+  nn::TestOutput r =
+      spc_input ? nn::test_classifier(model, f, idx) : nn::test_classifier(model, d, idx, noise);
   log_info(fmt::format("timings: reading the model and dataset {:.3f} s, classifying {:.3f} s",
                        read_s, seconds_since(test_start)));
   std::string what =
@@ -274,6 +316,10 @@ void run_test(const TestArgs& a, const GlobalOptions& global) {
 void run_sweep_cmd(const SweepArgs& a, const GlobalOptions& global) {
   GlobalScope scope(global);
   const study::Shard shard = study::parse_shard(a.shard);  // before anything is read
+  if (spc::is_spc_dataset(a.dataset))
+    throw ValueError(a.dataset +
+                     ": classify sweep measures images itself; for SPC captures use "
+                     "classify train and classify test");
   const auto start = std::chrono::steady_clock::now();
   nn::Dataset d = load(a.dataset, a.labels);
   const double read_s = seconds_since(start);
@@ -346,9 +392,7 @@ void add_classify_command(CLI::App& app, const GlobalOptions& global) {
       "confusion_smashed_filter.png.\n"
       "Example: hcsl classify train digits.csv.gz -m 32 --hidden 10 --seed 1 -o out/digits-m32");
   train->callback([ta, m_opt, f_opt, &global] {
-    if (m_opt->count() == 0 && f_opt->count() == 0)
-      throw UsageError("--measurements", "give --measurements M or --fraction F");
-    run_train(*ta, global);
+    run_train(*ta, global, m_opt->count() > 0 || f_opt->count() > 0);
   });
 
   auto te = std::make_shared<TestArgs>();

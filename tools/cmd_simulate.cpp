@@ -14,6 +14,7 @@
 #include "tools/commands.hpp"
 #include "tools/global_scope.hpp"
 #include "twin/simulate.hpp"
+#include "twin/spc_dataset.hpp"
 #include "twin/spc_simulate.hpp"
 
 namespace hcsl::tools {
@@ -27,6 +28,7 @@ struct SimulateArgs {
   bool no_attenuation = false;
   std::optional<std::uint64_t> seed;  // absent: simulation.seed
   bool overwrite = false;
+  std::string images;  // single-pixel scenes: an image folder to simulate image by image
 };
 
 void run_simulate(const SimulateArgs& args, const GlobalOptions& global) {
@@ -36,6 +38,19 @@ void run_simulate(const SimulateArgs& args, const GlobalOptions& global) {
     twin::SpcSceneOverrides o;
     if (args.no_noise) o.noise = false;
     if (args.seed) o.seed = *args.seed;
+    if (!args.images.empty()) {
+      const twin::SpcScene spc = twin::load_spc_scene(args.scene, o, false);
+      const twin::SpcDatasetSummary sum =
+          twin::simulate_spc_dataset(spc, args.images, args.out, args.overwrite);
+      std::printf(
+          "%s: %d images of %d classes through the single-pixel camera (%d x %d pattern "
+          "pixels, %lld readings each, %s DMD, detector noise %s) -> %s\n",
+          args.images.c_str(), sum.captures, sum.classes, sum.width_px, sum.height_px,
+          static_cast<long long>(sum.readings_per_capture),
+          std::string(twin::to_string(spc.dmd.layout)).c_str(),
+          nn::to_string(spc.detector.noise).c_str(), args.out.c_str());
+      return;
+    }
     const twin::SpcScene spc = twin::load_spc_scene(args.scene, o);
     const twin::SpcSimulation sim = twin::simulate_spc(spc, twin::load_spc_image(spc));
     twin::write_spc_simulation(sim, args.out, args.overwrite);
@@ -47,6 +62,8 @@ void run_simulate(const SimulateArgs& args, const GlobalOptions& global) {
         nn::to_string(spc.detector.noise).c_str(), args.out.c_str());
     return;
   }
+  if (!args.images.empty())
+    throw UsageError("--images", "needs a single-pixel scene (\"instrument\": \"single-pixel\")");
   auto start = std::chrono::steady_clock::now();
   scene::SceneOverrides overrides;
   if (args.no_noise) overrides.noise = false;
@@ -93,6 +110,10 @@ void add_simulate_command(CLI::App& app, const GlobalOptions& global) {
   with_range(cmd->add_option("--seed", args->seed, "random seed (overrides simulation.seed)"),
              integer_at_least<std::uint64_t>(0));
   cmd->add_flag("--overwrite", args->overwrite, "replace CAPTURE_DIR if it exists");
+  cmd->add_option("--images", args->images,
+                  "single-pixel scenes: simulate every image of this folder (DIR/<class>/*.png) "
+                  "instead of the scene's image; writes OUT/<class>/<image>/capture.json for "
+                  "'hcsl classify'");
   cmd->callback([args, &global] { run_simulate(*args, global); });
 }
 

@@ -10,5 +10,6 @@ add_library(hcsl_twin STATIC
   spc_scene.cpp
   dmd_footprint.cpp
   spc_simulate.cpp
+  spc_dataset.cpp
 )
 target_link_libraries(hcsl_twin PUBLIC hcsl_core hcsl_optics hcsl_geometry hcsl_scene hcsl_spc hcsl_nn TBB::tbb PRIVATE hcsl_vehicles hcsl_warnings)

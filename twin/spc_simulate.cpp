@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "core/atomic_file.hpp"
@@ -30,7 +31,32 @@ namespace {
 
 }  // namespace
 
-SpcSimulation simulate_spc(const SpcScene& scene, const Image& image, std::uint64_t sample_id) {
+SpcFootprints spc_footprints(const SpcScene& scene, int image_width, int image_height) {
+  Image probe;
+  probe.width = image_width;
+  probe.height = image_height;
+  int w = 0, h = 0;
+  spc_pattern_size(scene, probe, w, h);
+  DmdFootprintGeometry g;
+  g.layout = scene.dmd.layout;
+  g.pattern_width_px = w;
+  g.pattern_height_px = h;
+  g.image_width_px = image_width;
+  g.image_height_px = image_height;
+  g.lines_per_pixel = g.layout == DmdLayout::kDiamond ? scene.dmd.lines_per_pixel : 1;
+  g.fill_factor = scene.dmd.dmd.fill_factor;
+  SpcFootprints f;
+  f.image_width_px = image_width;
+  f.image_height_px = image_height;
+  f.layout = dmd_footprint(g);
+  g.layout = DmdLayout::kSquare;
+  g.lines_per_pixel = 1;
+  f.square = dmd_footprint(g);
+  return f;
+}
+
+SpcSimulation simulate_spc(const SpcScene& scene, const Image& image, std::uint64_t sample_id,
+                           const SpcFootprints* footprints) {
   if (image.width < 1 || image.height < 1) fail(scene, "image", "the image has no pixels");
   int w = 0, h = 0;
   spc_pattern_size(scene, image, w, h);
@@ -56,24 +82,19 @@ SpcSimulation simulate_spc(const SpcScene& scene, const Image& image, std::uint6
     if (!std::isfinite(image.data[j])) fail(scene, "image", "the image holds a non-finite value");
     phi[static_cast<Eigen::Index>(j)] = per_image_pixel * image.data[j];
   }
-  DmdFootprintGeometry g;
-  g.layout = ds.layout;
-  g.pattern_width_px = w;
-  g.pattern_height_px = h;
-  g.image_width_px = image.width;
-  g.image_height_px = image.height;
-  g.lines_per_pixel = lines;
-  g.fill_factor = ds.dmd.fill_factor;
-  const Eigen::VectorXd z = dmd_footprint(g) * phi;
+  std::optional<SpcFootprints> own;
+  if (!footprints || footprints->image_width_px != image.width ||
+      footprints->image_height_px != image.height) {
+    own = spc_footprints(scene, image.width, image.height);
+    footprints = &*own;
+  }
+  const Eigen::VectorXd z = footprints->layout * phi;
   sim.effective_photons = Image(w, h);
   for (std::int64_t l = 0; l < n; ++l)
     sim.effective_photons.data[static_cast<std::size_t>(l)] = static_cast<float>(z[l]);
   // The ideal square-pixel image in reading units.
   {
-    DmdFootprintGeometry sq = g;
-    sq.layout = DmdLayout::kSquare;
-    sq.lines_per_pixel = 1;
-    const Eigen::VectorXd zs = dmd_footprint(sq) * phi;
+    const Eigen::VectorXd zs = footprints->square * phi;
     const double to_dn = scene.detector.gain_dn_per_electron * scene.detector.quantum_efficiency *
                          scene.throughput();
     sim.truth = Image(w, h);

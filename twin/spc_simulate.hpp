@@ -14,6 +14,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 #include <cstdint>
 #include <filesystem>
 
@@ -36,11 +37,21 @@ struct SpcSimulation {
 // image's width; the same for the height).
 void spc_pattern_size(const SpcScene& scene, const Image& image, int& width, int& height);
 
+// The footprint matrices (twin/dmd_footprint.hpp) of the scene's layout and of ideal square
+// pixels for images of one size: computed once for a folder of same-size images.
+struct SpcFootprints {
+  int image_width_px = 0, image_height_px = 0;
+  Eigen::SparseMatrix<double, Eigen::RowMajor> layout, square;
+};
+SpcFootprints spc_footprints(const SpcScene& scene, int image_width, int image_height);
+
 // Simulates one capture of `image` (values in [0, 1]); `sample_id` selects the noise stream.
+// `footprints` (optional) for this image size saves recomputing them.
 // ValueError / ConfigError for patterns that do not fit (M > N, N not a power of two for
 // Walsh-Hadamard, a matrix of the wrong size or with entries other than 0 and 1, a pattern larger
 // than the DMD).
-SpcSimulation simulate_spc(const SpcScene& scene, const Image& image, std::uint64_t sample_id = 0);
+SpcSimulation simulate_spc(const SpcScene& scene, const Image& image, std::uint64_t sample_id = 0,
+                           const SpcFootprints* footprints = nullptr);
 
 // Writes capture.json, truth.exr, effective_photons.exr (and patterns.npy for matrix patterns)
 // into the existing directory `dir` (each file atomically).

@@ -18,3 +18,8 @@ endif()
 add_test(NAME nn.vehicle_chips
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/nn/test_vehicle_chips.sh $<TARGET_FILE:hcsl>)
 set_tests_properties(nn.vehicle_chips PROPERTIES TIMEOUT 300)
+# Vehicles through the twin's single-pixel camera vs the image-domain measurement path (M/N = 0.1,
+# 20 dB detector noise, 10 seeds): network accuracy within 1 point (about 2 minutes).
+add_test(NAME nn.spc_chips
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/nn/test_spc_chips.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
+set_tests_properties(nn.spc_chips PROPERTIES TIMEOUT 600)

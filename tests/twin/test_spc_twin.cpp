@@ -19,10 +19,12 @@
 #include "scene/scene_file.hpp"
 #include "spc/npy_file.hpp"
 #include "spc/spc_capture.hpp"
+#include "spc/spc_dataset.hpp"
 #include "spc/spc_problem.hpp"
 #include "spc/spc_reconstruct.hpp"
 #include "tests/test_support.hpp"
 #include "twin/dmd_footprint.hpp"
+#include "twin/spc_dataset.hpp"
 #include "twin/spc_scene.hpp"
 #include "twin/spc_simulate.hpp"
 
@@ -469,4 +471,68 @@ TEST_CASE("twin.spc: each bad scene key is one clear error") {
   // A scene without an image where one is required.
   const fs::path f = write_scene(dir.path, wht, "{}", "{}");
   CHECK(test::config_error_of([&] { twin::load_spc_scene(f); }).key_path() == "image");
+}
+
+TEST_CASE("twin.spc: a folder of images through the twin gives nn's binary features as readings") {
+  // Square pixels, ideal detector: the readings of image v are c sqrt(N) (Phi_binary v), c =
+  // K eta T F fill, Phi_binary nn's 0/1 measurement of the same seed and rows; the SPC data set
+  // reader returns them as features with nn's spec (fingerprint included).
+  test::TempDir dir("hcsl-spc-twin");
+  const fs::path images = dir.path / "images";
+  std::vector<Image> written;
+  for (const char* cls : {"a", "b"}) {
+    fs::create_directories(images / cls);
+    for (int i = 0; i < 3; ++i) {
+      Image img = random_image(16, 16, 100 + written.size());
+      for (float& v : img.data) v = std::round(v * 65535.0f);
+      write_png(images / cls / ("img_" + std::to_string(i) + ".png"), img, 16);
+      written.push_back(img);
+    }
+  }
+  const fs::path scene_file = write_scene(
+      dir.path,
+      "{\"source\": \"walsh-hadamard\", \"seed\": 6, \"fraction\": 0.1, \"exclude_dc\": true}",
+      "{\"layout\": \"square\", \"fill_factor\": 1.0}",
+      "{\"noise\": \"none\", \"quantum_efficiency\": 1.0, \"gain_dn_per_electron\": 1.0}");
+  const twin::SpcScene scene = twin::load_spc_scene(scene_file, {}, false);
+  const auto summary = twin::simulate_spc_dataset(scene, images, dir.path / "spc", false);
+  CHECK(summary.captures == 6);
+  const nn::FeatureSet f = spc::read_spc_dataset(dir.path / "spc");
+  REQUIRE(f.size() == 6);
+  CHECK(f.class_names == std::vector<std::string>{"a", "b"});
+  CHECK(f.labels == std::vector<int>{0, 0, 0, 1, 1, 1});
+  CHECK(f.measurement.kind == nn::MeasurementKind::binary);
+  CHECK(f.measurement.measurements == 26);
+  nn::MeasurementSpec spec;
+  spec.pixels = 256;
+  spec.measurements = 26;
+  spec.seed = 6;
+  spec.exclude_dc = true;
+  spec.kind = nn::MeasurementKind::binary;
+  const nn::Measurement m(spec);
+  CHECK(nn::Measurement(f.measurement).fingerprint() == m.fingerprint());
+  const double c = scene.throughput() * kF * 16.0;  // K = eta = fill = 1, sqrt(N) = 16
+  std::vector<double> y(26), work, v(256);
+  for (int j = 0; j < 6; ++j) {
+    for (std::size_t i = 0; i < 256; ++i)
+      v[i] = written[static_cast<std::size_t>(j)].data[i] / 65535.0;
+    m.apply(v.data(), y.data(), work);
+    for (int k = 0; k < 26; ++k)
+      CHECK(f.features(k, j) == doctest::Approx(c * y[static_cast<std::size_t>(k)]).epsilon(1e-6));
+  }
+  // Captures of other patterns in the same folder: one error naming the capture.
+  const fs::path other = write_scene(
+      dir.path,
+      "{\"source\": \"walsh-hadamard\", \"seed\": 7, \"fraction\": 0.1, \"exclude_dc\": true}",
+      "{}", "{\"noise\": \"none\"}");
+  const twin::SpcSimulation sim =
+      twin::simulate_spc(twin::load_spc_scene(other, {}, false), written[0]);
+  twin::write_spc_simulation(sim, dir.path / "spc" / "b" / "zz_other", false);
+  try {
+    spc::read_spc_dataset(dir.path / "spc");
+    FAIL("no error for mixed patterns");
+  } catch (const ValueError& e) {
+    CHECK(std::string(e.what()).find("zz_other") != std::string::npos);
+    CHECK(std::string(e.what()).find("differ") != std::string::npos);
+  }
 }
