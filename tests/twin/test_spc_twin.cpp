@@ -3,6 +3,7 @@
 // with its own overlap integral (diamond layout), the capture it writes read back and
 // reconstructed, the detector noise's statistics, and one clear error per bad scene key.
 #include <doctest/doctest.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <bit>
@@ -10,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/atomic_file.hpp"
 #include "core/errors.hpp"
 #include "core/image.hpp"
 #include "core/random.hpp"
@@ -535,4 +537,33 @@ TEST_CASE("twin.spc: a folder of images through the twin gives nn's binary featu
     CHECK(std::string(e.what()).find("zz_other") != std::string::npos);
     CHECK(std::string(e.what()).find("differ") != std::string::npos);
   }
+}
+
+TEST_CASE("twin.spc: a folder simulated on 1 and on 2 threads is bit-identical") {
+  test::TempDir dir("hcsl-spc-twin");
+  const fs::path images = dir.path / "images";
+  for (const char* cls : {"a", "b"}) {
+    fs::create_directories(images / cls);
+    for (int i = 0; i < 4; ++i) {
+      Image img = random_image(16, 16, 200 + static_cast<std::uint64_t>(i) + (cls[0] - 'a') * 10);
+      for (float& v : img.data) v = std::round(v * 65535.0f);
+      write_png(images / cls / ("img_" + std::to_string(i) + ".png"), img, 16);
+    }
+  }
+  const fs::path scene_file =
+      write_scene(dir.path, "{\"source\": \"walsh-hadamard\", \"seed\": 2, \"fraction\": 0.25}",
+                  "{}", "{\"noise\": \"physical\", \"seed\": 5}");
+  const twin::SpcScene scene = twin::load_spc_scene(scene_file, {}, false);
+  for (int threads : {1, 2}) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                              static_cast<std::size_t>(threads));
+    twin::simulate_spc_dataset(scene, images, dir.path / ("out" + std::to_string(threads)), false);
+  }
+  for (const char* cls : {"a", "b"})
+    for (int i = 0; i < 4; ++i) {
+      const fs::path rel = fs::path(cls) / ("img_" + std::to_string(i)) / "capture.json";
+      const std::string one = read_text_file(dir.path / "out1" / rel);
+      CHECK(!one.empty());
+      CHECK(one == read_text_file(dir.path / "out2" / rel));
+    }
 }
