@@ -2,12 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "core/errors.hpp"
 #include "core/hash.hpp"
+#include "scene/scene_file.hpp"
 #include "vehicles/dataset_options.hpp"
 #include "vehicles/samples.hpp"
 #include "vehicles/vehicle_mesh.hpp"
@@ -17,7 +19,15 @@ namespace fs = std::filesystem;
 namespace hcsl::twin {
 
 std::string_view to_string(SpcImageSource source) {
-  return source == SpcImageSource::kPng ? "png" : "vehicle-chip";
+  switch (source) {
+    case SpcImageSource::kPng:
+      return "png";
+    case SpcImageSource::kVehicleChip:
+      return "vehicle-chip";
+    case SpcImageSource::kVolumeProjection:
+      return "volume-projection";
+  }
+  return "?";
 }
 
 std::string_view to_string(SpcPatternSource source) {
@@ -51,13 +61,15 @@ std::vector<std::string> vehicle_class_names() {
 
 SpcImageSpec parse_image(const ConfigNode& node, const fs::path& base) {
   SpcImageSpec s;
-  const std::string source = node.choice("source", {"png", "vehicle-chip"});
-  if (source == "png") {
-    s.source = SpcImageSource::kPng;
-    s.file = base / node.string("file");
+  const std::string source = node.choice("source", {"png", "vehicle-chip", "volume-projection"});
+  if (source == "png" || source == "volume-projection") {
+    s.source = source == "png" ? SpcImageSource::kPng : SpcImageSource::kVolumeProjection;
+    const std::string key = source == "png" ? "file" : "scene";
+    s.file = base / node.string(key);
     std::error_code ec;
     if (!fs::is_regular_file(s.file, ec))
-      node.fail_key("file", "image file '" + s.file.string() + "' does not exist");
+      node.fail_key(key, (source == "png" ? "image file '" : "scene file '") + s.file.string() +
+                             "' does not exist");
   } else {
     s.source = SpcImageSource::kVehicleChip;
     const auto names = vehicle_class_names();
@@ -185,6 +197,25 @@ Image load_spc_image(const SpcScene& scene) {
     Image img = read_png(s.file, &bits);
     const float scale = 1.0f / static_cast<float>((1u << bits) - 1u);
     for (float& v : img.data) v *= scale;
+    return img;
+  }
+  if (s.source == SpcImageSource::kVolumeProjection) {
+    const scene::Scene vol_scene = scene::load_scene(s.file);
+    const scene::Volume& volume = vol_scene.volume;
+    const auto& n = volume.voxels;
+    Image img(n[1], n[2]);
+    double max_value = 0.0;
+    for (int k = 0; k < n[2]; ++k)
+      for (int j = 0; j < n[1]; ++j) {
+        double sum = 0.0;
+        for (int i = 0; i < n[0]; ++i)
+          for (const auto& m : volume.materials)
+            sum += m.density.at(i, j, k) * m.material.scattering_per_mm * volume.voxel_size_mm;
+        img.at(k, j) = static_cast<float>(sum);
+        max_value = std::max(max_value, sum);
+      }
+    if (max_value > 0.0)
+      for (float& v : img.data) v = static_cast<float>(v / max_value);
     return img;
   }
   vehicles::DatasetOptions o;

@@ -22,8 +22,11 @@
 
 namespace hcsl::twin {
 
-enum class SpcImageSource { kPng, kVehicleChip };
-std::string_view to_string(SpcImageSource source);  // "png", "vehicle-chip"
+// png: a grey PNG; vehicle-chip: a chip of the vehicles module; volume-projection: a camera-stack
+// scene's volume seen along the aligned camera's line of sight (x): the line integral of sigma_s,
+// image (row k, column j) = sum_i sum_materials density sigma_s voxel_size, divided by its maximum.
+enum class SpcImageSource { kPng, kVehicleChip, kVolumeProjection };
+std::string_view to_string(SpcImageSource source);  // "png", "vehicle-chip", "volume-projection"
 
 enum class SpcPatternSource { kWalshHadamard, kMatrix };
 std::string_view to_string(SpcPatternSource source);  // "walsh-hadamard", "matrix"
@@ -40,7 +43,8 @@ DmdLayout dmd_layout_from_string(std::string_view text);  // ValueError naming t
 
 struct SpcImageSpec {
   SpcImageSource source = SpcImageSource::kPng;
-  std::filesystem::path file;  // png (resolved against the scene file's directory)
+  std::filesystem::path file;  // png, or the volume-projection's scene (resolved against the
+                               // scene file's directory)
   // vehicle-chip: class index (vehicles/vehicle_mesh.hpp order), image index, data-set seed, size
   int vehicle_class = 0;
   int index = 0;

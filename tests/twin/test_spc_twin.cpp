@@ -567,3 +567,29 @@ TEST_CASE("twin.spc: a folder simulated on 1 and on 2 threads is bit-identical")
       CHECK(one == read_text_file(dir.path / "out2" / rel));
     }
 }
+
+TEST_CASE("twin.spc: a camera-stack scene's volume projection as the image") {
+  test::TempDir dir("hcsl-spc-twin");
+  const fs::path volume_scene =
+      fs::path(HCSL_SOURCE_DIR) / "scenes" / "thesis" / "bw-two-planes-32.json";
+  const fs::path f = write_scene(dir.path, "{\"source\": \"walsh-hadamard\", \"fraction\": 0.25}",
+                                 "{}", "{\"noise\": \"none\"}",
+                                 ", \"image\": {\"source\": \"volume-projection\", \"scene\": \"" +
+                                     volume_scene.string() + "\"}");
+  const twin::SpcScene scene = twin::load_spc_scene(f);
+  const Image img = twin::load_spc_image(scene);
+  const scene::Scene vol = scene::load_scene(volume_scene);
+  CHECK(img.width == vol.volume.voxels[1]);
+  CHECK(img.height == vol.volume.voxels[2]);
+  CHECK(*std::max_element(img.data.begin(), img.data.end()) == doctest::Approx(1.0));
+  CHECK(*std::min_element(img.data.begin(), img.data.end()) >= 0.0f);
+  // Two planes seen edge-on along x: some lines of sight cross plane material, some only air.
+  CHECK(std::count(img.data.begin(), img.data.end(), 0.0f) > 0);
+  const twin::SpcSimulation sim = twin::simulate_spc(scene, img);
+  CHECK(sim.capture.readings.size() == 256);
+  CHECK(test::config_error_of([&] {
+          twin::load_spc_scene(write_scene(
+              dir.path, "{\"source\": \"walsh-hadamard\", \"fraction\": 0.25}", "{}", "{}",
+              ", \"image\": {\"source\": \"volume-projection\", \"scene\": \"none.json\"}"));
+        }).key_path() == "image.scene");
+}
