@@ -15,6 +15,10 @@ set -u
 hcsl=$1
 src=$2
 repeats=${REPEATS:-10}
+# FORM=complementary: every pattern and its complement (2 M readings, differenced) against the
+# image path's --kind complementary.
+form=${FORM:-zero-one}
+if [ "$form" = complementary ]; then kind=complementary; comp=true; else kind=binary; comp=false; fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$hcsl" -q dataset vehicles --kind chips --seed 1 -o "$work/chips" >/dev/null || { echo "FAIL: dataset"; exit 1; }
@@ -23,7 +27,7 @@ for s in $(seq 1 "$repeats"); do
     if [ $noise = clean ]; then det='{"noise": "none"}'; else det="{\"noise\": \"snr\", \"snr_db\": 20, \"seed\": $s}"; fi
     cat > "$work/$noise-$s.json" <<JSON
 {"version": 1, "instrument": "single-pixel",
- "patterns": {"source": "walsh-hadamard", "seed": $s, "fraction": 0.1, "exclude_dc": true},
+ "patterns": {"source": "walsh-hadamard", "seed": $s, "fraction": 0.1, "exclude_dc": true, "complementary": $comp},
  "dmd": {"layout": "diamond", "lines_per_pixel": 4}, "detector": $det}
 JSON
     "$hcsl" -q simulate "$work/$noise-$s.json" --images "$work/chips" -o "$work/spc-$noise-$s" >/dev/null ||
@@ -33,7 +37,7 @@ JSON
     { echo "FAIL: train spc $s"; exit 1; }
   "$hcsl" -q classify test "$work/m-spc-$s" "$work/spc-snr20-$s" --split test -o "$work/t-spc-$s" >/dev/null ||
     { echo "FAIL: test spc $s"; exit 1; }
-  "$hcsl" -q classify train "$work/chips" --kind binary -f 0.1 --hidden 10 --seed "$s" -o "$work/m-img-$s" >/dev/null ||
+  "$hcsl" -q classify train "$work/chips" --kind $kind -f 0.1 --hidden 10 --seed "$s" -o "$work/m-img-$s" >/dev/null ||
     { echo "FAIL: train image $s"; exit 1; }
   for domain in detector image; do
     "$hcsl" -q classify test "$work/m-img-$s" "$work/chips" --split test --snr-db 20 \
