@@ -1,6 +1,6 @@
 # nn tests (owned by the nn work)
 hcsl_add_test_exe(test_nn
-  SOURCES nn/test_fwht.cpp nn/test_training.cpp nn/test_data.cpp
+  SOURCES nn/test_fwht.cpp nn/test_training.cpp nn/test_data.cpp nn/test_measurement_operator.cpp
   LIBS hcsl_nn TBB::tbb ZLIB::ZLIB)
 # The command line: bad input gives one clear error line and leaves nothing behind.
 add_test(NAME nn.cli_errors
@@ -18,3 +18,8 @@ endif()
 add_test(NAME nn.vehicle_chips
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/nn/test_vehicle_chips.sh $<TARGET_FILE:hcsl>)
 set_tests_properties(nn.vehicle_chips PROPERTIES TIMEOUT 300)
+# Vehicles through the twin's single-pixel camera vs the image-domain measurement path (M/N = 0.1,
+# 20 dB detector noise, 10 seeds): network accuracy within 1 point (about 2 minutes).
+add_test(NAME nn.spc_chips
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/nn/test_spc_chips.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
+set_tests_properties(nn.spc_chips PROPERTIES TIMEOUT 600)
