@@ -304,6 +304,21 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
     scene.simulation.attenuation = sim->boolean("attenuation", true);
     scene.simulation.seed = static_cast<std::uint64_t>(sim->integer_in("seed", 0, INT64_MAX, 1));
     scene.simulation.dark_frames = static_cast<int>(sim->integer_in("dark_frames", 0, 1000, 1));
+    if (auto ms = sim->optional_child("multiple_scattering")) {
+      MultipleScatteringOptions m;
+      m.paths_per_superpixel = static_cast<int>(
+          ms->integer_in("paths_per_superpixel", 1, 1 << 24, m.paths_per_superpixel));
+      if (ms->has("max_scattering_order"))
+        m.max_scattering_order = static_cast<int>(ms->integer_in("max_scattering_order", 1, 1000));
+      m.phase = ms->choice("phase", {"isotropic", "henyey-greenstein"}, m.phase);
+      m.anisotropy_g = ms->number_in("anisotropy_g", -0.999, 0.999, 0.0);
+      if (m.phase == "isotropic" && ms->has("anisotropy_g"))
+        ms->fail_key("anisotropy_g", "applies to the henyey-greenstein phase function only");
+      m.free_flight =
+          ms->choice("free_flight", {"forced-collision", "delta-tracking"}, m.free_flight);
+      m.shadow = ms->choice("shadow", {"voxel-walk", "ratio-tracking"}, m.shadow);
+      scene.simulation.multiple_scattering = m;
+    }
   }
   if (overrides.attenuation) scene.simulation.attenuation = *overrides.attenuation;
   if (overrides.seed) scene.simulation.seed = *overrides.seed;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 namespace hcsl::scene {
@@ -17,6 +18,19 @@ enum class LightTransmittance { cached_grid, shadow_ray };
 const char* to_string(LightTransmittance t);
 LightTransmittance light_transmittance_from_string(const std::string& text);  // ValueError
 
+// Every scattering order by the Monte Carlo path tracer (twin/path_tracer.hpp) instead of the
+// single-scattering integrators: "simulation": { "multiple_scattering": { ... } }. A reference
+// for small grey scenes (no spectral materials, no surfaces): minutes where the integrators take
+// seconds (docs/fidelity.md). The names are twin/path_tracer.hpp's to_string values.
+struct MultipleScatteringOptions {
+  int paths_per_superpixel = 256;
+  std::optional<int> max_scattering_order;       // empty: every order
+  std::string phase = "isotropic";               // or "henyey-greenstein"
+  double anisotropy_g = 0.0;                     // Henyey-Greenstein g, in (-1, 1)
+  std::string free_flight = "forced-collision";  // or "delta-tracking"
+  std::string shadow = "voxel-walk";             // or "ratio-tracking"
+};
+
 struct SimulationOptions {
   Integrator integrator = Integrator::aligned;
   bool attenuation = true;  // false: dilute approximation (thesis eq. 8)
@@ -27,6 +41,7 @@ struct SimulationOptions {
   // within 0.7 % of S = 8 at 1.5x the cost of S = 1 (2.3 %); docs/ray-march.md.
   int subpixel_samples = 2;
   LightTransmittance light_transmittance = LightTransmittance::cached_grid;
+  std::optional<MultipleScatteringOptions> multiple_scattering;  // set: the path tracer
 };
 
 }  // namespace hcsl::scene

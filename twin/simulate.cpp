@@ -150,7 +150,9 @@ Capture capture_header(const scene::Scene& scene) {
   prov.scene_file = scene.file.string();
   prov.scene_fnv1a64 = scene.file_fnv1a64;
   prov.seed = scene.simulation.seed;
-  prov.integrator = scene::to_string(scene.simulation.integrator);
+  prov.integrator = scene.simulation.multiple_scattering
+                        ? "path-tracer"
+                        : scene::to_string(scene.simulation.integrator);
   prov.attenuation = scene.simulation.attenuation;
   c.provenance = prov;
   return c;
@@ -239,7 +241,20 @@ std::vector<StripeBasis> stripe_bases(const scene::Scene& scene) {
 }
 
 SimulatedFrames simulate_frames(const scene::Scene& scene) {
-  return simulate_frames(scene, SimulateExtras{});
+  SimulateExtras extras;
+  // The scene file's "simulation.multiple_scattering": the path tracer with the scene's seed.
+  if (const auto& m = scene.simulation.multiple_scattering) {
+    PathTracerOptions p;
+    p.samples_per_superpixel = m->paths_per_superpixel;
+    p.max_scattering_order = m->max_scattering_order;
+    p.phase = phase_function_from_string(m->phase);
+    p.anisotropy_g = m->anisotropy_g;
+    p.free_flight = free_flight_from_string(m->free_flight);
+    p.shadow = shadow_transmittance_from_string(m->shadow);
+    p.seed = scene.simulation.seed;
+    extras.multiple_scattering = p;
+  }
+  return simulate_frames(scene, extras);
 }
 
 SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras& extras) {

@@ -13,11 +13,14 @@
 #include <numbers>
 #include <random>
 
+#include "core/config.hpp"
 #include "core/errors.hpp"
 #include "core/random.hpp"
+#include "scene/scene_file.hpp"
 #include "twin/aligned_integrator.hpp"
 #include "twin/path_tracer.hpp"
 #include "twin/ray_march.hpp"
+#include "twin/simulate.hpp"
 
 using namespace hcsl;
 namespace g = hcsl::geometry;
@@ -493,4 +496,63 @@ TEST_CASE("path tracer: bad options and degenerate media") {
   CHECK(e.absorbed + e.fraction[5] + e.fraction[0] + e.fraction[1] + e.fraction[2] +
             e.fraction[3] ==
         doctest::Approx(1.0));
+}
+
+TEST_CASE(
+    "path tracer: a scene file's simulation.multiple_scattering runs it, with the scene's seed, "
+    "and bad keys are named") {
+  const std::string file = std::string(HCSL_SOURCE_DIR) + "/scenes/thesis/bw-two-planes-32.json";
+  nlohmann::json document = ConfigNode::load_file(file).json();
+  document["simulation"]["seed"] = 7;
+  document["simulation"]["multiple_scattering"] = {{"paths_per_superpixel", 8},
+                                                   {"phase", "henyey-greenstein"},
+                                                   {"anisotropy_g", 0.5},
+                                                   {"free_flight", "delta-tracking"},
+                                                   {"shadow", "ratio-tracking"}};
+  scene::SceneOverrides o;
+  o.noise = false;
+  o.document = document;
+  const scene::Scene scene = scene::load_scene(file, o);
+  REQUIRE(scene.simulation.multiple_scattering);
+  const twin::SimulatedFrames from_file = twin::simulate_frames(scene);
+  // The same path tracer set up by hand (the SimulateExtras the library tests use).
+  twin::SimulateExtras extras;
+  twin::PathTracerOptions p;
+  p.samples_per_superpixel = 8;
+  p.phase = twin::PhaseFunction::henyey_greenstein;
+  p.anisotropy_g = 0.5;
+  p.free_flight = twin::FreeFlight::delta_tracking;
+  p.shadow = twin::ShadowTransmittance::ratio_tracking;
+  p.seed = 7;
+  extras.multiple_scattering = p;
+  scene::Scene plain = scene;
+  plain.simulation.multiple_scattering.reset();
+  const twin::SimulatedFrames by_hand = twin::simulate_frames(plain, extras);
+  REQUIRE(from_file.frames.size() == by_hand.frames.size());
+  for (std::size_t f = 0; f < from_file.frames.size(); ++f)
+    CHECK(from_file.frames[f].data == by_hand.frames[f].data);
+  REQUIRE(from_file.capture.provenance);
+  CHECK(from_file.capture.provenance->integrator == "path-tracer");
+  // Not the single-scattering frames (all orders add light).
+  const twin::SimulatedFrames single = twin::simulate_frames(plain);
+  CHECK(from_file.frames[0].data != single.frames[0].data);
+
+  auto refused = [&](const nlohmann::json& ms) {
+    nlohmann::json d = ConfigNode::load_file(file).json();
+    d["simulation"]["multiple_scattering"] = ms;
+    scene::SceneOverrides bad;
+    bad.document = d;
+    try {
+      (void)scene::load_scene(file, bad);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK(refused({{"anisotropy_g", 0.5}}).find("henyey-greenstein phase function only") !=
+        std::string::npos);
+  CHECK(refused({{"phase", "rayleigh"}}).find("multiple_scattering.phase") != std::string::npos);
+  CHECK(refused({{"paths_per_superpixle", 8}}).find("did you mean 'paths_per_superpixel'") !=
+        std::string::npos);
+  CHECK(refused({{"paths_per_superpixel", 0}}).find("paths_per_superpixel") != std::string::npos);
 }
