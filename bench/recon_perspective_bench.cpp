@@ -2,8 +2,14 @@
 // (recon/light_transport.hpp): operator build time, entries and memory, FISTA NNLS iterations,
 // seconds per iteration, peak resident memory, and the relative L2 error against the truth.
 // The twin simulates at the scene's subpixel_samples (or --twin-samples), dilute and
-// noise-free; recon builds its operator at --recon-samples (default 1).
-//   recon_perspective_bench [scene.json] [--twin-samples S] [--recon-samples S] [--iterations N]
+// noise-free; recon builds its operator with --footprint (frustum, the default, or
+// point-samples at --recon-samples S, default 1). --compare also reconstructs with the other
+// model (point-samples at --recon-samples) and prints the ratios of error and cost;
+// --gap-table prints the model gap of point-samples S = 1, 2, 4, 8, 16 and of frustum on the
+// same frames (build time, entries, memory) before the reconstruction.
+//   recon_perspective_bench [scene.json] [--twin-samples S] [--footprint frustum|point-samples]
+//     [--recon-samples S] [--compare] [--gap-table] [--iterations N] [--solver l1|nnls|ls]
+//     [--distance D] [--only-camera-perspective] [--irradiance-scale k] [--no-solve]
 #include <sys/resource.h>
 
 #include <chrono>
@@ -27,7 +33,8 @@ int main(int argc, char** argv) {
   std::string scene_file = "scenes/bench/perspective-two-planes-128.json";
   int twin_samples = 0, recon_samples = 1, iterations = 5000;
   double distance_mm = 0.0, irradiance_scale = 0.0;
-  bool only_camera = false;
+  bool only_camera = false, compare = false, gap_table = false, solve_volume = true;
+  recon::FootprintModel footprint = recon::FootprintModel::frustum;
   recon::Solver solver = recon::Solver::kNonnegL1;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -41,6 +48,14 @@ int main(int argc, char** argv) {
       solver = recon::solver_from_string(argv[++a]);
     else if (arg == "--distance" && a + 1 < argc)
       distance_mm = std::atof(argv[++a]);
+    else if (arg == "--footprint" && a + 1 < argc)
+      footprint = recon::footprint_model_from_string(argv[++a]);
+    else if (arg == "--compare")
+      compare = true;
+    else if (arg == "--gap-table")
+      gap_table = true;
+    else if (arg == "--no-solve")
+      solve_volume = false;
     else if (arg == "--only-camera-perspective")
       only_camera = true;
     else if (arg == "--irradiance-scale" && a + 1 < argc)
@@ -109,22 +124,55 @@ int main(int argc, char** argv) {
     std::filesystem::remove_all(clean_dir);
   }
   // The model gap: recon's operator applied to the true scattering depth against the frames.
-  double model_gap = 0.0;
-  if (irradiance_scale <= 0) {
-    const auto& ps = capture.pattern_sets.at(0);
-    recon::LightTransportOptions lt;
-    lt.subpixel_samples = recon_samples;
+  const auto& ps0 = capture.pattern_sets.at(0);
+  const recon::Matrix y_frames = recon::load_calibrated_measurements(capture, ps0.name).y;
+  auto model_gap = [&](const recon::LightTransportOptions& lt, recon::LightTransportStats* st) {
     const recon::LightTransportOperator a(
-        recon::LightTransport::build(geometry::rig_from_capture(capture.geometry, ps.stripes), lt),
-        ps.codes, ps.stripe_irradiance_relative);
+        recon::LightTransport::build(geometry::rig_from_capture(capture.geometry, ps0.stripes), lt,
+                                     st),
+        ps0.codes, ps0.stripe_irradiance_relative);
     const auto& d = s.volume.materials[0].density.values;
     const double to_depth =
         s.volume.materials[0].material.scattering_per_mm * s.volume.voxel_size_mm;
     recon::Vector x(static_cast<Eigen::Index>(d.size())), ax;
     for (std::size_t v = 0; v < d.size(); ++v) x[static_cast<Eigen::Index>(v)] = d[v] * to_depth;
     a.apply(x, ax);
-    const recon::Matrix y = recon::load_calibrated_measurements(capture, ps.name).y;
-    model_gap = (ax - Eigen::Map<const recon::Vector>(y.data(), y.size())).norm() / y.norm();
+    return (ax - Eigen::Map<const recon::Vector>(y_frames.data(), y_frames.size())).norm() /
+           y_frames.norm();
+  };
+  recon::LightTransportOptions transport;
+  transport.footprint = footprint;
+  transport.subpixel_samples = recon_samples;
+  auto model_name = [](const recon::LightTransportOptions& lt) {
+    return lt.footprint == recon::FootprintModel::frustum
+               ? std::string("frustum")
+               : "point-samples S = " + std::to_string(lt.subpixel_samples);
+  };
+  if (gap_table) {
+    std::printf("model gap ||A x_true - y|| / ||y|| on twin S = %d frames (%s):\n",
+                s.simulation.subpixel_samples, s.name.c_str());
+    std::printf("| operator | model gap | build s | entries | runs | MiB held |\n|---|---|---|---|---|---|\n");
+    std::vector<recon::LightTransportOptions> rows;
+    for (int S : {1, 2, 4, 8, 16}) {
+      recon::LightTransportOptions lt;
+      lt.footprint = recon::FootprintModel::point_samples;
+      lt.subpixel_samples = S;
+      rows.push_back(lt);
+    }
+    rows.push_back(recon::LightTransportOptions{});
+    for (const auto& lt : rows) {
+      recon::LightTransportStats st;
+      const double gap = model_gap(lt, &st);
+      std::printf("| %s | %.3g | %.2f | %llu | %llu | %.1f |\n", model_name(lt).c_str(), gap,
+                  st.build_seconds, static_cast<unsigned long long>(st.entries),
+                  static_cast<unsigned long long>(st.runs), static_cast<double>(st.memory_bytes) / 1048576.0);
+      std::fflush(stdout);
+    }
+  }
+  const double gap = irradiance_scale <= 0 ? model_gap(transport, nullptr) : 0.0;
+  if (!solve_volume) {
+    std::filesystem::remove_all(dir);
+    return 0;
   }
   recon::ReconstructOptions options;
   options.solver = solver;
@@ -132,14 +180,7 @@ int main(int argc, char** argv) {
   recon::SolveOptions solve;
   solve.tolerance = recon::default_tolerance(options.solver);
   solve.max_iterations = iterations;
-  recon::LightTransportOptions transport;
-  transport.subpixel_samples = recon_samples;
   const std::string set = capture.pattern_sets.at(0).name;
-  const auto t1 = std::chrono::steady_clock::now();
-  const recon::CalibratedSetResult r =
-      recon::reconstruct_calibrated_set(capture, options, set, solve, transport);
-  const double total_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   const auto& truth = s.volume.materials[0].density.values;
   auto relative_error = [&](const std::vector<float>& got) {
     double diff = 0.0, norm = 0.0;
@@ -149,9 +190,75 @@ int main(int argc, char** argv) {
     }
     return std::sqrt(diff / norm);
   };
+  std::printf("scene %s: %d x %d x %d voxels, %d patterns, twin S = %d\n", s.name.c_str(),
+              s.volume.voxels[0], s.volume.voxels[1], s.volume.voxels[2],
+              static_cast<int>(capture.pattern_sets.at(0).codes.size()),
+              s.simulation.subpixel_samples);
+  std::printf("simulate + write %.2f s\n", simulate_s);
+  if (distance_mm > 0) std::printf("camera distance %.1f mm\n", distance_mm);
+  if (irradiance_scale > 0)
+    std::printf("noisy camera, irradiance x %g: measurement SNR %.2f dB\n", irradiance_scale,
+                snr_db);
+  struct Run {
+    double error = 0.0, total_s = 0.0, gap = 0.0;
+    recon::LightTransportStats transport;
+    recon::SolveReport solve;
+  };
+  auto reconstruct = [&](const recon::LightTransportOptions& lt, double model_gap_value) {
+    const auto t1 = std::chrono::steady_clock::now();
+    const recon::CalibratedSetResult r =
+        recon::reconstruct_calibrated_set(capture, options, set, solve, lt);
+    Run out;
+    out.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    out.error = relative_error(r.set.density.values);
+    out.transport = r.transport;
+    out.solve = r.report.solve;
+    out.gap = model_gap_value;
+    const auto& t = r.transport;
+    const auto& solved = r.report.solve;
+    std::printf("-- recon operator: %s\n", model_name(lt).c_str());
+    if (irradiance_scale <= 0)
+      std::printf("model gap ||A x_true - y|| / ||y|| = %.3g\n", model_gap_value);
+    std::printf(
+        "operator build %.2f s: %llu entries, %llu runs, %.1f MiB held (estimate %.1f MiB)\n",
+        t.build_seconds, static_cast<unsigned long long>(t.entries),
+        static_cast<unsigned long long>(t.runs), static_cast<double>(t.memory_bytes) / 1048576.0,
+        t.estimated_bytes / 1048576.0);
+    std::printf(
+        "%s: %d iterations, %.2f s (%.4f s per iteration), stopping measure %.3g, lambda %.3g\n"
+        "  stop: %s\n",
+        solved.solver.c_str(), solved.iterations, solved.seconds,
+        solved.seconds / std::max(1, solved.iterations), solved.stopping_measure, solved.lambda,
+        solved.stop_reason.c_str());
+    std::printf("load + build + solve %.2f s\n", out.total_s);
+    std::printf("relative L2 error against the truth density %.4g (light-transport operator)\n",
+                out.error);
+    std::fflush(stdout);
+    return out;
+  };
+  const Run main_run = reconstruct(transport, gap);
+  if (compare) {
+    recon::LightTransportOptions other = transport;
+    other.footprint = transport.footprint == recon::FootprintModel::frustum
+                          ? recon::FootprintModel::point_samples
+                          : recon::FootprintModel::frustum;
+    const double other_gap = irradiance_scale <= 0 ? model_gap(other, nullptr) : 0.0;
+    const Run o = reconstruct(other, other_gap);
+    std::printf(
+        "ratio %s / %s: error %.3g, model gap %.3g, build time %.3g, entries %.3g, memory %.3g, "
+        "s per iteration %.3g, load + build + solve %.3g\n",
+        model_name(transport).c_str(), model_name(other).c_str(), main_run.error / o.error,
+        irradiance_scale <= 0 ? main_run.gap / o.gap : 0.0,
+        main_run.transport.build_seconds / o.transport.build_seconds,
+        static_cast<double>(main_run.transport.entries) / static_cast<double>(o.transport.entries),
+        static_cast<double>(main_run.transport.memory_bytes) /
+            static_cast<double>(o.transport.memory_bytes),
+        (main_run.solve.seconds / std::max(1, main_run.solve.iterations)) /
+            (o.solve.seconds / std::max(1, o.solve.iterations)),
+        main_run.total_s / o.total_s);
+  }
   // The same frames under the orthographic (aligned) assumption, when the camera's superpixels
   // bin to the volume's ny x nz: per-row nonneg L1 with I (x) Phi, as for a v1 capture.
-  double aligned_error = -1.0, aligned_s = 0.0;
   const auto& g = capture.geometry;
   const auto n = g.volume_voxels;
   if (g.frame_width_px % n[1] == 0 && g.frame_height_px % n[2] == 0 &&
@@ -171,43 +278,16 @@ int main(int argc, char** argv) {
     const double to_density =
         1.0 / (s.volume.materials[0].material.scattering_per_mm * g.voxel_size_mm);
     for (float& v : grid.values) v = static_cast<float>(v * to_density);
-    aligned_error = relative_error(grid.values);
-    aligned_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
+    const double aligned_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
+    std::printf(
+        "relative L2 error %.4g with the aligned (orthographic) operator, per-row nonneg L1, %.2f "
+        "s\n",
+        relative_error(grid.values), aligned_s);
   }
   std::filesystem::remove_all(dir);
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
-  const auto& t = r.transport;
-  const auto& solved = r.report.solve;
-  std::printf("scene %s: %d x %d x %d voxels, %d patterns, twin S = %d, recon S = %d\n",
-              s.name.c_str(), s.volume.voxels[0], s.volume.voxels[1], s.volume.voxels[2],
-              r.report.patterns, s.simulation.subpixel_samples, recon_samples);
-  std::printf("simulate + write %.2f s\n", simulate_s);
-  if (distance_mm > 0) std::printf("camera distance %.1f mm\n", distance_mm);
-  if (irradiance_scale > 0)
-    std::printf("noisy camera, irradiance x %g: measurement SNR %.2f dB\n", irradiance_scale,
-                snr_db);
-  else
-    std::printf("model gap ||A x_true - y|| / ||y|| = %.3g (recon S = %d on twin S = %d frames)\n",
-                model_gap, recon_samples, s.simulation.subpixel_samples);
-  std::printf("operator build %.2f s: %llu entries, %llu runs, %.1f MiB held (estimate %.1f MiB)\n",
-              t.build_seconds, static_cast<unsigned long long>(t.entries),
-              static_cast<unsigned long long>(t.runs), t.memory_bytes / 1048576.0,
-              t.estimated_bytes / 1048576.0);
-  std::printf(
-      "%s: %d iterations, %.2f s (%.3f s per iteration), stopping measure %.3g, lambda %.3g\n"
-      "  stop: %s\n",
-      solved.solver.c_str(), solved.iterations, solved.seconds,
-      solved.seconds / std::max(1, solved.iterations), solved.stopping_measure, solved.lambda,
-      solved.stop_reason.c_str());
-  std::printf("load + build + solve %.2f s; peak resident %.1f MiB\n", total_s,
-              usage.ru_maxrss / 1024.0);
-  std::printf("relative L2 error against the truth density %.4g (light-transport operator)\n",
-              relative_error(r.set.density.values));
-  if (aligned_error >= 0)
-    std::printf(
-        "relative L2 error %.4g with the aligned (orthographic) operator, per-row nonneg L1, %.2f "
-        "s\n",
-        aligned_error, aligned_s);
+  std::printf("peak resident %.1f MiB\n", static_cast<double>(usage.ru_maxrss) / 1024.0);
   return 0;
 }

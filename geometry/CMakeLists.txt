@@ -5,6 +5,7 @@ add_library(hcsl_geometry STATIC
   camera.cpp
   projector.cpp
   voxel_grid.cpp
+  convex_polyhedron.cpp
   rig.cpp
   capture_rig.cpp
   triangle_scene.cpp

@@ -56,7 +56,7 @@ double estimate_calibrated_memory_bytes(const Capture& capture, const std::strin
   const auto& v = capture.geometry.volume_voxels;
   const double voxels = static_cast<double>(v[0]) * v[1] * v[2];
   const double measurements = superpixels * static_cast<double>(set.codes.size());
-  return estimate_light_transport_bytes(rig, transport.subpixel_samples) +
+  return estimate_light_transport_bytes(rig, transport) +
          8.0 * (8.0 * measurements + 12.0 * voxels);
 }
 
@@ -89,15 +89,19 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
     throw ValueError(file + ": pattern_sets[" + set_name + "]: " + e.what());
   }
   const LightTransportOperator& a = *built;
+  const std::string footprint =
+      transport.footprint == FootprintModel::frustum
+          ? std::string("exact frustum footprints")
+          : std::to_string(transport.subpixel_samples) + " x " +
+                std::to_string(transport.subpixel_samples) + " rays per superpixel";
   char text[300];
   std::snprintf(text, sizeof text,
                 "set '%s': light-transport operator %lld entries in %lld (pixel, stripe) runs, %s, "
-                "built in %.2f s (%d x %d rays per superpixel)",
+                "built in %.2f s (%s)",
                 set_name.c_str(), static_cast<long long>(out.transport.entries),
                 static_cast<long long>(out.transport.runs),
                 scene::format_bytes(static_cast<double>(a.memory_bytes())).c_str(),
-                out.transport.build_seconds, transport.subpixel_samples,
-                transport.subpixel_samples);
+                out.transport.build_seconds, footprint.c_str());
   log_info(text);
 
   // Attenuation: not modelled by the operator.
@@ -173,6 +177,9 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   r.operator_bytes = static_cast<double>(a.memory_bytes());
   r.operator_estimated_bytes = out.transport.estimated_bytes;
   r.operator_build_seconds = out.transport.build_seconds;
+  r.operator_footprint = to_string(transport.footprint);
+  r.operator_subpixel_samples =
+      transport.footprint == FootprintModel::point_samples ? transport.subpixel_samples : 0;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }

@@ -12,6 +12,7 @@
 #include <limits>
 
 #include "core/errors.hpp"
+#include "geometry/convex_polyhedron.hpp"
 #include "scene/volume.hpp"
 
 namespace hcsl::recon {
@@ -50,6 +51,11 @@ struct Scratch {
   std::vector<geometry::VoxelSegment> segments;
   std::vector<geometry::StripePiece> pieces;
   std::vector<Piece> entries;
+  // Frustum model: the polyhedra of each level (footprint, x slab, y column, voxel, stripe).
+  geometry::ConvexPolyhedron footprint, rest_x, slab, rest_y, column, rest_z, cell, rest_s, piece,
+      tmp, tmp_y, tmp_z;
+  std::vector<double> distances;
+  std::vector<geometry::Vec3> cap;
 };
 
 // The pieces of superpixel (col, row): S x S rays walked through the grid, cut at stripe edges,
@@ -90,6 +96,242 @@ std::uint64_t pixel_pieces(const geometry::Rig& rig, int col, int row, int S, Sc
   return hits;
 }
 
+// An affine function f . x + f0 of the volume frame's x (mm).
+struct Affine {
+  Vec3 f{0.0};
+  double f0 = 0.0;
+  double at(const Vec3& x) const { return glm::dot(f, x) + f0; }
+};
+
+// The rig seen from the volume frame, for the frustum model: camera, stripe coordinate
+// s(x) = num(x) / den(x) + N / 2 (den = 1 collimated, the projector-frame depth divergent),
+// the along-stripe coordinate (the same denominator) and the divergent source position.
+struct FrustumContext {
+  const geometry::Rig* rig = nullptr;
+  double h = 1.0, tolerance = 1e-9;
+  std::array<int, 3> n{0, 0, 0};
+  geometry::ConvexPolyhedron box;
+  bool pinhole = true;
+  Vec3 camera_origin{0.0}, camera_axis{0.0};  // local frame
+  Affine num, den, along;
+  bool divergent = false;
+  Vec3 source{0.0};  // local frame
+  double throw_mm = 0.0;
+  int stripes = 0;
+
+  explicit FrustumContext(const geometry::Rig& r) : rig(&r) {
+    const auto& vol = r.volume;
+    h = vol.voxel_size_mm;
+    n = vol.voxels;
+    tolerance = 1e-9 * h;
+    box = geometry::ConvexPolyhedron::box(vol.local_box_mm());
+    const geometry::RigidTransform to_local = vol.pose.inverse();
+    pinhole = r.camera.projection == geometry::CameraProjection::pinhole;
+    camera_origin = to_local.point(r.camera.pose.translation);
+    camera_axis = to_local.vector(r.camera.pose.vector(Vec3(0.0, 0.0, 1.0)));
+    const auto& pr = r.projector;
+    stripes = pr.stripes;
+    divergent = pr.model == geometry::StripeModel::divergent;
+    throw_mm = pr.throw_distance_mm;
+    source = to_local.point(pr.pose.translation);
+    // coeff . p (p projector frame) as an affine function of the local x:
+    // p = Rp^T (Rv x + tv - tp).
+    auto affine = [&](const Vec3& coeff) {
+      const Vec3 world = pr.pose.rotation * coeff;
+      return Affine{glm::transpose(vol.pose.rotation) * world,
+                    glm::dot(world, vol.pose.translation - pr.pose.translation)};
+    };
+    const double c = std::cos(2.0 * pr.dove_angle_deg * M_PI / 180.0);
+    const double sn = std::sin(2.0 * pr.dove_angle_deg * M_PI / 180.0);
+    const double scale = divergent ? pr.throw_distance_mm : 1.0;
+    num = affine(Vec3(c, sn, 0.0) * (scale / pr.stripe_pitch_mm));
+    along = affine(Vec3(sn, -c, 0.0) * scale);
+    den = divergent ? affine(Vec3(0.0, 0.0, 1.0)) : Affine{Vec3(0.0), 1.0};
+  }
+  // The plane s(x) = k, below: s <= k (den > 0).
+  geometry::Plane stripe_plane(double k) const {
+    const double a = k - 0.5 * stripes;
+    return {num.f - a * den.f, -(num.f0 - a * den.f0)};
+  }
+  double stripe_at(const Vec3& x) const { return num.at(x) / den.at(x) + 0.5 * stripes; }
+  // E_rel t / z^3 (pinhole) or E_rel (orthographic) at a local point.
+  double density(const Vec3& x) const {
+    double e = 1.0;
+    if (divergent) {
+      const double z = den.at(x);
+      e = z > 0.0 ? throw_mm * throw_mm * glm::length(x - source) / (z * z * z) : 0.0;
+    }
+    if (!pinhole) return e;
+    const Vec3 d = x - camera_origin;
+    const double z = glm::dot(d, camera_axis);
+    return z > 0.0 ? e * glm::length(d) / (z * z * z) : 0.0;
+  }
+};
+
+// Cuts `whole` at the planes normal . x = (i + 1) step for i in [first, last) into the parts
+// [i step, (i + 1) step] and calls f(i, part) for each non-empty one.
+template <typename F>
+void slice(const geometry::ConvexPolyhedron& whole, const Vec3& normal, double step, int first,
+           int last, double tolerance, geometry::ConvexPolyhedron& part,
+           geometry::ConvexPolyhedron& rest, geometry::ConvexPolyhedron& tmp, Scratch& s, F&& f) {
+  if (first == last) {
+    f(first, whole);
+    return;
+  }
+  const geometry::ConvexPolyhedron* current = &whole;
+  for (int i = first; i < last; ++i) {
+    geometry::split(*current, {normal, (i + 1) * step}, tolerance, &part, &tmp, s.distances, s.cap);
+    std::swap(rest, tmp);
+    if (!part.empty()) f(i, part);
+    current = &rest;
+    if (rest.empty()) return;
+  }
+  f(last, rest);
+}
+
+// The pieces of superpixel (col, row) under the frustum model, sorted by (stripe, voxel).
+// Returns 1 when its frustum meets the volume; adds the pieces to `count`.
+std::uint64_t frustum_pixel_pieces(const FrustumContext& ctx, int col, int row, Scratch& s,
+                                   std::uint64_t& count) {
+  const geometry::Rig& rig = *ctx.rig;
+  const double b = rig.camera.binning;
+  const geometry::RigidTransform to_local = rig.volume.pose.inverse();
+  s.entries.clear();
+  // The four corner rays, in cyclic order, in the volume frame.
+  const double us[4] = {b * col, b * (col + 1), b * (col + 1), b * col};
+  const double vs[4] = {b * row, b * row, b * (row + 1), b * (row + 1)};
+  Vec3 origin[4], dir[4];
+  for (int c = 0; c < 4; ++c) {
+    const Ray r = rig.camera.ray(us[c], vs[c]);
+    origin[c] = to_local.point(r.origin);
+    dir[c] = to_local.vector(r.direction);
+  }
+  geometry::Plane planes[6];
+  int plane_count = 0;
+  double area = 0.0;
+  const Vec3 axis = ctx.camera_axis;
+  if (ctx.pinhole) {
+    const Vec3 centre = dir[0] + dir[1] + dir[2] + dir[3];
+    for (int c = 0; c < 4; ++c) {
+      Vec3 nrm = glm::cross(dir[c], dir[(c + 1) % 4]);
+      if (glm::dot(nrm, centre) > 0.0) nrm = -nrm;
+      planes[plane_count++] = {nrm, glm::dot(nrm, ctx.camera_origin)};
+    }
+    planes[plane_count++] = {-axis, -glm::dot(axis, ctx.camera_origin)};  // in front
+    // The footprint's area in normalised image coordinates (d / (d . axis), in the plane
+    // at unit depth): half the cross product of the diagonals.
+    Vec3 q[4];
+    for (int c = 0; c < 4; ++c) q[c] = dir[c] / glm::dot(dir[c], axis);
+    area = 0.5 * glm::length(glm::cross(q[2] - q[0], q[3] - q[1]));
+  } else {
+    const Vec3 centre = 0.25 * (origin[0] + origin[1] + origin[2] + origin[3]);
+    for (int c = 0; c < 4; ++c) {
+      Vec3 nrm = glm::cross(origin[(c + 1) % 4] - origin[c], axis);
+      if (glm::dot(nrm, centre - origin[c]) > 0.0) nrm = -nrm;
+      planes[plane_count++] = {nrm, glm::dot(nrm, origin[c])};
+    }
+    planes[plane_count++] = {-axis, -glm::dot(axis, origin[0])};  // in front of the camera
+    area = 0.5 * glm::length(glm::cross(origin[2] - origin[0], origin[3] - origin[1]));
+  }
+  if (!(area > 0.0)) return 0;
+  const double tol = ctx.tolerance;
+  geometry::ConvexPolyhedron* cur = &s.footprint;
+  *cur = ctx.box;
+  auto clip = [&](const geometry::Plane& p) {
+    geometry::split(*cur, p, tol, &s.tmp, nullptr, s.distances, s.cap);
+    std::swap(*cur, s.tmp);
+  };
+  for (int k = 0; k < plane_count && !cur->empty(); ++k) clip(planes[k]);
+  if (cur->empty()) return 0;
+  const std::uint64_t hit = 1;
+  // Only what the projector lights: in front of a divergent source, within the stripe length,
+  // stripe coordinates in [0, N).
+  const auto& pr = rig.projector;
+  if (ctx.divergent) clip({-ctx.den.f, ctx.den.f0 - tol});
+  if (pr.stripe_length_mm && !cur->empty()) {
+    const double half = 0.5 * *pr.stripe_length_mm;
+    clip({ctx.along.f - half * ctx.den.f, -(ctx.along.f0 - half * ctx.den.f0)});
+    if (!cur->empty())
+      clip({-ctx.along.f - half * ctx.den.f, ctx.along.f0 + half * ctx.den.f0});
+  }
+  if (!cur->empty()) {
+    const geometry::Plane low = ctx.stripe_plane(0.0);
+    clip({-low.normal, -low.offset});
+  }
+  if (!cur->empty()) clip(ctx.stripe_plane(static_cast<double>(ctx.stripes)));
+  if (cur->empty()) return hit;
+
+  const double h = ctx.h;
+  const double inv_norm = 1.0 / (area * h);
+  auto index_range = [&](const geometry::ConvexPolyhedron& p, int axis_index, int& first,
+                         int& last) {
+    Vec3 e(0.0);
+    e[axis_index] = 1.0;
+    const auto r = p.range(e);
+    first = std::clamp(static_cast<int>(std::floor(r.first / h)), 0, ctx.n[axis_index] - 1);
+    last = std::clamp(static_cast<int>(std::floor(r.second / h)), 0, ctx.n[axis_index] - 1);
+  };
+  auto emit = [&](int stripe, std::uint32_t voxel, const geometry::ConvexPolyhedron& p) {
+    Vec3 c;
+    const double volume = p.moments(c);
+    ++count;
+    const double w = volume * ctx.density(c) * inv_norm;
+    if (w > 0.0) s.entries.push_back({static_cast<std::uint32_t>(stripe), voxel, w});
+  };
+  int i0, i1;
+  index_range(*cur, 0, i0, i1);
+  slice(*cur, Vec3(1, 0, 0), h, i0, i1, tol, s.slab, s.rest_x, s.tmp, s,
+        [&](int i, const geometry::ConvexPolyhedron& slab) {
+          int j0, j1;
+          index_range(slab, 1, j0, j1);
+          // Each level has its own buffers: `slab` may be s.slab or s.rest_x.
+          slice(slab, Vec3(0, 1, 0), h, j0, j1, tol, s.column, s.rest_y, s.tmp_y, s,
+                [&](int j, const geometry::ConvexPolyhedron& column) {
+                  int k0, k1;
+                  index_range(column, 2, k0, k1);
+                  slice(column, Vec3(0, 0, 1), h, k0, k1, tol, s.cell, s.rest_z, s.tmp_z, s,
+                        [&](int k, const geometry::ConvexPolyhedron& cell) {
+                          const std::uint32_t v = voxel_index(ctx.n, i, j, k);
+                          double lo = HUGE_VAL, hi = -HUGE_VAL;
+                          for (const Vec3& x : cell.face_vertices()) {
+                            const double u = ctx.stripe_at(x);
+                            lo = std::min(lo, u);
+                            hi = std::max(hi, u);
+                          }
+                          const int s0 = std::clamp(static_cast<int>(std::floor(lo)), 0,
+                                                    ctx.stripes - 1);
+                          const int s1 = std::clamp(static_cast<int>(std::floor(hi)), 0,
+                                                    ctx.stripes - 1);
+                          if (s0 == s1) {
+                            emit(s0, v, cell);
+                            return;
+                          }
+                          const geometry::ConvexPolyhedron* rest = &cell;
+                          for (int st = s0; st < s1; ++st) {
+                            geometry::split(*rest, ctx.stripe_plane(st + 1.0), tol, &s.piece,
+                                            &s.tmp, s.distances, s.cap);
+                            std::swap(s.rest_s, s.tmp);
+                            if (!s.piece.empty()) emit(st, v, s.piece);
+                            rest = &s.rest_s;
+                            if (rest->empty()) return;
+                          }
+                          emit(s1, v, *rest);
+                        });
+                });
+        });
+  std::sort(s.entries.begin(), s.entries.end(), [](const Piece& x, const Piece& y) {
+    return x.stripe != y.stripe ? x.stripe < y.stripe : x.voxel < y.voxel;
+  });
+  return hit;
+}
+
+// The pieces of superpixel (col, row) under the chosen model.
+std::uint64_t model_pixel_pieces(const geometry::Rig& rig, const FrustumContext* frustum, int col,
+                                 int row, int S, Scratch& s, std::uint64_t& segments) {
+  return frustum ? frustum_pixel_pieces(*frustum, col, row, s, segments)
+                 : pixel_pieces(rig, col, row, S, s, segments);
+}
+
 // One superpixel row of B before concatenation.
 struct RowOut {
   std::vector<std::uint32_t> pixel_runs;  // runs per pixel
@@ -119,17 +361,30 @@ void parallel_items(std::int64_t count, F&& f) {
 
 }  // namespace
 
-double estimate_light_transport_bytes(const geometry::Rig& rig, int subpixel_samples) {
+const char* to_string(FootprintModel model) {
+  return model == FootprintModel::frustum ? "frustum" : "point-samples";
+}
+
+FootprintModel footprint_model_from_string(const std::string& text) {
+  if (text == "frustum") return FootprintModel::frustum;
+  if (text == "point-samples") return FootprintModel::point_samples;
+  throw ValueError("footprint model '" + text + "': expected 'frustum' or 'point-samples'");
+}
+
+double estimate_light_transport_bytes(const geometry::Rig& rig,
+                                      const LightTransportOptions& options) {
   const int width = rig.camera.superpixel_columns(), height = rig.camera.superpixel_rows();
   if (width <= 0 || height <= 0) return 0.0;
-  const int S = std::clamp(subpixel_samples, 1, 16);
+  const int S = std::clamp(options.subpixel_samples, 1, 16);
+  std::optional<FrustumContext> frustum;
+  if (options.footprint == FootprintModel::frustum) frustum.emplace(rig);
   const int step_x = std::max(1, width / 64), step_y = std::max(1, height / 64);
   Scratch s;
   std::uint64_t segments = 0;
   double entries = 0.0, runs = 0.0, sampled = 0.0;
   for (int row = step_y / 2; row < height; row += step_y)
     for (int col = step_x / 2; col < width; col += step_x) {
-      pixel_pieces(rig, col, row, S, s, segments);
+      model_pixel_pieces(rig, frustum ? &*frustum : nullptr, col, row, S, s, segments);
       // Distinct (stripe, voxel) keys and distinct stripes: the merged entries and runs.
       for (std::size_t e = 0; e < s.entries.size(); ++e) {
         const bool new_stripe = e == 0 || s.entries[e].stripe != s.entries[e - 1].stripe;
@@ -161,7 +416,10 @@ LightTransport LightTransport::build(const geometry::Rig& rig, const LightTransp
     throw ValueError("light transport: the volume needs between 1 and 2^32 - 1 voxels, got " +
                      std::to_string(n[0]) + " x " + std::to_string(n[1]) + " x " +
                      std::to_string(n[2]));
-  const double estimate = estimate_light_transport_bytes(rig, S);
+  const double estimate = estimate_light_transport_bytes(rig, options);
+  std::optional<FrustumContext> frustum_context;
+  if (options.footprint == FootprintModel::frustum) frustum_context.emplace(rig);
+  const FrustumContext* frustum = frustum_context ? &*frustum_context : nullptr;
   const double limit = options.memory_limit_bytes
                            ? *options.memory_limit_bytes
                            : static_cast<double>(scene::available_memory_bytes());
@@ -169,7 +427,9 @@ LightTransport LightTransport::build(const geometry::Rig& rig, const LightTransp
     throw ValueError(
         "light transport: the operator for " + std::to_string(rig.camera.superpixel_columns()) +
         " x " + std::to_string(rig.camera.superpixel_rows()) + " superpixels (" +
-        std::to_string(S) + " x " + std::to_string(S) + " rays each), " + std::to_string(n[0]) +
+        (frustum ? std::string("exact frustum footprints")
+                 : std::to_string(S) + " x " + std::to_string(S) + " rays each") +
+        "), " + std::to_string(n[0]) +
         " x " + std::to_string(n[1]) + " x " + std::to_string(n[2]) + " voxels and " +
         std::to_string(rig.projector.stripes) + " stripes needs about " + bytes_text(estimate) +
         ", but only " + bytes_text(limit) + " is available");
@@ -182,7 +442,7 @@ LightTransport LightTransport::build(const geometry::Rig& rig, const LightTransp
     RowOut& out = rows[static_cast<std::size_t>(row)];
     out.pixel_runs.assign(static_cast<std::size_t>(width), 0);
     for (int col = 0; col < width; ++col) {
-      out.hits += pixel_pieces(rig, col, row, S, s, out.segments);
+      out.hits += model_pixel_pieces(rig, frustum, col, row, S, s, out.segments);
       std::size_t e = 0;
       while (e < s.entries.size()) {
         const std::uint32_t stripe = s.entries[e].stripe;
@@ -263,7 +523,7 @@ LightTransport LightTransport::build(const geometry::Rig& rig, const LightTransp
       }
   }
   if (stats) {
-    stats->camera_rays = static_cast<std::uint64_t>(width) * height * S * S;
+    stats->camera_rays = static_cast<std::uint64_t>(width) * height * (frustum ? 1 : S * S);
     stats->voxel_segments = segments;
     stats->entries = total_entries;
     stats->runs = total_runs;

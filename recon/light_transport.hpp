@@ -2,18 +2,39 @@
 // scattering without attenuation (the dilute model, thesis eq. 8) at any pose, built inside
 // recon/ from the capture's geometry through geometry/ (never twin/).
 //
-// Light transport B[(p, s), v]: for camera superpixel p, S x S rays r spread evenly over its
-// footprint (the twin's sampling, twin/ray_march.hpp) are walked through the whole voxel grid
-// (geometry::walk_voxels, every voxel a potential unknown); each voxel segment is cut where the
-// stripe coordinate crosses a stripe edge (ProjectorGeometry::segment_coverage) and a piece of
-// length l' (mm) lit by stripe s adds
-//   B[(p, s), v] += (1 / S^2) (l' / h) E_rel(mid)        (h voxel size, E_rel the projector's
-//                                                          relative irradiance at the piece's
-//                                                          midpoint: 1 collimated, inverse square
-//                                                          divergent)
-// Unknowns are the per-voxel scattering depth x_v = sigma_s h (recon/problem.hpp), so
-// sum_v B[(p, s), v] x_v = (1/S^2) sum_r int sigma_s E_rel dt, the twin's B(s, p) with
-// T1 = T2 = 1. A pattern set with codes C (M x N, 0/1) and per-stripe relative irradiance g_s
+// Light transport B[(p, s), v]: the superpixel footprint average of the radiance,
+//   B[(p, s), v] = (1 / A_p) int_{pixel p} du dv int dt 1[x in v, s(x) = s] E_rel(x) / h
+// (h voxel size, E_rel the projector's relative irradiance: 1 collimated, inverse square
+// divergent), so that with per-voxel scattering depth x_v = sigma_s h (recon/problem.hpp)
+// sum_v B x_v is the twin's B(s, p) with T1 = T2 = 1 in the limit of many rays per superpixel.
+// Two footprint models (LightTransportOptions::footprint):
+//
+// frustum (the default): exact. The pixel's rays fill a frustum bounded by four planes (through
+// the pinhole and two adjacent corner rays; orthographic: through two adjacent corner rays'
+// origins along the viewing direction), stripe s is the region between two planes (through the
+// divergent projector's pinhole), a voxel is a box: their overlap is a convex polyhedron
+// (geometry/convex_polyhedron.hpp: the frustum clipped to the volume, split at every voxel and
+// stripe boundary it crosses). Changing variables from (u, v, t) to the point x,
+//   du dv dt = t / (k^2 z^3) dV   (pinhole: t = |x - o|, z = depth along the optical axis,
+//                                  k = pitch / focal length),   du dv dt = dV / q^2 (orthographic),
+// so each piece P adds
+//   B[(p, s), v] += V_P E_rel(c_P) t(c_P) / (A_n z(c_P)^3 h)   (pinhole; A_n = the footprint's
+//                                                               area in normalised image
+//                                                               coordinates)
+//   B[(p, s), v] += V_P E_rel(c_P) / (A h)                     (orthographic; A in mm^2)
+// with V_P its volume and c_P its centroid (the integrand is smooth across a piece: the midpoint
+// error is O((piece / distance)^2), ~1e-5 here). Radial distortion: the footprint is taken as
+// the frustum of the four undistorted corner rays (exact without distortion).
+//
+// point_samples: S x S rays r spread evenly over the footprint (the twin's own sampler,
+// twin/ray_march.hpp) walked through the grid (geometry::walk_voxels); each voxel segment is
+// cut where the stripe coordinate crosses a stripe edge (ProjectorGeometry::segment_coverage)
+// and a piece of length l' (mm) lit by stripe s adds
+//   B[(p, s), v] += (1 / S^2) (l' / h) E_rel(mid).
+// Across voxel and stripe edges inside a footprint this converges as 1 / S
+// (docs/performance.md).
+//
+// A pattern set with codes C (M x N, 0/1) and per-stripe relative irradiance g_s
 // (PatternSet::stripe_irradiance_relative, empty = 1) measures
 //   A[(m, p), v] = sum_s C[m][s] g_s B[(p, s), v],     y[m + M p] = (A x)[m + M p]
 // (Y = C B(x), exactly as the twin renders a frame; p = row * columns + col).
@@ -27,12 +48,12 @@
 // summed in a fixed order: bit-identical for any thread count.
 //
 // Not modelled: attenuation (T1, T2 = 1; the reconstruction's attenuation correction does not
-// apply to this operator) and the projector's defocus. The walk misses nothing: S = 1 samples
-// the footprint's centre only (for an orthographic camera aligned with the grid that is exact).
+// apply to this operator) and the projector's defocus.
 #pragma once
 
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "geometry/rig.hpp"
@@ -40,16 +61,23 @@
 
 namespace hcsl::recon {
 
+// How the operator integrates a superpixel's footprint (see above).
+enum class FootprintModel { frustum, point_samples };
+const char* to_string(FootprintModel model);
+// "frustum" or "point-samples"; ValueError naming the text otherwise.
+FootprintModel footprint_model_from_string(const std::string& text);
+
 struct LightTransportOptions {
-  int subpixel_samples = 1;  // S: S x S rays per superpixel, 1..16
+  FootprintModel footprint = FootprintModel::frustum;
+  int subpixel_samples = 1;  // point_samples: S x S rays per superpixel, 1..16
   // Refuse up front when the estimated peak build memory exceeds this; empty = the memory the
   // machine has available (scene::available_memory_bytes).
   std::optional<double> memory_limit_bytes;
 };
 
 struct LightTransportStats {
-  std::uint64_t camera_rays = 0;
-  std::uint64_t voxel_segments = 0;  // voxel segments visited by camera rays
+  std::uint64_t camera_rays = 0;     // point_samples; frustum: the superpixels
+  std::uint64_t voxel_segments = 0;  // voxel segments visited by camera rays (frustum: pieces)
   std::uint64_t entries = 0;         // stored non-zeros of B
   std::uint64_t runs = 0;            // (pixel, stripe) runs
   double estimated_bytes = 0.0;      // the up-front estimate of the build's peak
@@ -57,12 +85,12 @@ struct LightTransportStats {
   double build_seconds = 0.0;
 };
 
-// The estimated peak bytes of building B for `rig` at S x S rays: up to 64 x 64 superpixels
-// are walked with all their S x S rays and their pieces merged exactly as the build merges
-// them; the distinct entries and runs, scaled to all superpixels, cost 16 bytes per entry and
+// The estimated peak bytes of building B for `rig` with `options` (its footprint model and S):
+// up to 64 x 64 superpixels are computed exactly as the build computes them; the distinct entries and runs, scaled to all superpixels, cost 16 bytes per entry and
 // 20 per run at the build's peak, plus 16 per voxel and 8 per superpixel (the measured ratio to
 // the held memory is in docs/performance.md).
-double estimate_light_transport_bytes(const geometry::Rig& rig, int subpixel_samples);
+double estimate_light_transport_bytes(const geometry::Rig& rig,
+                                      const LightTransportOptions& options);
 
 // B of a rig (the camera's superpixels x the projector's stripes x the volume's voxels).
 class LightTransport {

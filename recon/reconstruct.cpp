@@ -98,6 +98,7 @@ double estimate_memory_bytes(const Capture& capture, const ReconstructOptions& o
   if (!is_aligned_capture(capture)) {
     LightTransportOptions transport;
     transport.subpixel_samples = options.light_transport_samples;
+    transport.footprint = options.light_transport_footprint.value_or(FootprintModel::frustum);
     return estimate_calibrated_memory_bytes(capture, set_name, transport);
   }
   const auto& v = capture.geometry.volume_voxels;
@@ -194,6 +195,7 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
       solve.progress = options.progress;
       LightTransportOptions transport;
       transport.subpixel_samples = options.light_transport_samples;
+    transport.footprint = options.light_transport_footprint.value_or(FootprintModel::frustum);
       CalibratedSetResult result =
           reconstruct_calibrated_set(capture, options, name, solve, transport);
       result.report.extinction_per_scattering = extinction_ratio(capture, options, name);

@@ -16,6 +16,7 @@
 
 #include "core/capture.hpp"
 #include "recon/attenuation.hpp"
+#include "recon/light_transport.hpp"
 #include "recon/problem.hpp"
 #include "recon/reconstruct_report.hpp"
 #include "recon/solve_options.hpp"
@@ -41,8 +42,10 @@ struct ReconstructOptions {
   std::optional<bool> attenuation_correction;
   std::optional<double> extinction_per_scattering;  // (sigma_s + sigma_a) / sigma_s, >= 1
   std::vector<std::string> sets;                    // empty: every pattern set
-  // Calibrated (v2) captures: S x S rays per superpixel of the light-transport operator
-  // (recon/light_transport.hpp), 1..16.
+  // Calibrated (v2) captures: the light-transport operator's footprint model
+  // (recon/light_transport.hpp); nullopt = auto = frustum (exact footprints), and S x S rays per
+  // superpixel, 1..16, for the point-samples model.
+  std::optional<FootprintModel> light_transport_footprint;
   int light_transport_samples = 1;
   PreprocessOptions preprocess;
   AttenuationOptions attenuation;  // its extinction_per_scattering is set per set

@@ -42,7 +42,9 @@ nlohmann::json to_json(const SetReport& r) {
           {"seconds", r.seconds},
           {"operator_bytes", r.operator_bytes},
           {"operator_estimated_bytes", r.operator_estimated_bytes},
-          {"operator_build_seconds", r.operator_build_seconds}};
+          {"operator_build_seconds", r.operator_build_seconds},
+          {"operator_footprint", r.operator_footprint},
+          {"operator_subpixel_samples", r.operator_subpixel_samples}};
 }
 
 nlohmann::json to_json(const ReconstructionReport& r) {

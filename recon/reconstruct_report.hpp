@@ -37,6 +37,10 @@ struct SetReport {
   double operator_bytes = 0.0;
   double operator_estimated_bytes = 0.0;
   double operator_build_seconds = 0.0;
+  // Its footprint model ("frustum" or "point-samples"; empty on aligned captures) and, for
+  // point-samples, S (S x S rays per superpixel; 0 otherwise).
+  std::string operator_footprint;
+  int operator_subpixel_samples = 0;
 };
 
 struct ReconstructionReport {

@@ -106,6 +106,7 @@ add_test(NAME study.regression
 set_tests_properties(study.regression PROPERTIES TIMEOUT 300)
 set_tests_properties(cli.study PROPERTIES TIMEOUT 600)
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp)
+target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_footprint.cpp)
 
 # Single-pixel-camera captures and image reconstruction (issue 14).
 hcsl_add_test_exe(test_spc

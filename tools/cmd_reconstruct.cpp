@@ -32,6 +32,8 @@ struct ReconstructArgs {
   bool mask_non_finite = false;
   bool keep_saturated = false;
   bool unmix = false, no_unmix = false;  // neither: auto (recon/reconstruct.hpp)
+  std::string footprint = "auto";        // calibrated captures: the operator's footprint model
+  int operator_samples = 4;              // point-samples: S x S rays per superpixel
 };
 
 // A single-pixel capture (spc/spc_capture.hpp): an image, not volumes (docs/spc.md).
@@ -78,6 +80,9 @@ void run(const ReconstructArgs& args, const GlobalOptions& global) {
   o.preprocess.censor_saturated = !args.keep_saturated;
   if (args.unmix) o.unmix = true;
   if (args.no_unmix) o.unmix = false;
+  if (args.footprint != "auto")
+    o.light_transport_footprint = recon::footprint_model_from_string(args.footprint);
+  o.light_transport_samples = args.operator_samples;
   for (const auto& s : o.sets) {  // an unknown set: a clear error now, naming what there is
     bool found = false;
     std::string names;
@@ -157,6 +162,16 @@ void add_reconstruct_command(CLI::App& app, const GlobalOptions& global) {
                               "the capture carries material responses and J >= K sets)");
   cmd->add_flag("--no-unmix", args->no_unmix, "per-set volumes even when unmixing is possible")
       ->excludes(unmix);
+  with_range(cmd->add_option("--operator-footprint", args->footprint,
+                             "calibrated (v2) captures: how the light-transport operator "
+                             "integrates a superpixel's footprint: frustum (exact overlaps) or "
+                             "point-samples (S x S rays, --operator-samples); auto: frustum"),
+             one_of({"auto", "frustum", "point-samples"}))
+      ->capture_default_str();
+  with_range(cmd->add_option("--operator-samples", args->operator_samples,
+                             "S for --operator-footprint point-samples"),
+             integer_in(1, 16))
+      ->capture_default_str();
   cmd->add_flag("--overwrite", args->overwrite, "replace OUT if it exists");
   cmd->callback([args, &global] { run(*args, global); });
 }

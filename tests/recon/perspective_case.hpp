@@ -1,7 +1,8 @@
 // A calibrated (v2) capture simulated by the ray-march twin and reconstructed by recon/, for the
 // perspective tests: the twin renders at `twin_samples` x `twin_samples` rays per superpixel
-// (dilute, noise-free), recon builds its operator at `recon_samples` (fewer) - the fidelity gap
-// that keeps the test free of the inverse crime. Also reconstructs the same frames
+// (dilute, noise-free), recon builds its operator with its own footprint model: point samples at
+// `recon_samples` (fewer) or the exact frustum overlaps - the fidelity gap that keeps the test
+// free of the inverse crime. Also reconstructs the same frames
 // under the orthographic (aligned) assumption, per-row nonneg L1 with I (x) Phi.
 #pragma once
 
@@ -36,8 +37,10 @@ inline double relative_l2(const std::vector<float>& got, const std::vector<float
   return std::sqrt(diff / norm);
 }
 
-inline PerspectiveResult reconstruct_perspective(const std::string& scene_file, int twin_samples,
-                                                 int recon_samples, recon::Solver solver) {
+// `recon_samples`: S of the point-samples footprint model (unused by frustum).
+inline PerspectiveResult reconstruct_perspective(
+    const std::string& scene_file, int twin_samples, int recon_samples, recon::Solver solver,
+    recon::FootprintModel footprint = recon::FootprintModel::point_samples) {
   scene::SceneOverrides overrides;
   overrides.noise = false;
   overrides.attenuation = false;
@@ -49,6 +52,7 @@ inline PerspectiveResult reconstruct_perspective(const std::string& scene_file, 
   recon::ReconstructOptions options;
   options.solver = solver;
   options.light_transport_samples = recon_samples;
+  options.light_transport_footprint = footprint;
   options.attenuation_correction = false;
   options.progress = [](double) {};
   const recon::Reconstruction r = recon::reconstruct_capture(capture, options);

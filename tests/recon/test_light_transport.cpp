@@ -70,8 +70,12 @@ Vector random_vector(Eigen::Index n, std::mt19937& rng) {
 TEST_CASE("light transport: adjoint dot-product test and diag(A^T A) on a perspective rig") {
   std::mt19937 rng(11);
   const geometry::Rig rig = perspective_rig();
+  for (const auto model : {recon::FootprintModel::point_samples, recon::FootprintModel::frustum}) {
+  const std::string model_name = recon::to_string(model);
+  CAPTURE(model_name);
   recon::LightTransportStats stats;
   recon::LightTransportOptions o;
+  o.footprint = model;
   o.subpixel_samples = 2;
   recon::LightTransport b = recon::LightTransport::build(rig, o, &stats);
   CHECK(stats.entries > 0);
@@ -108,19 +112,21 @@ TEST_CASE("light transport: adjoint dot-product test and diag(A^T A) on a perspe
   CHECK((diag - reference).norm() <= 1e-12 * reference.norm());
   CHECK(a.norm_estimate() >=
         0.999 * Eigen::JacobiSVD<Eigen::MatrixXd>(dense_a).singularValues()(0));
+  }
 }
 
 TEST_CASE(
     "light transport: equals the aligned I (x) Phi on the aligned rig written as calibrated") {
   std::mt19937 rng(12);
-  for (int S : {1, 2}) {
+  for (int S : {0, 1, 2}) {  // 0: the frustum model
     const std::array<int, 3> n{6, 5, 4};
     const geometry::Rig aligned = geometry::aligned_rig(n, 0.5, n[0], 1, 1e-3);
     const CaptureGeometry calibrated = geometry::capture_geometry_from_rig(aligned);
     REQUIRE(calibrated.model == "calibrated");
     const geometry::Rig rig = geometry::rig_from_capture(calibrated, n[0]);
     recon::LightTransportOptions o;
-    o.subpixel_samples = S;
+    o.footprint = S == 0 ? recon::FootprintModel::frustum : recon::FootprintModel::point_samples;
+    o.subpixel_samples = std::max(S, 1);
     const auto codes = random_codes(5, n[0], rng);
     recon::LightTransportOperator a(recon::LightTransport::build(rig, o), codes);
     const recon::AlignedOperator reference(recon::measurement_matrix(codes, n[0]), n[1] * n[2]);
@@ -143,7 +149,11 @@ TEST_CASE("light transport: build, apply and adjoint are bit-identical on 1 and 
   std::mt19937 rng(13);
   const geometry::Rig rig = perspective_rig();
   const auto codes = random_codes(9, 16, rng);
+  for (const auto model : {recon::FootprintModel::point_samples, recon::FootprintModel::frustum}) {
+  const std::string model_name = recon::to_string(model);
+  CAPTURE(model_name);
   recon::LightTransportOptions o;
+  o.footprint = model;
   o.subpixel_samples = 3;
   auto run = [&](int threads, const Vector& x, const Vector& y, Vector& ax, Vector& aty) {
     tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
@@ -159,6 +169,7 @@ TEST_CASE("light transport: build, apply and adjoint are bit-identical on 1 and 
   CHECK(ax1 == ax2);
   CHECK(aty1 == aty2);
   CHECK(d1 == d2);
+  }
 }
 
 TEST_CASE(
