@@ -151,7 +151,9 @@ int main(int argc, char** argv) {
   if (gap_table) {
     std::printf("model gap ||A x_true - y|| / ||y|| on twin S = %d frames (%s):\n",
                 s.simulation.subpixel_samples, s.name.c_str());
-    std::printf("| operator | model gap | build s | entries | runs | MiB held |\n|---|---|---|---|---|---|\n");
+    std::printf(
+        "| operator | model gap | build s | entries | runs | MiB held "
+        "|\n|---|---|---|---|---|---|\n");
     std::vector<recon::LightTransportOptions> rows;
     for (int S : {1, 2, 4, 8, 16}) {
       recon::LightTransportOptions lt;
@@ -165,7 +167,8 @@ int main(int argc, char** argv) {
       const double gap = model_gap(lt, &st);
       std::printf("| %s | %.3g | %.2f | %llu | %llu | %.1f |\n", model_name(lt).c_str(), gap,
                   st.build_seconds, static_cast<unsigned long long>(st.entries),
-                  static_cast<unsigned long long>(st.runs), static_cast<double>(st.memory_bytes) / 1048576.0);
+                  static_cast<unsigned long long>(st.runs),
+                  static_cast<double>(st.memory_bytes) / 1048576.0);
       std::fflush(stdout);
     }
   }

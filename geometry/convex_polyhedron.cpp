@@ -69,8 +69,8 @@ void order_cap(std::vector<Vec3>& cap, const Vec3& normal) {
   c /= static_cast<double>(cap.size());
   const Vec3 n = glm::normalize(normal);
   const Vec3 a = std::abs(n.x) <= std::abs(n.y) && std::abs(n.x) <= std::abs(n.z) ? Vec3(1, 0, 0)
-                 : std::abs(n.y) <= std::abs(n.z)                              ? Vec3(0, 1, 0)
-                                                                               : Vec3(0, 0, 1);
+                 : std::abs(n.y) <= std::abs(n.z)                                 ? Vec3(0, 1, 0)
+                                                                                  : Vec3(0, 0, 1);
   const Vec3 u = glm::normalize(glm::cross(n, a)), w = glm::cross(n, u);
   // Insertion sort by angle (caps have a handful of points; no allocation).
   constexpr std::size_t kMax = 64;

@@ -89,11 +89,11 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
     throw ValueError(file + ": pattern_sets[" + set_name + "]: " + e.what());
   }
   const LightTransportOperator& a = *built;
-  const std::string footprint =
-      transport.footprint == FootprintModel::frustum
-          ? std::string("exact frustum footprints")
-          : std::to_string(transport.subpixel_samples) + " x " +
-                std::to_string(transport.subpixel_samples) + " rays per superpixel";
+  const std::string footprint = transport.footprint == FootprintModel::frustum
+                                    ? std::string("exact frustum footprints")
+                                    : std::to_string(transport.subpixel_samples) + " x " +
+                                          std::to_string(transport.subpixel_samples) +
+                                          " rays per superpixel";
   char text[300];
   std::snprintf(text, sizeof text,
                 "set '%s': light-transport operator %lld entries in %lld (pixel, stripe) runs, %s, "

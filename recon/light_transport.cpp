@@ -251,8 +251,7 @@ std::uint64_t frustum_pixel_pieces(const FrustumContext& ctx, int col, int row, 
   if (pr.stripe_length_mm && !cur->empty()) {
     const double half = 0.5 * *pr.stripe_length_mm;
     clip({ctx.along.f - half * ctx.den.f, -(ctx.along.f0 - half * ctx.den.f0)});
-    if (!cur->empty())
-      clip({-ctx.along.f - half * ctx.den.f, ctx.along.f0 + half * ctx.den.f0});
+    if (!cur->empty()) clip({-ctx.along.f - half * ctx.den.f, ctx.along.f0 + half * ctx.den.f0});
   }
   if (!cur->empty()) {
     const geometry::Plane low = ctx.stripe_plane(0.0);
@@ -298,10 +297,10 @@ std::uint64_t frustum_pixel_pieces(const FrustumContext& ctx, int col, int row, 
                             lo = std::min(lo, u);
                             hi = std::max(hi, u);
                           }
-                          const int s0 = std::clamp(static_cast<int>(std::floor(lo)), 0,
-                                                    ctx.stripes - 1);
-                          const int s1 = std::clamp(static_cast<int>(std::floor(hi)), 0,
-                                                    ctx.stripes - 1);
+                          const int s0 =
+                              std::clamp(static_cast<int>(std::floor(lo)), 0, ctx.stripes - 1);
+                          const int s1 =
+                              std::clamp(static_cast<int>(std::floor(hi)), 0, ctx.stripes - 1);
                           if (s0 == s1) {
                             emit(s0, v, cell);
                             return;
@@ -429,10 +428,9 @@ LightTransport LightTransport::build(const geometry::Rig& rig, const LightTransp
         " x " + std::to_string(rig.camera.superpixel_rows()) + " superpixels (" +
         (frustum ? std::string("exact frustum footprints")
                  : std::to_string(S) + " x " + std::to_string(S) + " rays each") +
-        "), " + std::to_string(n[0]) +
-        " x " + std::to_string(n[1]) + " x " + std::to_string(n[2]) + " voxels and " +
-        std::to_string(rig.projector.stripes) + " stripes needs about " + bytes_text(estimate) +
-        ", but only " + bytes_text(limit) + " is available");
+        "), " + std::to_string(n[0]) + " x " + std::to_string(n[1]) + " x " + std::to_string(n[2]) +
+        " voxels and " + std::to_string(rig.projector.stripes) + " stripes needs about " +
+        bytes_text(estimate) + ", but only " + bytes_text(limit) + " is available");
 
   const int width = rig.camera.superpixel_columns(), height = rig.camera.superpixel_rows();
   std::vector<RowOut> rows(static_cast<std::size_t>(height));

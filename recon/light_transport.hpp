@@ -86,9 +86,10 @@ struct LightTransportStats {
 };
 
 // The estimated peak bytes of building B for `rig` with `options` (its footprint model and S):
-// up to 64 x 64 superpixels are computed exactly as the build computes them; the distinct entries and runs, scaled to all superpixels, cost 16 bytes per entry and
-// 20 per run at the build's peak, plus 16 per voxel and 8 per superpixel (the measured ratio to
-// the held memory is in docs/performance.md).
+// up to 64 x 64 superpixels are computed exactly as the build computes them; the distinct entries
+// and runs, scaled to all superpixels, cost 16 bytes per entry and 20 per run at the build's peak,
+// plus 16 per voxel and 8 per superpixel (the measured ratio to the held memory is in
+// docs/performance.md).
 double estimate_light_transport_bytes(const geometry::Rig& rig,
                                       const LightTransportOptions& options);
 

@@ -195,7 +195,7 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
       solve.progress = options.progress;
       LightTransportOptions transport;
       transport.subpixel_samples = options.light_transport_samples;
-    transport.footprint = options.light_transport_footprint.value_or(FootprintModel::frustum);
+      transport.footprint = options.light_transport_footprint.value_or(FootprintModel::frustum);
       CalibratedSetResult result =
           reconstruct_calibrated_set(capture, options, name, solve, transport);
       result.report.extinction_per_scattering = extinction_ratio(capture, options, name);

@@ -137,7 +137,8 @@ TEST_CASE("light transport: the frustum footprint is the many-ray limit of point
   CHECK((rows_16 - rows_exact).norm() <= 2e-3 * rows_exact.norm());
 }
 
-TEST_CASE("light transport: frustum weights of a voxel summed over superpixels equal its quadrature") {
+TEST_CASE(
+    "light transport: frustum weights of a voxel summed over superpixels equal its quadrature") {
   // sum_p A_n sum_s B[(p, s), v] = (1 / h) int_v E_rel t / z^3 dV for a voxel seen by the
   // camera whole and lit whole, which a 40^3 midpoint rule over the voxel gives independently.
   const geometry::Rig rig = perspective_rig();

@@ -1,10 +1,11 @@
 // The light-transport operator of a calibrated rig (recon/light_transport.hpp): the adjoint
 // dot-product test and diag(A^T A) on a perspective rig with a divergent, Dove-rotated projector
 // and a tilted volume; equality with the aligned I (x) Phi on the aligned rig written as a
-// calibrated geometry; 1-vs-2-thread bit-identity; the refusals; and a reconstruction without
-// inverse crime (the twin at 4 x 4 rays per superpixel, recon at 1) of the Dove-45 scene and of
-// the perspective 32^3 two-plane scene by the whole-volume nonneg L1 (recon/volume_l1.hpp),
-// against the orthographic operator on the same frames.
+// calibrated geometry (both footprint models); 1-vs-2-thread bit-identity; the refusals; and a
+// reconstruction without inverse crime (the twin's point-sampled rays against recon's exact
+// frustum footprints) of the Dove-45 scene and of the perspective 32^3 two-plane scene by the
+// whole-volume nonneg L1 (recon/volume_l1.hpp), against the orthographic operator on the same
+// frames.
 #include <doctest/doctest.h>
 #include <tbb/global_control.h>
 
@@ -71,47 +72,47 @@ TEST_CASE("light transport: adjoint dot-product test and diag(A^T A) on a perspe
   std::mt19937 rng(11);
   const geometry::Rig rig = perspective_rig();
   for (const auto model : {recon::FootprintModel::point_samples, recon::FootprintModel::frustum}) {
-  const std::string model_name = recon::to_string(model);
-  CAPTURE(model_name);
-  recon::LightTransportStats stats;
-  recon::LightTransportOptions o;
-  o.footprint = model;
-  o.subpixel_samples = 2;
-  recon::LightTransport b = recon::LightTransport::build(rig, o, &stats);
-  CHECK(stats.entries > 0);
-  CHECK(stats.memory_bytes == b.memory_bytes());
-  MESSAGE("entries " << stats.entries << ", runs " << stats.runs << ", " << stats.memory_bytes
-                     << " bytes, estimate " << stats.estimated_bytes << " bytes");
-  // The estimate is an upper bound for the stored entries (16 bytes each way at most 36).
-  CHECK(stats.estimated_bytes >= static_cast<double>(stats.memory_bytes));
-  std::vector<double> g(16);
-  std::uniform_real_distribution<double> u(0.5, 1.5);
-  for (double& v : g) v = u(rng);
-  const auto codes = random_codes(7, 16, rng);
-  const Eigen::MatrixXd dense_b = b.dense();
-  recon::LightTransportOperator a(std::move(b), codes, g);
-  // The dense reference A[(m, p), v] = sum_s C[m][s] g_s B[(p, s), v].
-  const Eigen::Index P = a.transport().pixels(), V = a.voxels(), M = 7;
-  Eigen::MatrixXd dense_a = Eigen::MatrixXd::Zero(M * P, V);
-  for (Eigen::Index p = 0; p < P; ++p)
-    for (Eigen::Index m = 0; m < M; ++m)
-      for (int s = 0; s < 16; ++s)
-        if (codes[m][s]) dense_a.row(m + M * p) += g[s] * dense_b.row(p * 16 + s);
-  for (int trial = 0; trial < 3; ++trial) {
-    const Vector x = random_vector(V, rng), y = random_vector(M * P, rng);
-    Vector ax, aty;
-    a.apply(x, ax);
-    a.adjoint(y, aty);
-    const double lhs = ax.dot(y), rhs = x.dot(aty);
-    CHECK(std::abs(lhs - rhs) <= 1e-6 * std::abs(lhs));
-    CHECK((ax - dense_a * x).norm() <= 1e-12 * (dense_a * x).norm());
-    CHECK((aty - dense_a.transpose() * y).norm() <= 1e-12 * (dense_a.transpose() * y).norm());
-  }
-  const Vector diag = a.gram_diagonal();
-  const Vector reference = dense_a.colwise().squaredNorm().transpose();
-  CHECK((diag - reference).norm() <= 1e-12 * reference.norm());
-  CHECK(a.norm_estimate() >=
-        0.999 * Eigen::JacobiSVD<Eigen::MatrixXd>(dense_a).singularValues()(0));
+    const std::string model_name = recon::to_string(model);
+    CAPTURE(model_name);
+    recon::LightTransportStats stats;
+    recon::LightTransportOptions o;
+    o.footprint = model;
+    o.subpixel_samples = 2;
+    recon::LightTransport b = recon::LightTransport::build(rig, o, &stats);
+    CHECK(stats.entries > 0);
+    CHECK(stats.memory_bytes == b.memory_bytes());
+    MESSAGE("entries " << stats.entries << ", runs " << stats.runs << ", " << stats.memory_bytes
+                       << " bytes, estimate " << stats.estimated_bytes << " bytes");
+    // The estimate is an upper bound for the stored entries (16 bytes each way at most 36).
+    CHECK(stats.estimated_bytes >= static_cast<double>(stats.memory_bytes));
+    std::vector<double> g(16);
+    std::uniform_real_distribution<double> u(0.5, 1.5);
+    for (double& v : g) v = u(rng);
+    const auto codes = random_codes(7, 16, rng);
+    const Eigen::MatrixXd dense_b = b.dense();
+    recon::LightTransportOperator a(std::move(b), codes, g);
+    // The dense reference A[(m, p), v] = sum_s C[m][s] g_s B[(p, s), v].
+    const Eigen::Index P = a.transport().pixels(), V = a.voxels(), M = 7;
+    Eigen::MatrixXd dense_a = Eigen::MatrixXd::Zero(M * P, V);
+    for (Eigen::Index p = 0; p < P; ++p)
+      for (Eigen::Index m = 0; m < M; ++m)
+        for (int s = 0; s < 16; ++s)
+          if (codes[m][s]) dense_a.row(m + M * p) += g[s] * dense_b.row(p * 16 + s);
+    for (int trial = 0; trial < 3; ++trial) {
+      const Vector x = random_vector(V, rng), y = random_vector(M * P, rng);
+      Vector ax, aty;
+      a.apply(x, ax);
+      a.adjoint(y, aty);
+      const double lhs = ax.dot(y), rhs = x.dot(aty);
+      CHECK(std::abs(lhs - rhs) <= 1e-6 * std::abs(lhs));
+      CHECK((ax - dense_a * x).norm() <= 1e-12 * (dense_a * x).norm());
+      CHECK((aty - dense_a.transpose() * y).norm() <= 1e-12 * (dense_a.transpose() * y).norm());
+    }
+    const Vector diag = a.gram_diagonal();
+    const Vector reference = dense_a.colwise().squaredNorm().transpose();
+    CHECK((diag - reference).norm() <= 1e-12 * reference.norm());
+    CHECK(a.norm_estimate() >=
+          0.999 * Eigen::JacobiSVD<Eigen::MatrixXd>(dense_a).singularValues()(0));
   }
 }
 
@@ -150,25 +151,26 @@ TEST_CASE("light transport: build, apply and adjoint are bit-identical on 1 and 
   const geometry::Rig rig = perspective_rig();
   const auto codes = random_codes(9, 16, rng);
   for (const auto model : {recon::FootprintModel::point_samples, recon::FootprintModel::frustum}) {
-  const std::string model_name = recon::to_string(model);
-  CAPTURE(model_name);
-  recon::LightTransportOptions o;
-  o.footprint = model;
-  o.subpixel_samples = 3;
-  auto run = [&](int threads, const Vector& x, const Vector& y, Vector& ax, Vector& aty) {
-    tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
-    recon::LightTransportOperator a(recon::LightTransport::build(rig, o), codes);
-    a.apply(x, ax);
-    a.adjoint(y, aty);
-    return a.gram_diagonal();
-  };
-  recon::LightTransportOperator probe(recon::LightTransport::build(rig, o), codes);
-  const Vector x = random_vector(probe.voxels(), rng), y = random_vector(probe.measurements(), rng);
-  Vector ax1, aty1, ax2, aty2;
-  const Vector d1 = run(1, x, y, ax1, aty1), d2 = run(2, x, y, ax2, aty2);
-  CHECK(ax1 == ax2);
-  CHECK(aty1 == aty2);
-  CHECK(d1 == d2);
+    const std::string model_name = recon::to_string(model);
+    CAPTURE(model_name);
+    recon::LightTransportOptions o;
+    o.footprint = model;
+    o.subpixel_samples = 3;
+    auto run = [&](int threads, const Vector& x, const Vector& y, Vector& ax, Vector& aty) {
+      tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
+      recon::LightTransportOperator a(recon::LightTransport::build(rig, o), codes);
+      a.apply(x, ax);
+      a.adjoint(y, aty);
+      return a.gram_diagonal();
+    };
+    recon::LightTransportOperator probe(recon::LightTransport::build(rig, o), codes);
+    const Vector x = random_vector(probe.voxels(), rng),
+                 y = random_vector(probe.measurements(), rng);
+    Vector ax1, aty1, ax2, aty2;
+    const Vector d1 = run(1, x, y, ax1, aty1), d2 = run(2, x, y, ax2, aty2);
+    CHECK(ax1 == ax2);
+    CHECK(aty1 == aty2);
+    CHECK(d1 == d2);
   }
 }
 
@@ -189,8 +191,8 @@ TEST_CASE(
 }
 
 TEST_CASE("light transport: reconstructs the Dove-45 capture of the twin without inverse crime") {
-  // The twin at its finest setting (4 x 4 rays per superpixel, dilute, noise-free) against
-  // recon's operator default (1 ray per superpixel): the operator is not the simulator.
+  // The twin at 4 x 4 rays per superpixel (dilute, noise-free) against recon's default operator
+  // (exact frustum footprints): the operator is not the simulator.
   scene::SceneOverrides overrides;
   overrides.noise = false;
   overrides.attenuation = false;
@@ -219,7 +221,7 @@ TEST_CASE("light transport: reconstructs the Dove-45 capture of the twin without
   }
   const double error = std::sqrt(diff / norm);
   const auto& solve = r.report.sets[0].solve;
-  MESSAGE("Dove-45 32^3, twin S = 4 vs recon S = 1: relative L2 error "
+  MESSAGE("Dove-45 32^3, twin S = 4 vs recon frustum: relative L2 error "
           << error << " after " << solve.iterations << " " << solve.solver << " iterations");
   CHECK(error <= 1e-2);
   CHECK(solve.solver == "nonneg-l1-fista");
@@ -241,20 +243,22 @@ TEST_CASE("light transport: reconstructs the Dove-45 capture of the twin without
 TEST_CASE(
     "light transport: perspective 32^3 two-plane capture by nonneg L1, orthographic operator "
     "far worse") {
-  // The twin at 8 x 8 rays per superpixel (dilute, noise-free) against recon's operator at 4 x 4:
-  // the fidelity gap. Its size in data space, ||A x_true - y|| / ||y||, is 1.5 % (point sampling
-  // of the superpixel footprint across stripe and voxel edges converges as 1 / S: 7.7 % at
-  // recon S = 1, 3.7 % at S = 2; bench/recon_perspective_bench prints it), and it bounds the
-  // noise-free error: 0.084 measured (at the twin's own S = 4 the same solver reaches 1.7e-4),
-  // so this asserts 0.1, not the issue's 1e-2 (docs/performance.md).
-  const test::PerspectiveResult r = test::reconstruct_perspective(
-      "scenes/bench/perspective-two-planes-32.json", 8, 4, recon::Solver::kNonnegL1);
-  MESSAGE("perspective 32^3, twin S = 8 vs recon S = 4: light-transport L1 error "
+  // The twin at its finest setting here, 32 x 32 point rays per superpixel (dilute,
+  // noise-free), against recon's default operator, the exact frustum footprint
+  // (recon/light_transport.hpp): recon does not share the twin's sampler. The fidelity gap in
+  // data space, ||A x_true - y|| / ||y||, is the twin's own sampling error: 0.46 % at twin S = 8,
+  // 0.10 % at 16, 0.023 % at 32 (bench/recon_perspective_bench --gap-table); the error measured
+  // at twin S = 32 is 9.3e-4 (0.064 with point samples at recon S = 4: docs/performance.md).
+  const test::PerspectiveResult r =
+      test::reconstruct_perspective("scenes/bench/perspective-two-planes-32.json", 32, 1,
+                                    recon::Solver::kNonnegL1, recon::FootprintModel::frustum);
+  MESSAGE("perspective 32^3, twin S = 32 vs recon frustum: light-transport L1 error "
           << r.error << " (" << r.report.solve.iterations << " iterations, "
           << r.report.solve.stop_reason << "); orthographic operator " << r.aligned_error);
   CHECK(r.report.solve.solver == "nonneg-l1-fista");
+  CHECK(r.report.operator_footprint == "frustum");
   CHECK(r.report.operator_bytes > 0.0);
   CHECK(r.report.operator_estimated_bytes >= r.report.operator_bytes);
-  CHECK(r.error <= 0.1);
+  CHECK(r.error <= 1e-2);
   CHECK(r.aligned_error >= 10.0 * r.error);
 }
