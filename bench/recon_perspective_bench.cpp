@@ -10,6 +10,9 @@
 //   recon_perspective_bench [scene.json] [--twin-samples S] [--footprint frustum|point-samples]
 //     [--recon-samples S] [--compare] [--gap-table] [--iterations N] [--solver l1|nnls|ls]
 //     [--distance D] [--only-camera-perspective] [--irradiance-scale k] [--no-solve]
+//     [--build-only]
+// --build-only skips the twin: both operators of the scene's rig, build time, memory and the
+// seconds of one apply + adjoint (the 256^3 scaling).
 #include <sys/resource.h>
 
 #include <chrono>
@@ -33,7 +36,8 @@ int main(int argc, char** argv) {
   std::string scene_file = "scenes/bench/perspective-two-planes-128.json";
   int twin_samples = 0, recon_samples = 1, iterations = 5000;
   double distance_mm = 0.0, irradiance_scale = 0.0;
-  bool only_camera = false, compare = false, gap_table = false, solve_volume = true;
+  bool only_camera = false, compare = false, gap_table = false, solve_volume = true,
+       build_only = false;
   recon::FootprintModel footprint = recon::FootprintModel::frustum;
   recon::Solver solver = recon::Solver::kNonnegL1;
   for (int a = 1; a < argc; ++a) {
@@ -56,6 +60,8 @@ int main(int argc, char** argv) {
       gap_table = true;
     else if (arg == "--no-solve")
       solve_volume = false;
+    else if (arg == "--build-only")
+      build_only = true;
     else if (arg == "--only-camera-perspective")
       only_camera = true;
     else if (arg == "--irradiance-scale" && a + 1 < argc)
@@ -97,6 +103,46 @@ int main(int argc, char** argv) {
                       // operator assumes (pixel footprint = voxel / binning there)
       s.rig.camera.focal_length_mm = s.rig.camera.width_px * s.rig.camera.pixel_pitch_um * 1e-3 *
                                      distance_mm / (s.volume.voxels[1] * s.volume.voxel_size_mm);
+  }
+  if (build_only) {
+    // No twin: the operator of the scene's rig, frustum and point samples at --recon-samples,
+    // built and applied (one apply + one adjoint: the cost of a FISTA iteration) in one run.
+    std::printf("scene %s: %d x %d x %d voxels, %d x %d superpixels, %d stripes, M = %d\n",
+                s.name.c_str(), s.volume.voxels[0], s.volume.voxels[1], s.volume.voxels[2],
+                s.rig.camera.superpixel_columns(), s.rig.camera.superpixel_rows(),
+                s.rig.projector.stripes,
+                static_cast<int>(s.projector.pattern_sets.at(0).codes.size()));
+    const auto& codes = s.projector.pattern_sets.at(0).codes;
+    double seconds[2] = {0, 0}, product[2] = {0, 0};
+    for (int model = 0; model < 2; ++model) {
+      recon::LightTransportOptions lt;
+      lt.footprint =
+          model == 0 ? recon::FootprintModel::frustum : recon::FootprintModel::point_samples;
+      lt.subpixel_samples = recon_samples;
+      recon::LightTransportStats st;
+      const recon::LightTransportOperator a(recon::LightTransport::build(s.rig, lt, &st), codes);
+      const recon::Vector x = recon::Vector::Ones(a.voxels());
+      recon::Vector y, z;
+      const auto tp = std::chrono::steady_clock::now();
+      a.apply(x, y);
+      a.adjoint(y, z);
+      product[model] = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+      seconds[model] = st.build_seconds;
+      rusage usage{};
+      getrusage(RUSAGE_SELF, &usage);
+      std::printf(
+          "%s: build %.2f s, %llu entries, %llu runs, %.1f MiB held (estimate %.1f MiB), apply + "
+          "adjoint %.3f s, peak resident so far %.1f MiB\n",
+          model == 0 ? "frustum" : ("point-samples S = " + std::to_string(recon_samples)).c_str(),
+          st.build_seconds, static_cast<unsigned long long>(st.entries),
+          static_cast<unsigned long long>(st.runs),
+          static_cast<double>(st.memory_bytes) / 1048576.0, st.estimated_bytes / 1048576.0,
+          product[model], static_cast<double>(usage.ru_maxrss) / 1024.0);
+      std::fflush(stdout);
+    }
+    std::printf("ratio frustum / point-samples S = %d: build %.3g, apply + adjoint %.3g\n",
+                recon_samples, seconds[0] / seconds[1], product[0] / product[1]);
+    return 0;
   }
   const std::filesystem::path clean_dir =
       std::filesystem::temp_directory_path() /
