@@ -62,6 +62,15 @@ double ConvexPolyhedron::volume() const {
 
 namespace {
 
+// A monotone stand-in for atan2(y, x) in [0, 4) (the "diamond angle"): orders directions as
+// the angle does, without a transcendental function.
+double pseudo_angle(double x, double y) {
+  const double sum = std::abs(x) + std::abs(y);
+  if (!(sum > 0.0)) return 0.0;
+  const double r = y / sum;
+  return x >= 0.0 ? (y >= 0.0 ? r : 4.0 + r) : 2.0 - r;
+}
+
 // Orders the (deduplicated) cap points by angle about their mean in the plane with `normal`.
 void order_cap(std::vector<Vec3>& cap, const Vec3& normal) {
   Vec3 c(0.0);
@@ -78,7 +87,7 @@ void order_cap(std::vector<Vec3>& cap, const Vec3& normal) {
   const std::size_t count = std::min(cap.size(), kMax);
   cap.resize(count);
   for (std::size_t i = 0; i < count; ++i)
-    angle[i] = std::atan2(glm::dot(cap[i] - c, w), glm::dot(cap[i] - c, u));
+    angle[i] = pseudo_angle(glm::dot(cap[i] - c, u), glm::dot(cap[i] - c, w));
   for (std::size_t i = 1; i < count; ++i) {
     const double key = angle[i];
     const Vec3 p = cap[i];
