@@ -9,6 +9,7 @@
 #include <cmath>
 #include <random>
 
+#include "core/errors.hpp"
 #include "geometry/convex_polyhedron.hpp"
 #include "geometry/rig.hpp"
 #include "recon/light_transport.hpp"
@@ -167,4 +168,13 @@ TEST_CASE(
     MESSAGE("voxel " << v << ": sum " << sum << ", quadrature " << reference);
     CHECK(sum == doctest::Approx(reference).epsilon(1e-4));
   }
+}
+
+TEST_CASE("light transport: footprint model names round-trip and an unknown one is refused") {
+  for (const auto m : {recon::FootprintModel::frustum, recon::FootprintModel::point_samples})
+    CHECK(recon::footprint_model_from_string(recon::to_string(m)) == m);
+  CHECK(std::string(recon::to_string(recon::FootprintModel::point_samples)) == "point-samples");
+  CHECK_THROWS_WITH_AS(recon::footprint_model_from_string("frustrum"),
+                       doctest::Contains("'frustrum': expected 'frustum' or 'point-samples'"),
+                       ValueError);
 }
