@@ -465,11 +465,6 @@ LightTransport LightTransport::build(const geometry::Rig& rig, const LightTransp
         }
       }
     }
-    // Drop the growth slack (up to 2x) so that all rows together hold what the estimate counts.
-    out.run_stripe.shrink_to_fit();
-    out.run_length.shrink_to_fit();
-    out.voxel.shrink_to_fit();
-    out.weight.shrink_to_fit();
   });
 
   std::uint64_t hits = 0, segments = 0, total_entries = 0, total_runs = 0;
