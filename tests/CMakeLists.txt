@@ -115,6 +115,7 @@ if(HCSL_LARGE_TESTS)
 endif()
 set_tests_properties(cli.study PROPERTIES TIMEOUT 600)
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp)
+target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_footprint.cpp)
 
 # Single-pixel-camera captures and image reconstruction (issue 14).
 # The twin's single-pixel camera (twin/spc_*.hpp, twin/dmd_footprint.hpp).
