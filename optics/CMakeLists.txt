@@ -15,6 +15,7 @@ add_library(hcsl_optics STATIC
   pattern_compiler.cpp
   design_metrics.cpp
   design_sweep.cpp
+  band_design.cpp
   pattern_file.cpp
   bit_planes.cpp
 )

@@ -35,6 +35,15 @@ PY
 [ "$(grep -vc '^#' "$work/packed/video_frames.txt")" -eq 128 ] || fail "pack: video_frames.txt"
 "$hcsl" patterns "$src/scenes/optics/red-cyan-patterns.json" --decode "$work/pat/dmd/red_0000.png" | grep -q "610" || fail "decode: band edge"
 
+# hcsl optics bands: three dyes, four bands, a patterns file that hcsl patterns compiles.
+"$hcsl" -q optics bands --design "$src/scenes/optics/thesis-projector.json" \
+  --materials "$src/scenes/spectral/three-dyes-64.json" --bands 4 --lines-per-segment 16 \
+  -o "$work/bands" >"$work/bands.txt" || fail "bands exit code"
+for f in patterns.json pattern_sets.json band_design.json; do [ -s "$work/bands/$f" ] || fail "bands: $f missing"; done
+grep -q "4 bands for 3 materials" "$work/bands.txt" || fail "bands: summary line"
+"$hcsl" -q patterns "$work/bands/patterns.json" -o "$work/bands-pat" >/dev/null || fail "bands: patterns.json does not compile"
+[ "$(ls "$work/bands-pat/dmd" | wc -l)" -eq 128 ] || fail "bands: 4 x 32 frames expected"
+
 # --- bad input ---
 expect_error() {
   local name=$1 pattern=$2
@@ -53,6 +62,18 @@ sed -e 's/"min_nm": 610/"min_nm": "610"/' "$src/scenes/optics/red-cyan-patterns.
 expect_error bad-band "min_nm.*number" patterns "$work/band.json"
 sed -e 's/"stripes": 64/"stripes": 4000/' "$src/scenes/optics/red-cyan-patterns.json" >"$work/stripes.json"
 expect_error too-many-stripes "4000 stripes need" patterns "$work/stripes.json"
+cat >"$work/dyes.json" <<'JSON'
+{ "materials": [
+  { "name": "blue", "scattering_spectrum": [[380, 1], [500, 1], [510, 0], [800, 0]] },
+  { "name": "red", "scattering_spectrum": [[380, 0], [570, 0], [580, 1], [800, 1]] } ] }
+JSON
+expect_error bands-j-lt-k "1 bands cannot separate 2 materials.*J >= K" optics bands \
+  --design "$src/scenes/optics/thesis-projector.json" --materials "$work/dyes.json" --bands 1
+expect_error bands-unknown-material "material 'green' is not a material of the file.*blue, red" optics bands \
+  --design "$src/scenes/optics/thesis-projector.json" --materials "$work/dyes.json" --bands 2 --material green
+sed -e 's/"scattering_spectrum"/"scatering_spectrum"/' "$work/dyes.json" >"$work/dyes-typo.json"
+expect_error bands-typo "scatering_spectrum" optics bands \
+  --design "$src/scenes/optics/thesis-projector.json" --materials "$work/dyes-typo.json" --bands 2
 
 [ $failures -eq 0 ] && echo "all optics CLI checks passed"
 exit $failures
