@@ -22,8 +22,11 @@
 namespace hcsl::recon {
 
 // Above this kappa the bands are reported as unable to separate the materials (a warning; the
-// unmixing still runs). Provisional: noise is amplified up to 100-fold beyond it.
-inline constexpr double kMaxSeparableCondition = 100.0;
+// unmixing still runs). Measured (bench/unmixing_band_study overlap, docs/results.md): on the
+// red/cyan scene with one band moved into the other's spectral proportion, the worst material's
+// error reaches 10x its well-conditioned value at kappa = 4.55, at 30 dB and at 20 dB alike (the
+// error grows about as kappa^2 there).
+inline constexpr double kMaxSeparableCondition = 4.5;
 
 struct ResponseMatrix {
   std::vector<std::string> sets;       // J, capture order (rows)

@@ -119,7 +119,8 @@ hcsl_add_test_exe(test_spectral
   SOURCES recon/test_unmixing.cpp twin/test_spectral_extinction.cpp
   LIBS hcsl_recon hcsl_twin TBB::tbb)
 # Band design (hcsl optics bands) with recon's condition number as its objective.
-target_sources(test_spectral PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_band_design.cpp)
+target_sources(test_spectral PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_band_design.cpp
+  ${PROJECT_SOURCE_DIR}/tests/recon/test_unmixing_bands.cpp)
 # Joint spectral unmixing and calibrate-response from the command line.
 add_test(NAME cli.unmixing
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_unmixing.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})

@@ -142,12 +142,12 @@ TEST_CASE("unmixing: condition number of two unit responses at cosine c is sqrt(
     CAPTURE(c);
     CHECK(s.condition_number == doctest::Approx(std::sqrt((1 + c) / (1 - c))).epsilon(1e-9));
   }
-  // kappa(0.9999) = 141 > 100: the warning names both materials and the cosine.
-  const recon::Separability bad = recon::analyse_separability(two_materials(0.9999));
+  // kappa(0.95) = 6.24 > 4.5: the warning names both materials and the cosine.
+  const recon::Separability bad = recon::analyse_separability(two_materials(0.95));
   CHECK_FALSE(bad.separable);
   CHECK(bad.reason.find("'red' and 'cyan'") != std::string::npos);
-  CHECK(bad.reason.find("0.9999") != std::string::npos);
-  CHECK(recon::analyse_separability(two_materials(0.99)).separable);  // kappa 14.1
+  CHECK(bad.reason.find("0.95") != std::string::npos);
+  CHECK(recon::analyse_separability(two_materials(0.9)).separable);  // kappa 4.36
   // J < K.
   recon::ResponseMatrix one = two_materials(0.5);
   one.scattering_per_mm.conservativeResize(1, 2);

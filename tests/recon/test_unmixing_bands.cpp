@@ -1,0 +1,123 @@
+// Joint unmixing against the choice of bands (recon/unmixing.hpp, recon/response_matrix.hpp):
+// the separability warning fires exactly where the error exceeds 10x its well-conditioned value
+// (the threshold measured by bench/unmixing_band_study, docs/results.md), and the thesis'
+// eight-band experiment with four dyes.
+// No inverse crime: the twin renders each stripe with its own material factor (the lit stripe's
+// photon spectrum, crosstalk and band edges) from supersampled glyph shapes into float32 EXR
+// frames; recon sees only the capture and one band-mean response per material and set.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/capture.hpp"
+#include "core/random.hpp"
+#include "recon/output.hpp"
+#include "recon/response_matrix.hpp"
+#include "recon/unmixing.hpp"
+#include "scene/scene_file.hpp"
+#include "tests/test_support.hpp"
+#include "twin/simulate.hpp"
+
+using namespace hcsl;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Unmixed {
+  recon::UnmixingResult result;
+  double worst_error = 0.0;  // relative L2, the worst material
+};
+
+// The scene with two pattern sets of M = 24 (cyan 430-470 nm and `band2`), noise-free and
+// dilute, plus white Gaussian noise at 30 dB per set (seeded); unmixed with the matching epsilon.
+Unmixed unmix_red_cyan(std::pair<double, double> band2, const fs::path& dir) {
+  const fs::path file = fs::path(HCSL_SOURCE_DIR) / "scenes/thesis/red-c-cyan-v-32.json";
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  nlohmann::json doc = nlohmann::json::parse(text.str(), nullptr, true, true);
+  doc["projector"]["pattern_sets"] = {
+      {{"name", "cyan"},
+       {"patterns", 24},
+       {"seed", 100},
+       {"band", {{"min_nm", 430}, {"max_nm", 470}}}},
+      {{"name", "second"},
+       {"patterns", 24},
+       {"seed", 101},
+       {"band", {{"min_nm", band2.first}, {"max_nm", band2.second}}}}};
+  scene::SceneOverrides o;
+  o.noise = false;
+  o.attenuation = false;
+  o.document = doc;
+  const scene::Scene s = scene::load_scene(file, o);
+  twin::SimulatedFrames frames = twin::simulate_frames(s);
+  std::vector<double> sigma;
+  for (std::size_t j = 0; j < frames.capture.pattern_sets.size(); ++j) {
+    const std::string& name = frames.capture.pattern_sets[j].name;
+    double sum2 = 0.0, n = 0.0;
+    for (std::size_t f = 0; f < frames.frames.size(); ++f)
+      if (frames.capture.frames[f].set == name)
+        for (float v : frames.frames[f].data) sum2 += double{v} * v, n += 1.0;
+    sigma.push_back(std::sqrt(sum2 / n) * std::pow(10.0, -30.0 / 20.0));
+    Rng rng(77, j);
+    for (std::size_t f = 0; f < frames.frames.size(); ++f)
+      if (frames.capture.frames[f].set == name)
+        for (float& v : frames.frames[f].data) v += static_cast<float>(sigma[j] * rng.normal());
+  }
+  twin::write_simulated_capture(s, frames, dir, true);
+  const Capture c = read_capture(dir);
+  double variance = 0.0;  // per voxel row: sum_j M_j (superpixel sigma in depth units)^2
+  for (std::size_t j = 0; j < c.pattern_sets.size(); ++j) {
+    const double d = sigma[j] / c.geometry.binning / c.pattern_sets[j].dn_per_unit_scattering_depth;
+    variance += static_cast<double>(c.pattern_sets[j].codes.size()) * d * d;
+  }
+  recon::UnmixingOptions uo;
+  uo.epsilon = std::sqrt(variance);
+  Unmixed out{recon::unmix_capture(c, uo), 0.0};
+  for (std::size_t k = 0; k < s.volume.materials.size(); ++k) {
+    const auto& truth = s.volume.materials[k].density;
+    REQUIRE(out.result.materials[k].name == s.volume.materials[k].material.name);
+    out.worst_error = std::max(
+        out.worst_error,
+        (recon::from_grid(out.result.materials[k].density) - recon::from_grid(truth)).norm() /
+            recon::from_grid(truth).norm());
+  }
+  return out;
+}
+
+bool warned(const recon::UnmixingResult& u) {
+  for (const auto& w : u.report.warnings)
+    if (w.find("cannot separate the materials") != std::string::npos) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("unmixing: the separability warning fires where the error exceeds 10x its best") {
+  test::TempDir tmp("unmixing-threshold");
+  // Well conditioned: the second band where only the red dye scatters.
+  const Unmixed well = unmix_red_cyan({600.0, 640.0}, tmp.path / "well");
+  // Below the threshold: the second band over the dyes' crossover.
+  const Unmixed below = unmix_red_cyan({548.0, 588.0}, tmp.path / "below");
+  // Above it: the second band further into where both dyes scatter in the same proportion.
+  const Unmixed above = unmix_red_cyan({540.0, 580.0}, tmp.path / "above");
+  MESSAGE("condition ", well.result.report.condition_number, " / ",
+          below.result.report.condition_number, " / ", above.result.report.condition_number,
+          ": worst error ", well.worst_error, " / ", below.worst_error, " / ", above.worst_error);
+  CHECK(well.result.report.condition_number < 1.3);
+  CHECK_FALSE(warned(well.result));
+  CHECK(well.result.report.separable);
+  CHECK(below.result.report.condition_number < recon::kMaxSeparableCondition);
+  CHECK_FALSE(warned(below.result));
+  CHECK(below.worst_error < 10.0 * well.worst_error);
+  CHECK(above.result.report.condition_number > recon::kMaxSeparableCondition);
+  CHECK(warned(above.result));
+  CHECK_FALSE(above.result.report.separable);
+  CHECK(above.worst_error > 10.0 * well.worst_error);
+}
