@@ -25,6 +25,7 @@ add_library(hcsl_recon STATIC
   response_calibration.cpp
   unmixing_operator.cpp
   unmixing.cpp
+  unmixing_figures.cpp
   solver.cpp
 )
 find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)

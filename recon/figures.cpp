@@ -524,4 +524,12 @@ std::vector<fs::path> write_reconstruction_figures(const fs::path& dir, const De
   return files;
 }
 
+void draw_figure_text(Image& image, int row, int col, const std::string& text, int scale,
+                      float value) {
+  std::string shown = text;
+  for (char& c : shown)
+    if (!hcsl::font_has_glyph(c)) c = '-';
+  draw_text(image, row, col, shown, scale, value);
+}
+
 }  // namespace hcsl::recon

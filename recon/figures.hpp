@@ -81,6 +81,12 @@ struct MipLayout {
 };
 MipLayout mip_layout(const std::array<int, 3>& size, int axis, float max_value);
 
+// Draws text in the built-in font with its text box's top left at (row, col), each font dot
+// scale x scale pixels of `value`; pixels outside the image are skipped. Characters the font
+// lacks (lowercase is drawn uppercase) are drawn as '-'.
+void draw_figure_text(Image& image, int row, int col, const std::string& text, int scale,
+                      float value);
+
 // Pixel values used for the figure furniture.
 inline constexpr float kFigureBackground = 72.0f;  // canvas between tiles
 inline constexpr float kLabelStrip = 24.0f;        // dark strip under labels

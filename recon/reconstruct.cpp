@@ -21,6 +21,7 @@
 #include "recon/nonneg_l1.hpp"
 #include "recon/output.hpp"
 #include "recon/tv.hpp"
+#include "recon/unmixing_figures.hpp"
 #include "scene/vdb_io.hpp"
 #include "scene/volume.hpp"
 
@@ -389,6 +390,9 @@ std::string write_reconstruction(const fs::path& out, const Capture& capture,
     report["unmixing"] = to_json(u.report);
     std::string table;
     nlohmann::json evaluation = nlohmann::json::array();
+    write_response_matrix_figure(dir / "response_matrix.png", u.report.scattering_per_mm,
+                                 u.report.sets, u.report.materials, u.report.condition_number);
+    std::vector<scene::DenseGrid> truths;  // every material's truth, for the crosstalk table
     for (const auto& m : u.materials) {
       const fs::path figures = dir / m.name;
       fs::create_directories(figures);
@@ -396,15 +400,35 @@ std::string write_reconstruction(const fs::path& out, const Capture& capture,
       if (!capture.ground_truth) continue;
       const auto& g = capture.ground_truth->grids;
       if (std::find(g.begin(), g.end(), m.name) == g.end()) continue;
-      scene::DenseGrid truth =
-          scene::read_vdb_grid(capture.directory / capture.ground_truth->file, m.name,
-                               capture.geometry.volume_voxels, capture.geometry.voxel_size_mm);
+      truths.push_back(scene::read_vdb_grid(capture.directory / capture.ground_truth->file, m.name,
+                                            capture.geometry.volume_voxels,
+                                            capture.geometry.voxel_size_mm));
+      const scene::DenseGrid& truth = truths.back();
       Metrics metrics = evaluate(m.density, truth);
       evaluation.push_back({{"material", m.name},
                             {"truth_grid", m.name},
                             {"metrics", nlohmann::json::parse(metrics_json(metrics))}});
       table += "material '" + m.name + "' (unmixed) against truth grid '" + m.name + "':\n" +
                metrics_table(metrics);
+    }
+    if (truths.size() == u.materials.size() && truths.size() > 1) {
+      std::vector<const scene::DenseGrid*> recovered, truth;
+      for (std::size_t k = 0; k < truths.size(); ++k) {
+        recovered.push_back(&u.materials[k].density);
+        truth.push_back(&truths[k]);
+      }
+      const CrosstalkTable crosstalk = unmixing_crosstalk(u.report.materials, recovered, truth);
+      nlohmann::json rows = nlohmann::json::object();
+      for (std::size_t k = 0; k < crosstalk.materials.size(); ++k)
+        for (std::size_t l = 0; l < crosstalk.materials.size(); ++l)
+          rows[crosstalk.materials[k]][crosstalk.materials[l]] =
+              std::isfinite(crosstalk.of[k][l]) ? nlohmann::json(crosstalk.of[k][l])
+                                                : nlohmann::json(nullptr);
+      write_text_file(dir / "crosstalk.json", rows.dump(2) + "\n");
+      table +=
+          "crosstalk (mean recovered density inside each material's support / its own true "
+          "level):\n" +
+          crosstalk_text(crosstalk);
     }
     write_text_file(dir / "reconstruction.json", report.dump(2) + "\n");
     if (!evaluation.empty()) write_text_file(dir / "evaluation.json", evaluation.dump(2) + "\n");
