@@ -133,6 +133,7 @@ UnmixingResult unmix_capture(const Capture& capture, const UnmixingOptions& opti
   if (phi && !missing) {
     rep.solver = "joint-rows-nonneg-l1";
     solve.epsilon = options.epsilon.value_or(std::sqrt(variance));
+    solve.tolerance = options.row_fit_tolerance;
     const Eigen::Index rows = problems[0].rows();
     Matrix y_joint(phi->rows(), rows);
     Eigen::Index row = 0;

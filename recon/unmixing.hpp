@@ -39,8 +39,13 @@ namespace hcsl::recon {
 struct UnmixingOptions {
   std::vector<std::string> sets;  // empty: every pattern set
   std::optional<double> epsilon;  // per voxel row (aligned) or in total (FISTA); nullopt: above
-  double tolerance = 1e-6;        // solver tolerance (recon/solve_options.hpp)
-  int max_iterations = 5000;      // FISTA path
+  double tolerance = 1e-6;        // solver tolerance (recon/solve_options.hpp), FISTA path
+  // Aligned noise-free rows: an NNLS fit whose residual is below this fraction of ||y_r|| is
+  // taken as the exact fit (then certified unique); rows above it go to GLPK's exact LP. The
+  // band-mean response model leaves ~4e-5 on the twin's three-dye data, so at 1e-6 a third of
+  // the rows went to the LP for the same result, 29x slower (docs/performance.md).
+  double row_fit_tolerance = 1e-4;
+  int max_iterations = 5000;  // FISTA path
   double max_condition = kMaxSeparableCondition;
   PreprocessOptions preprocess;
 };
