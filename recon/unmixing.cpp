@@ -133,7 +133,8 @@ UnmixingResult unmix_capture(const Capture& capture, const UnmixingOptions& opti
   if (phi && !missing) {
     rep.solver = "joint-rows-nonneg-l1";
     solve.epsilon = options.epsilon.value_or(std::sqrt(variance));
-    solve.tolerance = options.row_fit_tolerance;
+    // Ill-conditioned bands amplify the model's fit error: insist on exact fits there.
+    solve.tolerance = sep.separable ? options.row_fit_tolerance : options.tolerance;
     const Eigen::Index rows = problems[0].rows();
     Matrix y_joint(phi->rows(), rows);
     Eigen::Index row = 0;

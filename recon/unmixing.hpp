@@ -43,7 +43,9 @@ struct UnmixingOptions {
   // Aligned noise-free rows: an NNLS fit whose residual is below this fraction of ||y_r|| is
   // taken as the exact fit (then certified unique); rows above it go to GLPK's exact LP. The
   // band-mean response model leaves ~4e-5 on the twin's three-dye data, so at 1e-6 a third of
-  // the rows went to the LP for the same result, 29x slower (docs/performance.md).
+  // the rows went to the LP for the same result, 33x slower (docs/performance.md). Used when
+  // the bands are separable (condition number <= max_condition); otherwise `tolerance`, since an
+  // ill-conditioned R amplifies the model's fit error (kappa 1422: error 1 at 1e-4, 1e-7 at 1e-6).
   double row_fit_tolerance = 1e-4;
   int max_iterations = 5000;  // FISTA path
   double max_condition = kMaxSeparableCondition;
