@@ -291,10 +291,12 @@ void add_optics_command(CLI::App& app, const GlobalOptions& global) {
   with_range(b->add_option("--bands", bands->bands, "number of bands J (>= materials)"),
              integer_in(1, 64))
       ->required();
-  b->add_option("--min-nm", bands->min_nm,
-                "shortest wavelength a band may use (default: the design's band)");
-  b->add_option("--max-nm", bands->max_nm,
-                "longest wavelength a band may use (default: the design's band)");
+  with_range(b->add_option("--min-nm", bands->min_nm,
+                           "shortest wavelength a band may use (default: the design's band)"),
+             finite_number());
+  with_range(b->add_option("--max-nm", bands->max_nm,
+                           "longest wavelength a band may use (default: the design's band)"),
+             finite_number());
   with_range(b->add_option("--min-width-nm", bands->min_width_nm, "narrowest band, nm"),
              number_at_least(0.0))
       ->capture_default_str();
