@@ -1,18 +1,28 @@
 // Single-pixel-camera reconstruction: times (Mug32 TV to a relative duality gap of 1e-4; a
-// 256 x 256 Walsh-Hadamard capture at M/N = 0.25) and, with --study, the error table of TV and
-// wavelet L1 on known images at M/N = 0.1, 0.25, 0.4 (docs/spc.md, docs/performance.md).
-//   spc_bench [--study] [MUG32.mat]
+// 256 x 256 Walsh-Hadamard capture at M/N = 0.25), each against the path before the performance
+// work (bench/spc_bench_baseline.hpp) in the same run, the per-apply cost of the FWHT operator
+// (1 thread and all) and, with --study, the error table of TV and wavelet L1 on known images at
+// M/N = 0.1, 0.25, 0.4 (docs/spc.md, docs/performance.md).
+//   spc_bench [--study | --sweep] [--no-old] [MUG32.mat]
+// --sweep: the 256 x 256 TV run stopped early: gap, error vs truth and vs the 1e-4 solution.
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <string>
 
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+
 #include "bench/median_seconds.hpp"
+#include "bench/spc_bench_baseline.hpp"
 #include "core/random.hpp"
+#include "nn/fwht.hpp"
 #include "nn/measurement.hpp"
 #include "spc/dense_pattern_operator.hpp"
+#include "spc/fwht_parallel.hpp"
 #include "spc/hadamard_pattern_operator.hpp"
+#include "spc/image_gradient.hpp"
 #include "spc/mat_file.hpp"
 #include "spc/noise_estimate.hpp"
 #include "spc/spc_problem.hpp"
@@ -99,15 +109,108 @@ void study(const std::string& mug) {
   }
 }
 
+// The 256 x 256 capture of the target: the piecewise-constant image, 16384 double-permuted
+// +-1 Walsh-Hadamard rows (M/N = 0.25), white noise at 40 dB (sigma = 1 % of the RMS reading,
+// seeded), lambda from the rule with that sigma.
+SpcProblem large_capture(Eigen::VectorXd* truth_out, double* sigma_out) {
+  const Eigen::VectorXd truth = test_image(256);
+  SpcProblem p = hadamard(truth, 256, 0.25);
+  const double sigma = 0.01 * p.y.norm() / std::sqrt(static_cast<double>(p.y.size()));
+  Rng rng(2026);
+  for (Eigen::Index k = 0; k < p.y.size(); ++k) p.y[k] += sigma * rng.normal();
+  *truth_out = truth;
+  *sigma_out = sigma;
+  return p;
+}
+
+// Time per operator application pair (apply + adjoint) and per transform pair, median of runs.
+void profile_parts(const SpcProblem& p, const recon::MeasurementOperator& old_op) {
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(p.op->voxels(), 0.5), y, back, c;
+  const int reps = 200;
+  const double t_new = bench::median_seconds(5, [&] {
+    for (int i = 0; i < reps; ++i) {
+      p.op->apply(x, y);
+      p.op->adjoint(y, back);
+    }
+  });
+  const double t_old = bench::median_seconds(5, [&] {
+    for (int i = 0; i < reps; ++i) {
+      old_op.apply(x, y);
+      old_op.adjoint(y, back);
+    }
+  });
+  double t_one = 0.0;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    t_one = bench::median_seconds(5, [&] {
+      for (int i = 0; i < reps; ++i) {
+        p.op->apply(x, y);
+        p.op->adjoint(y, back);
+      }
+    });
+  }
+  ImageGradient grad(p.width, p.height);
+  const double t_grad = bench::median_seconds(5, [&] {
+    for (int i = 0; i < reps; ++i) {
+      grad.apply(x, c);
+      grad.adjoint(c, back);
+    }
+  });
+  for (std::size_t n : {kFwhtParallelMin, 4 * kFwhtParallelMin}) {
+    std::vector<double> v(n, 0.25);
+    const int k = static_cast<int>((std::size_t{1} << 23) / n);
+    const double t_nn = bench::median_seconds(5, [&] {
+      for (int i = 0; i < k; ++i) nn::fwht(v.data(), n);
+    });
+    const double t_par = bench::median_seconds(5, [&] {
+      for (int i = 0; i < k; ++i) fwht_parallel(v.data(), n);
+    });
+    std::printf("  FWHT of 2^%d: nn::fwht %.3f ms, fwht_parallel %.3f ms (nn / parallel %.2f)\n",
+                n == kFwhtParallelMin ? 20 : 22, 1e3 * t_nn / k, 1e3 * t_par / k, t_nn / t_par);
+  }
+  std::printf(
+      "  per apply + adjoint: FWHT operator %.3f ms (1 thread %.3f ms; old path, a fresh vector "
+      "and nn::fwht each: %.3f ms, old / new %.2f); gradient %.3f ms\n",
+      1e3 * t_new / reps, 1e3 * t_one / reps, 1e3 * t_old / reps, t_old / t_new,
+      1e3 * t_grad / reps);
+}
+
+// The 256 x 256 TV run stopped after a fixed number of iterations: its relative gap, its error
+// against the truth and against the 1e-4-gap solution (how tight the stopping rule must be).
+void sweep() {
+  Eigen::VectorXd truth;
+  double sigma = 0.0;
+  SpcProblem p = large_capture(&truth, &sigma);
+  SpcReconstructOptions o;
+  const SpcSolveResult ref = solve_spc(p, SpcSolver::kTv, o, sigma);
+  std::printf("256 x 256 TV, reference: gap %.1e after %d iterations, error vs truth %.5f\n",
+              ref.pdhg.relative_gap, ref.pdhg.iterations, rel(ref.image, truth));
+  std::printf(
+      "| iterations | relative gap | error vs truth | difference from the 1e-4 solution |\n");
+  std::printf("|---|---|---|---|\n");
+  o.tolerance = 1e-12;
+  for (int it : {100, 200, 400, 700, 1000, 1500, 2000, 3000}) {
+    if (it >= ref.pdhg.iterations) break;
+    o.max_iterations = it;
+    const SpcSolveResult r = solve_spc(p, SpcSolver::kTv, o, sigma);
+    std::printf("| %d | %.2e | %.5f | %.5f |\n", it, r.pdhg.relative_gap, rel(r.image, truth),
+                rel(r.image, ref.image));
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // one line at a time, also into a pipe
-  bool do_study = false;
+  bool do_study = false, skip_old = false, do_sweep = false;
   std::string mug = HCSL_SOURCE_DIR "/../shared/data/spc/Mug32_singlepixcam.mat";
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--study") == 0)
       do_study = true;
+    else if (std::strcmp(argv[i], "--no-old") == 0)
+      skip_old = true;
+    else if (std::strcmp(argv[i], "--sweep") == 0)
+      do_sweep = true;
     else
       mug = argv[i];
   }
@@ -120,6 +223,12 @@ int main(int argc, char** argv) {
     study(mug);
     return 0;
   }
+  if (do_sweep) {
+    sweep();
+    return 0;
+  }
+  std::printf("threads available to TBB: %d\n",
+              static_cast<int>(tbb::this_task_arena::max_concurrency()));
   SpcReconstructOptions o;
   if (!mug.empty()) {
     Eigen::VectorXd y;
@@ -133,32 +242,59 @@ int main(int argc, char** argv) {
         bench::median_seconds(5, [&] { ls = solve_spc(p, SpcSolver::kLeastSquares, o, sigma); });
     const double t_tv =
         bench::median_seconds(5, [&] { tv = solve_spc(p, SpcSolver::kTv, o, sigma); });
+    PdhgReport old_rep;
+    ImageGradient grad(32, 32);
+    PdhgOptions po;
+    po.lambda = tv.lambda;
+    const double t_old = bench::median_seconds(
+        5, [&] { baseline::baseline_solve_pdhg(*p.op, p.y, grad, po, ls.image, &old_rep); });
     std::printf(
         "Mug32 (410 x 1024 dense): LS (CGLS, %d iterations) %.3f s; TV to relative gap %.1e: "
-        "%d iterations, %.3f s (median of 5, includes its LS start); TV / LS time %.1f\n",
-        ls.cgls.iterations, t_ls, tv.pdhg.relative_gap, tv.pdhg.iterations, t_tv, t_tv / t_ls);
+        "%d iterations, %.3f s (median of 5, includes its LS start); old path (without the LS "
+        "start): %d iterations to gap %.1e, %.3f s; old / new %.2f\n",
+        ls.cgls.iterations, t_ls, tv.pdhg.relative_gap, tv.pdhg.iterations, t_tv,
+        old_rep.iterations, old_rep.relative_gap, t_old, (t_old + t_ls) / t_tv);
   }
   {
-    // A realistic capture: readings with white noise at 40 dB (sigma = 1 % of the RMS reading,
-    // seeded), lambda from the rule with that sigma.
-    const Eigen::VectorXd truth = test_image(256);
-    SpcProblem p = hadamard(truth, 256, 0.25);
-    const double sigma = 0.01 * p.y.norm() / std::sqrt(static_cast<double>(p.y.size()));
-    Rng rng(2026);
-    for (Eigen::Index k = 0; k < p.y.size(); ++k) p.y[k] += sigma * rng.normal();
+    Eigen::VectorXd truth;
+    double sigma = 0.0;
+    SpcProblem p = large_capture(&truth, &sigma);
+    nn::MeasurementSpec spec;
+    spec.pixels = 256 * 256;
+    spec.measurements = nn::measurements_from_fraction(0.25, spec.pixels);
+    spec.exclude_dc = false;
+    nn::Measurement m(spec);
+    baseline::BaselineHadamardOperator old_op(m.column_permutation(), m.rows());
+    std::printf("256 x 256 WHT, M/N = 0.25 (M = %lld, FWHT operator), 40 dB noise:\n",
+                static_cast<long long>(p.y.size()));
+    profile_parts(p, old_op);
     SpcSolveResult tv, ls;
     const double t_ls =
         bench::median_seconds(3, [&] { ls = solve_spc(p, SpcSolver::kLeastSquares, o, sigma); });
     const double t_tv =
         bench::median_seconds(3, [&] { tv = solve_spc(p, SpcSolver::kTv, o, sigma); });
     std::printf(
-        "256 x 256 WHT, M/N = 0.25 (M = %lld, FWHT operator), 40 dB noise: LS %.3f s; TV "
-        "to relative gap %.1e: %d iterations%s, %.3f s (median of 3, %.2f ms per "
-        "iteration), error vs truth %.4f (LS %.3f)\n",
-        static_cast<long long>(p.y.size()), t_ls, tv.pdhg.relative_gap, tv.pdhg.iterations,
-        tv.pdhg.converged ? "" : " (not converged)", t_tv,
-        1e3 * t_tv / std::max(tv.pdhg.iterations, 1), rel(tv.image, truth), rel(ls.image, truth));
-    std::fflush(stdout);
+        "  new: LS %.3f s; TV to relative gap %.1e: %d iterations%s, %.3f s (median of 3, incl. "
+        "its LS start; %.3f ms per iteration), error vs truth %.4f (LS %.3f)\n",
+        t_ls, tv.pdhg.relative_gap, tv.pdhg.iterations, tv.pdhg.converged ? "" : " (not converged)",
+        t_tv, 1e3 * (t_tv - t_ls) / std::max(tv.pdhg.iterations, 1), rel(tv.image, truth),
+        rel(ls.image, truth));
+    if (!skip_old) {
+      PdhgReport old_rep;
+      Eigen::VectorXd old_x;
+      ImageGradient grad(256, 256);
+      PdhgOptions po;
+      po.lambda = tv.lambda;
+      const double t_old = bench::median_seconds(3, [&] {
+        old_x = baseline::baseline_solve_pdhg(old_op, p.y, grad, po, ls.image, &old_rep);
+      });
+      std::printf(
+          "  old path: TV to relative gap %.1e: %d iterations%s, %.3f s + LS (median of 3; %.3f "
+          "ms per iteration), error vs truth %.4f; old / new time %.2f\n",
+          old_rep.relative_gap, old_rep.iterations, old_rep.converged ? "" : " (not converged)",
+          t_old, 1e3 * t_old / std::max(old_rep.iterations, 1), rel(old_x, truth),
+          (t_old + t_ls) / t_tv);
+    }
   }
   return 0;
 }

@@ -10,6 +10,7 @@ add_library(hcsl_spc STATIC
   spc_capture.cpp
   dense_pattern_operator.cpp
   hadamard_pattern_operator.cpp
+  fwht_parallel.cpp
   image_gradient.cpp
   haar_wavelet.cpp
   dct_2d.cpp

@@ -22,6 +22,7 @@ class Dct2d final : public ImageTransform {
   void apply(const Eigen::VectorXd& x, Eigen::VectorXd& c) const override;
   void adjoint(const Eigen::VectorXd& c, Eigen::VectorXd& x) const override;
   double norm_bound() const override { return 1.0; }
+  bool orthonormal() const override { return true; }
   Eigen::VectorXd group_weights() const override;
   std::string name() const override { return "dct"; }
 

@@ -18,6 +18,7 @@ class HaarWavelet final : public ImageTransform {
   void apply(const Eigen::VectorXd& x, Eigen::VectorXd& c) const override;
   void adjoint(const Eigen::VectorXd& c, Eigen::VectorXd& x) const override;
   double norm_bound() const override { return 1.0; }
+  bool orthonormal() const override { return true; }
   Eigen::VectorXd group_weights() const override;
   std::string name() const override { return "haar"; }
   int levels() const { return m_levels; }

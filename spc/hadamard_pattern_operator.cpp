@@ -4,8 +4,21 @@
 
 #include "core/errors.hpp"
 #include "nn/fwht.hpp"
+#include "spc/fwht_parallel.hpp"
 
 namespace hcsl::spc {
+
+namespace {
+
+// One N-long work array per thread, reused by every apply / adjoint (a PDHG run calls them
+// thousands of times; a fresh 512 KiB vector each time went through mmap and page faults).
+std::vector<double>& scratch(std::size_t n) {
+  thread_local std::vector<double> work;
+  work.resize(n);
+  return work;
+}
+
+}  // namespace
 
 HadamardPatternOperator::HadamardPatternOperator(std::vector<std::int64_t> column_map,
                                                  std::vector<std::int64_t> rows,
@@ -33,10 +46,10 @@ void HadamardPatternOperator::apply(const recon::Vector& x, recon::Vector& y) co
   if (x.size() != voxels())
     throw ValueError("HadamardPatternOperator::apply: x has the wrong size");
   const std::size_t n = m_map.size();
-  std::vector<double> w(n);
+  std::vector<double>& w = scratch(n);
   for (std::size_t i = 0; i < n; ++i) w[i] = x[m_map[i]];
   const double sum = m_weights == HadamardWeights::kZeroOne ? x.sum() : 0.0;
-  nn::fwht(w.data(), n);
+  fwht_parallel(w.data(), n);
   y.resize(measurements());
   for (std::size_t k = 0; k < m_rows.size(); ++k) {
     const double h = w[static_cast<std::size_t>(m_rows[k])];
@@ -48,10 +61,11 @@ void HadamardPatternOperator::adjoint(const recon::Vector& y, recon::Vector& x) 
   if (y.size() != measurements())
     throw ValueError("HadamardPatternOperator::adjoint: y has the wrong size");
   const std::size_t n = m_map.size();
-  std::vector<double> z(n, 0.0);
+  std::vector<double>& z = scratch(n);
+  std::fill(z.begin(), z.end(), 0.0);
   for (std::size_t k = 0; k < m_rows.size(); ++k)
     z[static_cast<std::size_t>(m_rows[k])] = y[static_cast<Eigen::Index>(k)];
-  nn::fwht(z.data(), n);
+  fwht_parallel(z.data(), n);
   x.resize(voxels());
   if (m_weights == HadamardWeights::kZeroOne) {
     const double sum = y.sum();

@@ -19,6 +19,7 @@ class ImageTransform {
   virtual void adjoint(const Eigen::VectorXd& c, Eigen::VectorXd& x) const = 0;  // x = L^T c
   virtual double norm_bound() const = 0;                                         // >= ||L||_2
   virtual bool isotropic_pairs() const { return false; }  // groups (c_i, c_{i+G})
+  virtual bool orthonormal() const { return false; }      // L^T = L^-1 (Haar, DCT)
   // Weight of each group (coefficients(), or coefficients() / 2 when isotropic_pairs): 0 leaves
   // a coefficient unpenalised (the coarsest wavelet approximation, the DCT's DC term).
   virtual Eigen::VectorXd group_weights() const = 0;

@@ -1,14 +1,20 @@
 // The SPC operators and image transforms: adjoint dot-product tests for each, the FWHT operator
-// against a dense matrix built here from the Sylvester formula, orthonormality of Haar and DCT.
+// against a dense matrix built here from the Sylvester formula, orthonormality of Haar and DCT,
+// the parallel FWHT against nn::fwht (1 and 2 threads).
 #include <doctest/doctest.h>
+#include <tbb/global_control.h>
+
 
 #include <bit>
 #include <cmath>
 
+#include "core/errors.hpp"
 #include "core/random.hpp"
+#include "nn/fwht.hpp"
 #include "nn/measurement.hpp"
 #include "spc/dct_2d.hpp"
 #include "spc/dense_pattern_operator.hpp"
+#include "spc/fwht_parallel.hpp"
 #include "spc/haar_wavelet.hpp"
 #include "spc/hadamard_pattern_operator.hpp"
 #include "spc/image_gradient.hpp"
@@ -131,4 +137,30 @@ TEST_CASE("spc: total variation of a step image is the step height times its len
   for (int r = 0; r < 6; ++r)
     for (int q = 5; q < 10; ++q) x[r * 10 + q] = 3.0;
   CHECK(total_variation(x, 10, 6) == doctest::Approx(3.0 * 6));
+}
+
+TEST_CASE("spc: the parallel FWHT equals nn::fwht bit for bit, with 1 and 2 threads") {
+  const std::size_t n = kFwhtParallelMin;  // the smallest length on the threaded path
+  const Eigen::VectorXd x = random_vector(static_cast<Eigen::Index>(n), 21);
+  std::vector<double> ref(x.data(), x.data() + n), one = ref, two = ref;
+  nn::fwht(ref.data(), n);
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    fwht_parallel(one.data(), n);
+  }
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    fwht_parallel(two.data(), n);
+  }
+  CHECK(one == ref);
+  CHECK(two == ref);
+  // and H x by its definition at a few rows: (H x)_i = sum_j (-1)^popcount(i & j) x_j
+  for (std::size_t i : {std::size_t{0}, std::size_t{1}, std::size_t{12345}, n - 1}) {  // O(n) each
+    double h = 0.0;
+    for (std::size_t j = 0; j < n; ++j)
+      h += (std::popcount(i & j) % 2 ? -1.0 : 1.0) * x[static_cast<Eigen::Index>(j)];
+    CHECK(two[i] == doctest::Approx(h).epsilon(1e-12));
+  }
+  std::vector<double> bad(3 * 4096);
+  CHECK_THROWS_AS(fwht_parallel(bad.data(), bad.size()), ValueError);
 }

@@ -74,7 +74,7 @@ TEST_CASE("spc: TV at M/N 0.4 recovers a piecewise-constant 32 x 32 image within
   CHECK((tv.image.array() >= 0.0).all());
 }
 
-TEST_CASE("spc: Haar L1 beats least squares on the piecewise-constant image at M/N 0.4") {
+TEST_CASE("spc: noise-free Haar L1 converges to the 1e-4 gap and recovers the image at M/N 0.4") {
   const Eigen::VectorXd truth = test_image(32);
   SpcProblem p = hadamard_problem(truth, 32, 0.4);
   SpcReconstructOptions o;
@@ -84,13 +84,15 @@ TEST_CASE("spc: Haar L1 beats least squares on the piecewise-constant image at M
   MESSAGE("Haar L1 error " << relative_error(l1.image, truth) << ", LS "
                            << relative_error(ls.image, truth) << ", relative gap "
                            << l1.pdhg.relative_gap << " after " << l1.pdhg.iterations);
-  // Noise-free L1 (lambda = 1e-4 ||A^T y||_inf) does not reach the 1e-4 gap in 20000 iterations
-  // (docs/spc.md): the error is what is checked here; the noisy Mug32 L1 is checked to converge.
-  CHECK(std::isfinite(l1.pdhg.relative_gap));
-  CHECK(relative_error(l1.image, truth) < 0.5 * relative_error(ls.image, truth));
-  // DCT L1 also converges and improves on least squares
+  // Noise-free (lambda = 1e-4 ||A^T y||_inf): converged since the box follows the image and the
+  // iteration is over-relaxed (docs/spc.md: 20000 iterations and a gap of ~1 before)
+  CHECK(l1.pdhg.converged);
+  CHECK(l1.pdhg.relative_gap <= 1e-4);
+  CHECK(!l1.pdhg.box_active);
+  CHECK(relative_error(l1.image, truth) < 0.01);
+  // DCT L1 improves on least squares (not to a 1e-4 gap noise-free: docs/spc.md)
   o.basis = SparsityBasis::kDct;
-  const SpcSolveResult dct = solve_spc(p, SpcSolver::kL1, o, 0.0);
+  const SpcSolveResult dct = solve_spc(p, SpcSolver::kL1, o, 0.0, &ls.image);
   MESSAGE("DCT L1 error " << relative_error(dct.image, truth) << ", relative gap "
                           << dct.pdhg.relative_gap);
   CHECK(std::isfinite(dct.pdhg.relative_gap));
