@@ -13,6 +13,7 @@ add_library(hcsl_spc STATIC
   fwht_parallel.cpp
   image_gradient.cpp
   haar_wavelet.cpp
+  cdf97_wavelet.cpp
   dct_2d.cpp
   image_pdhg.cpp
   image_least_squares.cpp

@@ -50,6 +50,7 @@ nlohmann::json to_json(const SpcReconstruction& rec) {
   j["noise_sigma_per_reading"] = rec.noise_sigma;
   j["noise_source"] = rec.noise_source;
   j["pattern_column_norm"] = rec.pattern_column_norm;
+  j["l1_basis"] = std::string(to_string(rec.l1_basis));
   j["lambda_rule"] =
       "lambda = c sigma g (c = 1 for tv and l1; g = pattern_column_norm), or 1e-4 ||A^T y||_inf "
       "when sigma = 0, unless --tv-weight gives it";

@@ -6,6 +6,7 @@
 
 #include "core/errors.hpp"
 #include "core/image.hpp"
+#include "spc/cdf97_wavelet.hpp"
 #include "spc/dct_2d.hpp"
 #include "spc/haar_wavelet.hpp"
 #include "spc/image_gradient.hpp"
@@ -34,13 +35,36 @@ SpcSolver spc_solver_from_string(std::string_view text) {
 }
 
 std::string_view to_string(SparsityBasis basis) {
-  return basis == SparsityBasis::kHaar ? "haar" : "dct";
+  switch (basis) {
+    case SparsityBasis::kHaar:
+      return "haar";
+    case SparsityBasis::kCdf97:
+      return "cdf97";
+    case SparsityBasis::kDct:
+      return "dct";
+  }
+  return "?";
 }
 
 SparsityBasis sparsity_basis_from_string(std::string_view text) {
   if (text == "haar") return SparsityBasis::kHaar;
+  if (text == "cdf97") return SparsityBasis::kCdf97;
   if (text == "dct") return SparsityBasis::kDct;
-  throw ValueError("unknown sparsity basis '" + std::string(text) + "' (expected haar or dct)");
+  throw ValueError("single-pixel captures: unknown sparsity basis '" + std::string(text) +
+                   "' (expected haar, cdf97 or dct)");
+}
+
+std::unique_ptr<ImageTransform> make_sparsity_transform(SparsityBasis basis, int width,
+                                                        int height) {
+  switch (basis) {
+    case SparsityBasis::kHaar:
+      return std::make_unique<HaarWavelet>(width, height);
+    case SparsityBasis::kCdf97:
+      return std::make_unique<Cdf97Wavelet>(width, height);
+    case SparsityBasis::kDct:
+      return std::make_unique<Dct2d>(width, height);
+  }
+  throw ValueError("make_sparsity_transform: unknown basis");
 }
 
 namespace {
@@ -74,12 +98,9 @@ SpcSolveResult solve_spc(const SpcProblem& problem, SpcSolver solver,
     if (solver == SpcSolver::kTv) {
       l = std::make_unique<ImageGradient>(problem.width, problem.height);
       r.algorithm = "pdhg-tv";
-    } else if (options.basis == SparsityBasis::kHaar) {
-      l = std::make_unique<HaarWavelet>(problem.width, problem.height);
-      r.algorithm = "pdhg-l1-haar";
     } else {
-      l = std::make_unique<Dct2d>(problem.width, problem.height);
-      r.algorithm = "pdhg-l1-dct";
+      l = make_sparsity_transform(options.basis, problem.width, problem.height);
+      r.algorithm = "pdhg-l1-" + std::string(to_string(options.basis));
     }
     double lambda = 0.0;
     if (options.lambda) {
@@ -118,6 +139,7 @@ SpcReconstruction reconstruct_spc(const SpcCapture& capture, const SpcReconstruc
   rec.readings = static_cast<int>(p.y.size());
   rec.operator_name = p.operator_name;
   rec.offset_dn = p.offset_dn;
+  rec.l1_basis = o.basis;
   rec.pattern_column_norm = column_norm(p);
   if (p.sigma.size() > 0) {
     rec.noise_sigma = std::sqrt(p.sigma.squaredNorm() / static_cast<double>(p.sigma.size()));

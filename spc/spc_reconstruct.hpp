@@ -1,7 +1,7 @@
 // Image reconstruction of an SPC capture (`hcsl reconstruct` on a single-pixel capture):
 //   ls   minimum-norm least squares (spc/image_least_squares.hpp, CGLS)
-//   l1   non-negative L1 of the Haar wavelet (or DCT) coefficients, penalised (spc/image_pdhg)
-//   tv   non-negative isotropic 2-D total variation, penalised (spc/image_pdhg)
+//   l1   non-negative L1 of the Haar, CDF 9/7 wavelet or DCT coefficients, penalised
+//   (spc/image_pdhg) tv   non-negative isotropic 2-D total variation, penalised (spc/image_pdhg)
 // lambda rule (when not given): lambda = c * sigma * g, sigma the RMS noise of one effective
 // reading (stated by the detector model, else estimated: spc/noise_estimate.hpp), g =
 // sqrt(mean_i (A^T A)_ii) the RMS pattern-column norm, so that lambda matches the size of the
@@ -10,6 +10,7 @@
 // ||A^T y||_inf, small enough that the result is data-consistent to ~1e-3.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -28,9 +29,11 @@ enum class SpcSolver { kLeastSquares, kL1, kTv };
 std::string_view to_string(SpcSolver solver);             // "ls", "l1", "tv"
 SpcSolver spc_solver_from_string(std::string_view text);  // ValueError naming the choices
 
-enum class SparsityBasis { kHaar, kDct };
-std::string_view to_string(SparsityBasis basis);  // "haar", "dct"
-SparsityBasis sparsity_basis_from_string(std::string_view text);
+enum class SparsityBasis { kHaar, kCdf97, kDct };
+std::string_view to_string(SparsityBasis basis);                  // "haar", "cdf97", "dct"
+SparsityBasis sparsity_basis_from_string(std::string_view text);  // ValueError naming the choices
+// The L1 transform of a basis: spc/haar_wavelet.hpp, spc/cdf97_wavelet.hpp, spc/dct_2d.hpp.
+std::unique_ptr<ImageTransform> make_sparsity_transform(SparsityBasis basis, int width, int height);
 
 inline constexpr double kTvLambdaPerNoise = 1.0;
 inline constexpr double kL1LambdaPerNoise = 1.0;
@@ -66,7 +69,8 @@ struct SpcReconstruction {
   std::string noise_source;  // "detector model" or "estimated (low-frequency DCT fit, k = ..)"
   double pattern_column_norm = 0.0;  // g
   double offset_dn = 0.0;
-  std::vector<SpcSolveResult> results;  // the chosen solver first
+  SparsityBasis l1_basis = SparsityBasis::kHaar;  // the transform of the l1 solver
+  std::vector<SpcSolveResult> results;            // the chosen solver first
 };
 
 // Solves one problem with one solver (noise_sigma: RMS noise per effective reading).

@@ -25,6 +25,7 @@ struct ReconstructArgs {
   std::optional<double> ratio;      // default: from the capture's ground truth, else 1
   std::optional<double> tolerance;  // default: recon::default_tolerance(solver)
   double tv_weight = 0.0;
+  std::optional<std::string> basis;  // single-pixel captures: haar (default), cdf97, dct
   std::vector<std::string> sets;
   bool overwrite = false;
   bool flat_field = false;
@@ -38,6 +39,7 @@ struct ReconstructArgs {
 void run_spc(const ReconstructArgs& args) {
   spc::SpcReconstructOptions o;
   o.solver = spc::spc_solver_from_string(args.solver);
+  if (args.basis) o.basis = spc::sparsity_basis_from_string(*args.basis);
   if (args.tv_weight != 0.0) o.lambda = args.tv_weight;
   if (args.tolerance) o.tolerance = *args.tolerance;
   const spc::SpcCapture capture = spc::read_spc_capture(args.capture);
@@ -57,6 +59,9 @@ void run_spc(const ReconstructArgs& args) {
 void run(const ReconstructArgs& args, const GlobalOptions& global) {
   GlobalScope scope(global);
   if (spc::is_spc_capture(args.capture)) return run_spc(args);
+  if (args.basis)
+    throw ValueError(args.capture +
+                     ": --basis applies to single-pixel captures only (this is a camera capture)");
   Capture capture = read_capture(args.capture);
   recon::ReconstructOptions o;
   o.solver = recon::solver_from_string(args.solver);
@@ -119,7 +124,8 @@ void add_reconstruct_command(CLI::App& app, const GlobalOptions& global) {
       "material responses for K materials and J >= K sets is unmixed: one density grid per\n"
       "material, named after it (docs/reconstruction.md, Unmixing).\n"
       "A single-pixel capture (docs/spc.md) gives image.png, image.exr, spc_reconstruction.json\n"
-      "and figure.png (LS / L1 / TV); --solver ls, l1 or tv, --tv-weight sets lambda.\n"
+      "and figure.png (LS / L1 / TV); --solver ls, l1 or tv, --basis haar, cdf97 or dct (the\n"
+      "l1 transform), --tv-weight sets lambda.\n"
       "Example: hcsl reconstruct out/bw-two-planes-32 -o out/bw32-recon");
   cmd->add_option("capture", args->capture, "capture directory (capture.json + frames)")
       ->required();
@@ -145,6 +151,10 @@ void add_reconstruct_command(CLI::App& app, const GlobalOptions& global) {
              number_above(0.0));
   with_range(cmd->add_option("--tv-weight", args->tv_weight, "TV lambda (0: from the noise level)"),
              number_at_least(0.0));
+  with_range(cmd->add_option("--basis", args->basis,
+                             "single-pixel captures: the l1 sparsity transform, haar (default), "
+                             "cdf97 or dct"),
+             one_of({"haar", "cdf97", "dct"}));
   cmd->add_option("--set", args->sets, "pattern set(s) to reconstruct (default: all)");
   cmd->add_flag("--flat-field", args->flat_field, "divide by the capture's flat frames");
   cmd->add_flag("--no-dark", args->no_dark, "do not subtract dark frames or the camera offset");

@@ -24,6 +24,13 @@ for f in image.png image.exr spc_reconstruction.json figure.png; do
   [ -s "$work/rec/$f" ] || fail "reconstruct did not write $f"
 done
 echo "$out" | grep -q "tv (pdhg-tv)" || fail "no TV line: $out"
+grep -q '"l1_basis": "haar"' "$work/rec/spc_reconstruction.json" || fail "report lacks l1_basis haar"
+out=$("$hcsl" -q reconstruct "$work/mug" -o "$work/rec97" --solver l1 --basis cdf97) ||
+  fail "reconstruct --basis cdf97: $out"
+echo "$out" | grep -q "l1 (pdhg-l1-cdf97)" || fail "no CDF 9/7 L1 line: $out"
+grep -q '"l1_basis": "cdf97"' "$work/rec97/spc_reconstruction.json" || fail "report lacks l1_basis cdf97"
+ANY_LINES=1 check_cli_error bad_basis "--basis: .*haar.*cdf97.*dct" "$work/rec-bad" "$work" -- \
+  "$hcsl" -q reconstruct "$work/mug" -o "$work/rec-bad" --basis wavelet
 
 # expect_error NAME REGEX ARGS...: hcsl import spc ARGS -o OUT fails cleanly
 expect_error() {

@@ -1,9 +1,10 @@
 // The SPC operators and image transforms: adjoint dot-product tests for each, the FWHT operator
 // against a dense matrix built here from the Sylvester formula, orthonormality of Haar and DCT,
-// the parallel FWHT against nn::fwht (1 and 2 threads).
+// the parallel FWHT against nn::fwht (1 and 2 threads), CDF 9/7 against the published filters.
 #include <doctest/doctest.h>
 #include <tbb/global_control.h>
 
+#include <Eigen/SVD>
 
 #include <bit>
 #include <cmath>
@@ -12,6 +13,7 @@
 #include "core/random.hpp"
 #include "nn/fwht.hpp"
 #include "nn/measurement.hpp"
+#include "spc/cdf97_wavelet.hpp"
 #include "spc/dct_2d.hpp"
 #include "spc/dense_pattern_operator.hpp"
 #include "spc/fwht_parallel.hpp"
@@ -163,4 +165,93 @@ TEST_CASE("spc: the parallel FWHT equals nn::fwht bit for bit, with 1 and 2 thre
   }
   std::vector<double> bad(3 * 4096);
   CHECK_THROWS_AS(fwht_parallel(bad.data(), bad.size()), ValueError);
+}
+
+namespace {
+
+// One level of the CDF 9/7 analysis by direct convolution with the published filter taps
+// (FBI WSQ / JPEG 2000, lowpass DC gain sqrt 2) and whole-sample symmetric extension; written
+// independently of the lifting in spc/cdf97_wavelet.cpp.
+std::vector<double> cdf97_by_convolution(const std::vector<double>& x) {
+  const double lo[5] = {0.85269867900940344, 0.37740285561265380, -0.11062440441842342,
+                        -0.02384946501938000, 0.03782845550699546};
+  const double hi[4] = {0.78848561640566439, -0.41809227322221221, -0.04068941760955844,
+                        0.06453888262893845};
+  const int n = static_cast<int>(x.size()), m = n / 2;
+  auto at = [&](int k) {
+    while (k < 0 || k >= n) k = k < 0 ? -k : 2 * (n - 1) - k;
+    return x[static_cast<std::size_t>(k)];
+  };
+  std::vector<double> out(x.size());
+  for (int i = 0; i < m; ++i) {
+    double s = lo[0] * at(2 * i), d = hi[0] * at(2 * i + 1);
+    for (int k = 1; k <= 4; ++k) s += lo[k] * (at(2 * i - k) + at(2 * i + k));
+    for (int k = 1; k <= 3; ++k) d += hi[k] * (at(2 * i + 1 - k) + at(2 * i + 1 + k));
+    out[static_cast<std::size_t>(i)] = s;
+    out[static_cast<std::size_t>(m + i)] = d;
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("spc: one CDF 9/7 level equals the published 9/7 filters applied by convolution") {
+  const int w = 16, h = 12;
+  const Eigen::VectorXd x = random_vector(w * h, 31);
+  Cdf97Wavelet one(w, h, 1);
+  REQUIRE(one.levels() == 1);
+  Eigen::VectorXd c;
+  one.apply(x, c);
+  // reference: rows by convolution, then columns
+  std::vector<double> img(x.data(), x.data() + x.size());
+  for (int r = 0; r < h; ++r) {
+    std::vector<double> line(img.begin() + r * w, img.begin() + (r + 1) * w);
+    line = cdf97_by_convolution(line);
+    std::copy(line.begin(), line.end(), img.begin() + r * w);
+  }
+  for (int q = 0; q < w; ++q) {
+    std::vector<double> line(h);
+    for (int r = 0; r < h; ++r) line[r] = img[r * w + q];
+    line = cdf97_by_convolution(line);
+    for (int r = 0; r < h; ++r) img[r * w + q] = line[r];
+  }
+  double worst = 0.0;
+  for (int i = 0; i < w * h; ++i) worst = std::max(worst, std::abs(c[i] - img[i]));
+  CHECK(worst < 1e-11);  // the published taps carry ~14 digits
+  // the lowpass of a constant line is sqrt(2) times it, its highpass 0
+  Cdf97Wavelet line(8, 2, 1);
+  line.apply(Eigen::VectorXd::Constant(16, 1.0), c);
+  CHECK(c[0] == doctest::Approx(2.0));  // sqrt 2 by rows, sqrt 2 by columns
+  CHECK(c.segment(4, 4).cwiseAbs().maxCoeff() < 1e-12);
+}
+
+TEST_CASE("spc: CDF 9/7 reconstructs perfectly, passes the adjoint test and bounds its norm") {
+  const int w = 32, h = 16;
+  const Eigen::VectorXd x = random_vector(w * h, 41);
+  Cdf97Wavelet t(w, h);
+  CHECK(t.levels() == 2);  // 32 x 16 -> 16 x 8 -> 8 x 4 (the coarsest side stays >= 4)
+  Eigen::VectorXd c, back;
+  t.apply(x, c);
+  t.inverse(c, back);
+  CHECK((back - x).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK(adjoint_mismatch(
+            w * h, w * h, [&](auto& a, auto& b) { t.apply(a, b); },
+            [&](auto& b, auto& a) { t.adjoint(b, a); }) < 1e-13);
+  // ||W||_2 from the dense matrix built column by column (a second method): the bound holds
+  // and is tight to the 2 % margin
+  Eigen::MatrixXd dense(w * h, w * h);
+  for (int j = 0; j < w * h; ++j) {
+    t.apply(Eigen::VectorXd::Unit(w * h, j), c);
+    dense.col(j) = c;
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(dense);
+  const double norm = svd.singularValues()[0];
+  CHECK(t.norm_bound() >= norm);
+  CHECK(t.norm_bound() <= 1.03 * norm);
+  // biorthogonal, not orthonormal: the transpose is not the inverse
+  CHECK(
+      (dense.transpose() * dense - Eigen::MatrixXd::Identity(w * h, w * h)).cwiseAbs().maxCoeff() >
+      0.01);
+  const Eigen::VectorXd wts = t.group_weights();
+  CHECK(wts.sum() == doctest::Approx(w * h - (w / 4) * (h / 4)));
 }

@@ -90,7 +90,14 @@ TEST_CASE("spc: noise-free Haar L1 converges to the 1e-4 gap and recovers the im
   CHECK(l1.pdhg.relative_gap <= 1e-4);
   CHECK(!l1.pdhg.box_active);
   CHECK(relative_error(l1.image, truth) < 0.01);
-  // DCT L1 improves on least squares (not to a 1e-4 gap noise-free: docs/spc.md)
+  // CDF 9/7 and DCT L1 improve on least squares (not to a 1e-4 gap noise-free: docs/spc.md)
+  o.basis = SparsityBasis::kCdf97;
+  const SpcSolveResult cdf = solve_spc(p, SpcSolver::kL1, o, 0.0, &ls.image);
+  MESSAGE("CDF 9/7 L1 error " << relative_error(cdf.image, truth) << ", relative gap "
+                              << cdf.pdhg.relative_gap << " after " << cdf.pdhg.iterations);
+  CHECK(cdf.algorithm == "pdhg-l1-cdf97");
+  CHECK(std::isfinite(cdf.pdhg.relative_gap));
+  CHECK(relative_error(cdf.image, truth) < 0.5 * relative_error(ls.image, truth));
   o.basis = SparsityBasis::kDct;
   const SpcSolveResult dct = solve_spc(p, SpcSolver::kL1, o, 0.0, &ls.image);
   MESSAGE("DCT L1 error " << relative_error(dct.image, truth) << ", relative gap "
