@@ -9,6 +9,7 @@ add_library(hcsl_spc STATIC
   mat_file.cpp
   spc_capture.cpp
   dense_pattern_operator.cpp
+  dmd_frame_patterns.cpp
   hadamard_pattern_operator.cpp
   fwht_parallel.cpp
   image_gradient.cpp

@@ -9,6 +9,7 @@
 #include "core/config.hpp"
 #include "core/errors.hpp"
 #include "nn/fwht.hpp"
+#include "spc/dmd_frame_patterns.hpp"
 #include "spc/npy_file.hpp"
 
 namespace hcsl::spc {
@@ -25,7 +26,15 @@ PixelOrder pixel_order_from_string(std::string_view text) {
 }
 
 std::string_view to_string(PatternSource source) {
-  return source == PatternSource::kMatrix ? "matrix" : "walsh-hadamard";
+  switch (source) {
+    case PatternSource::kMatrix:
+      return "matrix";
+    case PatternSource::kWalshHadamard:
+      return "walsh-hadamard";
+    case PatternSource::kDmdFrames:
+      return "dmd-frames";
+  }
+  return "?";
 }
 
 std::string_view to_string(HadamardForm form) {
@@ -49,7 +58,7 @@ HadamardForm hadamard_form_from_string(std::string_view text) {
 }
 
 std::int64_t expected_reading_count(const SpcPatterns& patterns, std::int64_t matrix_rows) {
-  if (patterns.source == PatternSource::kMatrix) return matrix_rows;
+  if (patterns.source != PatternSource::kWalshHadamard) return matrix_rows;
   return patterns.form == HadamardForm::kComplementary ? 2 * patterns.measurements
                                                        : patterns.measurements;
 }
@@ -86,6 +95,13 @@ void validate_spc_capture(const SpcCapture& c, const std::string& source, std::i
     if (p.complementary_pairs && matrix_rows >= 0 && matrix_rows % 2 != 0)
       fail("patterns.complementary_pairs",
            fmt::format("{} pattern rows do not form pairs", matrix_rows));
+  } else if (p.source == PatternSource::kDmdFrames) {
+    if (c.pixel_order != PixelOrder::kRowMajor)
+      fail("image.pixel_order",
+           "DMD frames are images (frame row r is image row r): expected \"row-major\"");
+    if (p.complementary_pairs && matrix_rows >= 0 && matrix_rows % 2 != 0)
+      fail("patterns.complementary_pairs",
+           fmt::format("{} DMD frames do not form pairs", matrix_rows));
   } else {
     if (!nn::is_power_of_two(static_cast<std::size_t>(n)))
       fail("image", fmt::format("Walsh-Hadamard patterns need N = width x height to be a power "
@@ -133,6 +149,9 @@ nlohmann::json to_json(const SpcCapture& c) {
   p["source"] = std::string(to_string(c.patterns.source));
   if (c.patterns.source == PatternSource::kMatrix) {
     p["file"] = c.patterns.file;
+    p["complementary_pairs"] = c.patterns.complementary_pairs;
+  } else if (c.patterns.source == PatternSource::kDmdFrames) {
+    p["frame_list"] = c.patterns.frame_list;
     p["complementary_pairs"] = c.patterns.complementary_pairs;
   } else {
     p["seed"] = c.patterns.seed;
@@ -200,7 +219,7 @@ SpcCapture read_spc_capture(const std::filesystem::path& directory) {
   c.pixel_order =
       pixel_order_from_string(image.choice("pixel_order", {"row-major", "column-major"}));
   ConfigNode p = root.child("patterns");
-  const std::string source = p.choice("source", {"matrix", "walsh-hadamard"});
+  const std::string source = p.choice("source", {"matrix", "walsh-hadamard", "dmd-frames"});
   std::int64_t rows = -1, cols = -1;
   if (source == "matrix") {
     c.patterns.source = PatternSource::kMatrix;
@@ -212,6 +231,12 @@ SpcCapture read_spc_capture(const std::filesystem::path& directory) {
     for (Eigen::Index i = 0; i < m.size(); ++i)
       if (!std::isfinite(m.data()[i]))
         p.fail_key("file", "the pattern matrix '" + c.patterns.file + "' holds a non-finite value");
+  } else if (source == "dmd-frames") {
+    c.patterns.source = PatternSource::kDmdFrames;
+    c.patterns.frame_list = p.string("frame_list");
+    c.patterns.complementary_pairs = p.boolean("complementary_pairs", false);
+    // the frames themselves are read (and their sizes checked) when the problem is built
+    rows = static_cast<std::int64_t>(read_frame_list(directory / c.patterns.frame_list).size());
   } else {
     c.patterns.source = PatternSource::kWalshHadamard;
     c.patterns.seed = static_cast<std::uint64_t>(p.integer_in("seed", 0, INT64_MAX));

@@ -10,7 +10,9 @@
 //   walsh-hadamard:  the double-permuted Walsh-Hadamard rows of nn/measurement.hpp (seed, N, M)
 //                    in form zero-one (DMD 0/1 frames: (H + 1) / 2, K = M), complementary
 //                    (each row as a 0/1 frame and its complement, readings interleaved
-//                    +, -, +, -: K = 2M) or plus-minus-one (H rows, K = M).
+//                    +, -, +, -: K = 2M) or plus-minus-one (H rows, K = M), or
+//   dmd-frames:      8-bit PNG DMD frames listed in the pattern compiler's frames.txt format,
+//                    binned onto the image (spc/dmd_frame_patterns.hpp); row-major only.
 // Matrix patterns may also be complementary pairs (rows 2k and 2k + 1 are a pattern and its
 // complement, K even). Dark readings (light blocked or every mirror off) estimate the offset; a
 // detector model in EMVA 1288 terms (gain K in DN per electron, dark offset, read noise, ADC
@@ -36,8 +38,8 @@ enum class PixelOrder { kRowMajor, kColumnMajor };
 std::string_view to_string(PixelOrder order);               // "row-major", "column-major"
 PixelOrder pixel_order_from_string(std::string_view text);  // ValueError naming the choices
 
-enum class PatternSource { kMatrix, kWalshHadamard };
-std::string_view to_string(PatternSource source);  // "matrix", "walsh-hadamard"
+enum class PatternSource { kMatrix, kWalshHadamard, kDmdFrames };
+std::string_view to_string(PatternSource source);  // "matrix", "walsh-hadamard", "dmd-frames"
 
 enum class HadamardForm { kZeroOne, kComplementary, kPlusMinusOne };
 std::string_view to_string(HadamardForm form);  // "zero-one", "complementary", "plus-minus-one"
@@ -47,7 +49,10 @@ struct SpcPatterns {
   PatternSource source = PatternSource::kMatrix;
   // matrix
   std::string file = "patterns.npy";  // relative to the capture directory; K x N
-  bool complementary_pairs = false;
+  bool complementary_pairs = false;   // also for dmd-frames
+  // dmd-frames (spc/dmd_frame_patterns.hpp): the pattern compiler's frame list, relative to the
+  // capture directory; one reading per listed frame
+  std::string frame_list = "frames.txt";
   // walsh-hadamard (nn/measurement.hpp: P_c from Rng(seed, 1), P_r from Rng(seed, 2))
   std::uint64_t seed = 1;
   std::int64_t measurements = 0;  // M rows of H
@@ -87,7 +92,8 @@ struct SpcCapture {
   std::int64_t pixels() const { return std::int64_t{width_px} * height_px; }
 };
 
-// The reading count the patterns imply (K). For matrix patterns it needs the pattern rows.
+// The reading count the patterns imply (K). For matrix patterns it needs the pattern rows (for
+// dmd-frames the frame count).
 std::int64_t expected_reading_count(const SpcPatterns& patterns, std::int64_t matrix_rows);
 
 // True when <directory>/capture.json exists and its "format" is kSpcCaptureFormatName (any
@@ -95,7 +101,8 @@ std::int64_t expected_reading_count(const SpcPatterns& patterns, std::int64_t ma
 bool is_spc_capture(const std::filesystem::path& directory);
 
 // Checks sizes and values (finite readings, shape vs N, count vs patterns, power-of-two N for
-// walsh-hadamard). `matrix_rows` / `matrix_cols`: the pattern matrix's size (matrix source).
+// walsh-hadamard, row-major for dmd-frames). `matrix_rows` / `matrix_cols`: the pattern
+// matrix's size (matrix source; for dmd-frames the frame count and -1).
 // Throws ConfigError naming `source_name` and the key.
 void validate_spc_capture(const SpcCapture& capture, const std::string& source_name,
                           std::int64_t matrix_rows = -1, std::int64_t matrix_cols = -1);

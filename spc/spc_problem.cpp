@@ -6,6 +6,7 @@
 #include "core/errors.hpp"
 #include "nn/measurement.hpp"
 #include "spc/dense_pattern_operator.hpp"
+#include "spc/dmd_frame_patterns.hpp"
 #include "spc/hadamard_pattern_operator.hpp"
 #include "spc/npy_file.hpp"
 
@@ -30,10 +31,14 @@ SpcProblem build_spc_problem(const SpcCapture& c) {
              static_cast<double>(c.dark_readings.size());
   bool pairs = false;
   bool nonnegative_patterns = true;
-  if (c.patterns.source == PatternSource::kMatrix) {
-    const Eigen::MatrixXd p = read_npy(c.directory / c.patterns.file);
+  if (c.patterns.source != PatternSource::kWalshHadamard) {
+    const bool frames = c.patterns.source == PatternSource::kDmdFrames;
+    const Eigen::MatrixXd p = frames ? read_dmd_frame_patterns(c.directory / c.patterns.frame_list,
+                                                               c.width_px, c.height_px)
+                                     : read_npy(c.directory / c.patterns.file);
     if (p.cols() != n || p.rows() != k_total)
-      throw ConfigError((c.directory / "capture.json").string(), 0, "patterns.file",
+      throw ConfigError((c.directory / "capture.json").string(), 0,
+                        frames ? "patterns.frame_list" : "patterns.file",
                         "the pattern matrix does not match the image shape and readings");
     nonnegative_patterns = p.minCoeff() >= 0.0;
     pairs = c.patterns.complementary_pairs;

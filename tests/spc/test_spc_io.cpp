@@ -10,10 +10,13 @@
 #include <limits>
 
 #include "core/errors.hpp"
+#include "core/image.hpp"
+#include "spc/dmd_frame_patterns.hpp"
 #include "spc/mat_file.hpp"
 #include "spc/npy_file.hpp"
 #include "spc/spc_capture.hpp"
 #include "spc/spc_import.hpp"
+#include "spc/spc_problem.hpp"
 #include "tests/spc/spc_test_util.hpp"
 
 using namespace hcsl;
@@ -226,5 +229,84 @@ TEST_CASE("spc: import writes a capture that reads back, and refuses bad input w
     for (const auto& part : b.message_has) CHECK(e.find(part) != std::string::npos);
     CHECK(!std::filesystem::exists(d / "bad"));
   }
+  std::filesystem::remove_all(d);
+}
+
+TEST_CASE("spc: DMD-frame patterns written by a Python script read back as their mirror means") {
+  if (!have_numpy()) {
+    MESSAGE("python3-numpy is not installed: skipped");
+    return;
+  }
+  auto d = fresh_dir("dmd");
+  // 9 frames of 16 x 12 mirrors (columns x rows) for an 8 x 6 image: 2 x 2 mirrors per pixel;
+  // 0/255 binary frames and one 8-bit duty-cycle frame, PNGs written with zlib (no imaging
+  // library), the list in the pattern compiler's "file set pattern bits" format, the readings
+  // P x computed by NumPy from the frames, and the binned matrix as .npy for comparison.
+  const std::string script = R"PY(
+import numpy as np, sys, zlib, struct, json, os
+d = sys.argv[1]
+os.makedirs(d + '/cap/dmd')
+def png(path, a):
+    raw = b''.join(b'\x00' + bytes(row) for row in a.astype(np.uint8))
+    def chunk(t, b):
+        return struct.pack('>I', len(b)) + t + b + struct.pack('>I', zlib.crc32(t + b) & 0xffffffff)
+    hdr = struct.pack('>IIBBBBB', a.shape[1], a.shape[0], 8, 0, 0, 0, 0)
+    with open(path, 'wb') as f:
+        f.write(b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', hdr) + chunk(b'IDAT', zlib.compress(raw)) + chunk(b'IEND', b''))
+rng = np.random.default_rng(7)
+frames = [(rng.random((12, 16)) < 0.5) * 255 for _ in range(8)]
+frames.append(rng.integers(0, 256, (12, 16)))
+lines = ['# DMD frames in display order: file set pattern bits (hcsl patterns)']
+for k, f in enumerate(frames):
+    png(d + '/cap/dmd/spc_%04d.png' % k, f)
+    lines.append('dmd/spc_%04d.png spc %d %d' % (k, k, 8 if k == 8 else 1))
+open(d + '/cap/frames.txt', 'w').write('\n'.join(lines) + '\n')
+P = np.array([f.reshape(6, 2, 8, 2).mean(axis=(1, 3)).ravel() / 255.0 for f in frames])
+x = np.arange(48) * 0.25 + 1.0
+np.save(d + '/binned.npy', P)
+cap = {'format': 'hcsl-spc-capture', 'version': 1,
+       'image': {'width_px': 8, 'height_px': 6, 'pixel_order': 'row-major'},
+       'patterns': {'source': 'dmd-frames', 'frame_list': 'frames.txt'},
+       'readings': [float(v) for v in P @ x]}
+json.dump(cap, open(d + '/cap/capture.json', 'w'))
+)PY";
+  { std::ofstream(d / "make.py") << script; }
+  REQUIRE(std::system((python() + " " + (d / "make.py").string() + " " + d.string()).c_str()) == 0);
+  const SpcCapture cap = read_spc_capture(d / "cap");
+  CHECK(cap.patterns.source == PatternSource::kDmdFrames);
+  CHECK(cap.readings.size() == 9);
+  const Eigen::MatrixXd binned = read_npy(d / "binned.npy");
+  const Eigen::MatrixXd ours = read_dmd_frame_patterns(d / "cap" / "frames.txt", 8, 6);
+  REQUIRE(ours.rows() == 9);
+  REQUIRE(ours.cols() == 48);
+  CHECK((ours - binned).cwiseAbs().maxCoeff() < 1e-15);
+  // the problem: A x reproduces the readings NumPy computed (no offset: 0/1 mirror frames and
+  // detector.offset_dn = 0)
+  const SpcProblem p = build_spc_problem(cap);
+  Eigen::VectorXd x(48), ax;
+  for (int i = 0; i < 48; ++i) x[i] = i * 0.25 + 1.0;
+  p.op->apply(x, ax);
+  CHECK((ax - p.y).cwiseAbs().maxCoeff() < 1e-12);
+  // a capture.json round trip keeps the source
+  std::filesystem::copy_file(d / "cap" / "capture.json", d / "cap" / "capture.orig.json");
+  write_spc_capture_json(d / "cap", cap, 9);
+  CHECK(read_spc_capture(d / "cap").patterns.frame_list == "frames.txt");
+  // bad input: a frame of another size, an image shape the frames do not bin onto, column-major
+  hcsl::write_png(d / "cap" / "dmd" / "small.png", hcsl::Image(10, 12, 255.0f), 8);
+  { std::ofstream(d / "cap" / "bad.txt") << "dmd/spc_0000.png spc 0 1\ndmd/small.png spc 1 1\n"; }
+  CHECK(error_of([&] {
+          read_dmd_frame_patterns(d / "cap" / "bad.txt", 8, 6);
+        }).find("small.png: a 10 x 12 frame; the first frame (dmd/spc_0000.png) is 16 x 12") !=
+        std::string::npos);
+  CHECK(error_of([&] { read_dmd_frame_patterns(d / "cap" / "frames.txt", 5, 6); })
+            .find("spc_0000.png: a 16 x 12 (columns x rows) frame cannot be binned onto the 5 x "
+                  "6 image") != std::string::npos);
+  SpcCapture cm = cap;
+  cm.pixel_order = PixelOrder::kColumnMajor;
+  CHECK(error_of([&] {
+          validate_spc_capture(cm, "cap/capture.json", 9);
+        }).find("image.pixel_order") != std::string::npos);
+  CHECK(error_of([&] { read_frame_list(d / "cap" / "absent.txt"); }).find("absent.txt") !=
+        std::string::npos);
   std::filesystem::remove_all(d);
 }
