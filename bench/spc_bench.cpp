@@ -72,37 +72,83 @@ double rel(const Eigen::VectorXd& x, const Eigen::VectorXd& t) {
   return (x - t).norm() / t.norm();
 }
 
+// Mug32's 32 x 32 patterns on a 64 x 64 image: each pattern pixel covers 2 x 2 image pixels
+// (the same DMD pattern, a finer scene).
+Eigen::MatrixXd mug_patterns_upsampled(const Eigen::MatrixXd& a32) {
+  Eigen::MatrixXd a(a32.rows(), 4096);
+  for (int r = 0; r < 64; ++r)
+    for (int c = 0; c < 64; ++c) a.col(r * 64 + c) = a32.col((r / 2) * 32 + c / 2);
+  return a;
+}
+
+// Random +-1 patterns of the Rice kind (the Mug32 rows are iid +-1: their Gram matrix has
+// off-diagonal RMS sqrt(N)), seeded.
+Eigen::MatrixXd random_sign_patterns(Eigen::Index m, Eigen::Index n, std::uint64_t seed) {
+  Rng rng(seed);
+  Eigen::MatrixXd a(m, n);
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i < m; ++i) a(i, j) = rng.uniform() < 0.5 ? -1.0 : 1.0;
+  return a;
+}
+
 void study(const std::string& mug) {
   std::printf(
-      "| image | patterns | M/N | LS error | TV error (iterations) | Haar L1 error | DCT L1 error "
-      "|\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+      "| image | patterns | M/N | LS error | TV error (iterations) | Haar L1 error (iterations) | "
+      "CDF 9/7 L1 error (iterations) | DCT L1 error (iterations) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
   SpcReconstructOptions o;
+  const Eigen::MatrixXd mug_a =
+      mug.empty() ? Eigen::MatrixXd() : mug_patterns_row_major(mug, nullptr);
+  auto cell = [](const SpcSolveResult& r, const Eigen::VectorXd& truth) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.4f (%d%s)", rel(r.image, truth), r.pdhg.iterations,
+                  r.pdhg.converged ? "" : ", not converged");
+    return std::string(buf);
+  };
   for (int n : {32, 64}) {
     const Eigen::VectorXd truth = test_image(n);
-    for (int kind = 0; kind < 2; ++kind) {
-      if (kind == 1 && (n != 32 || mug.empty())) continue;
+    const Eigen::Index pixels = Eigen::Index{n} * n;
+    for (int kind = 0; kind < 3; ++kind) {
+      if (kind == 1 && mug.empty()) continue;
+      if (kind == 2 && n != 64) continue;
       for (double f : {0.1, 0.25, 0.4}) {
+        const auto m = nn::measurements_from_fraction(f, pixels);
         SpcProblem p;
+        std::string label;
         if (kind == 0) {
           p = hadamard(truth, n, f);
-        } else {
-          const Eigen::MatrixXd a = mug_patterns_row_major(mug, nullptr);
-          const auto m = nn::measurements_from_fraction(f, 1024);
+          label = "WHT";
+        } else if (kind == 1) {
+          const Eigen::MatrixXd a = n == 32 ? mug_a : mug_patterns_upsampled(mug_a);
+          if (m > a.rows()) {
+            std::printf(
+                "| %dx%d | Mug32 rows%s | %.2f | Mug32 has %lld patterns, %lld needed | "
+                "| | | |\n",
+                n, n, n == 64 ? " (2x2 px each)" : "", f, static_cast<long long>(a.rows()),
+                static_cast<long long>(m));
+            continue;
+          }
           p.op = std::make_unique<DensePatternOperator>(a.topRows(m));
+          label = n == 32 ? "Mug32 rows" : "Mug32 rows (2x2 px each)";
+        } else {
+          p.op = std::make_unique<DensePatternOperator>(random_sign_patterns(m, pixels, 14));
+          label = "random +-1 (Rice kind)";
+        }
+        if (kind != 0) {
           p.op->apply(truth, p.y);
-          p.width = p.height = 32;
+          p.width = p.height = n;
         }
         const auto ls = solve_spc(p, SpcSolver::kLeastSquares, o, 0.0);
         const auto tv = solve_spc(p, SpcSolver::kTv, o, 0.0, &ls.image);
         o.basis = SparsityBasis::kHaar;
         const auto haar = solve_spc(p, SpcSolver::kL1, o, 0.0, &ls.image);
+        o.basis = SparsityBasis::kCdf97;
+        const auto cdf = solve_spc(p, SpcSolver::kL1, o, 0.0, &ls.image);
         o.basis = SparsityBasis::kDct;
         const auto dct = solve_spc(p, SpcSolver::kL1, o, 0.0, &ls.image);
-        std::printf("| %dx%d | %s | %.2f | %.3f | %.4f (%d%s) | %.3f | %.3f |\n", n, n,
-                    kind == 0 ? "WHT" : "Mug32 rows", f, rel(ls.image, truth), rel(tv.image, truth),
-                    tv.pdhg.iterations, tv.pdhg.converged ? "" : ", not converged",
-                    rel(haar.image, truth), rel(dct.image, truth));
+        std::printf("| %dx%d | %s | %.2f | %.3f | %s | %s | %s | %s |\n", n, n, label.c_str(), f,
+                    rel(ls.image, truth), cell(tv, truth).c_str(), cell(haar, truth).c_str(),
+                    cell(cdf, truth).c_str(), cell(dct, truth).c_str());
         std::fflush(stdout);
       }
     }
