@@ -6,7 +6,8 @@
 // kFwhtBlock) are transformed by nn::fwht each, in parallel, and the stages of larger span sweep
 // the array in parallel chunks. Below kFwhtParallelMin elements it is nn::fwht itself: on the
 // shared 2-core machine (load ~8.5) the threaded transform was slower than nn::fwht at 2^16 and
-// 2^18 (0.74x, 0.71x; bench/spc_bench), so only transforms of 2^20 and more are split.
+// 2^18 (0.74x, 0.71x; bench/spc_bench; at load 4: 0.56x at 2^20, 1.02x at 2^22), so only
+// transforms of 2^20 and more are split.
 #pragma once
 
 #include <cstddef>
