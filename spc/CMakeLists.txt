@@ -9,9 +9,12 @@ add_library(hcsl_spc STATIC
   mat_file.cpp
   spc_capture.cpp
   dense_pattern_operator.cpp
+  dmd_frame_patterns.cpp
   hadamard_pattern_operator.cpp
+  fwht_parallel.cpp
   image_gradient.cpp
   haar_wavelet.cpp
+  cdf97_wavelet.cpp
   dct_2d.cpp
   image_pdhg.cpp
   image_least_squares.cpp
