@@ -84,7 +84,7 @@ expect_error surface_encloses_camera \
 # A typo'd (sub)command names the word and the choices, at every level.
 check_cli_error typo_command "unknown command 'simulat' for 'hcsl' \(expected one of: simulate," "$work/x" "$work" -- \
   "$hcsl" simulat "$good" -o "$work/x"
-check_cli_error typo_subcommand "unknown command 'swep' for 'hcsl optics' \(expected one of: sweep, report\)" \
+check_cli_error typo_subcommand "unknown command 'swep' for 'hcsl optics' \(expected one of: sweep, report, bands\)" \
   "$work/x" "$work" -- "$hcsl" -q optics swep "$good" -o "$work/x"
 
 [ $failures -eq 0 ] && echo "all CLI error cases passed" || echo "$failures CLI error case(s) failed"
