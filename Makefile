@@ -1,14 +1,13 @@
 # hcsl: the two commands of the README, and a few helpers.
 #   make demo   - install what is missing, build, run the thesis experiments end to end (out/demo)
 #   make test   - install what is missing, build, run every test (ctest)
-#   make test-large - also the large regression suite (minutes; scenes/studies/regression-large.json)
 #   make asan-tests - ASan + UBSan build (build-asan/) of the core, scene and recon tests, run
 #   make fuzz   - the libFuzzer targets (clang) in build-fuzz/; run them: tools/run-fuzzers.sh S
 BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build demo test test-large bench asan asan-tests fuzz-deps fuzz clean format
+.PHONY: all deps configure build demo test bench asan asan-tests fuzz-deps fuzz clean format
 
 all: build
 
@@ -27,13 +26,7 @@ demo: build
 	tools/demo.sh $(BUILD)/bin/hcsl out/demo
 
 test: build
-	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -LE large
-
-# The large regression suite (scenes/studies/regression-large.json; minutes on 2 cores).
-test-large: deps
-	cmake -S . -B $(BUILD) -G Ninja $(CMAKE_FLAGS) -DHCSL_LARGE_TESTS=ON
-	cmake --build $(BUILD) -j $(JOBS)
-	cd $(BUILD) && ctest --output-on-failure -L large
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
 bench: build
 	$(BUILD)/bin/twin_bench scenes/thesis/bw-two-planes-128.json

@@ -104,15 +104,12 @@ add_test(NAME cli.study
 add_test(NAME study.regression
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_study_regression.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
 set_tests_properties(study.regression PROPERTIES TIMEOUT 300)
-# The large half (128^3 scenes, surfaces, three-dye unmixing): minutes, so only with
-# -DHCSL_LARGE_TESTS=ON (`make test-large`), label "large".
-option(HCSL_LARGE_TESTS "register the large regression suite (minutes; make test-large)" OFF)
-if(HCSL_LARGE_TESTS)
-  add_test(NAME study.regression_large
-    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_study_regression.sh $<TARGET_FILE:hcsl>
-      ${PROJECT_SOURCE_DIR} regression-large)
-  set_tests_properties(study.regression_large PROPERTIES TIMEOUT 3600 LABELS large)
-endif()
+# The large half (128^3 scenes, surfaces, three-dye unmixing; one seed): about 70 s on an idle
+# 2-core machine, 12 s for study.regression.
+add_test(NAME study.regression_large
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_study_regression.sh $<TARGET_FILE:hcsl>
+    ${PROJECT_SOURCE_DIR} regression-large)
+set_tests_properties(study.regression_large PROPERTIES TIMEOUT 900)
 set_tests_properties(cli.study PROPERTIES TIMEOUT 600)
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp)
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_footprint.cpp)
