@@ -86,42 +86,47 @@ PointSetup prepare_point(const StudySpec& spec, std::size_t point, std::uint64_t
   return setup;
 }
 
-ClassificationSetup prepare_classification_point(const StudySpec& spec, std::size_t point,
-                                                 std::uint64_t seed) {
-  const Changes changes = spec.point_changes(point);
-  const std::string label =
-      spec.file.string() + " classification" + point_label(spec, point, changes);
-  nlohmann::json document = spec.classification;
+namespace {
+
+// A set-up document (classification or spc) with the point's changes; a key whose target is
+// not `allowed` is refused with the set-up's key list.
+nlohmann::json changed_setup(const nlohmann::json& base, const Changes& changes,
+                             const std::string& label, const std::vector<KeyTarget>& allowed,
+                             const std::string& what, const std::string& keys) {
+  nlohmann::json document = base;
   for (const auto& [key, value] : changes) {
-    if (parse_key_path(key).target != KeyTarget::kScene)
-      throw ValueError(label + ": '" + key +
-                       "' does not apply to a classification set-up (its keys: dataset.*, "
-                       "classifier.*, test.*)");
+    const KeyTarget target = parse_key_path(key).target;
+    if (std::find(allowed.begin(), allowed.end(), target) == allowed.end())
+      throw ValueError(label + ": '" + key + "' does not apply to " + what + " (its keys: " + keys +
+                       ")");
     try {
       set_key_path(document, key, value);
     } catch (const ValueError& e) {
       throw ValueError(label + ": " + e.what());
     }
   }
+  return document;
+}
+
+}  // namespace
+
+ClassificationSetup prepare_classification_point(const StudySpec& spec, std::size_t point,
+                                                 std::uint64_t seed) {
+  const Changes changes = spec.point_changes(point);
+  const std::string label =
+      spec.file.string() + " classification" + point_label(spec, point, changes);
+  const nlohmann::json document =
+      changed_setup(spec.classification, changes, label, {KeyTarget::kScene},
+                    "a classification set-up", "dataset.*, classifier.*, test.*");
   return parse_classification_setup(document, label, seed);
 }
 
 SpcSetup prepare_spc_point(const StudySpec& spec, std::size_t point, std::uint64_t seed) {
   const Changes changes = spec.point_changes(point);
   const std::string label = spec.file.string() + " spc" + point_label(spec, point, changes);
-  nlohmann::json document = spec.spc;
-  for (const auto& [key, value] : changes) {
-    if (parse_key_path(key).target != KeyTarget::kScene &&
-        parse_key_path(key).target != KeyTarget::kSolver)
-      throw ValueError(label + ": '" + key +
-                       "' does not apply to an spc set-up (its keys: image, patterns.*, "
-                       "detector.*, solver.*)");
-    try {
-      set_key_path(document, key, value);
-    } catch (const ValueError& e) {
-      throw ValueError(label + ": " + e.what());
-    }
-  }
+  const nlohmann::json document =
+      changed_setup(spec.spc, changes, label, {KeyTarget::kScene, KeyTarget::kSolver},
+                    "an spc set-up", "image, patterns.*, detector.*, solver.*");
   return parse_spc_setup(document, label, spec.file.parent_path(), seed);
 }
 

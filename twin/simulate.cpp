@@ -392,10 +392,8 @@ SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras&
   return out;
 }
 
-namespace {
+namespace {}  // namespace
 
-// The camera's view of the truth with every stripe lit and no attenuation: the line integral
-// of sigma_s along x (dimensionless scattering depth), one value per superpixel.
 Image truth_projection(const scene::Volume& volume) {
   const auto& n = volume.voxels;
   Image mip(n[1], n[2]);
@@ -409,6 +407,8 @@ Image truth_projection(const scene::Volume& volume) {
     }
   return mip;
 }
+
+namespace {
 
 // The same for any rig: the ray-marched image with every stripe lit, no attenuation, in
 // scattering depth times the projector's relative irradiance, one value per superpixel.

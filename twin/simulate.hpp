@@ -50,6 +50,11 @@ struct SimulateExtras {
 SimulatedFrames simulate_frames(const scene::Scene& scene);
 SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras& extras);
 
+// The aligned camera's view of the truth with every stripe lit and no attenuation: the line
+// integral of sigma_s along x (dimensionless scattering depth), one value per superpixel
+// (column y, row z).
+Image truth_projection(const scene::Volume& volume);
+
 // The per-stripe bases simulate_frames combines the patterns with: one for a grey scene, one
 // per material (that material's scattering alone) when a material is spectral. In memory, for
 // the Python module (python/); simulate_frames builds the same bases itself.

@@ -1,5 +1,7 @@
 #include "twin/spc_scene.hpp"
 
+#include "twin/simulate.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -201,19 +203,9 @@ Image load_spc_image(const SpcScene& scene) {
   }
   if (s.source == SpcImageSource::kVolumeProjection) {
     const scene::Scene vol_scene = scene::load_scene(s.file);
-    const scene::Volume& volume = vol_scene.volume;
-    const auto& n = volume.voxels;
-    Image img(n[1], n[2]);
+    Image img = truth_projection(vol_scene.volume);
     double max_value = 0.0;
-    for (int k = 0; k < n[2]; ++k)
-      for (int j = 0; j < n[1]; ++j) {
-        double sum = 0.0;
-        for (int i = 0; i < n[0]; ++i)
-          for (const auto& m : volume.materials)
-            sum += m.density.at(i, j, k) * m.material.scattering_per_mm * volume.voxel_size_mm;
-        img.at(k, j) = static_cast<float>(sum);
-        max_value = std::max(max_value, sum);
-      }
+    for (float v : img.data) max_value = std::max(max_value, static_cast<double>(v));
     if (max_value > 0.0)
       for (float& v : img.data) v = static_cast<float>(v / max_value);
     return img;
