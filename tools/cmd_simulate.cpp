@@ -35,6 +35,9 @@ void run_simulate(const SimulateArgs& args, const GlobalOptions& global) {
   GlobalScope scope(global);
 
   if (scene::scene_instrument(args.scene) == scene::Instrument::kSinglePixel) {
+    if (args.no_attenuation)  // a single-pixel image has no volume light paths to attenuate
+      throw UsageError("--no-attenuation",
+                       "applies to camera-stack scenes; this scene is single-pixel");
     twin::SpcSceneOverrides o;
     if (args.no_noise) o.noise = false;
     if (args.seed) o.seed = *args.seed;
