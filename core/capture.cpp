@@ -135,6 +135,7 @@ nlohmann::json to_json(const Capture& c) {
     j["provenance"] = {{"hcsl_version", p.hcsl_version},   {"scene_file", p.scene_file},
                        {"scene_fnv1a64", p.scene_fnv1a64}, {"seed", p.seed},
                        {"integrator", p.integrator},       {"attenuation", p.attenuation}};
+    if (!p.fidelity.empty()) j["provenance"]["fidelity"] = p.fidelity;
   }
   return j;
 }
@@ -523,6 +524,7 @@ Capture read_capture(const fs::path& directory) {
     prov.seed = static_cast<std::uint64_t>(p->integer("seed", 0));
     prov.integrator = p->string("integrator", "");
     prov.attenuation = p->boolean("attenuation", true);
+    prov.fidelity = p->string("fidelity", "");
     c.provenance = prov;
   }
   root.reject_unknown_keys();

@@ -120,6 +120,9 @@ struct CaptureProvenance {
   std::uint64_t seed = 0;
   std::string integrator;  // e.g. "aligned"
   bool attenuation = true;
+  // `hcsl simulate --fidelity auto[:TOL]`: "auto:TOL" and one "knob=value" per choice, e.g.
+  // "auto:0.001 integrator=aligned attenuation=on accumulation=float"; empty: none.
+  std::string fidelity;
 };
 
 struct Capture {

@@ -112,6 +112,7 @@ add_test(NAME study.regression_large
 set_tests_properties(study.regression_large PROPERTIES TIMEOUT 900)
 set_tests_properties(cli.study PROPERTIES TIMEOUT 600)
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_footprint.cpp)
+target_sources(test_twin PRIVATE ${PROJECT_SOURCE_DIR}/tests/twin/test_fidelity_auto.cpp)
 
 # Single-pixel-camera captures and image reconstruction (issue 14).
 # The twin's single-pixel camera (twin/spc_*.hpp, twin/dmd_footprint.hpp).

@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 
+#include "core/errors.hpp"
 #include "core/log.hpp"
 #include "core/progress.hpp"
 #include "scene/instrument.hpp"
@@ -13,6 +14,7 @@
 #include "tools/cli_options.hpp"
 #include "tools/commands.hpp"
 #include "tools/global_scope.hpp"
+#include "twin/fidelity_auto.hpp"
 #include "twin/simulate.hpp"
 #include "twin/spc_dataset.hpp"
 #include "twin/spc_simulate.hpp"
@@ -28,7 +30,8 @@ struct SimulateArgs {
   bool no_attenuation = false;
   std::optional<std::uint64_t> seed;  // absent: simulation.seed
   bool overwrite = false;
-  std::string images;  // single-pixel scenes: an image folder to simulate image by image
+  std::string images;    // single-pixel scenes: an image folder to simulate image by image
+  std::string fidelity;  // "auto" or "auto:TOL"; empty: the scene's settings
 };
 
 void run_simulate(const SimulateArgs& args, const GlobalOptions& global) {
@@ -67,6 +70,14 @@ void run_simulate(const SimulateArgs& args, const GlobalOptions& global) {
   }
   if (!args.images.empty())
     throw UsageError("--images", "needs a single-pixel scene (\"instrument\": \"single-pixel\")");
+  if (!args.fidelity.empty()) {
+    try {
+      (void)twin::parse_fidelity(args.fidelity);  // before the scene is read
+    } catch (const ValueError& e) {
+      throw UsageError("--fidelity",
+                       std::string(e.what()).substr(std::string("--fidelity: ").size()));
+    }
+  }
   auto start = std::chrono::steady_clock::now();
   scene::SceneOverrides overrides;
   if (args.no_noise) overrides.noise = false;
@@ -75,7 +86,13 @@ void run_simulate(const SimulateArgs& args, const GlobalOptions& global) {
   scene::Scene scene = scene::load_scene(args.scene, overrides);
   double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  twin::SimulatedFrames sim = twin::simulate_frames(scene);
+  twin::FidelityChoice choice;
+  twin::SimulatedFrames sim =
+      args.fidelity.empty()
+          ? twin::simulate_frames(scene)
+          : twin::simulate_frames_auto(scene, twin::parse_fidelity(args.fidelity), &choice);
+  if (!args.fidelity.empty() && !global.quiet)
+    std::fprintf(stderr, "%s", twin::fidelity_summary(choice).c_str());
   start = std::chrono::steady_clock::now();
   twin::write_simulated_capture(scene, sim, args.out, args.overwrite);
   double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -113,6 +130,11 @@ void add_simulate_command(CLI::App& app, const GlobalOptions& global) {
   with_range(cmd->add_option("--seed", args->seed, "random seed (overrides simulation.seed)"),
              integer_at_least<std::uint64_t>(0));
   cmd->add_flag("--overwrite", args->overwrite, "replace CAPTURE_DIR if it exists");
+  cmd->add_option("--fidelity", args->fidelity,
+                  "auto[:TOL]: the cheapest integrator, attenuation, light-transmittance, "
+                  "sub-pixel and accumulation setting predicted to keep the frames within TOL "
+                  "(default 1e-3) of the reference; prints each choice and its reason, records "
+                  "it in capture.json provenance (docs/fidelity.md)");
   cmd->add_option("--images", args->images,
                   "single-pixel scenes: simulate every image of this folder (DIR/<class>/*.png) "
                   "instead of the scene's image; writes OUT/<class>/<image>/capture.json for "

@@ -7,6 +7,7 @@ add_library(hcsl_twin STATIC
   simulate.cpp
   path_tracer.cpp
   tradeoff.cpp
+  fidelity_auto.cpp
   spc_scene.cpp
   dmd_footprint.cpp
   spc_simulate.cpp

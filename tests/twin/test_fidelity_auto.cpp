@@ -1,0 +1,98 @@
+// --fidelity auto (twin/fidelity_auto.hpp): on shipped scenes (camera noise off) the auto
+// choice's frames are within TOL of the reference setting's, measured here; the rules' choices
+// follow the scene statistics (a dilute copy drops attenuation, a grey aligned scene takes the
+// aligned integrator); bad tolerances are refused.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <string>
+
+#include "core/errors.hpp"
+#include "scene/scene_file.hpp"
+#include "twin/fidelity_auto.hpp"
+#include "twin/simulate.hpp"
+
+using namespace hcsl;
+
+namespace {
+
+scene::Scene load(const std::string& relative) {
+  scene::SceneOverrides o;
+  o.noise = false;
+  return scene::load_scene(std::string(HCSL_SOURCE_DIR) + "/scenes/" + relative, o);
+}
+
+// ||F_auto - F_ref|| / ||F_ref|| over every pixel of every frame.
+double frame_error(const scene::Scene& scene, double tolerance, twin::FidelityChoice* choice) {
+  const twin::SimulatedFrames a = twin::simulate_frames_auto(scene, tolerance, choice);
+  twin::SimulateExtras extras;
+  const scene::Scene reference = twin::with_reference_fidelity(scene, &extras);
+  const twin::SimulatedFrames r = twin::simulate_frames(reference, extras);
+  REQUIRE(a.frames.size() == r.frames.size());
+  double diff = 0.0, norm = 0.0;
+  for (std::size_t f = 0; f < a.frames.size(); ++f) {
+    REQUIRE(a.frames[f].data.size() == r.frames[f].data.size());
+    for (std::size_t i = 0; i < a.frames[f].data.size(); ++i) {
+      const double d = static_cast<double>(a.frames[f].data[i]) - r.frames[f].data[i];
+      diff += d * d;
+      norm += static_cast<double>(r.frames[f].data[i]) * r.frames[f].data[i];
+    }
+  }
+  return std::sqrt(diff / norm);
+}
+
+std::string value_of(const twin::FidelityChoice& c, twin::Knob knob) {
+  for (const auto& d : c.decisions)
+    if (d.knob == knob) return d.value;
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("fidelity auto: on shipped scenes the frames stay within TOL of the reference") {
+  for (const char* file :
+       {"thesis/bw-two-planes-32.json", "gu2008/ec-cv-slabs.json", "bench/dove-45-32.json",
+        "bench/perspective-two-planes-32.json", "thesis/red-cyan-planes-32.json"}) {
+    CAPTURE(file);
+    const scene::Scene scene = load(file);
+    twin::FidelityChoice choice;
+    const double error = frame_error(scene, 1e-3, &choice);
+    CAPTURE(twin::fidelity_summary(choice));
+    MESSAGE(std::string(file) << ": auto frames within " << error << " of the reference");
+    CHECK(error <= 1e-3);
+    if (scene.aligned_layout) CHECK(value_of(choice, twin::Knob::integrator) == "aligned");
+  }
+}
+
+TEST_CASE(
+    "fidelity auto: a dilute scene drops attenuation, within TOL of the attenuated reference") {
+  scene::Scene scene = load("thesis/bw-two-planes-32.json");
+  for (auto& m : scene.volume.materials) {  // 1e-5 of the thesis' extinction
+    m.material.scattering_per_mm *= 1e-5;
+    m.material.absorption_per_mm *= 1e-5;
+  }
+  twin::FidelityChoice choice;
+  const double error = frame_error(scene, 1e-3, &choice);
+  CHECK(value_of(choice, twin::Knob::attenuation) == "off");
+  CHECK(choice.optical_depth_bound < 5e-4);
+  CHECK(error <= 1e-3);
+  // The bound holds: the measured change is below 2 tau.
+  CHECK(error <= 2.0 * choice.optical_depth_bound);
+  // A tighter tolerance than 2 tau keeps attenuation on.
+  const auto tight = twin::choose_fidelity(scene, choice.optical_depth_bound);
+  CHECK(value_of(tight, twin::Knob::attenuation) == "on");
+}
+
+TEST_CASE("fidelity auto: parsing and refusals") {
+  CHECK(twin::parse_fidelity("auto") == 1e-3);
+  CHECK(twin::parse_fidelity("auto:1e-4") == 1e-4);
+  for (const char* bad : {"", "automatic", "auto:", "auto:0", "auto:1", "auto:-1", "auto:x"})
+    CHECK_THROWS_AS(twin::parse_fidelity(bad), ValueError);
+  scene::Scene mc = load("thesis/bw-two-planes-32.json");
+  mc.simulation.multiple_scattering = scene::MultipleScatteringOptions{};
+  CHECK_THROWS_WITH_AS(twin::simulate_frames_auto(mc, 1e-3),
+                       doctest::Contains("multiple_scattering"), ValueError);
+  // TOL below 1e-5: double accumulation.
+  CHECK(
+      twin::choose_fidelity(load("thesis/bw-two-planes-32.json"), 1e-6).extras.double_accumulation);
+}

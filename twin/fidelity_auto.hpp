@@ -1,0 +1,76 @@
+// `hcsl simulate --fidelity auto[:TOL]`: the cheapest setting of the twin's knobs
+// (twin/tradeoff.hpp) predicted, from cheap scene statistics, to keep the frames within TOL
+// (relative L2 over every pixel of every frame, default 1e-3) of the reference setting R
+// (ray-march, attenuation on, shadow rays, S = 8, double accumulation, single scattering; the
+// aligned closed form where the ray-marcher does not apply, e.g. spectral extinction).
+//
+// Statistics: tau = sigma_t,max L, with sigma_t,max the largest voxel extinction (1/mm) and L
+// the volume's diagonal (mm), bounds the optical depth of any straight light or view path
+// through the volume. The rules, with the measurements behind them (docs/fidelity.md):
+//   integrator          aligned when the rig is the aligned layout and there are no surfaces
+//                       (the closed form is exact there: 3.2e-6 from ray-march S = 8 on the
+//                       thesis target, ~12x faster), else ray-march
+//   attenuation         off when 2 tau <= TOL (dropping exp(-tau_light - tau_view) changes a
+//                       frame by at most 1 - exp(-2 tau) <= 2 tau), else on
+//   light-transmittance ray-march: cached-grid when attenuation is off or tau <= TOL (any
+//                       approximation of a transmittance in [exp(-tau), 1] errs by <= tau),
+//                       else shadow-ray (exact)
+//   subpixel-samples    ray-march: 8, the reference: the sub-pixel error depends on the edges
+//                       inside each footprint (2.3 % at S = 1 on the perspective bench) and no
+//                       cheap statistic bounds it
+//   accumulation        float when TOL >= 1e-5 (float rounding: 6.1e-8 measured), else double
+//   scattering-order    1, the twin's model (R's); a note gives single scattering's own error
+//                       at this optical depth (the path tracer is its reference)
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "scene/scene_file.hpp"
+#include "twin/simulate.hpp"
+#include "twin/tradeoff.hpp"
+
+namespace hcsl::twin {
+
+inline constexpr double kDefaultFidelityTolerance = 1e-3;
+
+struct FidelityDecision {
+  Knob knob = Knob::integrator;
+  std::string value;
+  std::string reason;
+};
+
+struct FidelityChoice {
+  double tolerance = kDefaultFidelityTolerance;
+  double max_extinction_per_mm = 0.0;   // sigma_t,max
+  double diagonal_mm = 0.0;             // L
+  double optical_depth_bound = 0.0;     // tau = sigma_t,max L
+  scene::SimulationOptions simulation;  // the scene's, with the chosen knobs
+  SimulateExtras extras;                // double accumulation when chosen
+  std::vector<FidelityDecision> decisions;
+  std::vector<std::string> notes;
+};
+
+// "auto" -> kDefaultFidelityTolerance, "auto:TOL" -> TOL (0 < TOL < 1). ValueError otherwise.
+double parse_fidelity(const std::string& text);
+
+FidelityChoice choose_fidelity(const scene::Scene& scene, double tolerance);
+
+// The scene with the choice's simulation options (the scene's seed and dark frames kept).
+scene::Scene with_fidelity(const scene::Scene& scene, const FidelityChoice& choice);
+
+// The reference setting R for the scene, as the tradeoff ladder defines it.
+scene::Scene with_reference_fidelity(const scene::Scene& scene, SimulateExtras* extras);
+
+// One line per knob: "integrator = aligned: the rig is ...".
+std::string fidelity_summary(const FidelityChoice& choice);
+// The provenance record: "auto:TOL knob=value ...".
+std::string fidelity_provenance(const FidelityChoice& choice);
+
+// Chooses, simulates with the choice and records it in the capture's provenance. A scene that
+// asks for the path tracer (simulation.multiple_scattering) is refused: auto picks among the
+// single-scattering settings. `choice_out` (optional) receives the choice.
+SimulatedFrames simulate_frames_auto(const scene::Scene& scene, double tolerance,
+                                     FidelityChoice* choice_out = nullptr);
+
+}  // namespace hcsl::twin
