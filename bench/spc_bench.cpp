@@ -25,6 +25,7 @@
 #include "spc/image_gradient.hpp"
 #include "spc/mat_file.hpp"
 #include "spc/noise_estimate.hpp"
+#include "spc/phantom.hpp"
 #include "spc/spc_problem.hpp"
 #include "spc/spc_reconstruct.hpp"
 
@@ -32,18 +33,6 @@ using namespace hcsl;
 using namespace hcsl::spc;
 
 namespace {
-
-// Piecewise constant (the test image of tests/spc/test_spc_recon.cpp).
-Eigen::VectorXd test_image(int n) {
-  Eigen::VectorXd x = Eigen::VectorXd::Constant(Eigen::Index{n} * n, 0.1);
-  for (int r = 0; r < n; ++r)
-    for (int c = 0; c < n; ++c) {
-      if (r >= n / 8 && r < n / 2 && c >= n / 6 && c < (5 * n) / 8) x[r * n + c] = 1.0;
-      const double dr = r + 0.5 - 0.68 * n, dc = c + 0.5 - 0.62 * n;
-      if (dr * dr + dc * dc < 0.04 * n * n) x[r * n + c] = 0.6;
-    }
-  return x;
-}
 
 SpcProblem hadamard(const Eigen::VectorXd& truth, int n, double fraction) {
   nn::MeasurementSpec spec;
@@ -106,7 +95,7 @@ void study(const std::string& mug) {
     return std::string(buf);
   };
   for (int n : {32, 64}) {
-    const Eigen::VectorXd truth = test_image(n);
+    const Eigen::VectorXd truth = piecewise_constant_phantom(n);
     const Eigen::Index pixels = Eigen::Index{n} * n;
     for (int kind = 0; kind < 3; ++kind) {
       if (kind == 1 && mug.empty()) continue;
@@ -159,7 +148,7 @@ void study(const std::string& mug) {
 // +-1 Walsh-Hadamard rows (M/N = 0.25), white noise at 40 dB (sigma = 1 % of the RMS reading,
 // seeded), lambda from the rule with that sigma.
 SpcProblem large_capture(Eigen::VectorXd* truth_out, double* sigma_out) {
-  const Eigen::VectorXd truth = test_image(256);
+  const Eigen::VectorXd truth = piecewise_constant_phantom(256);
   SpcProblem p = hadamard(truth, 256, 0.25);
   const double sigma = 0.01 * p.y.norm() / std::sqrt(static_cast<double>(p.y.size()));
   Rng rng(2026);

@@ -5,6 +5,7 @@
 find_path(MATIO_INCLUDE_DIR matio.h REQUIRED)
 find_library(MATIO_LIBRARY matio REQUIRED)
 add_library(hcsl_spc STATIC
+  phantom.cpp
   npy_file.cpp
   mat_file.cpp
   spc_capture.cpp

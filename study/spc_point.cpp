@@ -7,6 +7,7 @@
 #include "core/errors.hpp"
 #include "core/image.hpp"
 #include "core/random.hpp"
+#include "nn/fwht.hpp"
 #include "spc/spc_problem.hpp"
 
 namespace hcsl::study {
@@ -30,7 +31,7 @@ SpcSetup parse_spc_setup(const ConfigNode& root, const fs::path& base, std::uint
   s.width = png.width;
   s.height = png.height;
   const std::int64_t pixels = std::int64_t{s.width} * s.height;
-  if (!power_of_two(pixels))
+  if (!nn::is_power_of_two(static_cast<std::size_t>(pixels)))
     root.fail_key("image", image_path.string() + ": " + std::to_string(s.width) + " x " +
                                std::to_string(s.height) +
                                " pixels; Walsh-Hadamard patterns need a power-of-two count");

@@ -13,13 +13,6 @@ namespace hcsl::twin {
 
 namespace {
 
-// Pattern sets with band-effective extinction: the ray-marcher refuses them.
-bool spectral_extinction(const scene::Scene& scene) {
-  for (const auto& set : scene.projector.pattern_sets)
-    if (!set.material_extinction_per_mm.empty()) return true;
-  return false;
-}
-
 // The largest band-effective extinction factor over the sets (1 for grey scenes): spectral
 // extinction can exceed the grey sigma_t in one band.
 double extinction_scale(const scene::Scene& scene) {
@@ -128,7 +121,7 @@ scene::Scene with_fidelity(const scene::Scene& scene, const FidelityChoice& choi
 
 scene::Scene with_reference_fidelity(const scene::Scene& scene, SimulateExtras* extras) {
   scene::Scene s = scene;
-  const bool ray_march = !(scene.aligned_layout && spectral_extinction(scene));
+  const bool ray_march = !(scene.aligned_layout && has_spectral_extinction(scene));
   s.simulation.integrator = ray_march ? scene::Integrator::ray_march : scene::Integrator::aligned;
   s.simulation.light_transmittance = scene::LightTransmittance::shadow_ray;
   s.simulation.subpixel_samples = 8;

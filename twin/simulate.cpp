@@ -158,13 +158,6 @@ Capture capture_header(const scene::Scene& scene) {
   return c;
 }
 
-// A set with band-effective extinction coefficients (materials with extinction spectra).
-bool has_spectral_extinction(const scene::Scene& scene) {
-  for (const auto& set : scene.projector.pattern_sets)
-    if (!set.material_extinction_per_mm.empty()) return true;
-  return false;
-}
-
 bool has_spectral_materials(const scene::Scene& scene) {
   for (const auto& m : scene.volume.materials)
     if (!m.material.scattering_spectrum.empty()) return true;
@@ -393,6 +386,12 @@ SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras&
 }
 
 namespace {}  // namespace
+
+bool has_spectral_extinction(const scene::Scene& scene) {
+  for (const auto& set : scene.projector.pattern_sets)
+    if (!set.material_extinction_per_mm.empty()) return true;
+  return false;
+}
 
 Image truth_projection(const scene::Volume& volume) {
   const auto& n = volume.voxels;

@@ -55,6 +55,10 @@ SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras&
 // (column y, row z).
 Image truth_projection(const scene::Volume& volume);
 
+// Whether a pattern set carries band-effective extinction (materials with extinction spectra):
+// such scenes are simulated per set by the aligned integrator (the ray-marcher refuses them).
+bool has_spectral_extinction(const scene::Scene& scene);
+
 // The per-stripe bases simulate_frames combines the patterns with: one for a grey scene, one
 // per material (that material's scattering alone) when a material is spectral. In memory, for
 // the Python module (python/); simulate_frames builds the same bases itself.

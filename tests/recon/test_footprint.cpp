@@ -13,6 +13,7 @@
 #include "geometry/convex_polyhedron.hpp"
 #include "geometry/rig.hpp"
 #include "recon/light_transport.hpp"
+#include "tests/recon/small_perspective_rig.hpp"
 
 using namespace hcsl;
 using geometry::ConvexPolyhedron;
@@ -26,29 +27,6 @@ ConvexPolyhedron cut(const ConvexPolyhedron& p, const geometry::Plane& plane, bo
   std::vector<Vec3> cap;
   geometry::split(p, plane, 1e-12, &below, &above, d, cap);
   return keep_below ? below : above;
-}
-
-// The perspective rig of test_light_transport.cpp: a 12 x 10 x 8 volume of 1 mm voxels turned
-// 10 deg, a pinhole camera 100 mm away, a divergent Dove-rotated projector 45 deg above.
-geometry::Rig perspective_rig() {
-  geometry::Rig rig;
-  rig.volume.voxels = {12, 10, 8};
-  rig.volume.voxel_size_mm = 1.0;
-  rig.volume.pose.rotation = geometry::axis_angle_rotation({0, 1, 0}, 10.0);
-  rig.volume.pose.translation = -(rig.volume.pose.rotation * Vec3(6.0, 5.0, 4.0));
-  rig.camera.projection = geometry::CameraProjection::pinhole;
-  rig.camera.width_px = 24;
-  rig.camera.height_px = 20;
-  rig.camera.focal_length_mm = 25.0;
-  rig.camera.pixel_pitch_um = 170.0;
-  rig.camera.pose = geometry::look_at({-100, 0, 0}, {0, 0, 0}, {0, 0, -1});
-  rig.projector.model = geometry::StripeModel::divergent;
-  rig.projector.stripes = 16;
-  rig.projector.throw_distance_mm = 100.0;
-  rig.projector.stripe_pitch_mm = 1.2;
-  rig.projector.dove_angle_deg = 20.0;
-  rig.projector.pose = geometry::look_at({-70.71, 0, -70.71}, {0, 0, 0}, {0, 1, 0});
-  return rig;
 }
 
 Eigen::MatrixXd dense_b(const geometry::Rig& rig, recon::FootprintModel model, int S) {
@@ -117,7 +95,7 @@ TEST_CASE("convex polyhedron: repeated random cuts conserve volume and first mom
 }
 
 TEST_CASE("light transport: the frustum footprint is the many-ray limit of point samples") {
-  const geometry::Rig rig = perspective_rig();
+  const geometry::Rig rig = hcsl::test::small_perspective_rig();
   const Eigen::MatrixXd exact = dense_b(rig, recon::FootprintModel::frustum, 1);
   double previous = HUGE_VAL;
   double last = 0.0;
@@ -142,7 +120,7 @@ TEST_CASE(
     "light transport: frustum weights of a voxel summed over superpixels equal its quadrature") {
   // sum_p A_n sum_s B[(p, s), v] = (1 / h) int_v E_rel t / z^3 dV for a voxel seen by the
   // camera whole and lit whole, which a 40^3 midpoint rule over the voxel gives independently.
-  const geometry::Rig rig = perspective_rig();
+  const geometry::Rig rig = hcsl::test::small_perspective_rig();
   const Eigen::MatrixXd exact = dense_b(rig, recon::FootprintModel::frustum, 1);
   const double k = rig.camera.pixel_pitch_um * 1e-3 / rig.camera.focal_length_mm;
   const double area = k * k;  // binning 1, no distortion: every footprint's A_n

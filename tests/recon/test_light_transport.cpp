@@ -20,6 +20,7 @@
 #include "recon/reconstruct.hpp"
 #include "scene/scene_file.hpp"
 #include "tests/recon/perspective_case.hpp"
+#include "tests/recon/small_perspective_rig.hpp"
 #include "tests/test_support.hpp"
 #include "twin/simulate.hpp"
 
@@ -27,29 +28,6 @@ using namespace hcsl;
 using recon::Vector;
 
 namespace {
-
-// A 12 x 10 x 8 volume of 1 mm voxels, turned 10 deg about y and centred at the origin; a
-// pinhole camera 100 mm away along -x; a divergent projector 45 deg above, Dove angle 20 deg.
-geometry::Rig perspective_rig() {
-  geometry::Rig rig;
-  rig.volume.voxels = {12, 10, 8};
-  rig.volume.voxel_size_mm = 1.0;
-  rig.volume.pose.rotation = geometry::axis_angle_rotation({0, 1, 0}, 10.0);
-  rig.volume.pose.translation = -(rig.volume.pose.rotation * geometry::Vec3(6.0, 5.0, 4.0));
-  rig.camera.projection = geometry::CameraProjection::pinhole;
-  rig.camera.width_px = 24;
-  rig.camera.height_px = 20;
-  rig.camera.focal_length_mm = 25.0;
-  rig.camera.pixel_pitch_um = 170.0;
-  rig.camera.pose = geometry::look_at({-100, 0, 0}, {0, 0, 0}, {0, 0, -1});
-  rig.projector.model = geometry::StripeModel::divergent;
-  rig.projector.stripes = 16;
-  rig.projector.throw_distance_mm = 100.0;
-  rig.projector.stripe_pitch_mm = 1.2;
-  rig.projector.dove_angle_deg = 20.0;
-  rig.projector.pose = geometry::look_at({-70.71, 0, -70.71}, {0, 0, 0}, {0, 1, 0});
-  return rig;
-}
 
 std::vector<std::vector<std::uint8_t>> random_codes(int m, int n, std::mt19937& rng) {
   std::bernoulli_distribution bit(0.5);
@@ -70,7 +48,7 @@ Vector random_vector(Eigen::Index n, std::mt19937& rng) {
 
 TEST_CASE("light transport: adjoint dot-product test and diag(A^T A) on a perspective rig") {
   std::mt19937 rng(11);
-  const geometry::Rig rig = perspective_rig();
+  const geometry::Rig rig = hcsl::test::small_perspective_rig();
   for (const auto model : {recon::FootprintModel::point_samples, recon::FootprintModel::frustum}) {
     const std::string model_name = recon::to_string(model);
     CAPTURE(model_name);
@@ -148,7 +126,7 @@ TEST_CASE(
 
 TEST_CASE("light transport: build, apply and adjoint are bit-identical on 1 and 2 threads") {
   std::mt19937 rng(13);
-  const geometry::Rig rig = perspective_rig();
+  const geometry::Rig rig = hcsl::test::small_perspective_rig();
   const auto codes = random_codes(9, 16, rng);
   for (const auto model : {recon::FootprintModel::point_samples, recon::FootprintModel::frustum}) {
     const std::string model_name = recon::to_string(model);
@@ -176,7 +154,7 @@ TEST_CASE("light transport: build, apply and adjoint are bit-identical on 1 and 
 
 TEST_CASE(
     "light transport: refuses a camera that sees none of the volume and an operator too big") {
-  geometry::Rig rig = perspective_rig();
+  geometry::Rig rig = hcsl::test::small_perspective_rig();
   geometry::Rig away = rig;
   away.camera.pose = geometry::look_at({-100, 0, 0}, {-200, 0, 0}, {0, 0, -1});
   CHECK_THROWS_WITH_AS(recon::LightTransport::build(away),

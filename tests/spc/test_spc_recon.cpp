@@ -15,6 +15,7 @@
 #include "spc/image_gradient.hpp"
 #include "spc/mat_file.hpp"
 #include "spc/noise_estimate.hpp"
+#include "spc/phantom.hpp"
 #include "spc/spc_import.hpp"
 #include "spc/spc_output.hpp"
 #include "spc/spc_reconstruct.hpp"
@@ -24,18 +25,6 @@ using namespace hcsl;
 using namespace hcsl::spc;
 
 namespace {
-
-// Piecewise constant: background 0.1, a 1.0 rectangle, a 0.6 disc (pixel-centre test).
-Eigen::VectorXd test_image(int n) {
-  Eigen::VectorXd x = Eigen::VectorXd::Constant(n * n, 0.1);
-  for (int r = 0; r < n; ++r)
-    for (int c = 0; c < n; ++c) {
-      if (r >= n / 8 && r < n / 2 && c >= n / 6 && c < (5 * n) / 8) x[r * n + c] = 1.0;
-      const double dr = r + 0.5 - 0.68 * n, dc = c + 0.5 - 0.62 * n;
-      if (dr * dr + dc * dc < 0.04 * n * n) x[r * n + c] = 0.6;
-    }
-  return x;
-}
 
 SpcProblem hadamard_problem(const Eigen::VectorXd& truth, int n, double fraction) {
   nn::MeasurementSpec spec;
@@ -59,7 +48,7 @@ double relative_error(const Eigen::VectorXd& x, const Eigen::VectorXd& t) {
 }  // namespace
 
 TEST_CASE("spc: TV at M/N 0.4 recovers a piecewise-constant 32 x 32 image within 5 percent") {
-  const Eigen::VectorXd truth = test_image(32);
+  const Eigen::VectorXd truth = piecewise_constant_phantom(32);
   SpcProblem p = hadamard_problem(truth, 32, 0.4);
   SpcReconstructOptions o;
   const SpcSolveResult tv = solve_spc(p, SpcSolver::kTv, o, 0.0);
@@ -75,7 +64,7 @@ TEST_CASE("spc: TV at M/N 0.4 recovers a piecewise-constant 32 x 32 image within
 }
 
 TEST_CASE("spc: noise-free Haar L1 converges to the 1e-4 gap and recovers the image at M/N 0.4") {
-  const Eigen::VectorXd truth = test_image(32);
+  const Eigen::VectorXd truth = piecewise_constant_phantom(32);
   SpcProblem p = hadamard_problem(truth, 32, 0.4);
   SpcReconstructOptions o;
   o.basis = SparsityBasis::kHaar;
@@ -111,7 +100,7 @@ TEST_CASE("spc: least squares returns the minimum-norm data-consistent image") {
   Rng rng(21);
   Eigen::MatrixXd a(40, 64);
   for (Eigen::Index i = 0; i < a.size(); ++i) a.data()[i] = rng.uniform(-1.0, 1.0);
-  const Eigen::VectorXd truth = test_image(8);
+  const Eigen::VectorXd truth = piecewise_constant_phantom(8);
   SpcProblem p;
   p.op = std::make_unique<DensePatternOperator>(a);
   p.y = a * truth;

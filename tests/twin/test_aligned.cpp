@@ -8,6 +8,7 @@
 #include <random>
 
 #include "geometry/voxel_transmittance.hpp"
+#include "tests/twin/twin_fixtures.hpp"
 #include "twin/aligned_integrator.hpp"
 #include "twin/simulate.hpp"
 
@@ -16,18 +17,9 @@ using hcsl::twin::build_aligned_basis;
 using hcsl::twin::StripeBasis;
 namespace scene = hcsl::scene;
 
-namespace {
+using hcsl::test::make_volume;
 
-scene::Volume make_volume(std::array<int, 3> n, double h, double sigma_s, double sigma_a) {
-  scene::Volume v;
-  v.voxels = n;
-  v.voxel_size_mm = h;
-  scene::MaterialGrid m;
-  m.material = {"medium", sigma_s, sigma_a};
-  m.density = scene::DenseGrid(n, 0.0f);
-  v.materials.push_back(std::move(m));
-  return v;
-}
+namespace {
 
 std::vector<double> one_stripe(int stripes, int lit) {
   std::vector<double> r(stripes, 0.0);

@@ -17,6 +17,7 @@
 #include "core/errors.hpp"
 #include "core/random.hpp"
 #include "scene/scene_file.hpp"
+#include "tests/twin/twin_fixtures.hpp"
 #include "twin/aligned_integrator.hpp"
 #include "twin/path_tracer.hpp"
 #include "twin/ray_march.hpp"
@@ -26,18 +27,10 @@ using namespace hcsl;
 namespace g = hcsl::geometry;
 using g::Vec3;
 
-namespace {
+using hcsl::test::all_lit;
+using hcsl::test::make_volume;
 
-scene::Volume make_volume(std::array<int, 3> n, double h, double sigma_s, double sigma_a) {
-  scene::Volume v;
-  v.voxels = n;
-  v.voxel_size_mm = h;
-  scene::MaterialGrid m;
-  m.material = {"medium", sigma_s, sigma_a};
-  m.density = scene::DenseGrid(n, 0.0f);
-  v.materials.push_back(std::move(m));
-  return v;
-}
+namespace {
 
 // A 16^3 aligned test object: a ball of density 1 and a plane of density 0.5 behind it, in
 // random-free closed shapes (sigma_t h up to 0.3 per voxel, optical depth ~ 3 across the ball).
@@ -52,13 +45,6 @@ scene::Volume test_object() {
         v.materials[0].density.at(i, j, k) = d;
       }
   return v;
-}
-
-std::vector<double> all_lit(const twin::StripeBasis& b) {
-  std::vector<double> out(b.pixels(), 0.0);
-  for (std::size_t p = 0; p < b.pixels(); ++p)
-    for (std::uint32_t e = b.row_start[p]; e < b.row_start[p + 1]; ++e) out[p] += b.weight[e];
-  return out;
 }
 
 // One pattern's image: sum_s code_s B(s, p).

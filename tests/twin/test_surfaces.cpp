@@ -13,6 +13,7 @@
 #include "core/errors.hpp"
 #include "scene/scene_file.hpp"
 #include "scene/surfaces.hpp"
+#include "tests/twin/twin_fixtures.hpp"
 #include "twin/ray_march.hpp"
 #include "twin/simulate.hpp"
 #include "twin/surface_optics.hpp"
@@ -21,25 +22,10 @@ using namespace hcsl;
 namespace g = hcsl::geometry;
 using g::Vec3;
 
+using hcsl::test::all_lit;
+using hcsl::test::make_volume;
+
 namespace {
-
-scene::Volume make_volume(std::array<int, 3> n, double h, double sigma_s, double sigma_a) {
-  scene::Volume v;
-  v.voxels = n;
-  v.voxel_size_mm = h;
-  scene::MaterialGrid m;
-  m.material = {"medium", sigma_s, sigma_a};
-  m.density = scene::DenseGrid(n, 0.0f);
-  v.materials.push_back(std::move(m));
-  return v;
-}
-
-std::vector<double> all_lit(const twin::StripeBasis& b) {
-  std::vector<double> out(b.pixels(), 0.0);
-  for (std::size_t p = 0; p < b.pixels(); ++p)
-    for (std::uint32_t e = b.row_start[p]; e < b.row_start[p + 1]; ++e) out[p] += b.weight[e];
-  return out;
-}
 
 scene::Surface surface(const std::string& name, g::TriangleMesh local,
                        const g::RigidTransform& pose, scene::SurfaceMaterial material) {
