@@ -133,7 +133,9 @@ void bind_simulate(py::module_& m) {
       py::arg("scene"),
       "stripe_basis(scene) -> list of float64 arrays (stripes, height, width): B(s, row, col), "
       "the scattering depth a superpixel sees per unit irradiance of stripe s (one basis for a "
-      "grey scene, one per material with spectral materials). Dense copies of the sparse basis.");
+      "grey scene, one per material with spectral materials, then the surfaces' own when they "
+      "need one; with spectral extinction each basis once per pattern set, basis-major). Dense "
+      "copies of the sparse basis.");
 }
 
 }  // namespace hcsl::python

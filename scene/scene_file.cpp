@@ -5,6 +5,7 @@
 #include <optional>
 #include <tuple>
 
+#include "optics/glass.hpp"
 #include "optics/pattern_compiler.hpp"
 #include "optics/projector_design.hpp"
 
@@ -47,11 +48,33 @@ namespace {
 // behind the white projector: each set's "band" is compiled to DMD frames and projected; the
 // set's stripe irradiance comes from the physics instead of stripe_irradiance_photons_per_s_mm2,
 // and materials with a scattering spectrum get the set's effective scattering factor.
-// Returns the design's Dove prism angle (nothing without a design or with the prism disabled).
-std::optional<double> apply_projector_design(const ConfigNode& node, const fs::path& base,
-                                             Scene& scene,
-                                             const std::vector<ConfigNode>& material_nodes,
-                                             const optics::DesignOverrides& design_overrides) {
+// The design's Dove prism angle (nothing without a design or with the prism disabled) and, per
+// pattern set, its mean lit-stripe photon spectrum on the model's wavelength grid (empty
+// without a design): the weight of every band-effective quantity (materials here, surfaces in
+// apply_band_surface_optics).
+struct ProjectorBands {
+  std::optional<double> dove_angle_deg;
+  optics::WavelengthGrid grid;
+  std::vector<std::vector<double>> photons;  // per set
+};
+
+// The photon-weighted mean of f(lambda) clamped to [0, 1] over a spectrum N(lambda):
+// int N f / int N (1 when f is empty or N carries no photons).
+double photon_weighted_factor(const optics::WavelengthGrid& grid, const optics::SampledSpectrum& f,
+                              const std::vector<double>& spectrum) {
+  const double total = optics::integrate(grid, spectrum);
+  if (f.empty() || !(total > 0.0)) return 1.0;
+  std::vector<double> weighted(spectrum.size());
+  for (int k = 0; k < grid.count; ++k)
+    weighted[static_cast<std::size_t>(k)] =
+        spectrum[static_cast<std::size_t>(k)] * std::clamp(f.at(grid.at(k)), 0.0, 1.0);
+  return optics::integrate(grid, weighted) / total;
+}
+
+ProjectorBands apply_projector_design(const ConfigNode& node, const fs::path& base, Scene& scene,
+                                      const std::vector<ConfigNode>& material_nodes,
+                                      const optics::DesignOverrides& design_overrides) {
+  ProjectorBands bands;
   auto sets = node.child("pattern_sets").elements();
   if (!node.has("design")) {
     if (!design_overrides.empty())
@@ -75,12 +98,13 @@ std::optional<double> apply_projector_design(const ConfigNode& node, const fs::p
             material_nodes[i].has("scattering_spectrum") ? "scattering_spectrum"
                                                          : "scattering_spectrum_csv",
             "a spectral material needs the full projector model: set projector.design");
-    return std::nullopt;
+    return bands;
   }
   optics::ProjectorDesign design =
       optics::load_projector_file(base / node.string("design"), design_overrides);
   optics::ProjectorModel model(design, scene.projector.stripes);
   const optics::WavelengthGrid& grid = model.grid();
+  bands.grid = grid;
   bool spectral = false, spectral_extinction = false;
   for (const auto& m : scene.volume.materials) {
     spectral =
@@ -108,16 +132,11 @@ std::optional<double> apply_projector_design(const ConfigNode& node, const fs::p
     for (const auto& stripe : per_stripe)
       set.stripe_irradiance_relative.push_back(mean > 0.0 ? optics::integrate(grid, stripe) / mean
                                                           : 0.0);
+    bands.photons.push_back(photons);
     if (!spectral) continue;
     // A material's factor: its scattering spectrum weighted by the photon spectrum.
     auto factor = [&](const optics::SampledSpectrum& f, const std::vector<double>& spectrum) {
-      const double total = optics::integrate(grid, spectrum);
-      if (f.empty() || !(total > 0.0)) return 1.0;
-      std::vector<double> weighted(spectrum.size());
-      for (int k = 0; k < grid.count; ++k)
-        weighted[static_cast<std::size_t>(k)] =
-            spectrum[static_cast<std::size_t>(k)] * std::clamp(f.at(grid.at(k)), 0.0, 1.0);
-      return optics::integrate(grid, weighted) / total;
+      return photon_weighted_factor(grid, f, spectrum);
     };
     set.stripe_material_factors.clear();
     for (const auto& m : scene.volume.materials) {
@@ -152,8 +171,43 @@ std::optional<double> apply_projector_design(const ConfigNode& node, const fs::p
       set.material_extinction_per_mm.push_back(optics::integrate(grid, weighted) / total);
     }
   }
-  if (!design.dove_prism.enabled) return std::nullopt;
-  return design.dove_prism.rotation_deg;
+  if (design.dove_prism.enabled) bands.dove_angle_deg = design.dove_prism.rotation_deg;
+  return bands;
+}
+
+// Surfaces under a projector design (scene/surfaces.hpp): per pattern set, a spectral albedo's
+// band-effective value (photon-weighted, as the materials') and a named glass's index at the
+// band's effective wavelength. Without a design an albedo spectrum is refused naming its key.
+void apply_band_surface_optics(const ProjectorBands& bands, Surfaces& surfaces,
+                               const std::vector<ConfigNode>& nodes) {
+  for (std::size_t i = 0; i < surfaces.list.size(); ++i) {
+    SurfaceMaterial& m = surfaces.list[i].material;
+    if (bands.photons.empty()) {
+      if (!m.albedo_spectrum.empty())
+        nodes[i]
+            .child("material")
+            .fail_key("albedo_spectrum",
+                      "an albedo spectrum needs the full projector model (each set sees its band's "
+                      "albedo): set projector.design, or give a grey \"albedo\"");
+      continue;
+    }
+    if (!m.albedo_spectrum.empty())
+      for (const auto& photons : bands.photons)
+        m.albedo_per_set.push_back(photon_weighted_factor(bands.grid, m.albedo_spectrum, photons));
+    if (!m.glass.empty()) {
+      const optics::Glass& glass = optics::glass_by_name(m.glass);
+      for (const auto& photons : bands.photons) {
+        const double total = optics::integrate(bands.grid, photons);
+        std::vector<double> weighted(photons.size());
+        for (int k = 0; k < bands.grid.count; ++k)
+          weighted[static_cast<std::size_t>(k)] =
+              photons[static_cast<std::size_t>(k)] * bands.grid.at(k);
+        // No photons in the band: the d line, as without a design.
+        const double nm = total > 0.0 ? optics::integrate(bands.grid, weighted) / total : 587.6;
+        m.refractive_index_per_set.push_back(glass.index(nm));
+      }
+    }
+  }
 }
 
 // The patterns the projector block asks to generate (sets with "patterns"; sets read from a
@@ -378,18 +432,9 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
       if (scene.volume.materials[a].material.name == scene.volume.materials.back().material.name)
         m.fail_key("name", "duplicate material name");
   }
-  if (auto dove = apply_projector_design(root.child("projector"), base, scene, materials,
-                                         overrides.projector_design))
-    scene.rig.projector.dove_angle_deg = *dove;
-  if (scene.simulation.integrator == Integrator::ray_march)
-    for (std::size_t i = 0; i < materials.size(); ++i)
-      if (scene.volume.materials[i].material.spectral_extinction)
-        materials[i].fail_key(materials[i].has("absorption_per_mm_spectrum")
-                                  ? "absorption_per_mm_spectrum"
-                                  : "scattering_per_mm_spectrum",
-                              "spectral extinction is simulated by the aligned integrator only "
-                              "(the ray-march integrator attenuates with grey extinction): use "
-                              "simulation.integrator \"aligned\"");
+  const ProjectorBands bands = apply_projector_design(root.child("projector"), base, scene,
+                                                      materials, overrides.projector_design);
+  if (bands.dove_angle_deg) scene.rig.projector.dove_angle_deg = *bands.dove_angle_deg;
   scene.aligned_layout = geometry::is_aligned_layout(scene.rig);
   if (scene.simulation.integrator == Integrator::aligned && !scene.aligned_layout) {
     const std::string why =
@@ -407,6 +452,7 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
   }
   if (auto surfaces = root.optional_child("surfaces")) {
     scene.surfaces = parse_surfaces(*surfaces, base);
+    apply_band_surface_optics(bands, scene.surfaces, surfaces->elements());
     if (!scene.surfaces.empty() && scene.simulation.integrator != Integrator::ray_march)
       root.fail_key("surfaces",
                     "surfaces need the ray-march integrator: set "

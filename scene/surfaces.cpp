@@ -60,6 +60,30 @@ geometry::TriangleMesh transformed(const geometry::TriangleMesh& mesh,
   return out;
 }
 
+bool has_per_set_optics(const Surfaces& surfaces) {
+  for (const auto& s : surfaces.list)
+    if (!s.material.albedo_per_set.empty() || !s.material.refractive_index_per_set.empty())
+      return true;
+  return false;
+}
+
+bool has_per_set_glass(const Surfaces& surfaces) {
+  for (const auto& s : surfaces.list)
+    if (!s.material.refractive_index_per_set.empty()) return true;
+  return false;
+}
+
+Surfaces surfaces_for_set(const Surfaces& surfaces, std::size_t set) {
+  Surfaces out = surfaces;
+  for (auto& s : out.list) {
+    SurfaceMaterial& m = s.material;
+    if (set < m.albedo_per_set.size()) m.albedo = m.albedo_per_set[set];
+    if (set < m.refractive_index_per_set.size())
+      m.refractive_index = m.refractive_index_per_set[set];
+  }
+  return out;
+}
+
 Surfaces make_surfaces(std::vector<Surface> list) {
   Surfaces s;
   s.list = std::move(list);
@@ -84,7 +108,35 @@ SurfaceMaterial parse_material(const ConfigNode& node) {
   SurfaceMaterial m;
   m.type = surface_material_type_from_string(node.choice("type", {"lambertian", "thin-glass"}));
   if (m.type == SurfaceMaterialType::lambertian) {
-    m.albedo = node.number_in("albedo", 0.0, 1.0);
+    if (node.has("albedo") == node.has("albedo_spectrum"))
+      node.fail(
+          "give the albedo as exactly one of \"albedo\" (a number in [0, 1]) or "
+          "\"albedo_spectrum\" ([[wavelength_nm, albedo], ...], wavelengths increasing)");
+    if (node.has("albedo")) {
+      m.albedo = node.number_in("albedo", 0.0, 1.0);
+      return m;
+    }
+    const ConfigNode table = node.child("albedo_spectrum");
+    if (!table.is_array() || table.elements().empty())
+      node.fail_key("albedo_spectrum",
+                    "expected a non-empty array of [wavelength_nm, albedo] pairs");
+    std::vector<double> nm, value;
+    for (const auto& e : table.elements()) {
+      const auto v = e.as_numbers(2);
+      if (!(std::isfinite(v[0]) && v[0] > 0.0 && std::isfinite(v[1]) && v[1] >= 0.0 && v[1] <= 1.0))
+        e.fail(
+            "expected [wavelength_nm, albedo] with a positive wavelength and an albedo in "
+            "[0, 1], got [" +
+            format_number(v[0]) + ", " + format_number(v[1]) + "]");
+      nm.push_back(v[0]);
+      value.push_back(v[1]);
+    }
+    try {
+      m.albedo_spectrum = optics::make_spectrum(nm, value, "albedo_spectrum");
+    } catch (const ValueError& e) {
+      node.fail_key("albedo_spectrum", e.what());
+    }
+    m.albedo = m.albedo_spectrum.at(587.6);
     return m;
   }
   m.thickness_mm = node.number_in("thickness_mm", 0.0, 1e6);
@@ -102,7 +154,9 @@ SurfaceMaterial parse_material(const ConfigNode& node) {
   }
   try {
     const optics::Glass& glass = optics::glass_by_name(node.string("glass"));
-    // The d line (587.6 nm) unless stated: dispersion across a band is not modelled.
+    // The d line (587.6 nm) unless stated; without "wavelength_nm" a projector design gives
+    // each set the index at its band's effective wavelength (scene_file.cpp).
+    if (!node.has("wavelength_nm")) m.glass = glass.name;
     m.refractive_index = glass.index(node.number_in("wavelength_nm", 200.0, 3000.0, 587.6));
   } catch (const ValueError& e) {
     node.fail_key("glass", e.what());

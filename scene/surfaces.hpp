@@ -3,9 +3,19 @@
 // and made of one material:
 //   lambertian:  an opaque diffuse reflector of albedo rho in [0, 1] (a background board, a
 //                sample holder): radiance L = rho / pi * E cos(theta_i) under irradiance E
-//                arriving at incidence theta_i (twin/ray_march.hpp);
+//                arriving at incidence theta_i (twin/ray_march.hpp). rho is grey ("albedo") or
+//                a spectrum rho(lambda) ("albedo_spectrum", needs projector.design): pattern set
+//                j then sees the band-effective albedo, photon-weighted over its band,
+//                  rho_j = int N_j(lambda) rho(lambda) dlambda / int N_j(lambda) dlambda,
+//                N_j the set's mean lit-stripe photon spectrum (the weight the materials'
+//                band-effective coefficients use, scene/scene_file.cpp);
 //   thin-glass:  a plane-parallel glass wall of thickness t (mm) and refractive index n >= 1,
-//                centred on the surface (a cuvette or tank wall, twin/surface_optics.hpp).
+//                centred on the surface (a cuvette or tank wall, twin/surface_optics.hpp). A
+//                named glass (optics/glass.hpp) without "wavelength_nm" under a projector
+//                design has, per pattern set, its index at the band's effective wavelength
+//                  lambda_j = int lambda N_j(lambda) dlambda / int N_j(lambda) dlambda
+//                (dispersion within a band is not modelled); without a design, or with
+//                "wavelength_nm", one index (the d line, 587.6 nm, unless stated).
 // Boxes are centred on their pose's origin (size_mm along the local axes) and may leave faces
 // open ("open_faces": ["+z"] for a tank without a lid); planes are the rectangle
 // |x| <= w/2, |y| <= h/2 of the local z = 0 plane. Every surface becomes triangles in world mm,
@@ -19,6 +29,7 @@
 
 #include "core/config.hpp"
 #include "geometry/triangle_scene.hpp"
+#include "optics/spectrum.hpp"
 
 namespace hcsl::scene {
 
@@ -28,9 +39,19 @@ SurfaceMaterialType surface_material_type_from_string(const std::string& text); 
 
 struct SurfaceMaterial {
   SurfaceMaterialType type = SurfaceMaterialType::lambertian;
-  double albedo = 0.0;            // lambertian
+  double albedo = 0.0;  // lambertian, grey (with albedo_spectrum: its value at 587.6 nm)
+  // Lambertian: rho(lambda) in [0, 1] (0 outside the table); empty = grey.
+  optics::SampledSpectrum albedo_spectrum;
   double thickness_mm = 0.0;      // thin-glass
-  double refractive_index = 1.0;  // thin-glass
+  double refractive_index = 1.0;  // thin-glass (a named glass: at wavelength_nm or 587.6 nm)
+  // Thin-glass given by "glass" without "wavelength_nm": the glass's name (the index follows
+  // each set's band under a projector design); empty otherwise.
+  std::string glass;
+  // Per pattern set (the projector's order), set by the scene loader under a projector design:
+  // the band-effective albedo (albedo_spectrum) and the index at the band's effective
+  // wavelength (glass). Empty = albedo / refractive_index for every set.
+  std::vector<double> albedo_per_set;
+  std::vector<double> refractive_index_per_set;
 };
 
 struct Surface {
@@ -45,6 +66,14 @@ struct Surfaces {
   std::shared_ptr<const geometry::TriangleScene> scene;  // null when the list is empty
   bool empty() const { return list.empty(); }
 };
+
+// Whether some surface's optics differ per pattern set (albedo_per_set or
+// refractive_index_per_set set), and whether some glass wall's index does.
+bool has_per_set_optics(const Surfaces& surfaces);
+bool has_per_set_glass(const Surfaces& surfaces);
+// The surfaces as pattern set `set` sees them: albedo and refractive_index replaced by their
+// per-set values where given (the Embree scene is shared, not rebuilt).
+Surfaces surfaces_for_set(const Surfaces& surfaces, std::size_t set);
 
 // Builds the Embree scene of `list` (one per simulation: every integrator call shares it).
 Surfaces make_surfaces(std::vector<Surface> list);

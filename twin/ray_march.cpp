@@ -34,7 +34,8 @@ struct Medium {
 Medium make_medium(const scene::Volume& volume, const RayMarchOptions& options) {
   Medium m;
   m.n = volume.voxels;
-  VoxelCoefficients c = voxel_coefficients(volume, options.scattering_scale);
+  VoxelCoefficients c =
+      voxel_coefficients(volume, options.scattering_scale, options.extinction_per_mm);
   m.scattering = std::move(c.scattering_per_mm);
   m.extinction = std::move(c.extinction_per_mm);
   m.mask = geometry::BlockMask(m.n, [&](int i, int j, int k) {

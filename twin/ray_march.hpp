@@ -22,6 +22,10 @@
 // The phase function is isotropic (1/4pi, applied with the radiometry), as in the aligned
 // integrator; the camera's etendue sets the absolute scale (twin/simulate.cpp).
 //
+// Spectral extinction: sigma_t per voxel is sum_m rho_m sigma_t,m with sigma_t,m the basis's
+// band-effective extinction per material (RayMarchOptions::extinction_per_mm, one basis per
+// pattern set); the same medium serves the camera rays, the cached grid and the shadow rays.
+//
 // Surfaces (scene/surfaces.hpp, one Embree scene per simulation; none: the walk above, bit for
 // bit). A camera ray is a chain of straight pieces: it walks the medium up to the nearest
 // surface; a thin glass wall multiplies T2 by the wall's Fresnel transmission and shifts the ray
@@ -59,6 +63,13 @@ struct RayMarchOptions {
   scene::LightTransmittance light = scene::LightTransmittance::cached_grid;
   // Per material (volume order): factor on its scattering coefficient; empty = 1 each.
   std::vector<double> scattering_scale;
+  // Per material (volume order): the extinction sigma_t at unit density (1/mm) this basis's
+  // band sees (spectral extinction: the pattern set's band-effective, photon-weighted value,
+  // optics/white_projector.hpp material_extinction_per_mm, as in AlignedOptions). It is the
+  // medium's sigma_t everywhere: camera rays, shadow rays and the cached light grid, through
+  // surfaces too. Empty = each material's grey scattering_per_mm + absorption_per_mm (bit for
+  // bit what a grey scene always got).
+  std::vector<double> extinction_per_mm;
   // Surfaces seen and crossed by camera and light rays (null or empty: none).
   const scene::Surfaces* surfaces = nullptr;
   // Whether opaque surfaces add their own reflected light (false: they only occlude; used for

@@ -164,15 +164,22 @@ bool has_spectral_materials(const scene::Scene& scene) {
   return false;
 }
 
-// Spectral scenes with surfaces: the surfaces' reflected light in a basis of its own (no
-// scattering; grey albedo, so no material factor), the material bases without it.
+bool has_albedo_spectra(const scene::Scene& scene) {
+  for (const auto& s : scene.surfaces.list)
+    if (!s.material.albedo_per_set.empty()) return true;
+  return false;
+}
+
+// The surfaces' reflected light in a basis of its own (no scattering, every material at 0), the
+// material bases without it: for spectral materials (the surfaces get no material factor), and
+// for spectral albedos (the surfaces' basis is built per set, the medium's once).
 bool has_surface_basis(const scene::Scene& scene) {
-  return has_spectral_materials(scene) && !scene.surfaces.empty();
+  return !scene.surfaces.empty() && (has_spectral_materials(scene) || has_albedo_spectra(scene));
 }
 
 // Per basis, the scattering scale per material: one grey basis (empty: every material at 1),
 // or with spectral materials one basis per material (1 for it, 0 for the others), then the
-// surfaces' basis (every material at 0) when there are surfaces.
+// surfaces' basis (every material at 0) when there is one.
 std::vector<std::vector<double>> basis_scattering_scales(const scene::Scene& scene) {
   const auto& materials = scene.volume.materials;
   const bool spectral = has_spectral_materials(scene);
@@ -186,25 +193,59 @@ std::vector<std::vector<double>> basis_scattering_scales(const scene::Scene& sce
   return scales;
 }
 
-// extinction_per_mm: one set's band-effective extinction per material (spectral extinction), or
-// null for the materials' grey extinction.
+// Whether every basis is built per pattern set: light decays per band (spectral extinction)
+// or a glass wall's index follows the band. Else only the surfaces' basis may be (spectral
+// albedo, basis_passes).
+bool bases_per_set(const scene::Scene& scene) {
+  return has_spectral_extinction(scene) || scene::has_per_set_glass(scene.surfaces);
+}
+
+// The passes over the volume: basis b (into basis_scattering_scales) for set j only, or for
+// every set (set_only = -1).
+struct Pass {
+  std::size_t basis;
+  int set_only;
+};
+
+std::vector<Pass> basis_passes(const scene::Scene& scene, std::size_t bases) {
+  const bool all = bases_per_set(scene);
+  const bool surface = has_surface_basis(scene) && has_albedo_spectra(scene);
+  std::vector<Pass> passes;
+  for (std::size_t b = 0; b < bases; ++b)
+    if (all || (surface && b + 1 == bases))
+      for (std::size_t j = 0; j < scene.projector.pattern_sets.size(); ++j)
+        passes.push_back({b, static_cast<int>(j)});
+    else
+      passes.push_back({b, -1});
+  return passes;
+}
+
+// One basis: scattering_scale per material, for pattern set `set_only` (its band-effective
+// extinction per material with spectral extinction, its surfaces' band-effective albedo and
+// index) or for every set (-1: grey extinction, the surfaces as parsed).
 StripeBasis build_basis(const scene::Scene& scene, const std::vector<double>& scattering_scale,
-                        bool surface_radiance, const std::vector<double>* extinction_per_mm,
-                        RayMarchStats* totals) {
+                        bool surface_radiance, int set_only, RayMarchStats* totals) {
+  const std::vector<double> no_extinction;
+  const std::vector<double>& extinction_per_mm =
+      set_only >= 0 ? scene.projector.pattern_sets[static_cast<std::size_t>(set_only)]
+                          .material_extinction_per_mm
+                    : no_extinction;
   if (scene.simulation.integrator == scene::Integrator::aligned) {
     AlignedOptions aligned{scene.simulation.attenuation, scattering_scale};
-    if (extinction_per_mm) aligned.extinction_per_mm = *extinction_per_mm;
+    aligned.extinction_per_mm = extinction_per_mm;
     return build_aligned_basis(scene.volume, scene.projector.stripes, aligned);
   }
-  if (extinction_per_mm)
-    throw ValueError(scene.file.string() +
-                     ": spectral extinction needs simulation.integrator 'aligned'");
+  const scene::Surfaces set_surfaces =
+      set_only >= 0 && scene::has_per_set_optics(scene.surfaces)
+          ? scene::surfaces_for_set(scene.surfaces, static_cast<std::size_t>(set_only))
+          : scene::Surfaces{};
   RayMarchOptions options;
   options.attenuation = scene.simulation.attenuation;
   options.subpixel_samples = scene.simulation.subpixel_samples;
   options.light = scene.simulation.light_transmittance;
   options.scattering_scale = scattering_scale;
-  options.surfaces = &scene.surfaces;
+  options.extinction_per_mm = extinction_per_mm;
+  options.surfaces = set_surfaces.empty() ? &scene.surfaces : &set_surfaces;
   options.surface_radiance = surface_radiance;
   RayMarchStats stats;
   StripeBasis basis = build_ray_march_basis(scene.volume, scene.rig, options, &stats);
@@ -223,13 +264,10 @@ std::vector<StripeBasis> stripe_bases(const scene::Scene& scene) {
   RayMarchStats stats;
   const std::vector<std::vector<double>> scales = basis_scattering_scales(scene);
   const bool surface_basis = has_surface_basis(scene);
-  if (has_spectral_extinction(scene))
-    throw ValueError(scene.file.string() +
-                     ": spectral extinction gives one basis per pattern set; stripe_bases() "
-                     "returns grey-extinction bases only");
-  for (std::size_t b = 0; b < scales.size(); ++b)
-    bases.push_back(
-        build_basis(scene, scales[b], !surface_basis || b + 1 == scales.size(), nullptr, &stats));
+  for (const Pass& pass : basis_passes(scene, scales.size()))
+    bases.push_back(build_basis(scene, scales[pass.basis],
+                                !surface_basis || pass.basis + 1 == scales.size(), pass.set_only,
+                                &stats));
   return bases;
 }
 
@@ -283,27 +321,16 @@ SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras&
         "multiple scattering (the path tracer) does not model surfaces: this scene has " +
         std::to_string(scene.surfaces.list.size()) + " surface(s)");
   // Spectral extinction (a set with band-effective extinction coefficients): light decays per
-  // band, so every set gets its own bases (the aligned integrator only). Otherwise one pass
-  // serves every set (set_only = -1).
-  const bool per_set = has_spectral_extinction(scene);
-  if (per_set && extras.multiple_scattering)
+  // band, so every set gets its own bases (likewise a glass index that follows the band, and
+  // the surfaces' basis for spectral albedos). Otherwise one pass serves every set.
+  if (has_spectral_extinction(scene) && extras.multiple_scattering)
     throw ValueError(
         "multiple scattering (the path tracer) needs grey extinction: this scene has spectral "
         "extinction (absorption_per_mm_spectrum or scattering_per_mm_spectrum)");
-  struct Pass {
-    std::size_t material;  // index into basis_scales
-    int set_only;          // -1: every set
-  };
-  std::vector<Pass> passes;
-  for (std::size_t b = 0; b < basis_scales.size(); ++b)
-    if (!per_set)
-      passes.push_back({b, -1});
-    else
-      for (std::size_t j = 0; j < scene.projector.pattern_sets.size(); ++j)
-        passes.push_back({b, static_cast<int>(j)});
+  const std::vector<Pass> passes = basis_passes(scene, basis_scales.size());
   std::vector<std::vector<float>> superpixels;
   for (std::size_t pass = 0; pass < passes.size(); ++pass) {
-    const std::size_t b = passes[pass].material;
+    const std::size_t b = passes[pass].basis;
     const int set_only = passes[pass].set_only;
     auto basis_start = std::chrono::steady_clock::now();
     StripeBasis basis;
@@ -313,12 +340,8 @@ SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras&
       out.path_tracer = traced.stats;
       basis = std::move(traced.basis);
     } else {
-      const std::vector<double>* extinction =
-          set_only >= 0 ? &scene.projector.pattern_sets[static_cast<std::size_t>(set_only)]
-                               .material_extinction_per_mm
-                        : nullptr;
       basis = build_basis(scene, basis_scales[b], !surface_basis || b + 1 == basis_scales.size(),
-                          extinction, &out.ray_march);
+                          set_only, &out.ray_march);
     }
     out.basis_seconds += seconds_since(basis_start);
     out.basis_nonzeros = std::max(out.basis_nonzeros, basis.nonzeros());

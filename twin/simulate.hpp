@@ -56,12 +56,17 @@ SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras&
 Image truth_projection(const scene::Volume& volume);
 
 // Whether a pattern set carries band-effective extinction (materials with extinction spectra):
-// such scenes are simulated per set by the aligned integrator (the ray-marcher refuses them).
+// such scenes are simulated per set (each set's bases attenuate with its band's extinction),
+// by either integrator.
 bool has_spectral_extinction(const scene::Scene& scene);
 
 // The per-stripe bases simulate_frames combines the patterns with: one for a grey scene, one
-// per material (that material's scattering alone) when a material is spectral. In memory, for
-// the Python module (python/); simulate_frames builds the same bases itself.
+// per material (that material's scattering alone) when a material is spectral, then the
+// surfaces' own basis (spectral materials or spectral albedos with surfaces). A basis that
+// depends on the band is built once per pattern set: every basis with spectral extinction or a
+// glass index that follows the band (basis-major: basis 0 for sets 0..J-1, then basis 1, ...),
+// the surfaces' basis alone with spectral albedos. In memory, for the Python module (python/);
+// simulate_frames builds the same bases itself.
 std::vector<StripeBasis> stripe_bases(const scene::Scene& scene);
 
 // Writes the capture directory atomically: nothing is left at `out_dir` if anything fails.
