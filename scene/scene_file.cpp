@@ -435,6 +435,27 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
   const ProjectorBands bands = apply_projector_design(root.child("projector"), base, scene,
                                                       materials, overrides.projector_design);
   if (bands.dove_angle_deg) scene.rig.projector.dove_angle_deg = *bands.dove_angle_deg;
+  // The path tracer's medium has one sigma_s and one sigma_t per voxel for every band: it
+  // refuses spectral materials here, naming the key (twin/simulate.cpp refuses them too).
+  if (scene.simulation.multiple_scattering)
+    for (std::size_t i = 0; i < materials.size(); ++i) {
+      const Material& mat = scene.volume.materials[i].material;
+      if (!mat.spectral_extinction && mat.scattering_spectrum.empty()) continue;
+      std::string key = "scattering_spectrum_csv";
+      for (const char* k :
+           {"absorption_per_mm_spectrum", "scattering_per_mm_spectrum", "scattering_spectrum"})
+        if (materials[i].has(k)) {
+          key = k;
+          break;
+        }
+      materials[i].fail_key(
+          key,
+          "the path tracer (simulation.multiple_scattering) needs grey "
+          "materials: its medium has one sigma_s and one sigma_t per voxel for "
+          "every band. Drop simulation.multiple_scattering (the single-scattering "
+          "integrators simulate spectral materials and spectral extinction) or "
+          "make the material grey");
+    }
   scene.aligned_layout = geometry::is_aligned_layout(scene.rig);
   if (scene.simulation.integrator == Integrator::aligned && !scene.aligned_layout) {
     const std::string why =

@@ -312,10 +312,17 @@ SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras&
   const std::vector<std::vector<double>> basis_scales = basis_scattering_scales(scene);
   const bool spectral = !basis_scales[0].empty();
   const bool surface_basis = has_surface_basis(scene);
+  // The path tracer's medium has one sigma_s and sigma_t per voxel for every band.
+  if (has_spectral_extinction(scene) && extras.multiple_scattering)
+    throw ValueError(scene.file.string() +
+                     ": multiple scattering (the path tracer) needs grey extinction: this scene "
+                     "has spectral extinction (absorption_per_mm_spectrum or "
+                     "scattering_per_mm_spectrum); the aligned and ray-march integrators "
+                     "simulate it");
   if (spectral && extras.multiple_scattering)
-    throw ValueError(
-        "multiple scattering (the path tracer) needs grey materials: this scene has a spectral "
-        "material (scattering_spectrum)");
+    throw ValueError(scene.file.string() +
+                     ": multiple scattering (the path tracer) needs grey materials: this scene "
+                     "has a spectral material (scattering_spectrum)");
   if (!scene.surfaces.empty() && extras.multiple_scattering)
     throw ValueError(
         "multiple scattering (the path tracer) does not model surfaces: this scene has " +
@@ -323,10 +330,6 @@ SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras&
   // Spectral extinction (a set with band-effective extinction coefficients): light decays per
   // band, so every set gets its own bases (likewise a glass index that follows the band, and
   // the surfaces' basis for spectral albedos). Otherwise one pass serves every set.
-  if (has_spectral_extinction(scene) && extras.multiple_scattering)
-    throw ValueError(
-        "multiple scattering (the path tracer) needs grey extinction: this scene has spectral "
-        "extinction (absorption_per_mm_spectrum or scattering_per_mm_spectrum)");
   const std::vector<Pass> passes = basis_passes(scene, basis_scales.size());
   std::vector<std::vector<float>> superpixels;
   for (std::size_t pass = 0; pass < passes.size(); ++pass) {

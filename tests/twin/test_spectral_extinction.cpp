@@ -325,3 +325,22 @@ TEST_CASE("twin: stripe_bases gives one basis per pattern set with spectral exti
     }
   }
 }
+
+TEST_CASE("twin: the path tracer refuses spectral extinction naming the key") {
+  test::TempDir dir;
+  std::string text = slab_scene(true);
+  const std::string sim = R"("simulation": { "integrator": "aligned",)";
+  text.replace(text.find(sim), sim.size(),
+               sim + R"( "multiple_scattering": { "paths_per_superpixel": 4 },)");
+  test::write_text(dir.path / "traced.json", text);
+  const ConfigError e =
+      test::config_error_of([&] { (void)scene::load_scene(dir.path / "traced.json"); });
+  CHECK(e.key_path() == "volume.materials[1].absorption_per_mm_spectrum");
+  CHECK(e.message().find("needs grey materials") != std::string::npos);
+  // The ladder's path-tracer setting (SimulateExtras) on such a scene: a clear ValueError.
+  test::write_text(dir.path / "slab.json", slab_scene(true));
+  twin::SimulateExtras extras;
+  extras.multiple_scattering = twin::PathTracerOptions{};
+  CHECK_THROWS_WITH_AS(twin::simulate_frames(scene::load_scene(dir.path / "slab.json"), extras),
+                       doctest::Contains("needs grey extinction"), ValueError);
+}

@@ -3,9 +3,12 @@
 // value, a step gives each side's), the board's light in each set's frames scales by it
 // (linearity of L = rho / pi E cos(theta)); a named glass's index follows each set's band and a
 // wall at normal incidence passes (1 - R)^2, R = ((n - 1) / (n + 1))^2, of each set's light; a
-// grey albedo keeps the one basis it always had (bit for bit); bad tables are refused naming
-// file and key.
+// grey albedo keeps the one basis it always had (bit for bit); spectral extinction behind a
+// glass wall gives T(n_j) exp(-sigma_j d) per set in both light modes; the per-set passes are
+// bit-identical for 1 and 2 threads; bad tables are refused naming file and key.
 #include <doctest/doctest.h>
+
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <cmath>
@@ -63,8 +66,16 @@ scene::Scene load(const test::TempDir& dir, const std::string& name, const std::
 }
 
 // The aligned layout (orthographic camera along +x from x = -1 mm, collimated light along +z),
-// ray-marched, behind a thin glass wall at x = -0.5 mm facing the camera (none: no wall).
-std::string wall_scene(const std::string& glass) {
+// ray-marched, behind a thin glass wall at x = -0.5 mm facing the camera (none: no wall); with
+// `filter`, a slab z in [3, 5] mm between the light and the lower part of the target that
+// absorbs above 600 nm only (spectral extinction).
+std::string wall_scene(const std::string& glass, bool filter = false) {
+  const std::string slab = filter ? R"(,
+      { "name": "filter", "scattering_per_mm": 0.0,
+        "absorption_per_mm_spectrum": [[340, 0.0], [590, 0.0], [600, 0.2], [800, 0.2]],
+        "density": { "shapes": [ { "type": "plane", "normal_axis": "z", "position_mm": 4.0,
+                                   "thickness_mm": 2.0 } ] } })"
+                                  : "";
   const std::string surfaces =
       glass.empty() ? ""
                     : R"(, "surfaces": [ { "name": "wall", "shape": "plane", "size_mm": [40, 40],
@@ -75,8 +86,8 @@ std::string wall_scene(const std::string& glass) {
     "volume": { "voxels": [32, 32, 32], "voxel_size_mm": 1.0, "supersampling": 2, "materials": [
       { "name": "target", "scattering_per_mm": 0.05,
         "density": { "shapes": [ { "type": "plane", "normal_axis": "x", "position_mm": 16.5,
-                                   "thickness_mm": 1.0 } ] } } ] })" +
-         surfaces + R"(,
+                                   "thickness_mm": 1.0 } ] } })" +
+         slab + " ] }" + surfaces + R"(,
     "projector": { "stripes": 32, "design": ")" +
          kDesign + R"(",
       "pattern_sets": [
@@ -233,4 +244,60 @@ TEST_CASE("surfaces: bad albedo spectra are refused naming the file and key") {
       test::config_error_of([&] { (void)scene::load_scene(dir.path / "nodesign.json"); });
   CHECK(e.key_path() == "surfaces[0].material.albedo_spectrum");
   CHECK(e.message().find("projector.design") != std::string::npos);
+}
+
+TEST_CASE("surfaces: spectral extinction behind a glass wall, light and wall per band") {
+  test::TempDir dir;
+  scene::Scene reference = load(dir, "open.json", wall_scene(""));
+  scene::Scene s = load(dir, "both.json", wall_scene(R"("glass": "N-BK7")", true));
+  REQUIRE(twin::has_spectral_extinction(s));
+  const auto& index = s.surfaces.list[0].material.refractive_index_per_set;
+  REQUIRE(index.size() == 2);
+  for (auto light :
+       {scene::LightTransmittance::cached_grid, scene::LightTransmittance::shadow_ray}) {
+    CAPTURE(std::string(scene::to_string(light)));
+    s.simulation.light_transmittance = light;
+    reference.simulation.light_transmittance = light;
+    const twin::SimulatedFrames a = twin::simulate_frames(s);
+    const twin::SimulatedFrames b = twin::simulate_frames(reference);
+    std::size_t behind = 0;
+    for (std::size_t f = 0; f < a.frames.size(); ++f) {
+      const std::size_t j = a.capture.frames[f].set == "red" ? 0 : 1;
+      const double sigma = a.capture.pattern_sets[j].material_responses[1].extinction_per_mm;
+      const double n = index[j], r = (n - 1.0) * (n - 1.0) / ((n + 1.0) * (n + 1.0));
+      const double wall = (1.0 - r) * (1.0 - r);
+      float brightest = 0.0f;
+      for (float v : b.frames[f].data) brightest = std::max(brightest, v);
+      for (int row = 0; row < a.frames[f].height; ++row)
+        for (int c = 0; c < a.frames[f].width; ++c) {
+          const double lit = b.frames[f].at(row, c);
+          if (!(lit > 1e-3 * brightest)) continue;
+          const double ratio = a.frames[f].at(row, c) / lit;
+          if (row < 3) CHECK(ratio == doctest::Approx(wall).epsilon(1e-5));  // before the slab
+          if (row >= 5) {  // behind it: the wall's T and the band's Beer-Lambert
+            CHECK(ratio == doctest::Approx(wall * std::exp(-sigma * 2.0)).epsilon(1e-5));
+            ++behind;
+          }
+        }
+    }
+    CHECK(behind > 50);
+  }
+}
+
+TEST_CASE("surfaces: per-set surface bases are bit-identical for 1 and 2 threads") {
+  test::TempDir dir;
+  const scene::Scene s = load(dir, "step.json", board_scene(R"({ "type": "lambertian",
+             "albedo_spectrum": [[200, 0.2], [590, 0.2], [600, 0.8], [3000, 0.8]] })"));
+  twin::SimulatedFrames one, two;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    one = twin::simulate_frames(s);
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+    two = twin::simulate_frames(s);
+  }
+  REQUIRE(one.frames.size() == two.frames.size());
+  for (std::size_t f = 0; f < one.frames.size(); ++f)
+    CHECK(one.frames[f].data == two.frames[f].data);
 }
