@@ -1,8 +1,10 @@
 #include "recon/response_matrix.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
+#include <Eigen/LU>
 #include <Eigen/SVD>
 
 #include "core/errors.hpp"
@@ -42,10 +44,23 @@ std::optional<ResponseMatrix> read_response_matrix(const Capture& capture,
   return r;
 }
 
-Separability analyse_separability(const ResponseMatrix& r, double max_condition) {
+Separability analyse_separability(const ResponseMatrix& r, double max_condition,
+                                  const std::vector<double>& noise_sigma_per_set,
+                                  const std::vector<double>& patterns_per_set) {
   Separability out;
-  const Matrix& a = r.scattering_per_mm;
+  Matrix a = r.scattering_per_mm;
   const Eigen::Index j_count = a.rows(), k_count = a.cols();
+  const bool whiten =
+      static_cast<Eigen::Index>(noise_sigma_per_set.size()) == j_count &&
+      static_cast<Eigen::Index>(patterns_per_set.size()) == j_count &&
+      std::all_of(noise_sigma_per_set.begin(), noise_sigma_per_set.end(),
+                  [](double s) { return std::isfinite(s) && s > 0.0; }) &&
+      std::all_of(patterns_per_set.begin(), patterns_per_set.end(),
+                  [](double m) { return std::isfinite(m) && m > 0.0; });
+  if (whiten)
+    for (Eigen::Index j = 0; j < j_count; ++j)
+      a.row(j) *= std::sqrt(patterns_per_set[static_cast<std::size_t>(j)]) /
+                  noise_sigma_per_set[static_cast<std::size_t>(j)];
   if (j_count < k_count) {
     out.reason = std::to_string(j_count) + " pattern sets cannot separate " +
                  std::to_string(k_count) +
@@ -67,6 +82,10 @@ Separability analyse_separability(const ResponseMatrix& r, double max_condition)
   const double s_max = s[0], s_min = s[s.size() - 1];
   out.condition_number =
       s_min > 1e-12 * s_max ? s_max / s_min : std::numeric_limits<double>::infinity();
+  if (std::isfinite(out.condition_number)) {
+    const Matrix inverse_gram = (unit.transpose() * unit).inverse();
+    out.noise_amplification = std::sqrt(inverse_gram.diagonal().maxCoeff());
+  }
   out.separable = out.condition_number <= max_condition;
   if (out.separable) return out;
   // Name the pair whose responses are closest to parallel.

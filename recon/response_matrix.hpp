@@ -44,13 +44,23 @@ struct Separability {
   // kappa of the column-normalised R; +infinity when a column is zero or R is rank deficient
   // (s_min <= 1e-12 s_max), and for J < K.
   double condition_number = std::numeric_limits<double>::infinity();
+  // The largest per-material noise amplification of least-squares unmixing against bands that
+  // saw each material alone with the same light: max_k sqrt([(C^T C)^-1]_kk), C the (whitened)
+  // unit-column R (the variance inflation factor's root; 1 <= it <= condition_number).
+  double noise_amplification = std::numeric_limits<double>::infinity();
   bool separable = false;  // condition_number <= max_condition
   // Why not, naming the materials: J < K, a material no band sees, or the two materials whose
   // normalised responses are closest to parallel (their cosine). Empty when separable.
   std::string reason;
 };
 
+// noise_sigma_per_set (J values, one measurement's noise in scattering depth, recon/problem.hpp
+// noise_sigma) and patterns_per_set (M_j): when given and all positive, kappa is that of the
+// noise-whitened R, rows weighted by sqrt(M_j) / sigma_j before the columns are normalised
+// (equal sigma and M: the plain kappa). Otherwise (noise-free, or a sigma of 0) the plain kappa.
 Separability analyse_separability(const ResponseMatrix& r,
-                                  double max_condition = kMaxSeparableCondition);
+                                  double max_condition = kMaxSeparableCondition,
+                                  const std::vector<double>& noise_sigma_per_set = {},
+                                  const std::vector<double>& patterns_per_set = {});
 
 }  // namespace hcsl::recon
