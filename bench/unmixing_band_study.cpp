@@ -298,7 +298,8 @@ Separation separation(const std::vector<double>& p, const std::vector<double>& e
   s.best_lo = 0.0;
   s.best_hi = sorted.front();
   for (std::size_t i = 0; i < sorted.size(); ++i) {
-    const double hi = i + 1 < sorted.size() ? sorted[i + 1] : std::numeric_limits<double>::infinity();
+    const double hi =
+        i + 1 < sorted.size() ? sorted[i + 1] : std::numeric_limits<double>::infinity();
     const int m = misses(sorted[i]);
     if (m < s.best_misses) {
       s.best_misses = m;
@@ -312,11 +313,11 @@ Separation separation(const std::vector<double>& p, const std::vector<double>& e
 void print_separation(const char* setup, NoiseModel model, const char* snr, const char* predictor,
                       const std::vector<double>& p, const std::vector<double>& error) {
   const Separation s = separation(p, error, recon::kMaxSeparableCondition);
-  std::printf("separation,%s,%s,%s,%s,configs,%zu,over_10x,%d,at,%.3g,missed,%d,false_alarms,%d,"
-              "best_threshold,%.4g,%.4g,best_misses,%d\n",
-              setup, to_string(model), snr, predictor, p.size(), s.over,
-              recon::kMaxSeparableCondition, s.missed_at, s.false_alarms_at, s.best_lo, s.best_hi,
-              s.best_misses);
+  std::printf(
+      "separation,%s,%s,%s,%s,configs,%zu,over_10x,%d,at,%.3g,missed,%d,false_alarms,%d,"
+      "best_threshold,%.4g,%.4g,best_misses,%d\n",
+      setup, to_string(model), snr, predictor, p.size(), s.over, recon::kMaxSeparableCondition,
+      s.missed_at, s.false_alarms_at, s.best_lo, s.best_hi, s.best_misses);
 }
 
 void overlap_study(int seeds, const fs::path& dir) {
@@ -359,15 +360,15 @@ void overlap_study(int seeds, const fs::path& dir) {
       e20.push_back(median(b));
       std::printf("overlap,%s,%s,%.4g,%.4g,%.4g,%d,%.3g,%.3g,%.3g\n", to_string(model),
                   labels[i].c_str(), o.condition, o.whitened_condition, o.amplification,
-                  o.separable ? 0 : 1,
-                  clean_error[i], e30.back(), e20.back());
+                  o.separable ? 0 : 1, clean_error[i], e30.back(), e20.back());
       std::fflush(stdout);
     }
     for (auto [name, e] : {std::pair{"30db", &e30}, std::pair{"20db", &e20}}) {
-      std::printf("threshold,%s,%s,well_conditioned_error,%.3g,10x_at_condition,%.4g,"
-                  "10x_at_whitened_condition,%.4g\n",
-                  to_string(model), name, *std::min_element(e->begin(), e->end()),
-                  ten_fold_condition(kappa, *e), ten_fold_condition(kappa_w, *e));
+      std::printf(
+          "threshold,%s,%s,well_conditioned_error,%.3g,10x_at_condition,%.4g,"
+          "10x_at_whitened_condition,%.4g\n",
+          to_string(model), name, *std::min_element(e->begin(), e->end()),
+          ten_fold_condition(kappa, *e), ten_fold_condition(kappa_w, *e));
       print_separation("red-cyan-overlap", model, name, "condition", kappa, *e);
       print_separation("red-cyan-overlap", model, name, "whitened_condition", kappa_w, *e);
       print_separation("red-cyan-overlap", model, name, "amplification", amp, *e);
@@ -421,9 +422,9 @@ void subset_study(int bands, int seeds, const fs::path& dir) {
       kappa_w.push_back(first[i].whitened_condition);
       m30.push_back(median(e30[i]));
       m20.push_back(median(e20[i]));
-      std::printf("subsets,%s,%s,%.4g,%.4g,%.4g,%d,%.3g,%.3g\n", to_string(model),
-                  names.c_str(), kappa.back(), kappa_w.back(), amp.back(),
-                  first[i].separable ? 0 : 1, m30.back(), m20.back());
+      std::printf("subsets,%s,%s,%.4g,%.4g,%.4g,%d,%.3g,%.3g\n", to_string(model), names.c_str(),
+                  kappa.back(), kappa_w.back(), amp.back(), first[i].separable ? 0 : 1, m30.back(),
+                  m20.back());
     }
     char setup[64];
     std::snprintf(setup, sizeof setup, "eight-bands-J%d", bands);

@@ -50,13 +50,12 @@ Separability analyse_separability(const ResponseMatrix& r, double max_condition,
   Separability out;
   Matrix a = r.scattering_per_mm;
   const Eigen::Index j_count = a.rows(), k_count = a.cols();
-  const bool whiten =
-      static_cast<Eigen::Index>(noise_sigma_per_set.size()) == j_count &&
-      static_cast<Eigen::Index>(patterns_per_set.size()) == j_count &&
-      std::all_of(noise_sigma_per_set.begin(), noise_sigma_per_set.end(),
-                  [](double s) { return std::isfinite(s) && s > 0.0; }) &&
-      std::all_of(patterns_per_set.begin(), patterns_per_set.end(),
-                  [](double m) { return std::isfinite(m) && m > 0.0; });
+  const bool whiten = static_cast<Eigen::Index>(noise_sigma_per_set.size()) == j_count &&
+                      static_cast<Eigen::Index>(patterns_per_set.size()) == j_count &&
+                      std::all_of(noise_sigma_per_set.begin(), noise_sigma_per_set.end(),
+                                  [](double s) { return std::isfinite(s) && s > 0.0; }) &&
+                      std::all_of(patterns_per_set.begin(), patterns_per_set.end(),
+                                  [](double m) { return std::isfinite(m) && m > 0.0; });
   if (whiten)
     for (Eigen::Index j = 0; j < j_count; ++j)
       a.row(j) *= std::sqrt(patterns_per_set[static_cast<std::size_t>(j)]) /
