@@ -10,8 +10,14 @@
 //     430-470 nm and a 40 nm band whose centre moves from 660 nm (red) down to 500 nm (where
 //     both dyes scatter in the same proportion), at 30 dB: error against condition number, and
 //     the condition number at which the error first reaches 10x its well-conditioned value.
+//  3. subsets: the four dyes of scenes/spectral/eight-bands-four-dyes-32.json through every
+//     subset of J (default 4) of its eight bands, from one simulation per noise draw.
+// overlap and subsets run both noise models (NoiseModel below) and print, per predictor (kappa,
+// the noise-whitened kappa, the noise amplification), how well it separates the configurations
+// whose error exceeds 10x the smallest (the warning's claim): "separation,..." lines.
 // Noise: the noise-free, dilute twin's frames plus white Gaussian noise per pattern set at the
-// given SNR over the set's camera pixels, SNR = 20 log10(||frames|| / ||noise||) (seeded); the
+// given SNR over the set's camera pixels, SNR = 20 log10(||frames|| / ||noise||) (seeded; or, in
+// the common_sigma model, one sigma over all sets' pixels); the
 // unmixing's epsilon is the matching sqrt(sum_j M_j sigma_j^2) per voxel row (sigma_j: one
 // superpixel's noise in scattering depth). Error: relative L2 of each material's density
 // against its truth, the worst material reported (median over `seeds` noise draws).

@@ -22,10 +22,15 @@
 namespace hcsl::recon {
 
 // Above this kappa the bands are reported as unable to separate the materials (a warning; the
-// unmixing still runs). Measured (bench/unmixing_band_study overlap, docs/results.md): on the
-// red/cyan scene with one band moved into the other's spectral proportion, the worst material's
-// error reaches 10x its well-conditioned value at kappa = 4.55, at 30 dB and at 20 dB alike (the
-// error grows about as kappa^2 there).
+// unmixing still runs). Measured (bench/unmixing_band_study overlap|subsets, docs/results.md):
+// on the red/cyan scene with one band moved into the other's spectral proportion, every band at
+// the same SNR, the worst material's error reaches 10x its well-conditioned value at
+// kappa = 4.55, at 30 dB and at 20 dB alike (the error grows about as kappa^2 there). Elsewhere
+// the 10x point lies higher (the same pair with one camera sigma for all bands: 4.75-7.1; four
+// dyes through 4 of 8 bands: 12-25), so 4.5 is a safe bound, not an exact one: no configuration
+// measured (143, two noise models, 30 and 20 dB) exceeds 10x at kappa <= 4.5, while some above
+// it stay within 10x. Neither the noise-whitened kappa nor the noise amplification below gives
+// one threshold across these set-ups, so the warning uses the plain kappa.
 inline constexpr double kMaxSeparableCondition = 4.5;
 
 struct ResponseMatrix {
