@@ -89,6 +89,10 @@ struct Outcome {
   double condition = 0.0;           // kappa of the unit-column R (the capture's)
   double whitened_condition = 0.0;  // kappa_w: rows weighted by sqrt(M_j) / s_j, then unit columns
   double amplification = 0.0;       // max_k sqrt(VIF_k) of the whitened unit-column R
+  // Unweighted least squares' worst relative error: max_k sqrt([R+ S R+^T]_kk) / rms_k with
+  // S = diag(s_j^2 / M_j) (per-set noise in depth, R in depth per unit density) and rms_k the
+  // truth's RMS density per voxel (0 noise-free).
+  double predicted_error = 0.0;
   double worst_error = 0.0;
   bool separable = true;
   double seconds = 0.0;
@@ -176,6 +180,23 @@ Outcome unmix_sets(const Simulation& sim, const NoisyCapture& nc,
       recon::analyse_separability(r, recon::kMaxSeparableCondition, sigma, patterns);
   out.whitened_condition = w.condition_number;
   out.amplification = w.noise_amplification;
+  if (variance > 0.0) {
+    const recon::Matrix rd = r.scattering_per_mm * nc.capture.geometry.voxel_size_mm;
+    const recon::Matrix pinv = (rd.transpose() * rd).inverse() * rd.transpose();
+    recon::Vector s2(static_cast<Eigen::Index>(sigma.size()));
+    for (std::size_t j = 0; j < sigma.size(); ++j)
+      s2[static_cast<Eigen::Index>(j)] = sigma[j] * sigma[j] / patterns[j];
+    const recon::Matrix cov = pinv * s2.asDiagonal() * pinv.transpose();
+    for (std::size_t k = 0; k < r.materials.size(); ++k)
+      for (const auto& t : sim.scene.volume.materials)
+        if (t.material.name == r.materials[k]) {
+          const double rms = recon::from_grid(t.density).norm() /
+                             std::sqrt(static_cast<double>(t.density.values.size()));
+          out.predicted_error = std::max(
+              out.predicted_error,
+              std::sqrt(cov(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k))) / rms);
+        }
+  }
   for (const auto& m : u.materials)
     for (const auto& t : sim.scene.volume.materials)
       if (t.material.name == m.name)
@@ -316,9 +337,28 @@ Separation separation(const std::vector<double>& p, const std::vector<double>& e
   return s;
 }
 
+// Spearman rank correlation of a and b (no tie correction).
+double spearman(const std::vector<double>& a, const std::vector<double>& b) {
+  auto ranks = [](const std::vector<double>& v) {
+    std::vector<std::size_t> order(v.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](auto x, auto y) { return v[x] < v[y]; });
+    std::vector<double> r(v.size());
+    for (std::size_t i = 0; i < order.size(); ++i) r[order[i]] = static_cast<double>(i);
+    return r;
+  };
+  const std::vector<double> ra = ranks(a), rb = ranks(b);
+  const double n = static_cast<double>(a.size());
+  double d2 = 0.0;
+  for (std::size_t i = 0; i < ra.size(); ++i) d2 += (ra[i] - rb[i]) * (ra[i] - rb[i]);
+  return 1.0 - 6.0 * d2 / (n * (n * n - 1.0));
+}
+
 void print_separation(const char* setup, NoiseModel model, const char* snr, const char* predictor,
                       const std::vector<double>& p, const std::vector<double>& error) {
   const Separation s = separation(p, error, recon::kMaxSeparableCondition);
+  std::printf("rank,%s,%s,%s,%s,spearman_with_error,%.3f\n", setup, to_string(model), snr,
+              predictor, spearman(p, error));
   std::printf(
       "separation,%s,%s,%s,%s,configs,%zu,over_10x,%d,at,%.3g,missed,%d,false_alarms,%d,"
       "best_threshold,%.4g,%.4g,best_misses,%d\n",
@@ -330,7 +370,8 @@ void overlap_study(int seeds, const fs::path& dir) {
   const fs::path file = fs::path(HCSL_SOURCE_DIR) / "scenes/thesis/red-c-cyan-v-32.json";
   const nlohmann::json doc = read_json_with_comments(file);
   std::printf(
-      "study,noise,band2_nm,condition,whitened_condition,amplification,warned,error_noise_free,"
+      "study,noise,band2_nm,condition,whitened_condition,amplification,predicted_error_30db,"
+      "warned,error_noise_free,"
       "error_30db,"
       "error_20db\n");
   std::vector<double> centres;
@@ -350,7 +391,7 @@ void overlap_study(int seeds, const fs::path& dir) {
     sims.push_back(std::move(sim));
   }
   for (NoiseModel model : {NoiseModel::equal_snr, NoiseModel::common_sigma}) {
-    std::vector<double> kappa, kappa_w, amp, e30, e20;
+    std::vector<double> kappa, kappa_w, amp, pred, e30, e20;
     for (std::size_t i = 0; i < sims.size(); ++i) {
       std::vector<double> a, b;
       Outcome o;
@@ -362,11 +403,12 @@ void overlap_study(int seeds, const fs::path& dir) {
       kappa.push_back(o.condition);
       kappa_w.push_back(o.whitened_condition);
       amp.push_back(o.amplification);
+      pred.push_back(o.predicted_error);
       e30.push_back(median(a));
       e20.push_back(median(b));
-      std::printf("overlap,%s,%s,%.4g,%.4g,%.4g,%d,%.3g,%.3g,%.3g\n", to_string(model),
+      std::printf("overlap,%s,%s,%.4g,%.4g,%.4g,%.3g,%d,%.3g,%.3g,%.3g\n", to_string(model),
                   labels[i].c_str(), o.condition, o.whitened_condition, o.amplification,
-                  o.separable ? 0 : 1, clean_error[i], e30.back(), e20.back());
+                  o.predicted_error, o.separable ? 0 : 1, clean_error[i], e30.back(), e20.back());
       std::fflush(stdout);
     }
     for (auto [name, e] : {std::pair{"30db", &e30}, std::pair{"20db", &e20}}) {
@@ -378,6 +420,8 @@ void overlap_study(int seeds, const fs::path& dir) {
       print_separation("red-cyan-overlap", model, name, "condition", kappa, *e);
       print_separation("red-cyan-overlap", model, name, "whitened_condition", kappa_w, *e);
       print_separation("red-cyan-overlap", model, name, "amplification", amp, *e);
+      std::printf("rank,red-cyan-overlap,%s,%s,predicted_error_30db,spearman_with_error,%.3f\n",
+                  to_string(model), name, spearman(pred, *e));
     }
     std::fflush(stdout);
   }
@@ -419,9 +463,10 @@ void subset_study(int bands, int seeds, const fs::path& dir) {
         e20[i].push_back(unmix_sets(sim, c20, subsets[i]).worst_error);
       }
     }
-    std::vector<double> kappa, kappa_w, amp, m30, m20;
+    std::vector<double> kappa, kappa_w, amp, pred, m30, m20;
     for (std::size_t i = 0; i < subsets.size(); ++i) {
       amp.push_back(first[i].amplification);
+      pred.push_back(first[i].predicted_error);
       std::string names;
       for (const auto& x : subsets[i]) names += (names.empty() ? "" : " ") + x;
       kappa.push_back(first[i].condition);
@@ -440,6 +485,8 @@ void subset_study(int bands, int seeds, const fs::path& dir) {
       print_separation(setup, model, name, "condition", kappa, *e);
       print_separation(setup, model, name, "whitened_condition", kappa_w, *e);
       print_separation(setup, model, name, "amplification", amp, *e);
+      std::printf("rank,%s,%s,%s,predicted_error_30db,spearman_with_error,%.3f\n", setup,
+                  to_string(model), name, spearman(pred, *e));
     }
     std::fflush(stdout);
   }
