@@ -1,6 +1,7 @@
 // Joint unmixing against the choice of bands (recon/unmixing.hpp, recon/response_matrix.hpp):
-// the separability warning fires exactly where the error exceeds 10x its well-conditioned value
-// (the threshold measured by bench/unmixing_band_study, docs/results.md), and the thesis'
+// the separability warning fires where the red/cyan error exceeds 10x its well-conditioned value
+// at equal SNR (the threshold measured by bench/unmixing_band_study; on other set-ups kappa 4.5 is
+// a safe bound, not an exact one: docs/results.md), and the thesis'
 // eight-band experiment with four dyes.
 // No inverse crime: the twin renders each stripe with its own material factor (the lit stripe's
 // photon spectrum, crosstalk and band edges) from supersampled glyph shapes into float32 EXR
