@@ -41,3 +41,8 @@ add_executable(unmixing_band_study unmixing_band_study.cpp)
 target_link_libraries(unmixing_band_study PRIVATE hcsl_recon hcsl_twin hcsl_scene hcsl_optics TBB::tbb hcsl_warnings)
 target_compile_definitions(unmixing_band_study PRIVATE HCSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(unmixing_band_study PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# --fidelity auto on every shipped scene against the reference and everything on (docs/fidelity.md).
+add_executable(fidelity_auto_bench fidelity_auto_bench.cpp)
+target_link_libraries(fidelity_auto_bench PRIVATE hcsl_twin hcsl_scene TBB::tbb fmt::fmt hcsl_warnings)
+target_compile_definitions(fidelity_auto_bench PRIVATE HCSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(fidelity_auto_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

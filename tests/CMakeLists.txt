@@ -113,6 +113,16 @@ set_tests_properties(study.regression_large PROPERTIES TIMEOUT 900)
 set_tests_properties(cli.study PROPERTIES TIMEOUT 600)
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_footprint.cpp)
 target_sources(test_twin PRIVATE ${PROJECT_SOURCE_DIR}/tests/twin/test_fidelity_auto.cpp)
+# --fidelity auto within TOL of the reference on the shipped 64^3 and 128^3 scenes (the 32^3
+# ones are unit cases): bench/fidelity_auto_bench exits 1 when one is over TOL.
+if(HCSL_BUILD_BENCH)
+  add_test(NAME twin.fidelity_auto_scenes
+    COMMAND $<TARGET_FILE:fidelity_auto_bench> --repeats 1
+      ${PROJECT_SOURCE_DIR}/scenes/bench/milk-in-tank-64.json
+      ${PROJECT_SOURCE_DIR}/scenes/spectral/three-dyes-64.json
+      ${PROJECT_SOURCE_DIR}/scenes/thesis/bw-two-planes-128.json)
+  set_tests_properties(twin.fidelity_auto_scenes PROPERTIES TIMEOUT 600)
+endif()
 
 # Single-pixel-camera captures and image reconstruction (issue 14).
 # The twin's single-pixel camera (twin/spc_*.hpp, twin/dmd_footprint.hpp).

@@ -41,6 +41,8 @@ void run_simulate(const SimulateArgs& args, const GlobalOptions& global) {
     if (args.no_attenuation)  // a single-pixel image has no volume light paths to attenuate
       throw UsageError("--no-attenuation",
                        "applies to camera-stack scenes; this scene is single-pixel");
+    if (!args.fidelity.empty())  // the single-pixel twin has no model choices to trade
+      throw UsageError("--fidelity", "applies to camera-stack scenes; this scene is single-pixel");
     twin::SpcSceneOverrides o;
     if (args.no_noise) o.noise = false;
     if (args.seed) o.seed = *args.seed;

@@ -26,6 +26,73 @@ double extinction_scale(const scene::Scene& scene) {
   return scale;
 }
 
+// A superpixel's footprint at the volume's centre: the world vectors between the points where
+// neighbouring superpixels' central rays pass the centre (the camera's image axes, scaled).
+struct Footprint {
+  double size_mm = 0.0, voxels = 0.0, stripes = 0.0;
+  // Every superpixel sees exactly one voxel column: an orthographic camera looking along a
+  // volume axis, its superpixels one voxel wide along volume axes and their edges on voxel
+  // faces (the aligned layout's camera at any position along its axis).
+  bool on_voxel_grid = false;
+};
+
+// Whether v is parallel to one of the volume's axes (world directions of its local x, y, z).
+bool along_volume_axis(const geometry::RigidTransform& pose, const geometry::Vec3& v) {
+  const double n = glm::length(v);
+  if (!(n > 0.0)) return false;
+  for (int a = 0; a < 3; ++a) {
+    geometry::Vec3 axis(0.0);
+    axis[a] = 1.0;
+    if (std::abs(std::abs(glm::dot(pose.vector(axis), v)) / n - 1.0) < 1e-9) return true;
+  }
+  return false;
+}
+
+// Collimated light travelling along one of the volume's axes.
+bool rig_light_along_axis(const scene::Scene& scene) {
+  const auto& rig = scene.rig;
+  if (rig.projector.model != geometry::StripeModel::collimated) return false;
+  const auto box = rig.volume.local_box_mm();
+  const geometry::Vec3 centre = rig.volume.to_world(0.5 * (box.lo + box.hi));
+  return along_volume_axis(rig.volume.pose, rig.projector.light_direction(centre));
+}
+
+bool near_integer(double x) {
+  return std::abs(x - std::round(x)) < 1e-6;
+}
+
+Footprint superpixel_footprint(const scene::Scene& scene) {
+  Footprint f;
+  const auto& rig = scene.rig;
+  const auto box = rig.volume.local_box_mm();
+  const geometry::Vec3 centre = rig.volume.to_world(0.5 * (box.lo + box.hi));
+  const auto uv = rig.camera.project(centre);
+  if (!uv) return f;
+  const double b = rig.camera.binning;
+  auto at_centre_depth = [&](double u, double v) {
+    const geometry::Ray r = rig.camera.ray(u, v);
+    return r.at(glm::dot(centre - r.origin, r.direction));
+  };
+  const geometry::Vec3 p0 = at_centre_depth(uv->x, uv->y);
+  const geometry::Vec3 du = at_centre_depth(uv->x + b, uv->y) - p0;
+  const geometry::Vec3 dv = at_centre_depth(uv->x, uv->y + b) - p0;
+  f.size_mm = std::max(glm::length(du), glm::length(dv));
+  f.voxels = f.size_mm / scene.volume.voxel_size_mm;
+  const auto s0 = rig.projector.stripe_coordinate(p0);
+  const auto su = rig.projector.stripe_coordinate(p0 + du);
+  const auto sv = rig.projector.stripe_coordinate(p0 + dv);
+  if (s0 && su && sv) f.stripes = std::max(std::abs(*su - *s0), std::abs(*sv - *s0));
+  const double h = scene.volume.voxel_size_mm;
+  const auto corner = rig.camera.project(rig.volume.to_world(box.lo));
+  f.on_voxel_grid =
+      rig.camera.projection == geometry::CameraProjection::orthographic &&
+      along_volume_axis(rig.volume.pose, rig.camera.ray(uv->x, uv->y).direction) &&
+      along_volume_axis(rig.volume.pose, du) && along_volume_axis(rig.volume.pose, dv) &&
+      std::abs(glm::length(du) - h) < 1e-9 * h && std::abs(glm::length(dv) - h) < 1e-9 * h &&
+      corner && near_integer(corner->x / b) && near_integer(corner->y / b);
+  return f;
+}
+
 }  // namespace
 
 double parse_fidelity(const std::string& text) {
@@ -79,23 +146,51 @@ FidelityChoice choose_fidelity(const scene::Scene& scene, double tolerance) {
                          c.max_extinction_per_mm, c.diagonal_mm, tau, 2.0 * tau,
                          c.simulation.attenuation ? ">" : "<=", tolerance)});
   if (!aligned) {
-    const bool cached = !c.simulation.attenuation || tau <= tolerance;
+    const Footprint fp = superpixel_footprint(scene);
+    c.footprint_mm = fp.size_mm;
+    c.footprint_voxels = fp.voxels;
+    c.footprint_stripes = fp.stripes;
+    // Collimated light along a volume axis: the cached grid's per-voxel decay is exact (the
+    // aligned integrator's T1 E(a), twin/ray_march.hpp); surfaces' shadow edges would cut voxels.
+    const bool axis_light =
+        rig_light_along_axis(scene) && scene.surfaces.empty() && c.simulation.attenuation;
+    const bool cached = !c.simulation.attenuation || tau <= tolerance || axis_light;
     c.simulation.light_transmittance =
         cached ? scene::LightTransmittance::cached_grid : scene::LightTransmittance::shadow_ray;
     c.decisions.push_back(
         {Knob::light_transmittance, scene::to_string(c.simulation.light_transmittance),
          !c.simulation.attenuation
              ? "attenuation is off: no transmittance to find"
-             : (cached
+             : (tau <= tolerance
                     ? fmt::format("tau = {:.3g} <= {:.3g}: any transmittance in [exp(-tau), "
                                   "1] errs by <= tau",
                                   tau, tolerance)
-                    : fmt::format("tau = {:.3g} > {:.3g}: shadow rays (exact)", tau, tolerance))});
-    c.simulation.subpixel_samples = 8;
+                    : (axis_light ? "collimated light along a volume axis and no surfaces: the "
+                                    "cached grid's per-voxel decay is exact (3.1e-6 from R on "
+                                    "dove-45-32)"
+                                  : fmt::format("tau = {:.3g} > {:.3g} and the light is not "
+                                                "along a volume axis: shadow rays (exact)",
+                                                tau, tolerance)))});
+    // Sub-pixel rays: they differ only where a footprint holds an edge (a voxel face, a
+    // stripe edge, a surface's outline). None does when every superpixel sees one voxel column
+    // with the stripe coordinate constant across it, and the light's decay is the same for
+    // every ray through a voxel (the cached grid): then S = 1 is exact.
+    const bool one_column =
+        fp.on_voxel_grid && fp.stripes < 1e-9 && scene.surfaces.empty() &&
+        c.simulation.light_transmittance == scene::LightTransmittance::cached_grid;
+    c.simulation.subpixel_samples = one_column ? 1 : 8;
     c.decisions.push_back(
-        {Knob::subpixel_samples, "8",
-         "the reference: the sub-pixel error depends on the edges inside each footprint (2.3 % "
-         "at S = 1 on the perspective bench) and no cheap statistic bounds it"});
+        {Knob::subpixel_samples, one_column ? "1" : "8",
+         one_column
+             ? "every superpixel sees one voxel column (orthographic camera along a volume axis, "
+               "superpixels on the voxel grid), the stripe coordinate is constant across it and "
+               "the light's decay is per voxel: every sub-pixel ray sees the same (3.1e-6 from R "
+               "on dove-45-32)"
+             : fmt::format(
+                   "the reference: a footprint of {:.3g} voxels and {:.3g} stripes holds edges, "
+                   "and the sub-pixel error falls only as ~1/S (S = 4: 1.5 % from S = 8 on "
+                   "perspective-two-planes-32, 14 % on milk-in-tank-64)",
+                   fp.voxels, fp.stripes)});
   }
   c.extras.double_accumulation = tolerance < 1e-5;
   c.decisions.push_back(
@@ -104,6 +199,21 @@ FidelityChoice choose_fidelity(const scene::Scene& scene, double tolerance) {
            ? "TOL < 1e-5: float rounding (~6e-8 of the frames, measured) gets too close"
            : "float rounding is ~6e-8 of the frames (measured), far below TOL"});
   c.decisions.push_back({Knob::scattering_order, "1", "the twin's model (the reference's)"});
+  c.decisions.push_back(
+      {Knob::surfaces, scene.surfaces.empty() ? "none" : "on",
+       scene.surfaces.empty()
+           ? "the scene has no surfaces"
+           : fmt::format("{} surface(s): a board's or a wall's light is part of the frames (off "
+                         "changes them by O(1), docs/fidelity.md)",
+                         scene.surfaces.list.size())});
+  bool full_projector = false;
+  for (const auto& set : scene.projector.pattern_sets)
+    full_projector = full_projector || !set.stripe_irradiance_relative.empty();
+  if (full_projector)
+    c.decisions.push_back(
+        {Knob::spectral_bins, "design",
+         "the band-effective values were integrated at the design file's wavelength step while "
+         "the scene loaded (a coarser step saves no simulation time)"});
   if (tau > 0.05)
     c.notes.push_back(fmt::format(
         "at optical depths up to {:.3g} single scattering itself misses light that multiple "

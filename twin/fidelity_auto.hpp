@@ -13,11 +13,20 @@
 //   attenuation         off when 2 tau <= TOL (dropping exp(-tau_light - tau_view) changes a
 //                       frame by at most 1 - exp(-2 tau) <= 2 tau), else on
 //   light-transmittance ray-march: cached-grid when attenuation is off or tau <= TOL (any
-//                       approximation of a transmittance in [exp(-tau), 1] errs by <= tau),
-//                       else shadow-ray (exact)
-//   subpixel-samples    ray-march: 8, the reference: the sub-pixel error depends on the edges
-//                       inside each footprint (2.3 % at S = 1 on the perspective bench) and no
-//                       cheap statistic bounds it
+//                       approximation of a transmittance in [exp(-tau), 1] errs by <= tau), or
+//                       when the light is collimated along a volume axis and there are no
+//                       surfaces (the cached grid's per-voxel decay is exact there); else
+//                       shadow-ray (exact)
+//   subpixel-samples    ray-march: 1 when every superpixel sees exactly one voxel column (an
+//                       orthographic camera along a volume axis, superpixels one voxel wide with
+//                       their edges on voxel faces), the stripe coordinate is constant across the
+//                       footprint, there are no surfaces and the light is the cached grid: every
+//                       sub-pixel ray then sees the same voxels, stripes and light. Else 8, the
+//                       reference: the footprint holds edges (voxel faces, stripe edges on a
+//                       board, outlines) and the error falls only as ~1/S (S = 4: 1.5 % from
+//                       S = 8 on perspective-two-planes-32, 14 % on milk-in-tank-64)
+//   surfaces            on when the scene has any (a board's light is part of the frames)
+//   spectral-bins       the design file's wavelength step (it costs load time only)
 //   accumulation        float when TOL >= 1e-5 (float rounding: 6.1e-8 measured), else double
 //   scattering-order    1, the twin's model (R's); a note gives single scattering's own error
 //                       at this optical depth (the path tracer is its reference)
@@ -42,9 +51,14 @@ struct FidelityDecision {
 
 struct FidelityChoice {
   double tolerance = kDefaultFidelityTolerance;
-  double max_extinction_per_mm = 0.0;   // sigma_t,max
-  double diagonal_mm = 0.0;             // L
-  double optical_depth_bound = 0.0;     // tau = sigma_t,max L
+  double max_extinction_per_mm = 0.0;  // sigma_t,max
+  double diagonal_mm = 0.0;            // L
+  double optical_depth_bound = 0.0;    // tau = sigma_t,max L
+  // Ray-march: a superpixel's footprint at the volume's centre (its larger side, mm), in
+  // voxels (footprint / h) and in stripes (the stripe coordinate's change across it).
+  double footprint_mm = 0.0;
+  double footprint_voxels = 0.0;
+  double footprint_stripes = 0.0;
   scene::SimulationOptions simulation;  // the scene's, with the chosen knobs
   SimulateExtras extras;                // double accumulation when chosen
   std::vector<FidelityDecision> decisions;

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "core/errors.hpp"
 
 namespace hcsl::twin {
@@ -22,17 +24,22 @@ const char* to_string(Knob k) {
       return "accumulation";
     case Knob::scattering_order:
       return "scattering-order";
+    case Knob::spectral_bins:
+      return "spectral-bins";
+    case Knob::surfaces:
+      return "surfaces";
   }
   return "?";
 }
 
 Knob knob_from_string(const std::string& text) {
-  for (Knob k : {Knob::integrator, Knob::attenuation, Knob::light_transmittance,
-                 Knob::subpixel_samples, Knob::accumulation, Knob::scattering_order})
+  for (Knob k :
+       {Knob::integrator, Knob::attenuation, Knob::light_transmittance, Knob::subpixel_samples,
+        Knob::accumulation, Knob::scattering_order, Knob::spectral_bins, Knob::surfaces})
     if (text == to_string(k)) return k;
   throw ValueError("unknown knob \"" + text +
                    "\" (expected integrator, attenuation, light-transmittance, subpixel-samples, "
-                   "accumulation or scattering-order)");
+                   "accumulation, scattering-order, spectral-bins or surfaces)");
 }
 
 double relative_frame_error(const std::vector<Image>& a, const std::vector<Image>& b) {
@@ -76,6 +83,8 @@ struct Setting {
   int subpixel = 8;
   bool double_accumulation = true;
   bool multiple_scattering = false;
+  double spectral_step_nm = 0.0;  // > 0: the scene reloaded at this wavelength step
+  bool surfaces = true;
 };
 
 struct Measured {
@@ -116,16 +125,26 @@ TradeoffReport measure_tradeoff(const scene::Scene& input, const TradeoffOptions
     Knob knob;
     std::vector<Value> values;  // coarsest first, the finest last
   };
-  const Setting R;
+  // Spectral extinction: the ray-marcher does not apply, R is the aligned closed form.
+  const bool aligned_only = scene.aligned_layout && has_spectral_extinction(scene);
+  Setting R;
+  if (aligned_only) R.integrator = scene::Integrator::aligned;
   std::vector<KnobValues> knobs;
-  {
+  if (aligned_only) {
+    report.notes.push_back(
+        "integrator, light-transmittance, subpixel-samples: left out (spectral extinction: the "
+        "aligned integrator only)");
+  } else {
     KnobValues k{Knob::integrator, {}};
-    if (scene.aligned_layout) {
+    if (scene.aligned_layout && scene.surfaces.empty()) {
       Setting s = R;
       s.integrator = scene::Integrator::aligned;
       k.values.push_back({"aligned", s});
     } else {
-      report.notes.push_back("integrator: aligned left out (the rig is not the aligned layout)");
+      report.notes.push_back(scene.aligned_layout
+                                 ? "integrator: aligned left out (the scene has surfaces)"
+                                 : "integrator: aligned left out (the rig is not the aligned "
+                                   "layout)");
     }
     k.values.push_back({"ray-march", R});
     knobs.push_back(k);
@@ -135,12 +154,10 @@ TradeoffReport measure_tradeoff(const scene::Scene& input, const TradeoffOptions
     off.attenuation = false;
     knobs.push_back({Knob::attenuation, {{"off", off}, {"on", R}}});
   }
-  {
+  if (!aligned_only) {
     Setting cached = R;
     cached.light = scene::LightTransmittance::cached_grid;
     knobs.push_back({Knob::light_transmittance, {{"cached-grid", cached}, {"shadow-ray", R}}});
-  }
-  {
     KnobValues k{Knob::subpixel_samples, {}};
     for (int s : {1, 2, 4}) {
       Setting v = R;
@@ -155,9 +172,40 @@ TradeoffReport measure_tradeoff(const scene::Scene& input, const TradeoffOptions
     f.double_accumulation = false;
     knobs.push_back({Knob::accumulation, {{"float", f}, {"double", R}}});
   }
+  // The full projector model set per-stripe irradiances: the scene has projector.design.
+  bool full_projector = false;
+  for (const auto& set : scene.projector.pattern_sets)
+    full_projector = full_projector || !set.stripe_irradiance_relative.empty();
+  if (full_projector && !scene.file.empty()) {
+    KnobValues k{Knob::spectral_bins, {}};
+    for (double step : {20.0, 10.0, 5.0, 2.0}) {
+      Setting v = R;
+      v.spectral_step_nm = step;
+      k.values.push_back({fmt::format("{:g}nm", step), v});
+    }
+    Setting design = R;
+    design.spectral_step_nm = -1.0;  // reloaded without a change: the design file's own step
+    k.values.push_back({"design", design});
+    knobs.push_back(k);
+  } else {
+    report.notes.push_back(
+        "spectral-bins: left out (no full projector model: the white projector has no spectrum)");
+  }
+  if (!scene.surfaces.empty()) {
+    Setting off = R;
+    off.surfaces = false;
+    knobs.push_back({Knob::surfaces, {{"off", off}, {"on", R}}});
+  } else {
+    report.notes.push_back("surfaces: left out (the scene has none)");
+  }
   if (spectral) {
     report.notes.push_back(
         "scattering-order: left out (spectral materials: the path tracer needs grey ones)");
+  } else if (!scene.surfaces.empty()) {
+    report.notes.push_back("scattering-order: left out (the path tracer does not model surfaces)");
+  } else if (aligned_only) {
+    report.notes.push_back(
+        "scattering-order: left out (spectral extinction: the path tracer needs grey extinction)");
   } else if (!options.include_monte_carlo) {
     report.notes.push_back("scattering-order: left out (Monte Carlo switched off)");
   } else {
@@ -167,18 +215,36 @@ TradeoffReport measure_tradeoff(const scene::Scene& input, const TradeoffOptions
         {Knob::scattering_order,
          {{"1", R}, {"monte-carlo-" + std::to_string(options.monte_carlo_samples), mc}}});
   }
-  report.reference =
-      "integrator ray-march, attenuation on, light-transmittance shadow-ray, subpixel-samples 8, "
-      "accumulation double, scattering-order 1";
+  report.reference = fmt::format(
+      "integrator {}, attenuation on, light-transmittance shadow-ray, subpixel-samples 8, "
+      "accumulation double, scattering-order 1{}{}",
+      scene::to_string(R.integrator), full_projector ? ", spectral-bins design" : "",
+      scene.surfaces.empty() ? "" : ", surfaces on");
 
   int total = 0;
   for (const auto& k : knobs) total += static_cast<int>(k.values.size());
   auto run = [&](const Setting& s) {
     scene::Scene sc = scene;
-    sc.simulation.integrator = s.integrator;
-    sc.simulation.attenuation = s.attenuation;
-    sc.simulation.light_transmittance = s.light;
-    sc.simulation.subpixel_samples = s.subpixel;
+    auto configure = [&] {
+      if (!s.surfaces) sc.surfaces = scene::Surfaces{};
+      sc.simulation.integrator = s.integrator;
+      sc.simulation.attenuation = s.attenuation;
+      sc.simulation.light_transmittance = s.light;
+      sc.simulation.subpixel_samples = s.subpixel;
+    };
+    configure();
+    // The spectral-bins knob: the scene reloaded at that wavelength step (timed with the run).
+    auto reload = [&] {
+      if (s.spectral_step_nm == 0.0) return;
+      scene::SceneOverrides o;
+      o.noise = false;
+      o.seed = input.simulation.seed;
+      o.attenuation = input.simulation.attenuation;
+      if (s.spectral_step_nm > 0.0)
+        o.projector_design.push_back({"wavelengths.step_nm", s.spectral_step_nm});
+      sc = scene::load_scene(scene.file, o);
+      configure();
+    };
     SimulateExtras extras;
     extras.double_accumulation = s.double_accumulation;
     if (s.multiple_scattering) {
@@ -194,6 +260,7 @@ TradeoffReport measure_tradeoff(const scene::Scene& input, const TradeoffOptions
     const int repeats = s.multiple_scattering ? 1 : std::max(1, options.repeats);
     for (int r = 0; r < repeats; ++r) {
       const auto t0 = std::chrono::steady_clock::now();
+      reload();
       m.frames = simulate_frames(sc, extras);  // deterministic: the same frames every time
       times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
@@ -221,7 +288,8 @@ TradeoffReport measure_tradeoff(const scene::Scene& input, const TradeoffOptions
                                 v.setting.integrator == R.integrator &&
                                 v.setting.attenuation == R.attenuation &&
                                 v.setting.light == R.light && v.setting.subpixel == R.subpixel &&
-                                v.setting.double_accumulation == R.double_accumulation;
+                                v.setting.double_accumulation == R.double_accumulation &&
+                                v.setting.spectral_step_nm == 0.0 && v.setting.surfaces;
       if (is_reference && reference) {
         measured.push_back(*reference);
         continue;

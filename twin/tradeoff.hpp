@@ -9,6 +9,13 @@
 //   accumulation         float (StripeBasis::render_weighted), double (StripeBasis::render)
 //   scattering-order     1 (single scattering), monte-carlo (every order: twin/path_tracer.hpp
 //                        with forced collisions, N paths per superpixel; grey scenes only)
+//   spectral-bins        the full projector model's wavelength step (projector.design's
+//                        wavelengths.step_nm) the band-effective values are integrated on:
+//                        20, 10, 5, 2 nm, then the design file's own step (scenes with
+//                        projector.design only; the scene is reloaded at each step, and these
+//                        rows' seconds are load_scene + simulate_frames, the band integrals
+//                        being computed while loading)
+//   surfaces             off (the scene's surfaces removed), on (scenes with surfaces only)
 // The reference setting R is the finest value of every knob except the scattering order, held
 // at 1 (single scattering is the twin's model; the path tracer is the reference for that knob
 // only). For knob k and value v, with F(.) the frames of every pattern of every set (camera
@@ -41,7 +48,9 @@ enum class Knob {
   light_transmittance,
   subpixel_samples,
   accumulation,
-  scattering_order
+  scattering_order,
+  spectral_bins,
+  surfaces
 };
 const char* to_string(Knob k);
 Knob knob_from_string(const std::string& text);  // ValueError

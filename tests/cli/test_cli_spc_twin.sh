@@ -53,6 +53,7 @@ check_cli_error "M > N" "patterns.measurements: expected 1 .. 4096" "$work/big-o
 printf '{"version": 1, "instrument": "single-pixel-camera"}\n' > "$work/inst.json"
 check_cli_error "instrument" "instrument: expected one of" "$work/inst-out" "$work" -- "$hcsl" simulate "$work/inst.json" -o "$work/inst-out"
 check_cli_error "no attenuation on spc" "--no-attenuation.*single-pixel" "$work/na-out" "$work" -- "$hcsl" simulate "$src/scenes/spc/vehicles-m0.1-snr20.json" --no-attenuation -o "$work/na-out"
+check_cli_error "no fidelity on spc" "--fidelity.*single-pixel" "$work/fa-out" "$work" -- "$hcsl" simulate "$src/scenes/spc/vehicles-m0.1-snr20.json" --fidelity auto -o "$work/fa-out"
 check_cli_error "images needs spc" "--images" "$work/img-out" "$work" -- "$hcsl" simulate "$src/scenes/thesis/bw-two-planes-32.json" --images "$work/chips" -o "$work/img-out"
 check_cli_error "M with spc" "drop --measurements" "$work/m-out" "$work" -- "$hcsl" classify train "$work/spc" -m 10 -o "$work/m-out"
 check_cli_error "image model on spc" "trained on SPC readings|expected a folder of SPC" "$work/t-out" "$work" -- "$hcsl" classify test "$work/model" "$work/chips" -o "$work/t-out"

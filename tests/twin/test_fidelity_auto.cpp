@@ -1,5 +1,6 @@
-// --fidelity auto (twin/fidelity_auto.hpp): on shipped scenes (camera noise off) the auto
-// choice's frames are within TOL of the reference setting's, measured here; the rules' choices
+// --fidelity auto (twin/fidelity_auto.hpp): on the shipped 32^3 scenes (camera noise off; the
+// 64^3 and larger ones in the ctest entry twin.fidelity_auto_scenes, bench/fidelity_auto_bench) the
+// auto choice's frames are within TOL of the reference setting's, measured here; the rules' choices
 // follow the scene statistics (a dilute copy drops attenuation, a grey aligned scene takes the
 // aligned integrator); bad tolerances are refused.
 #include <doctest/doctest.h>
@@ -52,7 +53,8 @@ std::string value_of(const twin::FidelityChoice& c, twin::Knob knob) {
 TEST_CASE("fidelity auto: on shipped scenes the frames stay within TOL of the reference") {
   for (const char* file :
        {"thesis/bw-two-planes-32.json", "gu2008/ec-cv-slabs.json", "bench/dove-45-32.json",
-        "bench/perspective-two-planes-32.json", "thesis/red-cyan-planes-32.json"}) {
+        "bench/perspective-two-planes-32.json", "thesis/red-cyan-planes-32.json",
+        "thesis/red-c-cyan-v-32.json", "spectral/eight-bands-four-dyes-32.json"}) {
     CAPTURE(file);
     const scene::Scene scene = load(file);
     twin::FidelityChoice choice;
@@ -62,6 +64,34 @@ TEST_CASE("fidelity auto: on shipped scenes the frames stay within TOL of the re
     CHECK(error <= 1e-3);
     if (scene.aligned_layout) CHECK(value_of(choice, twin::Knob::integrator) == "aligned");
   }
+}
+
+TEST_CASE("fidelity auto: one voxel column per superpixel takes S = 1 and the cached light grid") {
+  // dove-45-32: an orthographic camera along y with 1 mm superpixels on the 1 mm voxel grid,
+  // collimated light along z, the stripes turned to vary along the view: every sub-pixel ray
+  // sees the same voxels, stripes and light.
+  const scene::Scene dove = load("bench/dove-45-32.json");
+  twin::FidelityChoice choice;
+  const double error = frame_error(dove, 1e-3, &choice);
+  CHECK(value_of(choice, twin::Knob::subpixel_samples) == "1");
+  CHECK(value_of(choice, twin::Knob::light_transmittance) == "cached-grid");
+  CHECK(choice.footprint_voxels == doctest::Approx(1.0).epsilon(1e-9));
+  CHECK(choice.footprint_stripes < 1e-9);
+  CHECK(error <= 1e-3);
+  // The perspective bench: a pinhole camera (no voxel grid), light at 45 deg: the reference's
+  // S = 8 and shadow rays. Footprint at the centre = distance x pixel pitch x binning / focal
+  // length.
+  const scene::Scene p = load("bench/perspective-two-planes-32.json");
+  const twin::FidelityChoice pc = twin::choose_fidelity(p, 1e-3);
+  CHECK(value_of(pc, twin::Knob::subpixel_samples) == "8");
+  CHECK(value_of(pc, twin::Knob::light_transmittance) == "shadow-ray");
+  const auto& cam = p.rig.camera;
+  const auto box = p.rig.volume.local_box_mm();
+  const double distance =
+      glm::length(p.rig.volume.to_world(0.5 * (box.lo + box.hi)) - cam.pose.point(glm::dvec3(0.0)));
+  CHECK(pc.footprint_mm ==
+        doctest::Approx(distance * cam.pixel_pitch_um * 1e-3 * cam.binning / cam.focal_length_mm)
+            .epsilon(0.02));
 }
 
 TEST_CASE(
