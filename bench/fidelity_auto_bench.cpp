@@ -8,12 +8,16 @@
 //           cannot ask for double accumulation),
 //   the relative L2 error of auto's and on's frames against R's (over every pixel of every
 //   frame), and each setting's simulate_frames wall time (median of `repeats` runs; scene
-//   loading not included), with the ratios R / auto and on / auto.
+//   loading not included), with the ratios R / auto and on / auto, and the part of the last
+//   run spent combining the basis with the patterns (float or double accumulation; the rest is
+//   the basis, the same work for equal integrator settings).
 //   --sweep adds, per ray-march scene, the evidence behind the sub-pixel and light rules: the
 //   footprint statistics auto reads (a superpixel's footprint at the volume's centre in voxels
 //   and in stripes) and the frame error against R of S = 1, 2, 4 (shadow rays) and of the cached
 //   light grid at S = 1, 2, 4, 8, with their times.
-// Usage: fidelity_auto_bench [--tol TOL] [--repeats N] [--sweep] [SCENE.json ...]
+//   --skip-on leaves the "on" setting out (it differs from R by float accumulation only; for
+//   the heavy scenes).
+// Usage: fidelity_auto_bench [--tol TOL] [--repeats N] [--sweep] [--skip-on] [SCENE.json ...]
 //   (default: every shipped camera-stack scene under scenes/thesis, gu2008, bench, spectral;
 //   repeats 3, TOL 1e-3)
 #include <fmt/format.h>
@@ -66,7 +70,7 @@ int main(int argc, char** argv) {
   double tol = twin::kDefaultFidelityTolerance;
   int repeats = 3;
   std::vector<std::string> files;
-  bool sweep = false;
+  bool sweep = false, skip_on = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
@@ -75,6 +79,8 @@ int main(int argc, char** argv) {
     }
     if (a == "--tol" && i + 1 < argc) {
       tol = std::atof(argv[++i]);
+    } else if (a == "--skip-on") {
+      skip_on = true;
     } else if (a == "--sweep") {
       sweep = true;
     } else if (a == "--repeats" && i + 1 < argc) {
@@ -90,7 +96,7 @@ int main(int argc, char** argv) {
               repeats);
   std::printf(
       "| scene | auto choice | auto error vs R | on error vs R | auto (s) | R (s) | on (s) | R / "
-      "auto | on / auto |\n|---|---|---|---|---|---|---|---|---|\n");
+      "auto | on / auto | patterns auto / R (s) |\n|---|---|---|---|---|---|---|---|---|---|\n");
   int failures = 0;
   for (const std::string& file : files) {
     try {
@@ -105,14 +111,15 @@ int main(int argc, char** argv) {
       const scene::Scene reference = twin::with_reference_fidelity(scene, &ref_extras);
       const double t_ref = bench::median_seconds(
           repeats, [&] { fr = twin::simulate_frames(reference, ref_extras); });
-      const double t_on =
-          bench::median_seconds(repeats, [&] { fo = twin::simulate_frames(reference, {}); });
+      const double t_on = skip_on ? NAN : bench::median_seconds(repeats, [&] {
+        fo = twin::simulate_frames(reference, {});
+      });
       const double e_auto = twin::relative_frame_error(fa.frames, fr.frames);
-      const double e_on = twin::relative_frame_error(fo.frames, fr.frames);
+      const double e_on = skip_on ? NAN : twin::relative_frame_error(fo.frames, fr.frames);
       if (!(e_auto <= tol)) ++failures;
-      std::printf("| %s | %s | %.2g | %.2g | %.3f | %.3f | %.3f | %.2f | %.2f |\n",
+      std::printf("| %s | %s | %.2g | %.2g | %.3f | %.3f | %.3f | %.2f | %.2f | %.3f / %.3f |\n",
                   scene.name.c_str(), short_choice(choice).c_str(), e_auto, e_on, t_auto, t_ref,
-                  t_on, t_ref / t_auto, t_on / t_auto);
+                  t_on, t_ref / t_auto, t_on / t_auto, fa.patterns_seconds, fr.patterns_seconds);
       std::fflush(stdout);
       if (sweep && reference.simulation.integrator == scene::Integrator::ray_march) {
         std::string line = fmt::format(

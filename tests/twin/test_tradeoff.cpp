@@ -115,3 +115,47 @@ TEST_CASE("tradeoff: every knob of a thesis-scene slice is measured against its 
   for (const auto& x : r.rows) any_pareto = any_pareto || x.pareto;
   CHECK(any_pareto);
 }
+
+TEST_CASE("tradeoff: spectral bins converge to the design's step on a full-projector scene") {
+  scene::SceneOverrides o;
+  o.noise = false;
+  const scene::Scene s =
+      scene::load_scene(std::string(HCSL_SOURCE_DIR) + "/scenes/thesis/red-cyan-planes-32.json", o);
+  twin::TradeoffOptions opt;
+  opt.repeats = 1;
+  const twin::TradeoffReport r = twin::measure_tradeoff(s, opt);
+  // The band-effective values integrated on 20 nm and on 2 nm instead of the design's 1 nm: the
+  // trapezoid rule's error falls with the step (measured 2.2e-3 at 20 nm, 2.9e-4 at 2 nm).
+  const auto& coarse = row(r, twin::Knob::spectral_bins, "20nm");
+  const auto& fine = row(r, twin::Knob::spectral_bins, "2nm");
+  CHECK(row(r, twin::Knob::spectral_bins, "design").frame_error == 0.0);
+  CHECK(fine.frame_error < coarse.frame_error);
+  CHECK(fine.frame_error < 1e-3);
+  CHECK(coarse.frame_error > 0.0);
+  CHECK(coarse.frame_error < 0.05);
+  for (const auto& x : r.rows) CHECK(x.knob != twin::Knob::surfaces);
+}
+
+TEST_CASE("tradeoff: the surfaces knob on a small crop of the milk-in-tank bench") {
+  scene::SceneOverrides o;
+  o.noise = false;
+  scene::Scene s =
+      scene::load_scene(std::string(HCSL_SOURCE_DIR) + "/scenes/bench/milk-in-tank-64.json", o);
+  // 32 x 32 pixels of 8x the pitch (16 x 16 superpixels): the same 58 mm field (the tank, the
+  // table and the backdrop).
+  s.rig.camera.width_px = 32;
+  s.rig.camera.height_px = 32;
+  s.rig.camera.pixel_pitch_um *= 8.0;
+  twin::TradeoffOptions opt;
+  opt.repeats = 1;
+  const twin::TradeoffReport r = twin::measure_tradeoff(s, opt);
+  CHECK(row(r, twin::Knob::surfaces, "on").frame_error == 0.0);
+  // The table and the backdrop show the stripes: without them most of the light is gone.
+  CHECK(row(r, twin::Knob::surfaces, "off").frame_error > 0.3);
+  // Neither the aligned integrator nor the path tracer models surfaces.
+  for (const auto& x : r.rows) {
+    CHECK(x.value != "aligned");
+    CHECK(x.knob != twin::Knob::scattering_order);
+    CHECK(x.knob != twin::Knob::spectral_bins);
+  }
+}
