@@ -410,11 +410,12 @@ Image truth_projection(const scene::Volume& volume) {
 namespace {
 
 // The same for any rig: the ray-marched image with every stripe lit, no attenuation, in
-// scattering depth times the projector's relative irradiance, one value per superpixel.
+// scattering depth times the projector's relative irradiance, one value per superpixel. A
+// preview (an 8-bit PNG): one ray per superpixel, not the simulation's S x S.
 Image all_lit_projection(const scene::Scene& scene) {
   RayMarchOptions options;
   options.attenuation = false;
-  options.subpixel_samples = scene.simulation.subpixel_samples;
+  options.subpixel_samples = 1;
   const StripeBasis basis = build_ray_march_basis(scene.volume, scene.rig, options);
   Image image(basis.width, basis.height);
   for (std::size_t p = 0; p < basis.pixels(); ++p) {
