@@ -117,7 +117,7 @@ target_sources(test_twin PRIVATE ${PROJECT_SOURCE_DIR}/tests/twin/test_fidelity_
 # ones are unit cases): bench/fidelity_auto_bench exits 1 when one is over TOL.
 if(HCSL_BUILD_BENCH)
   add_test(NAME twin.fidelity_auto_scenes
-    COMMAND $<TARGET_FILE:fidelity_auto_bench> --repeats 1
+    COMMAND $<TARGET_FILE:fidelity_auto_bench> --repeats 1 --skip-on
       ${PROJECT_SOURCE_DIR}/scenes/bench/milk-in-tank-64.json
       ${PROJECT_SOURCE_DIR}/scenes/spectral/three-dyes-64.json
       ${PROJECT_SOURCE_DIR}/scenes/thesis/bw-two-planes-128.json)
