@@ -19,7 +19,8 @@
 //   the heavy scenes).
 // Usage: fidelity_auto_bench [--tol TOL] [--repeats N] [--sweep] [--skip-on] [SCENE.json ...]
 //   (default: every shipped camera-stack scene under scenes/thesis, gu2008, bench, spectral;
-//   repeats 3, TOL 1e-3)
+//   repeats 3, TOL 1e-3; perspective-two-planes-256 left out; milk-in-tank-128 alone takes
+//   ~20 min at R's S = 8 with shadow rays on the loaded 2-core machine)
 #include <fmt/format.h>
 #include <sys/resource.h>
 

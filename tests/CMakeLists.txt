@@ -114,7 +114,7 @@ set_tests_properties(cli.study PROPERTIES TIMEOUT 600)
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_footprint.cpp)
 target_sources(test_twin PRIVATE ${PROJECT_SOURCE_DIR}/tests/twin/test_fidelity_auto.cpp)
 # --fidelity auto within TOL of the reference on the shipped 64^3 and 128^3 scenes (the 32^3
-# ones are unit cases): bench/fidelity_auto_bench exits 1 when one is over TOL.
+# ones are unit cases): bench/fidelity_auto_bench exits 1 when one is over TOL. 110 s at load 9.
 if(HCSL_BUILD_BENCH)
   add_test(NAME twin.fidelity_auto_scenes
     COMMAND $<TARGET_FILE:fidelity_auto_bench> --repeats 1 --skip-on
