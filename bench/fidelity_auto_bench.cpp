@@ -53,7 +53,8 @@ const char* const kScenes[] = {"thesis/bw-two-planes-32.json",
                                "bench/milk-in-tank-64.json",
                                "bench/milk-in-tank-128.json",
                                "spectral/eight-bands-four-dyes-32.json",
-                               "spectral/three-dyes-64.json"};
+                               "spectral/three-dyes-64.json",
+                               "spectral/red-c-cyan-v-perspective-32.json"};
 
 std::string short_choice(const twin::FidelityChoice& c) {
   std::string out;

@@ -54,7 +54,8 @@ TEST_CASE("fidelity auto: on shipped scenes the frames stay within TOL of the re
   for (const char* file :
        {"thesis/bw-two-planes-32.json", "gu2008/ec-cv-slabs.json", "bench/dove-45-32.json",
         "bench/perspective-two-planes-32.json", "thesis/red-cyan-planes-32.json",
-        "thesis/red-c-cyan-v-32.json", "spectral/eight-bands-four-dyes-32.json"}) {
+        "thesis/red-c-cyan-v-32.json", "spectral/eight-bands-four-dyes-32.json",
+        "spectral/red-c-cyan-v-perspective-32.json"}) {
     CAPTURE(file);
     const scene::Scene scene = load(file);
     twin::FidelityChoice choice;
