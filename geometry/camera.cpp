@@ -1,6 +1,7 @@
 #include "geometry/camera.hpp"
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "core/errors.hpp"
@@ -53,6 +54,21 @@ Ray CameraGeometry::ray(double u, double v) const {
       undistort(glm::dvec2((u - c.x) * scale, (v - c.y) * scale), radial_k1, radial_k2);
   r.origin = pose.translation;
   r.direction = glm::normalize(pose.vector(Vec3(n.x, n.y, 1.0)));
+  return r;
+}
+
+Ray CameraGeometry::towards_camera(const Vec3& world, double* max_distance_mm) const {
+  Ray r;
+  r.origin = world;
+  if (projection == CameraProjection::orthographic) {
+    r.direction = -glm::normalize(pose.vector(Vec3(0.0, 0.0, 1.0)));
+    if (max_distance_mm) *max_distance_mm = std::numeric_limits<double>::infinity();
+    return r;
+  }
+  const Vec3 d = pose.translation - world;
+  const double distance = glm::length(d);
+  r.direction = distance > 0.0 ? d / distance : Vec3(0.0, 0.0, -1.0);
+  if (max_distance_mm) *max_distance_mm = distance;
   return r;
 }
 

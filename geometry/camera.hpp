@@ -52,6 +52,10 @@ struct CameraGeometry {
   Ray ray(double u, double v) const;
   // Pixel coordinates of a world point; nothing when it is behind a pinhole camera (z <= 0).
   std::optional<glm::dvec2> project(const Vec3& world) const;
+  // The ray from a world point back towards the camera (the reverse of the line of sight that
+  // sees it: to the pinhole, or against the viewing direction), and how far the camera is
+  // (infinity for orthographic).
+  Ray towards_camera(const Vec3& world, double* max_distance_mm) const;
   double etendue_mm2_sr() const;
   // Throws ValueError naming the first field that is out of range (a sentence without a key
   // path: the caller adds its file and key).

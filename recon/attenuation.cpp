@@ -3,9 +3,13 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
 
 #include "geometry/voxel_transmittance.hpp"
+#include "geometry/voxel_grid.hpp"
 
 namespace hcsl::recon {
 
@@ -106,6 +110,109 @@ Matrix correct_attenuation(const AlignedProblem& problem, const Matrix& first,
       break;
     }
     // Diverging: the change and the residual both rising for several iterations in a row.
+    const std::size_t n = local.relative_change.size();
+    if (n >= 2 && local.relative_change[n - 1] > local.relative_change[n - 2] &&
+        local.relative_residual[n - 1] > local.relative_residual[n - 2])
+      ++rising;
+    else
+      rising = 0;
+    if (rising >= options.rising_limit) {
+      std::snprintf(text, sizeof text,
+                    "the change and the residual rose for %d iterations (residual %.3g at "
+                    "iteration %d)",
+                    rising, residual, it);
+      return give_up(text);
+    }
+  }
+  local.stop_reason = local.converged ? "converged" : "iteration limit";
+  if (report) *report = local;
+  return x;
+}
+
+Vector rig_attenuation_factors(const geometry::Rig& rig, const Vector& optical_depth,
+                               const std::vector<std::uint8_t>* wanted) {
+  const auto& n = rig.volume.voxels;
+  const std::size_t count = static_cast<std::size_t>(n[0]) * n[1] * n[2];
+  if (static_cast<std::size_t>(optical_depth.size()) != count)
+    throw std::invalid_argument("rig_attenuation_factors: optical depth of the wrong size");
+  const double h = rig.volume.voxel_size_mm;
+  std::vector<double> extinction(count);
+  for (std::size_t v = 0; v < count; ++v)
+    extinction[v] = std::max(0.0, optical_depth[static_cast<Eigen::Index>(v)]) / h;
+  const geometry::BlockMask mask(n, [&](int i, int j, int k) {
+    return extinction[static_cast<std::size_t>(i) +
+                      static_cast<std::size_t>(n[0]) *
+                          (static_cast<std::size_t>(j) + static_cast<std::size_t>(n[1]) * k)] !=
+           0.0;
+  });
+  auto want = [&](std::size_t v) { return !wanted || (*wanted)[v] != 0; };
+  std::atomic<std::uint64_t> rays{0}, steps{0};
+  const std::vector<double> light = geometry::voxel_transmittance_grid(
+      rig.volume, mask, extinction, geometry::towards_light(rig.projector), want, rays, steps);
+  const std::vector<double> view = geometry::voxel_transmittance_grid(
+      rig.volume, mask, extinction, geometry::towards_camera(rig.camera), want, rays, steps);
+  Vector t(static_cast<Eigen::Index>(count));
+  for (std::size_t v = 0; v < count; ++v)
+    t[static_cast<Eigen::Index>(v)] = want(v) ? std::max(1e-12, light[v] * view[v]) : 1.0;
+  return t;
+}
+
+Vector correct_attenuation(const AttenuatedModel& model, const Vector& first,
+                           const AttenuationOptions& options, AttenuationReport* report) {
+  AttenuationReport local;
+  const double first_norm = std::max(first.norm(), 1e-300);
+  auto give_up = [&](const std::string& why) {
+    local.converged = false;
+    local.diverged = true;
+    local.stop_reason = "diverged: " + why;
+    if (report) *report = local;
+    return first;  // the uncorrected solution
+  };
+  Vector x = first;
+  Vector attenuated = first;  // x' = t x (column scaling), of the first pass (t = 1)
+  Vector t = model.factors(x);
+  int rising = 0;
+  char text[200];
+  for (int it = 1; it <= options.max_iterations; ++it) {
+    const double depth = t.size() > 0 ? -std::log(t.minCoeff()) : 0.0;
+    local.max_optical_depth = std::max(local.max_optical_depth, depth);
+    if (!(depth <= options.max_optical_depth)) {
+      std::snprintf(text, sizeof text,
+                    "implied optical depth %.3g above the bound %.3g at iteration %d", depth,
+                    options.max_optical_depth, it);
+      return give_up(text);
+    }
+    Vector next;
+    if (model.column_scaling) {
+      if (model.solve && local.solves < options.weighted_solves) {
+        attenuated = t.cwiseProduct(model.solve(t));
+        ++local.solves;
+      }
+      next = attenuated.cwiseQuotient(t);
+    } else {
+      next = model.solve(t);
+      ++local.solves;
+    }
+    if (!next.allFinite()) return give_up("non-finite values at iteration " + std::to_string(it));
+    const double growth = next.norm() / first_norm;
+    if (growth > options.max_growth) {
+      std::snprintf(text, sizeof text,
+                    "values grew %.3g-fold over the uncorrected solution at iteration %d", growth,
+                    it);
+      return give_up(text);
+    }
+    const double change = (next - x).norm() / std::max(next.norm(), 1e-300);
+    Vector t_next = model.factors(next);
+    const double residual = model.relative_residual(next, t_next);
+    local.relative_residual.push_back(residual);
+    local.relative_change.push_back(change);
+    local.iterations = it;
+    x = std::move(next);
+    t = std::move(t_next);
+    if (change <= options.tolerance) {
+      local.converged = true;
+      break;
+    }
     const std::size_t n = local.relative_change.size();
     if (n >= 2 && local.relative_change[n - 1] > local.relative_change[n - 2] &&
         local.relative_residual[n - 1] > local.relative_residual[n - 2])

@@ -11,12 +11,32 @@
 // sigma_t is estimated from the scattering estimate: sigma_t h = ratio * x, ratio =
 // (sigma_s + sigma_a) / sigma_s of the material (from the capture's ground_truth block when it
 // has one material, else 1: a purely scattering medium).
+//
+// Any geometry (calibrated v2 captures, joint unmixing): the attenuated forward model is
+//   y = A diag(t(x)) x,   t(v) = T_light(v) T_view(v)                              (per voxel)
+// with T_light the transmittance from the projector to voxel v and T_view from v to the camera,
+// each exp(-tau outside v) E(sigma_t,v chord_v) along the ray from v's centre towards the
+// projector's source and the camera's centre of projection (geometry/voxel_transmittance.hpp;
+// rig_attenuation_factors below). Approximation (second order): one view transmittance per voxel,
+// along the ray from its centre to the camera, for every pixel that sees the voxel; the exact
+// model has one per (pixel ray, voxel) pair, which differ across the voxel's footprint by the
+// optical-depth gradient times the ray spread inside the volume (a pinhole camera's rays through
+// one voxel diverge by voxel size / camera distance: a few mrad on the bench rigs). The
+// ray-march twin is exact per ray (tests/recon/test_attenuation.cpp tests against it). On the
+// aligned rig rig_attenuation_factors equals attenuation_factors (both rays along volume axes).
+// The fixed point (correct_attenuation over an AttenuatedModel): reconstruct, t from the
+// estimate, re-solve over A diag(t) (a ColumnScaledOperator; the L1 objective of x then weighs
+// x' = t x by 1/t as the aligned path does), and, when t is a column scaling of one operator,
+// reuse x' = t x for the remaining iterations (x = x' / t(x)); when every set has its own t_j
+// (joint unmixing: y_j = A_j diag(t_j) sum_k R_jk x_k, sigma_t,j = sum_k ext_jk x_k) it re-solves
+// each iteration. The same divergence tests and report as the aligned loop.
 #pragma once
 
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "geometry/rig.hpp"
 #include "recon/problem.hpp"
 
 namespace hcsl::recon {
@@ -66,5 +86,34 @@ Matrix correct_attenuation(const AlignedProblem& problem, const Matrix& first,
                            const std::function<Matrix(const Matrix* weights)>& solve,
                            bool weights_matter, const AttenuationOptions& options,
                            AttenuationReport* report = nullptr);
+
+// t(v) = T_light(v) T_view(v) of the rig (above) for the optical depth per voxel
+// optical_depth[v] = sigma_t,v h (volume layout i + nx (j + ny k)), floored at 1e-12; voxels with
+// wanted[v] == 0 (when `wanted` is given) get 1. Bit-identical for any thread count.
+Vector rig_attenuation_factors(const geometry::Rig& rig, const Vector& optical_depth,
+                               const std::vector<std::uint8_t>* wanted = nullptr);
+
+// The attenuated problem as the generic fixed point sees it.
+struct AttenuatedModel {
+  // t(x): the factors of an estimate x, each in (0, 1] (x's layout when column_scaling, else the
+  // caller's: e.g. one volume per pattern set).
+  std::function<Vector(const Vector& x)> factors;
+  // x solved from the measurements with t held fixed (the solver over A diag(t)). Empty: never
+  // re-solve (column_scaling only: x' = t x of the first solution is reused throughout).
+  std::function<Vector(const Vector& t)> solve;
+  // ||A(t) x - y|| / ||y|| of the attenuated model at x with t = factors(x).
+  std::function<double(const Vector& x, const Vector& t)> relative_residual;
+  // True: y = A diag(t) x with t in x's layout, so x' = t x is the same for every t and, after
+  // options.weighted_solves re-solves, x = x' / t(x) is iterated without solving. False: every
+  // iteration re-solves (at most options.max_iterations).
+  bool column_scaling = true;
+};
+
+// The fixed point from `first` (the uncorrected solution, t = 1), with the divergence tests of
+// the aligned loop (an implied optical depth -ln t above options.max_optical_depth, growth above
+// options.max_growth or non-finite values, change and residual rising options.rising_limit
+// times): a diverged run keeps `first` and is never reported converged.
+Vector correct_attenuation(const AttenuatedModel& model, const Vector& first,
+                           const AttenuationOptions& options, AttenuationReport* report = nullptr);
 
 }  // namespace hcsl::recon

@@ -104,49 +104,101 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
                 out.transport.build_seconds, footprint.c_str());
   log_info(text);
 
-  // Attenuation: not modelled by the operator.
-  std::string decision =
-      "off (the light-transport operator of a calibrated capture does not model attenuation)";
-  const bool attenuated = options.attenuation_correction.value_or(!capture.provenance ||
-                                                                  capture.provenance->attenuation);
-  if (attenuated) {
-    const std::string line =
-        "set '" + set_name +
-        "': attenuation correction is not available for a calibrated capture "
-        "(the light-transport operator is dilute): the reconstruction is uncorrected";
-    log_warning(line);
-    problem.warnings.push_back(line);
-  }
-
   SolveOptions solve = solve_in;
   solve.epsilon = options.epsilon.value_or(problem.noise_sigma * std::sqrt(problem.patterns()));
-  const Vector y = Eigen::Map<const Vector>(problem.y.data(), problem.y.size());
+  Vector y = Eigen::Map<const Vector>(problem.y.data(), problem.y.size());
+  for (std::size_t i = 0; i < problem.valid.size(); ++i)
+    if (!problem.valid[i]) y[static_cast<Eigen::Index>(i)] = 0.0;  // as the masked operator
   MaskedOperator masked(a, problem.valid);
   const MeasurementOperator& op =
       problem.valid.empty() ? static_cast<const MeasurementOperator&>(a) : masked;
-  SolveReport report;
-  Vector x;
-  switch (options.solver) {
-    case Solver::kLeastSquares:
-    case Solver::kNnls: {
-      // Columns scaled to unit norm (voxels no measurement sees stay 0): the divergent light's
-      // inverse square and the camera's varying chord lengths spread the column norms widely.
-      const Vector d = unit_column_scaling(op);
-      const ColumnScaledOperator scaled(op, d);
-      x = options.solver == Solver::kLeastSquares ? solve_cgls(scaled, y, solve, &report)
-                                                  : solve_nnls_fista(scaled, y, solve, &report);
-      x = x.cwiseProduct(d);
-      break;
+  auto solve_over = [&](const MeasurementOperator& over, const SolveOptions& o,
+                        SolveReport* rep) -> Vector {
+    switch (options.solver) {
+      case Solver::kLeastSquares:
+      case Solver::kNnls: {
+        // Columns scaled to unit norm (voxels no measurement sees stay 0): the divergent
+        // light's inverse square and the camera's varying chord lengths spread the column norms
+        // widely.
+        const Vector d = unit_column_scaling(over);
+        const ColumnScaledOperator scaled(over, d);
+        const Vector z = options.solver == Solver::kLeastSquares
+                             ? solve_cgls(scaled, y, o, rep)
+                             : solve_nnls_fista(scaled, y, o, rep);
+        return z.cwiseProduct(d);
+      }
+      case Solver::kNonnegL1:
+        return solve_nonneg_l1_volume(over, y, o, rep);
+      case Solver::kTvRows:
+      case Solver::kTv3d:
+        // The rows are coupled by the geometry: both run the isotropic 3-D TV of the volume.
+        return solve_tv_volume(over, y, {problem.nx, problem.ny, problem.nz}, TvNorm::kIsotropic,
+                               o, rep);
     }
-    case Solver::kNonnegL1:
-      x = solve_nonneg_l1_volume(op, y, solve, &report);
-      break;
-    case Solver::kTvRows:
-    case Solver::kTv3d:
-      // The rows are coupled by the geometry: both run the isotropic 3-D TV of the volume.
-      x = solve_tv_volume(op, y, {problem.nx, problem.ny, problem.nz}, TvNorm::kIsotropic, solve,
-                          &report);
-      break;
+    return {};
+  };
+  SolveReport report;
+  Vector x = solve_over(op, solve, &report);
+
+  // Attenuation (recon/attenuation.hpp): y = A diag(t(x)) x with t the light and view
+  // transmittances of the rig, sigma_t h = ratio x.
+  const double ratio = extinction_ratio(capture, options, set_name);
+  AttenuationOptions attenuation_options = options.attenuation;
+  attenuation_options.extinction_per_scattering = ratio;
+  // Only L1 depends on the weights 1/t (its objective); the others' x' = t x is reused.
+  const bool resolve = options.solver == Solver::kNonnegL1;
+  int factor_calls = 0;
+  auto factors = [&](const Vector& estimate) {
+    // Where the fixed point only divides x' = t x by t, the voxels with x = 0 stay 0: their t
+    // is not needed (1). A re-solve needs t everywhere.
+    const bool everywhere = resolve && factor_calls++ < attenuation_options.weighted_solves;
+    std::vector<std::uint8_t> lit;
+    if (!everywhere) {
+      lit.resize(static_cast<std::size_t>(estimate.size()));
+      for (Eigen::Index v = 0; v < estimate.size(); ++v)
+        lit[static_cast<std::size_t>(v)] = estimate[v] > 0.0;
+    }
+    return rig_attenuation_factors(rig, ratio * estimate.cwiseMax(0.0),
+                                   everywhere ? nullptr : &lit);
+  };
+  const AttenuationDecision decided = decide_attenuation(capture, options, [&] {
+    const Vector t = rig_attenuation_factors(rig, ratio * x.cwiseMax(0.0));
+    return -std::log(t.minCoeff());
+  });
+  log_info("set '" + set_name + "': attenuation correction " + decided.text);
+  AttenuationReport attenuation;
+  if (decided.correct) {
+    const auto t0 = std::chrono::steady_clock::now();
+    AttenuatedModel model;
+    model.factors = factors;
+    if (resolve)
+      model.solve = [&](const Vector& t) {
+        const ColumnScaledOperator scaled(op, t);
+        SolveOptions o = solve;
+        o.progress = nullptr;
+        return solve_over(scaled, o, nullptr);
+      };
+    const double y_norm = std::max(y.norm(), 1e-300);
+    model.relative_residual = [&](const Vector& estimate, const Vector& t) {
+      Vector predicted;
+      op.apply(t.cwiseProduct(estimate), predicted);
+      return (predicted - y).norm() / y_norm;
+    };
+    x = correct_attenuation(model, x, attenuation_options, &attenuation);
+    std::snprintf(text, sizeof text,
+                  "set '%s': attenuation fixed point %s after %d iterations (%d re-solves), "
+                  "%.2f s",
+                  set_name.c_str(), attenuation.stop_reason.c_str(), attenuation.iterations,
+                  attenuation.solves,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    log_info(text);
+    if (attenuation.diverged) {
+      const std::string line = "set '" + set_name + "': attenuation correction abandoned (" +
+                               attenuation.stop_reason +
+                               "): keeping the uncorrected reconstruction";
+      log_warning(line);
+      problem.warnings.push_back(line);
+    }
   }
   std::snprintf(
       text, sizeof text,
@@ -167,8 +219,9 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   r.noise_sigma = problem.noise_sigma;
   r.tolerance = solve.tolerance;
   r.solve = report;
-  r.extinction_per_scattering = options.extinction_per_scattering.value_or(1.0);
-  r.attenuation_decision = decision;
+  r.extinction_per_scattering = ratio;
+  r.attenuation = attenuation;
+  r.attenuation_decision = decided.text;
   r.warnings = problem.warnings;
   r.saturated_pixels = problem.saturated_pixels;
   r.non_finite_pixels = problem.non_finite_pixels;

@@ -9,10 +9,14 @@
 //   ls        CGLS (minimum-norm least squares), Jacobi-scaled "cgls"
 //   tv, tv3d  isotropic 3-D TV by Chambolle-Pock (recon/volume_tv.hpp) "tv3d-iso-pdhg": the
 //             geometry couples the rows, so per-row TV does not apply
-// Measurements without a valid pixel are excluded (their rows of A are zeroed). The
-// light-transport operator does not model attenuation: the correction is off on this path,
-// with a warning when the capture is attenuated or the correction was asked for. The report
-// records the operator's bytes, estimate and build time.
+// Measurements without a valid pixel are excluded (their rows of A are zeroed). Attenuation:
+// the light-transport operator is dilute; the correction (decide_attenuation: requested, else
+// the provenance, else the estimated optical depth) runs the generic fixed point of
+// recon/attenuation.hpp over A diag(t(x)), t the rig's per-voxel light and view transmittances
+// (sigma_t h = extinction_ratio x), re-solving once over the column-scaled operator for L1 (its
+// objective weighs x' = t x by 1/t), then iterating x = x' / t(x). The report records the
+// decision and the fixed point (iterations, changes, residuals, converged or why abandoned), and
+// the operator's bytes, estimate and build time.
 #pragma once
 
 #include <string>

@@ -31,6 +31,28 @@ namespace fs = std::filesystem;
 
 namespace {
 
+void require(bool ok, const std::string& what, const std::string& expected, double value) {
+  if (!ok) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%g", value);
+    throw ValueError(what + ": expected " + expected + ", got " + text);
+  }
+}
+
+}  // namespace
+
+std::optional<bool> attenuation_mode_from_string(std::string_view text) {
+  if (text == "auto") return std::nullopt;
+  if (text == "on") return true;
+  if (text == "off") return false;
+  throw ValueError("attenuation correction: unknown mode '" + std::string(text) +
+                   "' (expected auto, on or off)");
+}
+
+std::string_view attenuation_mode_to_string(const std::optional<bool>& mode) {
+  return !mode ? "auto" : *mode ? "on" : "off";
+}
+
 double extinction_ratio(const Capture& c, const ReconstructOptions& o,
                         const std::string& set_name) {
   if (o.extinction_per_scattering) return *o.extinction_per_scattering;
@@ -55,26 +77,27 @@ double extinction_ratio(const Capture& c, const ReconstructOptions& o,
   return 1.0;
 }
 
-void require(bool ok, const std::string& what, const std::string& expected, double value) {
-  if (!ok) {
-    char text[64];
-    std::snprintf(text, sizeof text, "%g", value);
-    throw ValueError(what + ": expected " + expected + ", got " + text);
+AttenuationDecision decide_attenuation(const Capture& capture, const ReconstructOptions& options,
+                                       const std::function<double()>& estimated_depth) {
+  AttenuationDecision d;
+  if (options.attenuation_correction) {
+    d.correct = *options.attenuation_correction;
+    d.text = d.correct ? "on (requested)" : "off (requested)";
+  } else if (capture.provenance) {
+    d.correct = capture.provenance->attenuation;
+    d.text = d.correct ? "auto: on (the provenance says the capture is attenuated)"
+                       : "auto: off (the provenance says the capture was simulated without "
+                         "attenuation)";
+  } else {
+    const double depth = estimated_depth();
+    d.correct = depth >= kNegligibleOpticalDepth;
+    char text[200];
+    std::snprintf(text, sizeof text, "auto: %s (no provenance; estimated optical depth %.3g %s %g)",
+                  d.correct ? "on" : "off", depth, d.correct ? ">=" : "<",
+                  kNegligibleOpticalDepth);
+    d.text = text;
   }
-}
-
-}  // namespace
-
-std::optional<bool> attenuation_mode_from_string(std::string_view text) {
-  if (text == "auto") return std::nullopt;
-  if (text == "on") return true;
-  if (text == "off") return false;
-  throw ValueError("attenuation correction: unknown mode '" + std::string(text) +
-                   "' (expected auto, on or off)");
-}
-
-std::string_view attenuation_mode_to_string(const std::optional<bool>& mode) {
-  return !mode ? "auto" : *mode ? "on" : "off";
+  return d;
 }
 
 void validate(const ReconstructOptions& o) {
@@ -316,25 +339,11 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
     };
     // Attenuation: requested on/off, or auto (recon/reconstruct.hpp).
     Matrix x = run(nullptr);
-    bool correct = false;
-    char text[200];
-    std::string decision;
-    if (options.attenuation_correction) {
-      correct = *options.attenuation_correction;
-      decision = correct ? "on (requested)" : "off (requested)";
-    } else if (capture.provenance) {
-      correct = capture.provenance->attenuation;
-      decision = correct ? "auto: on (the provenance says the capture is attenuated)"
-                         : "auto: off (the provenance says the capture was simulated without "
-                           "attenuation)";
-    } else {
-      const double depth = max_optical_depth(x, problem.nx, problem.ny, problem.nz, ratio);
-      correct = depth >= kNegligibleOpticalDepth;
-      std::snprintf(text, sizeof text,
-                    "auto: %s (no provenance; estimated optical depth %.3g %s %g)",
-                    correct ? "on" : "off", depth, correct ? ">=" : "<", kNegligibleOpticalDepth);
-      decision = text;
-    }
+    const AttenuationDecision decided = decide_attenuation(capture, options, [&] {
+      return max_optical_depth(x, problem.nx, problem.ny, problem.nz, ratio);
+    });
+    const bool correct = decided.correct;
+    const std::string& decision = decided.text;
     log_info("set '" + name + "': attenuation correction " + decision);
     AttenuationReport attenuation;
     if (correct) {

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -60,6 +61,21 @@ struct ReconstructOptions {
 // "auto" -> nullopt, "on" -> true, "off" -> false; throws ValueError naming the text otherwise.
 std::optional<bool> attenuation_mode_from_string(std::string_view text);
 std::string_view attenuation_mode_to_string(const std::optional<bool>& mode);
+
+// The extinction ratio (sigma_s + sigma_a) / sigma_s of a set's attenuation correction: the
+// option when given, else from the capture's ground truth (a spectral set: the material its
+// band sees most; one material: its own), else 1.
+double extinction_ratio(const Capture& capture, const ReconstructOptions& options,
+                        const std::string& set_name);
+
+// Whether to correct attenuation (options.attenuation_correction; auto: the provenance, else
+// on when `estimated_depth()` >= kNegligibleOpticalDepth) and the decision's text.
+struct AttenuationDecision {
+  bool correct = false;
+  std::string text;  // "on (requested)", "auto: on (the provenance says ...)", ...
+};
+AttenuationDecision decide_attenuation(const Capture& capture, const ReconstructOptions& options,
+                                       const std::function<double()>& estimated_depth);
 
 // Throws ValueError naming the option and the expected range for a value out of range (NaN
 // included): epsilon >= 0, tolerance > 0, tv_weight > 0, extinction ratio >= 1, finite.

@@ -57,44 +57,14 @@ double optical_depth(const Medium& medium, const geometry::VolumePlacement& plac
   return tau;
 }
 
-// The cached light transmittance: per scattering voxel, exp(-tau upstream) E(sigma_t chord).
+// The cached light transmittance: per scattering voxel, exp(-tau upstream) E(sigma_t chord)
+// (geometry/voxel_transmittance.hpp, shared with recon's attenuation correction).
 std::vector<float> light_transmittance_grid(const Medium& medium, const geometry::Rig& rig,
                                             std::atomic<std::uint64_t>& rays,
                                             std::atomic<std::uint64_t>& steps) {
-  std::vector<float> t1(medium.scattering.size(), 0.0f);
-  const double h = rig.volume.voxel_size_mm;
-  tbb::enumerable_thread_specific<std::vector<geometry::VoxelSegment>> buffers;
-  tbb::parallel_for(0, medium.n[2], [&](int k) {
-    auto& buffer = buffers.local();
-    std::uint64_t local_steps = 0, local_rays = 0;
-    for (int j = 0; j < medium.n[1]; ++j)
-      for (int i = 0; i < medium.n[0]; ++i) {
-        const std::size_t v = medium.index(i, j, k);
-        if (medium.scattering[v] == 0.0f) continue;
-        const Vec3 centre = rig.volume.to_world(Vec3(i + 0.5, j + 0.5, k + 0.5) * h);
-        double max_t = 0.0;
-        const Ray ray = rig.projector.towards_source(centre, &max_t);
-        buffer.clear();
-        geometry::walk_voxels(rig.volume, &medium.mask, ray, 0.0, max_t, buffer);
-        ++local_rays;
-        local_steps += buffer.size();
-        double tau = 0.0, chord = 0.0;
-        for (const auto& s : buffer) {
-          if (s.i == i && s.j == j && s.k == k) {
-            chord += s.t1 - s.t0;  // the half chord from the centre to the upstream face
-            continue;
-          }
-          tau += medium.extinction[medium.index(s.i, s.j, s.k)] * (s.t1 - s.t0);
-        }
-        // The full chord through the centre is twice the half chord (a box is symmetric
-        // about its centre).
-        t1[v] = static_cast<float>(std::exp(-tau) *
-                                   geometry::decay_average(medium.extinction[v] * 2.0 * chord));
-      }
-    rays += local_rays;
-    steps += local_steps;
-  });
-  return t1;
+  return geometry::voxel_transmittance_grid(
+      rig.volume, medium.mask, medium.extinction, geometry::towards_light(rig.projector),
+      [&](std::size_t v) { return medium.scattering[v] != 0.0f; }, rays, steps);
 }
 
 // The light's transmittance along a traced path (twin/surface_optics.hpp) from x: the walls'
