@@ -129,6 +129,29 @@ Matrix correct_attenuation(const AlignedProblem& problem, const Matrix& first,
   return x;
 }
 
+AttenuationDecision decide_attenuation(const Capture& capture, const std::optional<bool>& requested,
+                                       const std::function<double()>& estimated_depth) {
+  AttenuationDecision d;
+  if (requested) {
+    d.correct = *requested;
+    d.text = d.correct ? "on (requested)" : "off (requested)";
+  } else if (capture.provenance) {
+    d.correct = capture.provenance->attenuation;
+    d.text = d.correct ? "auto: on (the provenance says the capture is attenuated)"
+                       : "auto: off (the provenance says the capture was simulated without "
+                         "attenuation)";
+  } else {
+    const double depth = estimated_depth();
+    d.correct = depth >= kNegligibleOpticalDepth;
+    char text[200];
+    std::snprintf(text, sizeof text, "auto: %s (no provenance; estimated optical depth %.3g %s %g)",
+                  d.correct ? "on" : "off", depth, d.correct ? ">=" : "<",
+                  kNegligibleOpticalDepth);
+    d.text = text;
+  }
+  return d;
+}
+
 Vector rig_attenuation_factors(const geometry::Rig& rig, const Vector& optical_depth,
                                const std::vector<std::uint8_t>* wanted) {
   const auto& n = rig.volume.voxels;

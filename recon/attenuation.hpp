@@ -33,6 +33,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,21 @@
 #include "recon/problem.hpp"
 
 namespace hcsl::recon {
+
+// Below this optical depth the correction changes values by < 1 %: `auto` leaves a capture
+// without provenance uncorrected.
+inline constexpr double kNegligibleOpticalDepth = 0.01;
+
+// Whether to correct attenuation and the decision's text: `requested` (on/off) when given; auto:
+// as the capture's provenance says (simulated with or without attenuation); without provenance
+// (a real or foreign capture) on only when estimated_depth() (the largest optical depth implied
+// by the uncorrected solution) is at least kNegligibleOpticalDepth.
+struct AttenuationDecision {
+  bool correct = false;
+  std::string text;  // "on (requested)", "auto: on (the provenance says ...)", ...
+};
+AttenuationDecision decide_attenuation(const Capture& capture, const std::optional<bool>& requested,
+                                       const std::function<double()>& estimated_depth);
 
 struct AttenuationOptions {
   double extinction_per_scattering = 1.0;  // ratio above

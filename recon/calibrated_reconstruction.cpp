@@ -161,7 +161,7 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
     return rig_attenuation_factors(rig, ratio * estimate.cwiseMax(0.0),
                                    everywhere ? nullptr : &lit);
   };
-  const AttenuationDecision decided = decide_attenuation(capture, options, [&] {
+  const AttenuationDecision decided = decide_attenuation(capture, options.attenuation_correction, [&] {
     const Vector t = rig_attenuation_factors(rig, ratio * x.cwiseMax(0.0));
     return -std::log(t.minCoeff());
   });

@@ -77,29 +77,6 @@ double extinction_ratio(const Capture& c, const ReconstructOptions& o,
   return 1.0;
 }
 
-AttenuationDecision decide_attenuation(const Capture& capture, const ReconstructOptions& options,
-                                       const std::function<double()>& estimated_depth) {
-  AttenuationDecision d;
-  if (options.attenuation_correction) {
-    d.correct = *options.attenuation_correction;
-    d.text = d.correct ? "on (requested)" : "off (requested)";
-  } else if (capture.provenance) {
-    d.correct = capture.provenance->attenuation;
-    d.text = d.correct ? "auto: on (the provenance says the capture is attenuated)"
-                       : "auto: off (the provenance says the capture was simulated without "
-                         "attenuation)";
-  } else {
-    const double depth = estimated_depth();
-    d.correct = depth >= kNegligibleOpticalDepth;
-    char text[200];
-    std::snprintf(text, sizeof text, "auto: %s (no provenance; estimated optical depth %.3g %s %g)",
-                  d.correct ? "on" : "off", depth, d.correct ? ">=" : "<",
-                  kNegligibleOpticalDepth);
-    d.text = text;
-  }
-  return d;
-}
-
 void validate(const ReconstructOptions& o) {
   if (o.epsilon)
     require(std::isfinite(*o.epsilon) && *o.epsilon >= 0, "epsilon", "a number >= 0", *o.epsilon);
@@ -173,20 +150,9 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
   }
   Reconstruction out;
   out.report.capture = capture.directory.string();
-  // Auto unmixing skips a capture whose provenance says it is attenuated (unless the correction
-  // is turned off): joint unmixing models the dilute capture only, and per-set reconstruction
-  // with attenuation correction is far closer there (demo red/cyan: 0.58 unmixed vs 0.036 per
-  // set). --unmix forces it.
-  bool unmix = options.unmix.value_or(false);
-  if (!options.unmix && can_unmix(capture, options.sets)) {
-    const bool attenuated = capture.provenance && capture.provenance->attenuation &&
-                            options.attenuation_correction.value_or(true);
-    if (attenuated)
-      log_warning(
-          "unmixing: skipped (auto): the capture is attenuated and joint unmixing does not "
-          "correct attenuation yet; per-set volumes instead (--unmix forces unmixing)");
-    unmix = !attenuated;
-  }
+  // Auto: unmix whenever the capture carries responses for K materials and J >= K of the chosen
+  // sets; the joint problem corrects attenuation itself (recon/unmixing.hpp).
+  const bool unmix = options.unmix.value_or(can_unmix(capture, options.sets));
   if (unmix) {
     UnmixingOptions u;
     u.sets = options.sets;
@@ -194,6 +160,8 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
     u.tolerance = options.tolerance.value_or(default_tolerance(Solver::kNonnegL1));
     u.max_iterations = options.max_iterations;
     u.preprocess = options.preprocess;
+    u.attenuation_correction = options.attenuation_correction;
+    u.attenuation = options.attenuation;
     if (options.solver != Solver::kNonnegL1)
       log_warning(
           "unmixing solves the joint problem with its own solver (recon/unmixing.hpp): "
@@ -339,7 +307,7 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
     };
     // Attenuation: requested on/off, or auto (recon/reconstruct.hpp).
     Matrix x = run(nullptr);
-    const AttenuationDecision decided = decide_attenuation(capture, options, [&] {
+    const AttenuationDecision decided = decide_attenuation(capture, options.attenuation_correction, [&] {
       return max_optical_depth(x, problem.nx, problem.ny, problem.nz, ratio);
     });
     const bool correct = decided.correct;

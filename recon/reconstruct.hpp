@@ -9,7 +9,6 @@
 #pragma once
 
 #include <filesystem>
-#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -26,8 +25,6 @@
 #include "scene/volume.hpp"
 
 namespace hcsl::recon {
-
-inline constexpr double kNegligibleOpticalDepth = 0.01;
 
 struct ReconstructOptions {
   Solver solver = Solver::kNonnegL1;
@@ -52,9 +49,9 @@ struct ReconstructOptions {
   AttenuationOptions attenuation;  // its extinction_per_scattering is set per set
   std::function<void(double fraction_done)> progress;  // empty: a progress bar on a terminal
   // Joint spectral unmixing (recon/unmixing.hpp): nullopt = auto, on when the capture carries
-  // material responses for K materials and J >= K of the chosen sets and its provenance does not
-  // say it is attenuated (unmixing does not correct attenuation yet; a warning says so); true =
-  // required (refused with the reason otherwise); false = per-set volumes.
+  // material responses for K materials and J >= K of the chosen sets (attenuated or not: the
+  // joint problem corrects attenuation as attenuation_correction says); true = required
+  // (refused with the reason otherwise); false = per-set volumes.
   std::optional<bool> unmix;
 };
 
@@ -67,15 +64,6 @@ std::string_view attenuation_mode_to_string(const std::optional<bool>& mode);
 // band sees most; one material: its own), else 1.
 double extinction_ratio(const Capture& capture, const ReconstructOptions& options,
                         const std::string& set_name);
-
-// Whether to correct attenuation (options.attenuation_correction; auto: the provenance, else
-// on when `estimated_depth()` >= kNegligibleOpticalDepth) and the decision's text.
-struct AttenuationDecision {
-  bool correct = false;
-  std::string text;  // "on (requested)", "auto: on (the provenance says ...)", ...
-};
-AttenuationDecision decide_attenuation(const Capture& capture, const ReconstructOptions& options,
-                                       const std::function<double()>& estimated_depth);
 
 // Throws ValueError naming the option and the expected range for a value out of range (NaN
 // included): epsilon >= 0, tolerance > 0, tv_weight > 0, extinction ratio >= 1, finite.

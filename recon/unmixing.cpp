@@ -5,7 +5,13 @@
 #include <cstdio>
 #include <memory>
 
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+
 #include "core/errors.hpp"
+#include "geometry/capture_rig.hpp"
+#include "recon/attenuation.hpp"
 #include "core/log.hpp"
 #include "recon/nonneg_l1.hpp"
 #include "recon/output.hpp"
@@ -92,12 +98,6 @@ UnmixingResult unmix_capture(const Capture& capture, const UnmixingOptions& opti
     rep.warnings.push_back("unmixing: " + sep.reason);
     log_warning(rep.warnings.back());
   }
-  if (capture.provenance && capture.provenance->attenuation) {
-    rep.warnings.push_back(
-        "unmixing: the capture is attenuated and joint unmixing does not correct attenuation "
-        "(the densities are those of the dilute model)");
-    log_warning(rep.warnings.back());
-  }
 
   const auto& v = capture.geometry.volume_voxels;
   const int nx = v[0], ny = v[1], nz = v[2];
@@ -124,60 +124,172 @@ UnmixingResult unmix_capture(const Capture& capture, const UnmixingOptions& opti
   SolveOptions solve;
   solve.tolerance = options.tolerance;
   solve.max_iterations = options.max_iterations;
-  Matrix x_joint;  // K nx x R, material k in rows [k nx, (k+1) nx)
   Vector y_all(u.measurements());
   for (std::size_t j = 0; j < problems.size(); ++j)
     y_all.segment(u.measurement_offset(j), problems[j].y.size()) =
         Eigen::Map<const Vector>(problems[j].y.data(), problems[j].y.size());
+  const Eigen::Index rows = static_cast<Eigen::Index>(ny) * nz;
+  const Eigen::Index volume = u.volume_voxels();
   const std::optional<Matrix> phi = u.joint_phi();
-  if (phi && !missing) {
+  const bool per_row = phi && !missing;
+  Matrix y_joint;
+  std::vector<std::uint8_t> valid;
+  if (per_row) {
     rep.solver = "joint-rows-nonneg-l1";
     solve.epsilon = options.epsilon.value_or(std::sqrt(variance));
     // Ill-conditioned bands amplify the model's fit error: insist on exact fits there.
     solve.tolerance = sep.separable ? options.row_fit_tolerance : options.tolerance;
-    const Eigen::Index rows = problems[0].rows();
-    Matrix y_joint(phi->rows(), rows);
+    y_joint.resize(phi->rows(), rows);
     Eigen::Index row = 0;
     for (const auto& p : problems) {
       y_joint.middleRows(row, p.patterns()) = p.y;
       row += p.patterns();
     }
-    x_joint = solve_nonneg_l1(*phi, y_joint, solve, &rep.solve);
   } else {
     rep.solver = "joint-fista-nnls";
     solve.epsilon = options.epsilon.value_or(std::sqrt(variance * ny * nz));
-    std::vector<std::uint8_t> valid;
     if (missing) {
       valid.assign(static_cast<std::size_t>(u.measurements()), 1);
       for (std::size_t j = 0; j < problems.size(); ++j)
         for (std::size_t i = 0; i < problems[j].valid.size(); ++i)
           valid[static_cast<std::size_t>(u.measurement_offset(j)) + i] = problems[j].valid[i];
     }
-    const Vector gram = u.gram_diagonal();
+  }
+  // The joint block operator with set j's columns scaled by t_j (t: J volumes, or none).
+  auto attenuated_operator = [&](const Vector* t, std::vector<Vector>& t_sets) {
+    std::vector<std::shared_ptr<const MeasurementOperator>> scaled;
+    t_sets.clear();
+    if (!t) return std::make_unique<UnmixingOperator>(ops, r_depth);
+    for (std::size_t j = 0; j < ops.size(); ++j)
+      t_sets.push_back(t->segment(static_cast<Eigen::Index>(j) * volume, volume));
+    for (std::size_t j = 0; j < ops.size(); ++j)
+      scaled.push_back(std::make_shared<ColumnScaledOperator>(*ops[j], t_sets[j]));
+    return std::make_unique<UnmixingOperator>(scaled, r_depth);
+  };
+  // x (layout [x_1; ...; x_K], each nx R) solved with the set factors t held fixed (none: dilute).
+  auto solve_joint = [&](const Vector* t, SolveReport* report) -> Vector {
+    Vector x(u.voxels());
+    if (per_row) {
+      Matrix x_joint;
+      if (!t) {
+        x_joint = solve_nonneg_l1(*phi, y_joint, solve, report);
+      } else {
+        // Every row has its own joint matrix: block (j, k) = R_jk Phi_j diag(t_j,r).
+        x_joint.resize(k_count * nx, rows);
+        std::vector<int> iterations(static_cast<std::size_t>(rows), 0);
+        tbb::parallel_for(Eigen::Index{0}, rows, [&](Eigen::Index r) {
+          Matrix phi_r = *phi;
+          Eigen::Index row = 0;
+          for (std::size_t j = 0; j < problems.size(); ++j) {
+            const Eigen::Index m_j = problems[j].patterns();
+            for (Eigen::Index k = 0; k < k_count; ++k)
+              for (int i = 0; i < nx; ++i)
+                phi_r.block(row, k * nx + i, m_j, 1) *=
+                    (*t)[static_cast<Eigen::Index>(j) * volume + i + nx * r];
+            row += m_j;
+          }
+          SolveReport row_report;
+          x_joint.col(r) = solve_nonneg_l1(phi_r, Matrix(y_joint.col(r)), solve, &row_report).col(0);
+          iterations[static_cast<std::size_t>(r)] = row_report.iterations;
+        });
+        if (report) {
+          report->solver = "nonneg-l1";
+          report->rows = static_cast<int>(rows);
+          report->iterations = *std::max_element(iterations.begin(), iterations.end());
+        }
+      }
+      for (Eigen::Index k = 0; k < k_count; ++k)
+        Eigen::Map<Matrix>(x.data() + k * volume, nx, rows) = x_joint.middleRows(k * nx, nx);
+      return x;
+    }
+    std::vector<Vector> t_sets;
+    const auto joint = attenuated_operator(t, t_sets);
+    const Vector gram = joint->gram_diagonal();
     Vector d(gram.size());
     for (Eigen::Index i = 0; i < gram.size(); ++i)
       d[i] = gram[i] > 0.0 ? 1.0 / std::sqrt(gram[i]) : 0.0;
-    const MaskedScaledOperator scaled(u, valid, d);
-    const Vector z = solve_nnls_fista(scaled, y_all, solve, &rep.solve);
-    const Vector x = z.cwiseProduct(d);
-    // Vector layout [x_1; ...; x_K], each nx R -> K nx x R.
-    x_joint.resize(k_count * nx, static_cast<Eigen::Index>(ny) * nz);
-    for (Eigen::Index k = 0; k < k_count; ++k)
-      x_joint.middleRows(k * nx, nx) = Eigen::Map<const Matrix>(
-          x.data() + k * u.volume_voxels(), nx, static_cast<Eigen::Index>(ny) * nz);
+    const MaskedScaledOperator scaled(*joint, valid, d);
+    return solve_nnls_fista(scaled, y_all, solve, report).cwiseProduct(d);
+  };
+  Vector x = solve_joint(nullptr, &rep.solve);
+
+  // Attenuation (recon/attenuation.hpp): y_j = A_j diag(t_j) sum_k R_jk x_k with t_j from set j's
+  // extinction sigma_t,j h = sum_k ext_jk h x_k: the aligned closed form on aligned captures, the
+  // rig's light and view transmittances otherwise. Every iteration re-solves (one t per set).
+  const Matrix ext_depth = response->extinction_per_mm * h;  // J x K, optical depth per density
+  std::vector<geometry::Rig> rigs;
+  if (!is_aligned_capture(capture))
+    for (const auto& name : names)
+      rigs.push_back(
+          geometry::rig_from_capture(capture.geometry, capture.pattern_set(name).stripes));
+  auto factors = [&](const Vector& estimate) {
+    Vector t(static_cast<Eigen::Index>(names.size()) * volume);
+    for (std::size_t j = 0; j < names.size(); ++j) {
+      Vector depth = Vector::Zero(volume);
+      for (Eigen::Index k = 0; k < k_count; ++k)
+        depth += ext_depth(static_cast<Eigen::Index>(j), k) *
+                 estimate.segment(k * volume, volume).cwiseMax(0.0);
+      Vector t_j;
+      if (rigs.empty()) {
+        const Matrix aligned =
+            attenuation_factors(Eigen::Map<const Matrix>(depth.data(), nx, rows), nx, ny, nz, 1.0);
+        t_j = Eigen::Map<const Vector>(aligned.data(), volume);
+      } else {
+        t_j = rig_attenuation_factors(rigs[j], depth);
+      }
+      t.segment(static_cast<Eigen::Index>(j) * volume, volume) = t_j;
+    }
+    return t;
+  };
+  rep.attenuation_decision =
+      decide_attenuation(capture, options.attenuation_correction, [&] {
+        return -std::log(factors(x).minCoeff());
+      });
+  log_info("unmixing: attenuation correction " + rep.attenuation_decision.text);
+  const double y_norm_all = std::max(y_all.norm(), 1e-300);
+  if (rep.attenuation_decision.correct) {
+    AttenuatedModel model;
+    model.column_scaling = false;
+    model.factors = factors;
+    model.solve = [&](const Vector& t) { return solve_joint(&t, nullptr); };
+    model.relative_residual = [&](const Vector& estimate, const Vector& t) {
+      std::vector<Vector> t_sets;
+      const auto joint = attenuated_operator(&t, t_sets);
+      Vector predicted;
+      joint->apply(estimate, predicted);
+      return (predicted - y_all).norm() / y_norm_all;
+    };
+    const auto t0 = std::chrono::steady_clock::now();
+    x = correct_attenuation(model, x, options.attenuation, &rep.attenuation);
+    char line[300];
+    std::snprintf(line, sizeof line,
+                  "unmixing: attenuation fixed point %s after %d iterations (%d joint solves), "
+                  "%.2f s",
+                  rep.attenuation.stop_reason.c_str(), rep.attenuation.iterations,
+                  rep.attenuation.solves,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    log_info(line);
+    if (rep.attenuation.diverged) {
+      rep.warnings.push_back("unmixing: attenuation correction abandoned (" +
+                             rep.attenuation.stop_reason +
+                             "): keeping the uncorrected (dilute) unmixing");
+      log_warning(rep.warnings.back());
+    }
   }
+  Matrix x_joint(k_count * nx, rows);
+  for (Eigen::Index k = 0; k < k_count; ++k)
+    x_joint.middleRows(k * nx, nx) = Eigen::Map<const Matrix>(x.data() + k * volume, nx, rows);
   rep.epsilon = solve.epsilon;
-  // Residual of the joint model.
-  {
-    Vector x(u.voxels());
-    for (Eigen::Index k = 0; k < k_count; ++k)
-      Eigen::Map<Matrix>(x.data() + k * u.volume_voxels(), nx, static_cast<Eigen::Index>(ny) * nz) =
-          x_joint.middleRows(k * nx, nx);
-    Vector predicted;
-    u.apply(x, predicted);
-    const double y_norm = y_all.norm();
-    rep.relative_residual = y_norm > 0.0 ? (predicted - y_all).norm() / y_norm : 0.0;
-  }
+  // Residual of the joint model (attenuated when corrected).
+  rep.relative_residual =
+      rep.attenuation_decision.correct && !rep.attenuation.diverged &&
+              !rep.attenuation.relative_residual.empty()
+          ? rep.attenuation.relative_residual.back()
+          : [&] {
+              Vector predicted;
+              u.apply(x, predicted);
+              return (predicted - y_all).norm() / y_norm_all;
+            }();
   for (Eigen::Index k = 0; k < k_count; ++k)
     out.materials.push_back({response->materials[static_cast<std::size_t>(k)],
                              to_grid(x_joint.middleRows(k * nx, nx), nx, ny, nz)});
@@ -208,6 +320,17 @@ nlohmann::json to_json(const UnmixingReport& r) {
                       {"epsilon", r.epsilon},
                       {"relative_residual", r.relative_residual},
                       {"iterations", r.solve.iterations},
+                      {"attenuation",
+                       {{"decision", r.attenuation_decision.text},
+                        {"corrected", r.attenuation_decision.correct},
+                        {"iterations", r.attenuation.iterations},
+                        {"converged", r.attenuation.converged},
+                        {"diverged", r.attenuation.diverged},
+                        {"stop_reason", r.attenuation.stop_reason},
+                        {"joint_solves", r.attenuation.solves},
+                        {"max_optical_depth", r.attenuation.max_optical_depth},
+                        {"relative_change", r.attenuation.relative_change},
+                        {"relative_residual", r.attenuation.relative_residual}}},
                       {"warnings", r.warnings},
                       {"seconds", r.seconds}};
   // +inf (rank deficient) is written as null.

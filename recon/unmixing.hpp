@@ -15,8 +15,16 @@
 //     squares over U (recon/volume_solvers.hpp solve_nnls_fista) with unit-norm column scaling,
 //     missing measurements masked out.
 // epsilon defaults to sqrt(sum_j M_j sigma_j^2) per voxel row (sigma_j: set j's noise).
-// Not modelled: attenuation (the joint problem is solved dilute; a warning says so when the
-// capture is attenuated) and TV per material.
+// Attenuation (recon/attenuation.hpp): per set j the extinction per voxel is
+// sigma_t,j = sum_k ext_jk x_k (the capture's material_responses extinction_per_mm), the forward
+// model y_j = A_j diag(t_j(x)) sum_k R_jk x_k with t_j the aligned closed form (aligned captures)
+// or the rig's per-voxel light and view transmittances (calibrated ones). Decided as per-set
+// reconstruction decides (decide_attenuation: requested, else the provenance, else the estimated
+// optical depth); the fixed point re-solves the joint problem with t_j held fixed each iteration
+// (aligned rows: every row its own joint matrix [R_jk Phi_j diag(t_j,r)], solved by the same
+// per-row solver; otherwise FISTA over the column-scaled blocks), with the divergence tests of
+// the aligned loop: a diverged run keeps the dilute unmixing, warns and reports converged false.
+// Not modelled: TV per material.
 // Refused (ValueError naming capture.json): a capture without responses, J < K (with the
 // reason), a set that is not in the capture. Warned (report.warnings, logged): the condition
 // number of R above kMaxSeparableCondition, with the reason.
@@ -29,6 +37,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/capture.hpp"
+#include "recon/attenuation.hpp"
 #include "recon/problem.hpp"
 #include "recon/response_matrix.hpp"
 #include "recon/solve_options.hpp"
@@ -50,6 +59,8 @@ struct UnmixingOptions {
   int max_iterations = 5000;  // FISTA path
   double max_condition = kMaxSeparableCondition;
   PreprocessOptions preprocess;
+  std::optional<bool> attenuation_correction;  // nullopt: auto (decide_attenuation)
+  AttenuationOptions attenuation;              // its extinction ratio is unused (responses)
 };
 
 struct UnmixingReport {
@@ -61,7 +72,9 @@ struct UnmixingReport {
   std::string solver;  // "joint-rows-nonneg-l1" or "joint-fista-nnls"
   double epsilon = 0.0;
   double relative_residual = 0.0;  // ||U x - y|| / ||y||
-  SolveReport solve;
+  SolveReport solve;  // the first (dilute) joint solve
+  AttenuationDecision attenuation_decision;
+  AttenuationReport attenuation;  // empty (iterations 0) when not corrected
   std::vector<std::string> warnings;
   double seconds = 0.0;
 };

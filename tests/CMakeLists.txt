@@ -111,7 +111,8 @@ add_test(NAME study.regression_large
     ${PROJECT_SOURCE_DIR} regression-large)
 set_tests_properties(study.regression_large PROPERTIES TIMEOUT 900)
 set_tests_properties(cli.study PROPERTIES TIMEOUT 600)
-target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_footprint.cpp)
+target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_footprint.cpp
+  ${PROJECT_SOURCE_DIR}/tests/recon/test_attenuation_operator.cpp)
 target_sources(test_twin PRIVATE ${PROJECT_SOURCE_DIR}/tests/twin/test_fidelity_auto.cpp)
 
 # Single-pixel-camera captures and image reconstruction (issue 14).

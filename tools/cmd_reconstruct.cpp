@@ -101,10 +101,20 @@ void run(const ReconstructArgs& args, const GlobalOptions& global) {
   }
   recon::Reconstruction r = recon::reconstruct_capture(capture, o);
   std::string table = recon::write_reconstruction(args.out, capture, r, args.overwrite);
-  for (const auto& set : r.report.sets)
+  // The attenuation decision and, when it ran, how the fixed point ended.
+  auto attenuation_line = [](const std::string& decision, const recon::AttenuationReport& a) {
+    std::string line = "attenuation correction " + decision;
+    if (a.iterations > 0 || a.diverged)
+      line += ": " + a.stop_reason + " after " + std::to_string(a.iterations) + " iterations";
+    return line;
+  };
+  for (const auto& set : r.report.sets) {
     std::printf("%s: set '%s', %s, %d patterns, %.3f s, max residual %.3g -> %s\n",
                 args.capture.c_str(), set.set.c_str(), args.solver.c_str(), set.patterns,
                 set.seconds, set.solve.max_residual, args.out.c_str());
+    if (!set.attenuation_decision.empty())
+      std::printf("  %s\n", attenuation_line(set.attenuation_decision, set.attenuation).c_str());
+  }
   if (r.unmixing) {
     const auto& u = r.unmixing->report;
     std::printf(
@@ -112,6 +122,8 @@ void run(const ReconstructArgs& args, const GlobalOptions& global) {
         "%s\n",
         args.capture.c_str(), u.materials.size(), u.sets.size(), u.solver.c_str(),
         u.condition_number, u.seconds, args.out.c_str());
+    std::printf("  %s\n",
+                attenuation_line(u.attenuation_decision.text, u.attenuation).c_str());
     for (const auto& w : u.warnings) std::printf("warning: %s\n", w.c_str());
   }
   if (!table.empty()) std::printf("%s", table.c_str());
