@@ -134,7 +134,8 @@ hcsl_add_test_exe(test_spectral
   LIBS hcsl_recon hcsl_twin TBB::tbb)
 # Band design (hcsl optics bands) with recon's condition number as its objective.
 target_sources(test_spectral PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_band_design.cpp
-  ${PROJECT_SOURCE_DIR}/tests/recon/test_unmixing_bands.cpp)
+  ${PROJECT_SOURCE_DIR}/tests/recon/test_unmixing_bands.cpp
+  ${PROJECT_SOURCE_DIR}/tests/recon/test_unmixing_attenuation.cpp)
 # Joint spectral unmixing and calibrate-response from the command line.
 add_test(NAME cli.unmixing
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_unmixing.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
