@@ -41,3 +41,8 @@ add_executable(unmixing_band_study unmixing_band_study.cpp)
 target_link_libraries(unmixing_band_study PRIVATE hcsl_recon hcsl_twin hcsl_scene hcsl_optics TBB::tbb hcsl_warnings)
 target_compile_definitions(unmixing_band_study PRIVATE HCSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(unmixing_band_study PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# Attenuation correction through the operator (v2 captures, joint unmixing): time, iterations.
+add_executable(attenuation_bench attenuation_bench.cpp)
+target_link_libraries(attenuation_bench PRIVATE hcsl_recon hcsl_twin hcsl_scene TBB::tbb hcsl_warnings)
+target_compile_definitions(attenuation_bench PRIVATE HCSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(attenuation_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -12,9 +12,8 @@ TowardsSource towards_light(const ProjectorGeometry& projector) {
 }
 
 TowardsSource towards_camera(const CameraGeometry& camera) {
-  return [&camera](const Vec3& world, double* max_t) {
-    return camera.towards_camera(world, max_t);
-  };
+  return
+      [&camera](const Vec3& world, double* max_t) { return camera.towards_camera(world, max_t); };
 }
 
 template <typename Real>

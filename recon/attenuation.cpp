@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "geometry/voxel_transmittance.hpp"
 #include "geometry/voxel_grid.hpp"
+#include "geometry/voxel_transmittance.hpp"
 
 namespace hcsl::recon {
 
@@ -145,8 +145,7 @@ AttenuationDecision decide_attenuation(const Capture& capture, const std::option
     d.correct = depth >= kNegligibleOpticalDepth;
     char text[200];
     std::snprintf(text, sizeof text, "auto: %s (no provenance; estimated optical depth %.3g %s %g)",
-                  d.correct ? "on" : "off", depth, d.correct ? ">=" : "<",
-                  kNegligibleOpticalDepth);
+                  d.correct ? "on" : "off", depth, d.correct ? ">=" : "<", kNegligibleOpticalDepth);
     d.text = text;
   }
   return d;
@@ -164,9 +163,8 @@ Vector rig_attenuation_factors(const geometry::Rig& rig, const Vector& optical_d
     extinction[v] = std::max(0.0, optical_depth[static_cast<Eigen::Index>(v)]) / h;
   const geometry::BlockMask mask(n, [&](int i, int j, int k) {
     return extinction[static_cast<std::size_t>(i) +
-                      static_cast<std::size_t>(n[0]) *
-                          (static_cast<std::size_t>(j) + static_cast<std::size_t>(n[1]) * k)] !=
-           0.0;
+                      static_cast<std::size_t>(n[0]) * (static_cast<std::size_t>(j) +
+                                                        static_cast<std::size_t>(n[1]) * k)] != 0.0;
   });
   auto want = [&](std::size_t v) { return !wanted || (*wanted)[v] != 0; };
   std::atomic<std::uint64_t> rays{0}, steps{0};

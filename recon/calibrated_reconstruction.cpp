@@ -132,8 +132,8 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
       case Solver::kTvRows:
       case Solver::kTv3d:
         // The rows are coupled by the geometry: both run the isotropic 3-D TV of the volume.
-        return solve_tv_volume(over, y, {problem.nx, problem.ny, problem.nz}, TvNorm::kIsotropic,
-                               o, rep);
+        return solve_tv_volume(over, y, {problem.nx, problem.ny, problem.nz}, TvNorm::kIsotropic, o,
+                               rep);
     }
     return {};
   };
@@ -161,10 +161,11 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
     return rig_attenuation_factors(rig, ratio * estimate.cwiseMax(0.0),
                                    everywhere ? nullptr : &lit);
   };
-  const AttenuationDecision decided = decide_attenuation(capture, options.attenuation_correction, [&] {
-    const Vector t = rig_attenuation_factors(rig, ratio * x.cwiseMax(0.0));
-    return -std::log(t.minCoeff());
-  });
+  const AttenuationDecision decided =
+      decide_attenuation(capture, options.attenuation_correction, [&] {
+        const Vector t = rig_attenuation_factors(rig, ratio * x.cwiseMax(0.0));
+        return -std::log(t.minCoeff());
+      });
   log_info("set '" + set_name + "': attenuation correction " + decided.text);
   AttenuationReport attenuation;
   if (decided.correct) {

@@ -307,9 +307,9 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
     };
     // Attenuation: requested on/off, or auto (recon/reconstruct.hpp).
     Matrix x = run(nullptr);
-    const AttenuationDecision decided = decide_attenuation(capture, options.attenuation_correction, [&] {
-      return max_optical_depth(x, problem.nx, problem.ny, problem.nz, ratio);
-    });
+    const AttenuationDecision decided = decide_attenuation(
+        capture, options.attenuation_correction,
+        [&] { return max_optical_depth(x, problem.nx, problem.ny, problem.nz, ratio); });
     const bool correct = decided.correct;
     const std::string& decision = decided.text;
     log_info("set '" + name + "': attenuation correction " + decision);

@@ -10,9 +10,9 @@
 #include <algorithm>
 
 #include "core/errors.hpp"
+#include "core/log.hpp"
 #include "geometry/capture_rig.hpp"
 #include "recon/attenuation.hpp"
-#include "core/log.hpp"
 #include "recon/nonneg_l1.hpp"
 #include "recon/output.hpp"
 #include "recon/set_operators.hpp"
@@ -189,7 +189,8 @@ UnmixingResult unmix_capture(const Capture& capture, const UnmixingOptions& opti
             row += m_j;
           }
           SolveReport row_report;
-          x_joint.col(r) = solve_nonneg_l1(phi_r, Matrix(y_joint.col(r)), solve, &row_report).col(0);
+          x_joint.col(r) =
+              solve_nonneg_l1(phi_r, Matrix(y_joint.col(r)), solve, &row_report).col(0);
           iterations[static_cast<std::size_t>(r)] = row_report.iterations;
         });
         if (report) {
@@ -241,10 +242,8 @@ UnmixingResult unmix_capture(const Capture& capture, const UnmixingOptions& opti
     }
     return t;
   };
-  rep.attenuation_decision =
-      decide_attenuation(capture, options.attenuation_correction, [&] {
-        return -std::log(factors(x).minCoeff());
-      });
+  rep.attenuation_decision = decide_attenuation(capture, options.attenuation_correction,
+                                                [&] { return -std::log(factors(x).minCoeff()); });
   log_info("unmixing: attenuation correction " + rep.attenuation_decision.text);
   const double y_norm_all = std::max(y_all.norm(), 1e-300);
   if (rep.attenuation_decision.correct) {
@@ -281,15 +280,14 @@ UnmixingResult unmix_capture(const Capture& capture, const UnmixingOptions& opti
     x_joint.middleRows(k * nx, nx) = Eigen::Map<const Matrix>(x.data() + k * volume, nx, rows);
   rep.epsilon = solve.epsilon;
   // Residual of the joint model (attenuated when corrected).
-  rep.relative_residual =
-      rep.attenuation_decision.correct && !rep.attenuation.diverged &&
-              !rep.attenuation.relative_residual.empty()
-          ? rep.attenuation.relative_residual.back()
-          : [&] {
-              Vector predicted;
-              u.apply(x, predicted);
-              return (predicted - y_all).norm() / y_norm_all;
-            }();
+  rep.relative_residual = rep.attenuation_decision.correct && !rep.attenuation.diverged &&
+                                  !rep.attenuation.relative_residual.empty()
+                              ? rep.attenuation.relative_residual.back()
+                              : [&] {
+                                  Vector predicted;
+                                  u.apply(x, predicted);
+                                  return (predicted - y_all).norm() / y_norm_all;
+                                }();
   for (Eigen::Index k = 0; k < k_count; ++k)
     out.materials.push_back({response->materials[static_cast<std::size_t>(k)],
                              to_grid(x_joint.middleRows(k * nx, nx), nx, ny, nz)});

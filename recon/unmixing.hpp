@@ -72,7 +72,7 @@ struct UnmixingReport {
   std::string solver;  // "joint-rows-nonneg-l1" or "joint-fista-nnls"
   double epsilon = 0.0;
   double relative_residual = 0.0;  // ||U x - y|| / ||y||
-  SolveReport solve;  // the first (dilute) joint solve
+  SolveReport solve;               // the first (dilute) joint solve
   AttenuationDecision attenuation_decision;
   AttenuationReport attenuation;  // empty (iterations 0) when not corrected
   std::vector<std::string> warnings;

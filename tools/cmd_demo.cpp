@@ -1,9 +1,9 @@
 // hcsl demo: the thesis' black-and-white experiments end to end (thesis 4.1, Figs. 13-15) and
 // Gu et al.'s EC/CV slabs: simulate each scene with the twin, reconstruct it with the default
 // solver (non-negative L1 with attenuation correction), evaluate against the ground truth, and
-// print a results table. The unmixing case: the eight-band, four-dye scene, dilute (joint
-// unmixing does not correct attenuation), unmixed jointly into one density per dye, with the
-// response matrix figure and the crosstalk table.
+// print a results table. The spectral scenes carry material responses and are unmixed jointly
+// into one density per dye (attenuation corrected in the joint problem); the eight-band,
+// four-dye scene adds the response matrix figure and the crosstalk table.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -34,12 +34,11 @@ void run(const DemoArgs& args, const GlobalOptions& global) {
   namespace fs = std::filesystem;
   struct Case {
     std::string file;
-    bool dilute = false;  // attenuation off (the unmixing case)
   };
   const std::vector<Case> scenes = {
       {"thesis/bw-two-planes-32.json"}, {"thesis/bw-two-planes-128.json"},
       {"gu2008/ec-cv-slabs.json"},      {"thesis/red-cyan-planes-32.json"},
-      {"thesis/red-c-cyan-v-32.json"},  {"spectral/eight-bands-four-dyes-32.json", true}};
+      {"thesis/red-c-cyan-v-32.json"},  {"spectral/eight-bands-four-dyes-32.json"}};
   struct Row {
     std::string name;
     std::string voxels;
@@ -52,7 +51,6 @@ void run(const DemoArgs& args, const GlobalOptions& global) {
   for (const auto& c : scenes) {
     scene::SceneOverrides overrides;
     if (args.no_noise) overrides.noise = false;
-    if (c.dilute) overrides.attenuation = false;
     auto t0 = std::chrono::steady_clock::now();
     scene::Scene s = scene::load_scene(fs::path(args.scenes) / c.file, overrides);
     twin::SimulatedFrames sim = twin::simulate_frames(s);

@@ -122,8 +122,7 @@ void run(const ReconstructArgs& args, const GlobalOptions& global) {
         "%s\n",
         args.capture.c_str(), u.materials.size(), u.sets.size(), u.solver.c_str(),
         u.condition_number, u.seconds, args.out.c_str());
-    std::printf("  %s\n",
-                attenuation_line(u.attenuation_decision.text, u.attenuation).c_str());
+    std::printf("  %s\n", attenuation_line(u.attenuation_decision.text, u.attenuation).c_str());
     for (const auto& w : u.warnings) std::printf("warning: %s\n", w.c_str());
   }
   if (!table.empty()) std::printf("%s", table.c_str());

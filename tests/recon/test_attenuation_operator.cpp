@@ -76,7 +76,8 @@ const DenseCapture& dense_perspective() {
 
 }  // namespace
 
-TEST_CASE("attenuation: the rig's light and view transmittances on the aligned rig are the closed form") {
+TEST_CASE(
+    "attenuation: the rig's light and view transmittances on the aligned rig are the closed form") {
   const int nx = 12, ny = 7, nz = 9;
   Rng rng(2026, 11);
   Matrix x(nx, ny * nz);
@@ -103,7 +104,9 @@ TEST_CASE("attenuation: the rig's light and view transmittances on the aligned r
   CHECK(some[6] == 1.0);
 }
 
-TEST_CASE("attenuation: a dense perspective capture from the ray-march twin is corrected through the operator") {
+TEST_CASE(
+    "attenuation: a dense perspective capture from the ray-march twin is corrected through the "
+    "operator") {
   const DenseCapture& d = dense_perspective();
   recon::ReconstructOptions o;
   o.progress = [](double) {};
@@ -116,8 +119,8 @@ TEST_CASE("attenuation: a dense perspective capture from the ray-march twin is c
   const auto& r = corrected.report.sets.at(0);
   MESSAGE(r.attenuation_decision << "; " << r.attenuation.stop_reason << " after "
                                  << r.attenuation.iterations << " iterations, "
-                                 << r.attenuation.solves << " re-solves; error corrected "
-                                 << e_on << ", uncorrected " << e_off);
+                                 << r.attenuation.solves << " re-solves; error corrected " << e_on
+                                 << ", uncorrected " << e_off);
   CHECK(r.attenuation_decision.rfind("auto: on", 0) == 0);
   CHECK(r.attenuation.converged);
   CHECK_FALSE(r.attenuation.diverged);
@@ -127,7 +130,9 @@ TEST_CASE("attenuation: a dense perspective capture from the ray-march twin is c
   CHECK(uncorrected.report.sets.at(0).attenuation.stop_reason.empty());  // not run
 }
 
-TEST_CASE("attenuation: a diverged fixed point over an operator keeps the uncorrected solution and reports converged false") {
+TEST_CASE(
+    "attenuation: a diverged fixed point over an operator keeps the uncorrected solution and "
+    "reports converged false") {
   const DenseCapture& d = dense_perspective();
   recon::ReconstructOptions o;
   o.progress = [](double) {};

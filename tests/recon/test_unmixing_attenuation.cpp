@@ -18,8 +18,8 @@
 #include "core/random.hpp"
 #include "recon/attenuation.hpp"
 #include "recon/output.hpp"
-#include "recon/response_matrix.hpp"
 #include "recon/reconstruct.hpp"
+#include "recon/response_matrix.hpp"
 #include "recon/unmixing.hpp"
 #include "scene/scene_file.hpp"
 #include "tests/test_support.hpp"
@@ -123,17 +123,18 @@ void check_scene(const std::string& scene_file, bool dimming, double floor,
     MESSAGE(scene_file << " at " << snr << " dB: dilute " << list(dilute.per_material)
                        << " | attenuated, corrected " << list(corrected.per_material) << " ("
                        << corrected.report.attenuation.stop_reason << " after "
-                       << corrected.report.attenuation.iterations
-                       << " iterations) | uncorrected " << list(uncorrected.per_material)
-                       << " | mean transmittance " << list(corrected.mean_transmittance));
+                       << corrected.report.attenuation.iterations << " iterations) | uncorrected "
+                       << list(uncorrected.per_material) << " | mean transmittance "
+                       << list(corrected.mean_transmittance));
     CHECK(dilute.report.attenuation_decision.text.rfind("auto: off (the provenance", 0) == 0);
     CHECK(corrected.report.attenuation_decision.text.rfind("auto: on (the provenance", 0) == 0);
     CHECK(corrected.report.attenuation.converged);
     CHECK(uncorrected.report.attenuation.iterations == 0);
     for (std::size_t k = 0; k < dilute.per_material.size(); ++k) {
       CAPTURE(k);
-      const double allowed = 2.0 * dilute.per_material[k] /
-                             (dimming && std::isfinite(snr) ? corrected.mean_transmittance[k] : 1.0);
+      const double allowed =
+          2.0 * dilute.per_material[k] /
+          (dimming && std::isfinite(snr) ? corrected.mean_transmittance[k] : 1.0);
       CHECK(corrected.per_material[k] <= std::max(allowed, std::isfinite(snr) ? 0.0 : floor));
       CHECK(uncorrected.per_material[k] >= uncorrected_factor * corrected.per_material[k]);
     }
@@ -142,13 +143,17 @@ void check_scene(const std::string& scene_file, bool dimming, double floor,
 
 }  // namespace
 
-TEST_CASE("unmixing: red C and cyan V attenuated, each material within 2x its dilute error noise-free and at 30 dB") {
+TEST_CASE(
+    "unmixing: red C and cyan V attenuated, each material within 2x its dilute error noise-free "
+    "and at 30 dB") {
   // The cyan V lies behind the red C: uncorrected, the red object's extinction dominates the
   // cyan material's error (0.27 unmixed dilute-model before this correction existed).
   check_scene("scenes/thesis/red-c-cyan-v-32.json", false, 0.0, 50.0);
 }
 
-TEST_CASE("unmixing: the thesis' eight bands and four dyes attenuated, within 2x the dilute error over the transmittance") {
+TEST_CASE(
+    "unmixing: the thesis' eight bands and four dyes attenuated, within 2x the dilute error over "
+    "the transmittance") {
   // Four glyph planes at four depths whose letters overlap in the camera's view: the deeper
   // dyes are seen through the others (t_k below 1), so at the same frame SNR their signal is
   // t_k times smaller. Noise-free both are at the float32 floor (<= 1e-4, as the dilute test).
