@@ -178,20 +178,26 @@ Vector rig_attenuation_factors(const geometry::Rig& rig, const Vector& optical_d
   return t;
 }
 
-Vector correct_attenuation(const AttenuatedModel& model, const Vector& first,
-                           const AttenuationOptions& options, AttenuationReport* report) {
-  AttenuationReport local;
+namespace {
+
+// The fixed point of correct_attenuation below; `resolve` false: never re-solve (column scaling).
+Vector attenuation_fixed_point(const AttenuatedModel& model, const Vector& first,
+                               const AttenuationOptions& options, bool resolve,
+                               AttenuationReport& local) {
   const double first_norm = std::max(first.norm(), 1e-300);
   auto give_up = [&](const std::string& why) {
     local.converged = false;
     local.diverged = true;
     local.stop_reason = "diverged: " + why;
-    if (report) *report = local;
     return first;  // the uncorrected solution
   };
   Vector x = first;
   Vector attenuated = first;  // x' = t x (column scaling), of the first pass (t = 1)
-  Vector t = model.factors(x);
+  // t is needed everywhere for a re-solve, else only where x > 0 (x = x' / t keeps 0 at 0).
+  auto needs_all = [&] {
+    return !model.column_scaling || (resolve && local.solves < options.weighted_solves);
+  };
+  Vector t = model.factors(x, needs_all());
   int rising = 0;
   char text[200];
   for (int it = 1; it <= options.max_iterations; ++it) {
@@ -205,7 +211,7 @@ Vector correct_attenuation(const AttenuatedModel& model, const Vector& first,
     }
     Vector next;
     if (model.column_scaling) {
-      if (model.solve && local.solves < options.weighted_solves) {
+      if (resolve && local.solves < options.weighted_solves) {
         attenuated = t.cwiseProduct(model.solve(t));
         ++local.solves;
       }
@@ -223,7 +229,7 @@ Vector correct_attenuation(const AttenuatedModel& model, const Vector& first,
       return give_up(text);
     }
     const double change = (next - x).norm() / std::max(next.norm(), 1e-300);
-    Vector t_next = model.factors(next);
+    Vector t_next = model.factors(next, needs_all());
     const double residual = model.relative_residual(next, t_next);
     local.relative_residual.push_back(residual);
     local.relative_change.push_back(change);
@@ -249,6 +255,28 @@ Vector correct_attenuation(const AttenuatedModel& model, const Vector& first,
     }
   }
   local.stop_reason = local.converged ? "converged" : "iteration limit";
+  return x;
+}
+
+}  // namespace
+
+Vector correct_attenuation(const AttenuatedModel& model, const Vector& first,
+                           const AttenuationOptions& options, AttenuationReport* report) {
+  AttenuationReport local;
+  const bool resolves = model.column_scaling && model.solve && options.weighted_solves > 0;
+  if (resolves) {
+    // The probe: the fixed point on the first solution alone (no solve). When it diverges
+    // there, the capture has no fixed point near its uncorrected solution: stop before paying
+    // for the weighted re-solve.
+    AttenuationReport probe;
+    attenuation_fixed_point(model, first, options, false, probe);
+    if (probe.diverged) {
+      probe.stop_reason += " (without the weighted re-solve)";
+      if (report) *report = probe;
+      return first;
+    }
+  }
+  Vector x = attenuation_fixed_point(model, first, options, resolves, local);
   if (report) *report = local;
   return x;
 }

@@ -27,9 +27,12 @@
 // The fixed point (correct_attenuation over an AttenuatedModel): reconstruct, t from the
 // estimate, re-solve over A diag(t) (a ColumnScaledOperator; the L1 objective of x then weighs
 // x' = t x by 1/t as the aligned path does), and, when t is a column scaling of one operator,
-// reuse x' = t x for the remaining iterations (x = x' / t(x)); when every set has its own t_j
-// (joint unmixing: y_j = A_j diag(t_j) sum_k R_jk x_k, sigma_t,j = sum_k ext_jk x_k) it re-solves
-// each iteration. The same divergence tests and report as the aligned loop.
+// reuse x' = t x for the remaining iterations (x = x' / t(x)). Before that re-solve a probe runs
+// the fixed point on the first solution alone: when it diverges, the correction stops there
+// without paying for the re-solve (a 64^3 capture whose re-solve took 85 s to diverge after).
+// When every set has its own t_j (joint unmixing: y_j = A_j diag(t_j) sum_k R_jk x_k,
+// sigma_t,j = sum_k ext_jk x_k) it re-solves each iteration. The same divergence tests and
+// report as the aligned loop.
 #pragma once
 
 #include <functional>
@@ -112,16 +115,18 @@ Vector rig_attenuation_factors(const geometry::Rig& rig, const Vector& optical_d
 // The attenuated problem as the generic fixed point sees it.
 struct AttenuatedModel {
   // t(x): the factors of an estimate x, each in (0, 1] (x's layout when column_scaling, else the
-  // caller's: e.g. one volume per pattern set).
-  std::function<Vector(const Vector& x)> factors;
+  // caller's: e.g. one volume per pattern set). everywhere = false (column scaling between
+  // re-solves): only the voxels with x > 0 are needed (x = x' / t keeps the others at 0); the
+  // others may be 1.
+  std::function<Vector(const Vector& x, bool everywhere)> factors;
   // x solved from the measurements with t held fixed (the solver over A diag(t)). Empty: never
   // re-solve (column_scaling only: x' = t x of the first solution is reused throughout).
   std::function<Vector(const Vector& t)> solve;
   // ||A(t) x - y|| / ||y|| of the attenuated model at x with t = factors(x).
   std::function<double(const Vector& x, const Vector& t)> relative_residual;
-  // True: y = A diag(t) x with t in x's layout, so x' = t x is the same for every t and, after
-  // options.weighted_solves re-solves, x = x' / t(x) is iterated without solving. False: every
-  // iteration re-solves (at most options.max_iterations).
+  // True: y = A diag(t) x with t in x's layout, so x' = t x is the same for every t: after
+  // options.weighted_solves re-solves (the first iterations), x = x' / t(x) is iterated without
+  // solving. False: every iteration re-solves (at most options.max_iterations).
   bool column_scaling = true;
 };
 

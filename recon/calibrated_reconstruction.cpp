@@ -147,11 +147,7 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   attenuation_options.extinction_per_scattering = ratio;
   // Only L1 depends on the weights 1/t (its objective); the others' x' = t x is reused.
   const bool resolve = options.solver == Solver::kNonnegL1;
-  int factor_calls = 0;
-  auto factors = [&](const Vector& estimate) {
-    // Where the fixed point only divides x' = t x by t, the voxels with x = 0 stay 0: their t
-    // is not needed (1). A re-solve needs t everywhere.
-    const bool everywhere = resolve && factor_calls++ < attenuation_options.weighted_solves;
+  auto factors = [&](const Vector& estimate, bool everywhere) {
     std::vector<std::uint8_t> lit;
     if (!everywhere) {
       lit.resize(static_cast<std::size_t>(estimate.size()));
@@ -163,7 +159,7 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   };
   const AttenuationDecision decided =
       decide_attenuation(capture, options.attenuation_correction, [&] {
-        const Vector t = rig_attenuation_factors(rig, ratio * x.cwiseMax(0.0));
+        const Vector t = factors(x, false);
         return -std::log(t.minCoeff());
       });
   log_info("set '" + set_name + "': attenuation correction " + decided.text);

@@ -223,7 +223,7 @@ UnmixingResult unmix_capture(const Capture& capture, const UnmixingOptions& opti
     for (const auto& name : names)
       rigs.push_back(
           geometry::rig_from_capture(capture.geometry, capture.pattern_set(name).stripes));
-  auto factors = [&](const Vector& estimate) {
+  auto factors = [&](const Vector& estimate, bool /*everywhere: always*/) {
     Vector t(static_cast<Eigen::Index>(names.size()) * volume);
     for (std::size_t j = 0; j < names.size(); ++j) {
       Vector depth = Vector::Zero(volume);
@@ -243,7 +243,7 @@ UnmixingResult unmix_capture(const Capture& capture, const UnmixingOptions& opti
     return t;
   };
   rep.attenuation_decision = decide_attenuation(capture, options.attenuation_correction,
-                                                [&] { return -std::log(factors(x).minCoeff()); });
+                                                [&] { return -std::log(factors(x, true).minCoeff()); });
   log_info("unmixing: attenuation correction " + rep.attenuation_decision.text);
   const double y_norm_all = std::max(y_all.norm(), 1e-300);
   if (rep.attenuation_decision.correct) {
