@@ -242,8 +242,9 @@ UnmixingResult unmix_capture(const Capture& capture, const UnmixingOptions& opti
     }
     return t;
   };
-  rep.attenuation_decision = decide_attenuation(capture, options.attenuation_correction,
-                                                [&] { return -std::log(factors(x, true).minCoeff()); });
+  rep.attenuation_decision = decide_attenuation(capture, options.attenuation_correction, [&] {
+    return -std::log(factors(x, true).minCoeff());
+  });
   log_info("unmixing: attenuation correction " + rep.attenuation_decision.text);
   const double y_norm_all = std::max(y_all.norm(), 1e-300);
   if (rep.attenuation_decision.correct) {

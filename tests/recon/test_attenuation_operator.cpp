@@ -4,6 +4,7 @@
 // view transmittance per voxel, so no inverse crime), and a diverged fixed point over an operator
 // that still reports converged false.
 #include <doctest/doctest.h>
+#include <tbb/global_control.h>
 
 #include <cmath>
 #include <fstream>
@@ -102,6 +103,27 @@ TEST_CASE(
       rig, ratio * Eigen::Map<const Vector>(x.data(), x.size()), &wanted);
   CHECK(some[5] == doctest::Approx(closed.data()[5]).epsilon(1e-12));
   CHECK(some[6] == 1.0);
+}
+
+TEST_CASE("attenuation: the rig's transmittances are bit-identical for 1 and 2 threads") {
+  const int nx = 16, ny = 12, nz = 10;
+  Rng rng(2026, 12);
+  Vector depth(nx * ny * nz);
+  for (Eigen::Index i = 0; i < depth.size(); ++i)
+    depth[i] = rng.uniform() < 0.3 ? 0.5 * rng.uniform() : 0.0;
+  geometry::Rig rig = geometry::aligned_rig({nx, ny, nz}, 1.0, nx, 1, 1e-3);
+  rig.volume.pose.rotation = geometry::axis_angle_rotation(geometry::Vec3(0.0, 1.0, 0.0), 12.0);
+  Vector one, two;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    one = recon::rig_attenuation_factors(rig, depth);
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+    two = recon::rig_attenuation_factors(rig, depth);
+  }
+  CHECK(one.minCoeff() < 0.9);
+  CHECK((one - two).cwiseAbs().maxCoeff() == 0.0);
 }
 
 TEST_CASE(

@@ -7,6 +7,7 @@
 // Reference: the same scene simulated dilute (no attenuation) at the same noise, and the
 // attenuated capture unmixed without the correction.
 #include <doctest/doctest.h>
+#include <tbb/global_control.h>
 
 #include <cmath>
 #include <limits>
@@ -158,4 +159,24 @@ TEST_CASE(
   // dyes are seen through the others (t_k below 1), so at the same frame SNR their signal is
   // t_k times smaller. Noise-free both are at the float32 floor (<= 1e-4, as the dilute test).
   check_scene("scenes/spectral/eight-bands-four-dyes-32.json", true, 1e-4, 50.0);
+}
+
+TEST_CASE("unmixing: the attenuated joint rows are bit-identical for 1 and 2 threads") {
+  test::TempDir tmp("unmixing-attenuation-threads");
+  scene::SceneOverrides o;
+  o.noise = false;
+  o.attenuation = true;
+  const scene::Scene s =
+      scene::load_scene(fs::path(HCSL_SOURCE_DIR) / "scenes/thesis/red-c-cyan-v-32.json", o);
+  twin::write_simulated_capture(s, twin::simulate_frames(s), tmp.path / "c", false);
+  const Capture c = read_capture(tmp.path / "c");
+  std::vector<recon::UnmixingResult> runs;
+  for (int threads : {1, 2}) {
+    tbb::global_control control(tbb::global_control::max_allowed_parallelism, threads);
+    runs.push_back(recon::unmix_capture(c));
+  }
+  REQUIRE(runs[0].report.attenuation.iterations > 1);
+  CHECK(runs[0].report.attenuation.iterations == runs[1].report.attenuation.iterations);
+  for (std::size_t k = 0; k < runs[0].materials.size(); ++k)
+    CHECK(runs[0].materials[k].density.values == runs[1].materials[k].density.values);
 }
