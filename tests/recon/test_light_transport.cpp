@@ -203,8 +203,8 @@ TEST_CASE("light transport: reconstructs the Dove-45 capture of the twin without
           << error << " after " << solve.iterations << " " << solve.solver << " iterations");
   CHECK(error <= 1e-2);
   CHECK(solve.solver == "nonneg-l1-fista");
-  CHECK(r.report.sets[0].attenuation_decision.find("does not model attenuation") !=
-        std::string::npos);
+  // The correction works through the operator now (recon/attenuation.hpp); here it is off.
+  CHECK(r.report.sets[0].attenuation_decision == "off (requested)");
   // Written exactly as the aligned path writes it.
   recon::write_reconstruction(dir.path / "recon", capture, r, false);
   CHECK(std::filesystem::exists(dir.path / "recon" / "volume.vdb"));
