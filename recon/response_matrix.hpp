@@ -22,10 +22,15 @@
 namespace hcsl::recon {
 
 // Above this kappa the bands are reported as unable to separate the materials (a warning; the
-// unmixing still runs). Measured (bench/unmixing_band_study overlap, docs/results.md): on the
-// red/cyan scene with one band moved into the other's spectral proportion, the worst material's
-// error reaches 10x its well-conditioned value at kappa = 4.55, at 30 dB and at 20 dB alike (the
-// error grows about as kappa^2 there).
+// unmixing still runs). Measured (bench/unmixing_band_study overlap|subsets, docs/results.md):
+// on the red/cyan scene with one band moved into the other's spectral proportion, every band at
+// the same SNR, the worst material's error reaches 10x its well-conditioned value at
+// kappa = 4.55, at 30 dB and at 20 dB alike (the error grows about as kappa^2 there). Elsewhere
+// the 10x point lies higher (the same pair with one camera sigma for all bands: 4.75-7.1; four
+// dyes through 4 of 8 bands: 12-25), so 4.5 is a safe bound, not an exact one: no configuration
+// measured (143, two noise models, 30 and 20 dB) exceeds 10x at kappa <= 4.5, while some above
+// it stay within 10x. Neither the noise-whitened kappa nor the noise amplification below gives
+// one threshold across these set-ups, so the warning uses the plain kappa.
 inline constexpr double kMaxSeparableCondition = 4.5;
 
 struct ResponseMatrix {
@@ -44,13 +49,23 @@ struct Separability {
   // kappa of the column-normalised R; +infinity when a column is zero or R is rank deficient
   // (s_min <= 1e-12 s_max), and for J < K.
   double condition_number = std::numeric_limits<double>::infinity();
+  // The largest per-material noise amplification of least-squares unmixing against bands that
+  // saw each material alone with the same light: max_k sqrt([(C^T C)^-1]_kk), C the (whitened)
+  // unit-column R (the variance inflation factor's root; 1 <= it <= condition_number).
+  double noise_amplification = std::numeric_limits<double>::infinity();
   bool separable = false;  // condition_number <= max_condition
   // Why not, naming the materials: J < K, a material no band sees, or the two materials whose
   // normalised responses are closest to parallel (their cosine). Empty when separable.
   std::string reason;
 };
 
+// noise_sigma_per_set (J values, one measurement's noise in scattering depth, recon/problem.hpp
+// noise_sigma) and patterns_per_set (M_j): when given and all positive, kappa is that of the
+// noise-whitened R, rows weighted by sqrt(M_j) / sigma_j before the columns are normalised
+// (equal sigma and M: the plain kappa). Otherwise (noise-free, or a sigma of 0) the plain kappa.
 Separability analyse_separability(const ResponseMatrix& r,
-                                  double max_condition = kMaxSeparableCondition);
+                                  double max_condition = kMaxSeparableCondition,
+                                  const std::vector<double>& noise_sigma_per_set = {},
+                                  const std::vector<double>& patterns_per_set = {});
 
 }  // namespace hcsl::recon

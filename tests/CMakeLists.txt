@@ -27,7 +27,7 @@ hcsl_add_test_exe(test_scene
   LIBS hcsl_scene)
 hcsl_add_test_exe(test_twin
   SOURCES twin/test_aligned.cpp twin/test_full_projector.cpp twin/test_ray_march.cpp
-          twin/test_surfaces.cpp
+          twin/test_surfaces.cpp twin/test_spectral_surfaces.cpp
           twin/test_volume_render_check.cpp
   LIBS hcsl_twin TBB::tbb OpenVDB::openvdb)
 
@@ -135,7 +135,8 @@ hcsl_add_test_exe(test_spectral
 # Band design (hcsl optics bands) with recon's condition number as its objective.
 target_sources(test_spectral PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_band_design.cpp
   ${PROJECT_SOURCE_DIR}/tests/recon/test_unmixing_bands.cpp
-  ${PROJECT_SOURCE_DIR}/tests/recon/test_unmixing_attenuation.cpp)
+  ${PROJECT_SOURCE_DIR}/tests/recon/test_unmixing_attenuation.cpp
+  ${PROJECT_SOURCE_DIR}/tests/recon/test_response_matrix.cpp)
 # Joint spectral unmixing and calibrate-response from the command line.
 add_test(NAME cli.unmixing
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/test_cli_unmixing.sh $<TARGET_FILE:hcsl> ${PROJECT_SOURCE_DIR})
