@@ -46,3 +46,9 @@ add_executable(fidelity_auto_bench fidelity_auto_bench.cpp)
 target_link_libraries(fidelity_auto_bench PRIVATE hcsl_twin hcsl_scene TBB::tbb fmt::fmt hcsl_warnings)
 target_compile_definitions(fidelity_auto_bench PRIVATE HCSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(fidelity_auto_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# Attenuation correction through the operator (v2 captures, joint unmixing): time, iterations.
+add_executable(attenuation_bench attenuation_bench.cpp)
+target_link_libraries(attenuation_bench PRIVATE hcsl_recon hcsl_twin hcsl_scene TBB::tbb hcsl_warnings)
+target_compile_definitions(attenuation_bench PRIVATE HCSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(attenuation_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

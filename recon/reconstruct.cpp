@@ -31,6 +31,28 @@ namespace fs = std::filesystem;
 
 namespace {
 
+void require(bool ok, const std::string& what, const std::string& expected, double value) {
+  if (!ok) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%g", value);
+    throw ValueError(what + ": expected " + expected + ", got " + text);
+  }
+}
+
+}  // namespace
+
+std::optional<bool> attenuation_mode_from_string(std::string_view text) {
+  if (text == "auto") return std::nullopt;
+  if (text == "on") return true;
+  if (text == "off") return false;
+  throw ValueError("attenuation correction: unknown mode '" + std::string(text) +
+                   "' (expected auto, on or off)");
+}
+
+std::string_view attenuation_mode_to_string(const std::optional<bool>& mode) {
+  return !mode ? "auto" : *mode ? "on" : "off";
+}
+
 double extinction_ratio(const Capture& c, const ReconstructOptions& o,
                         const std::string& set_name) {
   if (o.extinction_per_scattering) return *o.extinction_per_scattering;
@@ -53,28 +75,6 @@ double extinction_ratio(const Capture& c, const ReconstructOptions& o,
     return (c.ground_truth->scattering_per_mm[0] + sa) / c.ground_truth->scattering_per_mm[0];
   }
   return 1.0;
-}
-
-void require(bool ok, const std::string& what, const std::string& expected, double value) {
-  if (!ok) {
-    char text[64];
-    std::snprintf(text, sizeof text, "%g", value);
-    throw ValueError(what + ": expected " + expected + ", got " + text);
-  }
-}
-
-}  // namespace
-
-std::optional<bool> attenuation_mode_from_string(std::string_view text) {
-  if (text == "auto") return std::nullopt;
-  if (text == "on") return true;
-  if (text == "off") return false;
-  throw ValueError("attenuation correction: unknown mode '" + std::string(text) +
-                   "' (expected auto, on or off)");
-}
-
-std::string_view attenuation_mode_to_string(const std::optional<bool>& mode) {
-  return !mode ? "auto" : *mode ? "on" : "off";
 }
 
 void validate(const ReconstructOptions& o) {
@@ -150,20 +150,9 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
   }
   Reconstruction out;
   out.report.capture = capture.directory.string();
-  // Auto unmixing skips a capture whose provenance says it is attenuated (unless the correction
-  // is turned off): joint unmixing models the dilute capture only, and per-set reconstruction
-  // with attenuation correction is far closer there (demo red/cyan: 0.58 unmixed vs 0.036 per
-  // set). --unmix forces it.
-  bool unmix = options.unmix.value_or(false);
-  if (!options.unmix && can_unmix(capture, options.sets)) {
-    const bool attenuated = capture.provenance && capture.provenance->attenuation &&
-                            options.attenuation_correction.value_or(true);
-    if (attenuated)
-      log_warning(
-          "unmixing: skipped (auto): the capture is attenuated and joint unmixing does not "
-          "correct attenuation yet; per-set volumes instead (--unmix forces unmixing)");
-    unmix = !attenuated;
-  }
+  // Auto: unmix whenever the capture carries responses for K materials and J >= K of the chosen
+  // sets; the joint problem corrects attenuation itself (recon/unmixing.hpp).
+  const bool unmix = options.unmix.value_or(can_unmix(capture, options.sets));
   if (unmix) {
     UnmixingOptions u;
     u.sets = options.sets;
@@ -171,6 +160,8 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
     u.tolerance = options.tolerance.value_or(default_tolerance(Solver::kNonnegL1));
     u.max_iterations = options.max_iterations;
     u.preprocess = options.preprocess;
+    u.attenuation_correction = options.attenuation_correction;
+    u.attenuation = options.attenuation;
     if (options.solver != Solver::kNonnegL1)
       log_warning(
           "unmixing solves the joint problem with its own solver (recon/unmixing.hpp): "
@@ -316,25 +307,11 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
     };
     // Attenuation: requested on/off, or auto (recon/reconstruct.hpp).
     Matrix x = run(nullptr);
-    bool correct = false;
-    char text[200];
-    std::string decision;
-    if (options.attenuation_correction) {
-      correct = *options.attenuation_correction;
-      decision = correct ? "on (requested)" : "off (requested)";
-    } else if (capture.provenance) {
-      correct = capture.provenance->attenuation;
-      decision = correct ? "auto: on (the provenance says the capture is attenuated)"
-                         : "auto: off (the provenance says the capture was simulated without "
-                           "attenuation)";
-    } else {
-      const double depth = max_optical_depth(x, problem.nx, problem.ny, problem.nz, ratio);
-      correct = depth >= kNegligibleOpticalDepth;
-      std::snprintf(text, sizeof text,
-                    "auto: %s (no provenance; estimated optical depth %.3g %s %g)",
-                    correct ? "on" : "off", depth, correct ? ">=" : "<", kNegligibleOpticalDepth);
-      decision = text;
-    }
+    const AttenuationDecision decided = decide_attenuation(
+        capture, options.attenuation_correction,
+        [&] { return max_optical_depth(x, problem.nx, problem.ny, problem.nz, ratio); });
+    const bool correct = decided.correct;
+    const std::string& decision = decided.text;
     log_info("set '" + name + "': attenuation correction " + decision);
     AttenuationReport attenuation;
     if (correct) {

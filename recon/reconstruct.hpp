@@ -26,8 +26,6 @@
 
 namespace hcsl::recon {
 
-inline constexpr double kNegligibleOpticalDepth = 0.01;
-
 struct ReconstructOptions {
   Solver solver = Solver::kNonnegL1;
   std::optional<double> epsilon;    // data-fit radius per row, >= 0
@@ -51,15 +49,21 @@ struct ReconstructOptions {
   AttenuationOptions attenuation;  // its extinction_per_scattering is set per set
   std::function<void(double fraction_done)> progress;  // empty: a progress bar on a terminal
   // Joint spectral unmixing (recon/unmixing.hpp): nullopt = auto, on when the capture carries
-  // material responses for K materials and J >= K of the chosen sets and its provenance does not
-  // say it is attenuated (unmixing does not correct attenuation yet; a warning says so); true =
-  // required (refused with the reason otherwise); false = per-set volumes.
+  // material responses for K materials and J >= K of the chosen sets (attenuated or not: the
+  // joint problem corrects attenuation as attenuation_correction says); true = required
+  // (refused with the reason otherwise); false = per-set volumes.
   std::optional<bool> unmix;
 };
 
 // "auto" -> nullopt, "on" -> true, "off" -> false; throws ValueError naming the text otherwise.
 std::optional<bool> attenuation_mode_from_string(std::string_view text);
 std::string_view attenuation_mode_to_string(const std::optional<bool>& mode);
+
+// The extinction ratio (sigma_s + sigma_a) / sigma_s of a set's attenuation correction: the
+// option when given, else from the capture's ground truth (a spectral set: the material its
+// band sees most; one material: its own), else 1.
+double extinction_ratio(const Capture& capture, const ReconstructOptions& options,
+                        const std::string& set_name);
 
 // Throws ValueError naming the option and the expected range for a value out of range (NaN
 // included): epsilon >= 0, tolerance > 0, tv_weight > 0, extinction ratio >= 1, finite.

@@ -111,7 +111,8 @@ add_test(NAME study.regression_large
     ${PROJECT_SOURCE_DIR} regression-large)
 set_tests_properties(study.regression_large PROPERTIES TIMEOUT 900)
 set_tests_properties(cli.study PROPERTIES TIMEOUT 600)
-target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_footprint.cpp)
+target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_footprint.cpp
+  ${PROJECT_SOURCE_DIR}/tests/recon/test_attenuation_operator.cpp)
 target_sources(test_twin PRIVATE ${PROJECT_SOURCE_DIR}/tests/twin/test_fidelity_auto.cpp)
 # --fidelity auto within TOL of the reference on the shipped 64^3 and 128^3 scenes (the 32^3
 # ones are unit cases): bench/fidelity_auto_bench exits 1 when one is over TOL. 110 s at load 9.
@@ -144,6 +145,7 @@ hcsl_add_test_exe(test_spectral
 # Band design (hcsl optics bands) with recon's condition number as its objective.
 target_sources(test_spectral PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_band_design.cpp
   ${PROJECT_SOURCE_DIR}/tests/recon/test_unmixing_bands.cpp
+  ${PROJECT_SOURCE_DIR}/tests/recon/test_unmixing_attenuation.cpp
   ${PROJECT_SOURCE_DIR}/tests/recon/test_response_matrix.cpp)
 # Joint spectral unmixing and calibrate-response from the command line.
 add_test(NAME cli.unmixing
