@@ -10,7 +10,11 @@
 //   recon_perspective_bench [scene.json] [--twin-samples S] [--footprint frustum|point-samples]
 //     [--recon-samples S] [--compare] [--gap-table] [--iterations N] [--solver l1|nnls|ls]
 //     [--distance D] [--only-camera-perspective] [--irradiance-scale k] [--no-solve]
-//     [--build-only]
+//     [--build-only] [--whiten none|full|mean] [--noisy-whiten none|full|mean]
+//     [--no-working-set] [--screen s] [--stage-gaps G G_final] [--legacy-l1] [--baseline]
+// The L1 options (recon/calibrated_reconstruction.hpp CalibratedL1Options): --legacy-l1 runs the
+// solver before working sets (no working sets, stage gaps 1e-3, codes unwhitened); --baseline
+// runs it after the chosen one on the same capture and prints the ratios.
 // --build-only skips the twin: both operators of the scene's rig, build time, memory and the
 // seconds of one apply + adjoint (the 256^3 scaling).
 #include <sys/resource.h>
@@ -40,6 +44,8 @@ int main(int argc, char** argv) {
        build_only = false;
   recon::FootprintModel footprint = recon::FootprintModel::frustum;
   recon::Solver solver = recon::Solver::kNonnegL1;
+  recon::CalibratedL1Options l1;
+  bool baseline = false;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     if (arg == "--twin-samples" && a + 1 < argc)
@@ -54,6 +60,22 @@ int main(int argc, char** argv) {
       distance_mm = std::atof(argv[++a]);
     else if (arg == "--footprint" && a + 1 < argc)
       footprint = recon::footprint_model_from_string(argv[++a]);
+    else if (arg == "--whiten" && a + 1 < argc)
+      l1.noise_free_whitening = recon::code_whitening_mode_from_string(argv[++a]);
+    else if (arg == "--noisy-whiten" && a + 1 < argc)
+      l1.noisy_whitening = recon::code_whitening_mode_from_string(argv[++a]);
+    else if (arg == "--no-working-set")
+      l1.l1.working_set = false;
+    else if (arg == "--screen" && a + 1 < argc)
+      l1.l1.working_set_screen = std::atof(argv[++a]);
+    else if (arg == "--stage-gaps" && a + 2 < argc) {
+      l1.l1.stage_gap = std::atof(argv[++a]);
+      l1.l1.final_stage_gap = std::atof(argv[++a]);
+    } else if (arg == "--legacy-l1")
+      l1 = {recon::VolumeL1Options::legacy(), recon::CodeWhiteningMode::none,
+            recon::CodeWhiteningMode::none};
+    else if (arg == "--baseline")
+      baseline = true;
     else if (arg == "--compare")
       compare = true;
     else if (arg == "--gap-table")
@@ -253,10 +275,11 @@ int main(int argc, char** argv) {
     recon::LightTransportStats transport;
     recon::SolveReport solve;
   };
-  auto reconstruct = [&](const recon::LightTransportOptions& lt, double model_gap_value) {
+  auto reconstruct = [&](const recon::LightTransportOptions& lt, double model_gap_value,
+                         const recon::CalibratedL1Options& l1_options) {
     const auto t1 = std::chrono::steady_clock::now();
     const recon::CalibratedSetResult r =
-        recon::reconstruct_calibrated_set(capture, options, set, solve, lt);
+        recon::reconstruct_calibrated_set(capture, options, set, solve, lt, l1_options);
     Run out;
     out.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     out.error = relative_error(r.set.density.values);
@@ -285,14 +308,32 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     return out;
   };
-  const Run main_run = reconstruct(transport, gap);
+  const Run main_run = reconstruct(transport, gap, l1);
+  if (baseline && solver == recon::Solver::kNonnegL1) {
+    // The solver before working sets, relaxed stage gaps and code whitening, same operator.
+    std::printf(
+        "-- baseline: the legacy whole-volume L1 (no working sets, stage gaps 1e-3, "
+        "codes unwhitened)\n");
+    const recon::CalibratedL1Options legacy{recon::VolumeL1Options::legacy(),
+                                            recon::CodeWhiteningMode::none,
+                                            recon::CodeWhiteningMode::none};
+    const Run b = reconstruct(transport, gap, legacy);
+    std::printf(
+        "ratio new / legacy L1: iterations %.3g, solve seconds %.3g, s per iteration %.3g, "
+        "error %.3g\n",
+        static_cast<double>(main_run.solve.iterations) / std::max(1, b.solve.iterations),
+        main_run.solve.seconds / b.solve.seconds,
+        (main_run.solve.seconds / std::max(1, main_run.solve.iterations)) /
+            (b.solve.seconds / std::max(1, b.solve.iterations)),
+        main_run.error / b.error);
+  }
   if (compare) {
     recon::LightTransportOptions other = transport;
     other.footprint = transport.footprint == recon::FootprintModel::frustum
                           ? recon::FootprintModel::point_samples
                           : recon::FootprintModel::frustum;
     const double other_gap = irradiance_scale <= 0 ? model_gap(other, nullptr) : 0.0;
-    const Run o = reconstruct(other, other_gap);
+    const Run o = reconstruct(other, other_gap, l1);
     std::printf(
         "ratio %s / %s: error %.3g, model gap %.3g, build time %.3g, entries %.3g, memory %.3g, "
         "s per iteration %.3g, load + build + solve %.3g\n",

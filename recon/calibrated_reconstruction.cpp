@@ -1,5 +1,6 @@
 #include "recon/calibrated_reconstruction.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include "core/errors.hpp"
 #include "core/log.hpp"
 #include "geometry/capture_rig.hpp"
+#include "recon/code_whitening.hpp"
 #include "recon/output.hpp"
 #include "recon/volume_l1.hpp"
 #include "recon/volume_solvers.hpp"
@@ -64,7 +66,8 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
                                                const ReconstructOptions& options,
                                                const std::string& set_name,
                                                const SolveOptions& solve_in,
-                                               const LightTransportOptions& transport) {
+                                               const LightTransportOptions& transport,
+                                               const CalibratedL1Options& l1) {
   const auto start = std::chrono::steady_clock::now();
   const std::string file = (capture.directory / "capture.json").string();
   AlignedProblem problem = load_calibrated_measurements(capture, set_name, options.preprocess);
@@ -88,7 +91,7 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   } catch (const ValueError& e) {
     throw ValueError(file + ": pattern_sets[" + set_name + "]: " + e.what());
   }
-  const LightTransportOperator& a = *built;
+  LightTransportOperator& a = *built;
   const std::string footprint = transport.footprint == FootprintModel::frustum
                                     ? std::string("exact frustum footprints")
                                     : std::to_string(transport.subpixel_samples) + " x " +
@@ -138,9 +141,36 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
       x = x.cwiseProduct(d);
       break;
     }
-    case Solver::kNonnegL1:
-      x = solve_nonneg_l1_volume(op, y, solve, &report);
-      break;
+    case Solver::kNonnegL1: {
+      const CodeWhiteningMode mode =
+          solve.epsilon > 0.0 ? l1.noisy_whitening : l1.noise_free_whitening;
+      if (mode != CodeWhiteningMode::none && problem.valid.empty()) {
+        // W A x = W y: the operator's codes become W K for the solve, then are restored.
+        const Matrix k = a.code_matrix();
+        const CodeWhitening wh = code_whitening(k, mode);
+        a.set_code_matrix(wh.w * k);
+        const Matrix yw = wh.w * problem.y;
+        SolveOptions sw = solve;
+        sw.epsilon = solve.epsilon * wh.noise_gain;
+        std::snprintf(text, sizeof text,
+                      "set '%s': codes whitened (%s) for the L1 solve: K K^T condition %.3g, rank "
+                      "%d, noise radius x %.3g",
+                      set_name.c_str(), to_string(mode), wh.condition, wh.rank, wh.noise_gain);
+        log_info(text);
+        x = solve_nonneg_l1_volume(a, Eigen::Map<const Vector>(yw.data(), yw.size()), sw, &report,
+                                   nullptr, nullptr, l1.l1);
+        a.set_code_matrix(k);
+        Vector ax;  // the report's worst superpixel residual, on the unwhitened data
+        op.apply(x, ax);
+        report.max_residual = 0.0;
+        for (Eigen::Index g = 0; g < ax.size() / problem.patterns(); ++g)
+          report.max_residual =
+              std::max(report.max_residual,
+                       (ax - y).segment(g * problem.patterns(), problem.patterns()).norm());
+      } else {
+        x = solve_nonneg_l1_volume(op, y, solve, &report, nullptr, nullptr, l1.l1);
+      }
+    } break;
     case Solver::kTvRows:
     case Solver::kTv3d:
       // The rows are coupled by the geometry: both run the isotropic 3-D TV of the volume.

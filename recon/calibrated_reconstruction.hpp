@@ -18,8 +18,10 @@
 #include <string>
 
 #include "core/capture.hpp"
+#include "recon/code_whitening.hpp"
 #include "recon/light_transport.hpp"
 #include "recon/reconstruct.hpp"
+#include "recon/volume_l1.hpp"
 
 namespace hcsl::recon {
 
@@ -36,11 +38,23 @@ struct CalibratedSetResult {
 double estimate_calibrated_memory_bytes(const Capture& capture, const std::string& set_name,
                                         const LightTransportOptions& transport = {});
 
+// How the whole-volume L1 runs on the light-transport operator (defaults measured in
+// docs/performance.md; the bench's baseline is {VolumeL1Options::legacy(), none, none}).
+struct CalibratedL1Options {
+  VolumeL1Options l1;
+  // Left preconditioner of the codes (recon/code_whitening.hpp), applied when every measurement
+  // is valid: noise-free (epsilon = 0) data keep eq. 11's feasible set under any W; noisy data
+  // change their weighting (full whitening amplifies the noise in the codes' weak directions).
+  CodeWhiteningMode noise_free_whitening = CodeWhiteningMode::full;
+  CodeWhiteningMode noisy_whitening = CodeWhiteningMode::none;
+};
+
 // `solve`: tolerance, iteration cap and progress resolved by the caller (epsilon is set here).
 CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
                                                const ReconstructOptions& options,
                                                const std::string& set_name,
                                                const SolveOptions& solve,
-                                               const LightTransportOptions& transport = {});
+                                               const LightTransportOptions& transport = {},
+                                               const CalibratedL1Options& l1 = {});
 
 }  // namespace hcsl::recon

@@ -504,22 +504,7 @@ LightTransport LightTransport::build(const geometry::Rig& rig, const LightTransp
     b.m_weight.insert(b.m_weight.end(), r.weight.begin(), r.weight.end());
     r = RowOut();
   }
-  // The transpose, by counting sort over voxels, filled in run order (deterministic).
-  const auto nv = static_cast<std::size_t>(voxel_count);
-  b.m_voxel_start.assign(nv + 1, 0);
-  for (std::uint32_t v : b.m_voxel) ++b.m_voxel_start[v + 1];
-  for (std::size_t v = 0; v < nv; ++v) b.m_voxel_start[v + 1] += b.m_voxel_start[v];
-  b.m_t_run.resize(total_entries);
-  b.m_t_weight.resize(total_entries);
-  {
-    std::vector<std::uint64_t> next(b.m_voxel_start.begin(), b.m_voxel_start.end() - 1);
-    for (std::uint64_t r = 0; r < total_runs; ++r)
-      for (std::uint64_t e = b.m_run_start[r]; e < b.m_run_start[r + 1]; ++e) {
-        const std::uint64_t at = next[b.m_voxel[e]]++;
-        b.m_t_run[at] = static_cast<std::uint32_t>(r);
-        b.m_t_weight[at] = b.m_weight[e];
-      }
-  }
+  b.build_transpose(static_cast<std::size_t>(voxel_count));
   if (stats) {
     stats->camera_rays = static_cast<std::uint64_t>(width) * height * (frustum ? 1 : S * S);
     stats->voxel_segments = segments;
@@ -531,6 +516,56 @@ LightTransport LightTransport::build(const geometry::Rig& rig, const LightTransp
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   return b;
+}
+
+void LightTransport::build_transpose(std::size_t voxel_count) {
+  // The transpose, by counting sort over voxels, filled in run order (deterministic).
+  m_voxel_start.assign(voxel_count + 1, 0);
+  for (std::uint32_t v : m_voxel) ++m_voxel_start[v + 1];
+  for (std::size_t v = 0; v < voxel_count; ++v) m_voxel_start[v + 1] += m_voxel_start[v];
+  m_t_run.resize(m_voxel.size());
+  m_t_weight.resize(m_voxel.size());
+  std::vector<std::uint64_t> next(m_voxel_start.begin(), m_voxel_start.end() - 1);
+  const std::uint64_t total_runs = m_run_stripe.size();
+  for (std::uint64_t r = 0; r < total_runs; ++r)
+    for (std::uint64_t e = m_run_start[r]; e < m_run_start[r + 1]; ++e) {
+      const std::uint64_t at = next[m_voxel[e]]++;
+      m_t_run[at] = static_cast<std::uint32_t>(r);
+      m_t_weight[at] = m_weight[e];
+    }
+}
+
+LightTransport LightTransport::restricted(const std::vector<std::uint32_t>& columns) const {
+  const auto nv = static_cast<std::size_t>(voxels());
+  constexpr std::uint32_t kDropped = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> index(nv, kDropped);
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    if (columns[k] >= nv || (k > 0 && columns[k] <= columns[k - 1]))
+      throw ValueError("light transport: restricted columns must be increasing voxel indices");
+    index[columns[k]] = static_cast<std::uint32_t>(k);
+  }
+  LightTransport out;
+  out.m_stripes = m_stripes;
+  out.m_pixel_runs.reserve(m_pixel_runs.size());
+  out.m_pixel_runs.push_back(0);
+  out.m_run_start.push_back(0);
+  for (std::int64_t p = 0; p < pixels(); ++p) {
+    for (std::uint64_t r = m_pixel_runs[p]; r < m_pixel_runs[p + 1]; ++r) {
+      const std::size_t before = out.m_voxel.size();
+      for (std::uint64_t e = m_run_start[r]; e < m_run_start[r + 1]; ++e)
+        if (index[m_voxel[e]] != kDropped) {
+          out.m_voxel.push_back(index[m_voxel[e]]);
+          out.m_weight.push_back(m_weight[e]);
+        }
+      if (out.m_voxel.size() > before) {
+        out.m_run_stripe.push_back(m_run_stripe[r]);
+        out.m_run_start.push_back(out.m_voxel.size());
+      }
+    }
+    out.m_pixel_runs.push_back(out.m_run_stripe.size());
+  }
+  out.build_transpose(columns.size());
+  return out;
 }
 
 std::size_t LightTransport::memory_bytes() const {
@@ -572,6 +607,43 @@ LightTransportOperator::LightTransportOperator(LightTransport b,
                          std::to_string(s) + "] must be a finite number >= 0");
       m_code_t[static_cast<std::size_t>(s) * codes.size() + m] = codes[m][s] ? g : 0.0;
     }
+}
+
+LightTransportOperator::LightTransportOperator(LightTransport b, const Matrix& code_matrix)
+    : m_b(std::move(b)) {
+  set_code_matrix(code_matrix);
+}
+
+void LightTransportOperator::set_code_matrix(const Matrix& code_matrix) {
+  const int N = m_b.stripes();
+  if (code_matrix.rows() == 0) throw ValueError("light transport operator: no stripe codes");
+  if (code_matrix.cols() != N)
+    throw ValueError("light transport operator: the code matrix has " +
+                     std::to_string(code_matrix.cols()) + " columns, the projector " +
+                     std::to_string(N) + " stripes");
+  if (!code_matrix.allFinite())
+    throw ValueError("light transport operator: the code matrix has a non-finite value");
+  m_patterns = code_matrix.rows();
+  m_code_t.assign(static_cast<std::size_t>(N) * m_patterns, 0.0);
+  for (int s = 0; s < N; ++s)
+    for (Eigen::Index m = 0; m < m_patterns; ++m)
+      m_code_t[static_cast<std::size_t>(s) * m_patterns + m] = code_matrix(m, s);
+  m_nonnegative = code_matrix.minCoeff() >= 0.0;
+}
+
+std::unique_ptr<MeasurementOperator> LightTransportOperator::restricted(
+    const std::vector<std::uint32_t>& columns) const {
+  auto out = std::make_unique<LightTransportOperator>(m_b.restricted(columns), code_matrix());
+  return out;
+}
+
+Matrix LightTransportOperator::code_matrix() const {
+  const int N = m_b.stripes();
+  Matrix k(m_patterns, N);
+  for (int s = 0; s < N; ++s)
+    for (Eigen::Index m = 0; m < m_patterns; ++m)
+      k(m, s) = m_code_t[static_cast<std::size_t>(s) * m_patterns + m];
+  return k;
 }
 
 void LightTransportOperator::apply(const Vector& x, Vector& y) const {

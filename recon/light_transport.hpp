@@ -110,8 +110,13 @@ class LightTransport {
   std::size_t memory_bytes() const;
   // The dense B as (pixel, stripe) x voxel, row p * N + s (small problems and tests only).
   Eigen::MatrixXd dense() const;
+  // B restricted to the voxels `columns` (increasing indices; column k of the result is voxel
+  // columns[k]); runs left empty are dropped. ValueError for an index out of range or out of
+  // order.
+  LightTransport restricted(const std::vector<std::uint32_t>& columns) const;
 
  private:
+  void build_transpose(std::size_t voxel_count);
   friend class LightTransportOperator;
   int m_stripes = 0;
   std::vector<std::uint64_t> m_pixel_runs;   // pixels + 1: runs of pixel p
@@ -131,6 +136,12 @@ class LightTransportOperator final : public MeasurementOperator {
   // mismatched sizes.
   LightTransportOperator(LightTransport b, const std::vector<std::vector<std::uint8_t>>& codes,
                          const std::vector<double>& stripe_irradiance_relative = {});
+  // A = K B for any real M x N code matrix K (e.g. W C diag(g), the whitened codes of
+  // recon/code_whitening.hpp). ValueError when K has N != B's stripes columns or a non-finite
+  // value.
+  LightTransportOperator(LightTransport b, const Matrix& code_matrix);
+  // Replaces K (any number of rows M'; the measurements become M' per superpixel).
+  void set_code_matrix(const Matrix& code_matrix);
   Eigen::Index measurements() const override { return m_patterns * m_b.pixels(); }
   Eigen::Index voxels() const override { return m_b.voxels(); }
   Eigen::Index group_size() const override { return m_patterns; }
@@ -138,13 +149,19 @@ class LightTransportOperator final : public MeasurementOperator {
   void adjoint(const Vector& y, Vector& x) const override;
   Vector gram_diagonal() const override;
   std::size_t memory_bytes() const override;
-  bool nonnegative() const override { return true; }  // weights > 0, C g >= 0
+  bool nonnegative() const override { return m_nonnegative; }  // weights > 0, K >= 0
   const LightTransport& transport() const { return m_b; }
+  Matrix code_matrix() const;  // K (M x N)
+  // A restricted to `columns`: the same codes over B.restricted(columns) (cost of a product
+  // proportional to the runs and entries those voxels touch).
+  std::unique_ptr<MeasurementOperator> restricted(
+      const std::vector<std::uint32_t>& columns) const override;
 
  private:
   LightTransport m_b;
   Eigen::Index m_patterns = 0;
-  std::vector<double> m_code_t;  // N x M: C[m][s] g_s at s * M + m
+  std::vector<double> m_code_t;  // N x M: K[m][s] = C[m][s] g_s at s * M + m
+  bool m_nonnegative = true;
 };
 
 }  // namespace hcsl::recon

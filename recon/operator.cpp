@@ -49,6 +49,54 @@ double MeasurementOperator::norm_estimate() const {
   return 1.01 * std::sqrt(lambda);
 }
 
+namespace {
+
+// A P with P the 0/1 matrix that places column k at voxel columns[k].
+class GatheredColumns final : public MeasurementOperator {
+ public:
+  GatheredColumns(const MeasurementOperator& a, std::vector<std::uint32_t> columns)
+      : m_a(a), m_columns(std::move(columns)) {}
+  Eigen::Index measurements() const override { return m_a.measurements(); }
+  Eigen::Index voxels() const override { return static_cast<Eigen::Index>(m_columns.size()); }
+  Eigen::Index group_size() const override { return m_a.group_size(); }
+  void apply(const Vector& x, Vector& y) const override {
+    Vector full = Vector::Zero(m_a.voxels());
+    for (std::size_t k = 0; k < m_columns.size(); ++k)
+      full[m_columns[k]] = x[static_cast<Eigen::Index>(k)];
+    m_a.apply(full, y);
+  }
+  void adjoint(const Vector& y, Vector& x) const override {
+    Vector full;
+    m_a.adjoint(y, full);
+    x.resize(voxels());
+    for (std::size_t k = 0; k < m_columns.size(); ++k)
+      x[static_cast<Eigen::Index>(k)] = full[m_columns[k]];
+  }
+  Vector gram_diagonal() const override {
+    const Vector full = m_a.gram_diagonal();
+    Vector d(voxels());
+    for (std::size_t k = 0; k < m_columns.size(); ++k)
+      d[static_cast<Eigen::Index>(k)] = full[m_columns[k]];
+    return d;
+  }
+  std::size_t memory_bytes() const override { return m_columns.size() * sizeof(std::uint32_t); }
+  bool nonnegative() const override { return m_a.nonnegative(); }
+
+ private:
+  const MeasurementOperator& m_a;
+  std::vector<std::uint32_t> m_columns;
+};
+
+}  // namespace
+
+std::unique_ptr<MeasurementOperator> MeasurementOperator::restricted(
+    const std::vector<std::uint32_t>& columns) const {
+  for (std::size_t k = 0; k < columns.size(); ++k)
+    if (columns[k] >= voxels() || (k > 0 && columns[k] <= columns[k - 1]))
+      throw ValueError("restricted operator: columns must be increasing voxel indices");
+  return std::make_unique<GatheredColumns>(*this, columns);
+}
+
 ColumnScaledOperator::ColumnScaledOperator(const MeasurementOperator& a, const Vector& d)
     : m_a(a), m_d(d) {
   if (d.size() != a.voxels())

@@ -20,6 +20,10 @@
 //                    A^T (both stored), so results do not depend on the thread count.
 #pragma once
 
+#include <cstdint>
+#include <memory>
+#include <vector>
+
 #include <Eigen/Sparse>
 
 #include "recon/problem.hpp"
@@ -43,6 +47,12 @@ class MeasurementOperator {
   // True when every entry of A is >= 0: then |A| = A, and A 1, A^T 1 are the row and column
   // sums of |A| that diagonally preconditioned primal-dual steps use (recon/volume_tv.hpp).
   virtual bool nonnegative() const { return false; }
+  // A restricted to the voxels `columns` (increasing; column k of the result is voxel
+  // columns[k]): the working sets of recon/volume_l1.hpp. The default gathers and scatters
+  // through this operator (holds a reference: *this must outlive it; no cheaper products);
+  // operators that can restrict their storage (LightTransportOperator) override it.
+  virtual std::unique_ptr<MeasurementOperator> restricted(
+      const std::vector<std::uint32_t>& columns) const;
 };
 
 class AlignedOperator final : public MeasurementOperator {

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "core/errors.hpp"
 
@@ -46,6 +49,7 @@ double fista_stage(Problem& p, double lambda, Vector& z, Vector& bz, double gap_
   Vector x = z, bx = bz, v = z, bv = bz, g, xn, bxn;
   double t = 1.0, obj = objective(p, x, bx, lambda), gap = INFINITY;
   int since_check = 0;
+  bool restarted = false;  // the last step was a restart from x
   while (p.iterations < p.budget) {
     const Vector rv = bv - p.y;
     p.b.adjoint(rv, g);
@@ -65,12 +69,19 @@ double fista_stage(Problem& p, double lambda, Vector& z, Vector& bz, double gap_
     if (p.progress && p.iterations % 10 == 0)
       p.progress(static_cast<double>(p.iterations) / p.budget);
     const double objn = fn + lambda * p.c.dot(xn);
-    if (objn > obj) {  // restart: drop the momentum, step again from x
+    if (objn > obj) {
+      // A plain proximal step from x cannot raise P beyond rounding: x is optimal to rounding.
+      if (restarted) {
+        gap = relative_gap(p, x, bx, lambda);
+        break;
+      }
+      restarted = true;  // restart: drop the momentum, step again from x
       t = 1.0;
       v = x;
       bv = bx;
       continue;
     }
+    restarted = false;
     const double tn = 0.5 * (1.0 + std::sqrt(1.0 + 4.0 * t * t));
     const double beta = (t - 1.0) / tn;
     v = xn + beta * (xn - x);
@@ -129,11 +140,131 @@ double debias(Problem& p, Vector& z, Vector& bz, double tol) {
   return measure;
 }
 
+// Lipschitz constant ||B||^2 from 10 power iterations (a lower estimate: backtracking raises it).
+double power_lipschitz(const MeasurementOperator& b) {
+  Vector u = Vector::Ones(b.voxels()), w;
+  double l = 0.0;
+  for (int it = 0; it < 10 && u.norm() > 0.0; ++it) {
+    u /= u.norm();
+    b.apply(u, w);
+    b.adjoint(w, u);
+    l = u.norm();
+  }
+  return std::max(l, 1e-300);
+}
+
+// The restriction of the scaled problem to the voxels `columns`: B_W = A_W D_W, c_W.
+struct Restricted {
+  std::unique_ptr<MeasurementOperator> a;
+  Vector d, c;
+  std::unique_ptr<ColumnScaledOperator> b;
+  Restricted(const MeasurementOperator& full, const Vector& d_full, const Vector& c_full,
+             const std::vector<std::uint32_t>& columns)
+      : a(full.restricted(columns)),
+        d(static_cast<Eigen::Index>(columns.size())),
+        c(static_cast<Eigen::Index>(columns.size())) {
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      d[static_cast<Eigen::Index>(k)] = d_full[columns[k]];
+      c[static_cast<Eigen::Index>(k)] = c_full[columns[k]];
+    }
+    b = std::make_unique<ColumnScaledOperator>(*a, d);
+  }
+};
+
+// Working-set (active-set) state of the scaled problem: the unscaled A, D and the full
+// problem p; products with B are counted in full_products.
+struct WorkingSet {
+  const MeasurementOperator& a;
+  const Vector& d;
+  double screen = 1.0;
+  int full_products = 0, checks = 0;
+  std::size_t largest = 0;
+};
+
+// The relative duality gap of P_lambda from the full gradient g = B^T (y - B z).
+double gap_from_gradient(const Problem& p, const Vector& z, const Vector& bz, const Vector& g,
+                         double lambda) {
+  double worst = 0.0;
+  for (Eigen::Index v = 0; v < g.size(); ++v)
+    if (p.c[v] > 0.0) worst = std::max(worst, g[v] / p.c[v]);
+  const Vector r = p.y - bz;
+  const double s = worst > lambda ? lambda / worst : 1.0;
+  const double dual = s * r.dot(p.y) - 0.5 * s * s * r.squaredNorm();
+  const double primal = objective(p, z, bz, lambda);
+  return primal > 0.0 ? std::max(0.0, primal - dual) / primal : 0.0;
+}
+
+// One continuation stage of P_lambda solved on working sets: W = supp(z) and the voxels whose
+// gradient score g_v / c_v exceeds screen * lambda; FISTA on B_W to gap_tol; then one full
+// adjoint checks the optimality (KKT) of the voxels outside W, g_v <= lambda c_v; violators
+// (and every voxel above the screen) join W and the stage resumes. Returns the full gap.
+double working_set_stage(Problem& p, WorkingSet& ws, double lambda, Vector& z, Vector& bz,
+                         double gap_tol) {
+  Vector g;
+  p.b.adjoint(Vector(p.y - bz), g);
+  ++ws.full_products;
+  std::vector<std::uint8_t> in(static_cast<std::size_t>(z.size()), 0);
+  for (Eigen::Index v = 0; v < z.size(); ++v)
+    if (z[v] > 0.0) in[static_cast<std::size_t>(v)] = 1;
+  double gap = INFINITY;
+  for (int round = 0; round < 50; ++round) {
+    if (round > 0) {  // stop when every voxel outside W satisfies its KKT condition
+      bool violated = false;
+      for (Eigen::Index v = 0; v < z.size() && !violated; ++v)
+        violated = !in[static_cast<std::size_t>(v)] && p.c[v] > 0.0 && g[v] > lambda * p.c[v];
+      if (!violated) break;
+    }
+    for (Eigen::Index v = 0; v < z.size(); ++v)
+      if (!in[static_cast<std::size_t>(v)] && p.c[v] > 0.0 &&
+          g[v] > std::min(ws.screen, 1.0) * lambda * p.c[v])
+        in[static_cast<std::size_t>(v)] = 1;
+    std::vector<std::uint32_t> columns;
+    for (Eigen::Index v = 0; v < z.size(); ++v)
+      if (in[static_cast<std::size_t>(v)]) columns.push_back(static_cast<std::uint32_t>(v));
+    ws.largest = std::max(ws.largest, columns.size());
+    if (columns.empty()) break;
+    const Restricted r(ws.a, ws.d, p.c, columns);
+    Problem q{*r.b,         p.y,      r.c,       std::min(p.lipschitz, power_lipschitz(*r.b)),
+              p.iterations, p.budget, p.progress};
+    Vector zw(static_cast<Eigen::Index>(columns.size()));
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      zw[static_cast<Eigen::Index>(k)] = z[columns[k]];
+    fista_stage(q, lambda, zw, bz, gap_tol);
+    p.iterations = q.iterations;
+    z.setZero();
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      z[columns[k]] = zw[static_cast<Eigen::Index>(k)];
+    p.b.adjoint(Vector(p.y - bz), g);
+    ++ws.full_products;
+    ++ws.checks;
+    gap = gap_from_gradient(p, z, bz, g, lambda);
+    if (p.iterations >= p.budget) break;
+  }
+  return gap;
+}
+
+// CGLS debiasing on the support of z through the restricted operator.
+double working_set_debias(Problem& p, WorkingSet& ws, Vector& z, Vector& bz, double tol) {
+  std::vector<std::uint32_t> columns;
+  for (Eigen::Index v = 0; v < z.size(); ++v)
+    if (z[v] > 0.0) columns.push_back(static_cast<std::uint32_t>(v));
+  if (columns.empty()) return 0.0;
+  const Restricted r(ws.a, ws.d, p.c, columns);
+  Problem q{*r.b, p.y, r.c, p.lipschitz, p.iterations, p.budget, p.progress};
+  Vector zw(static_cast<Eigen::Index>(columns.size()));
+  for (std::size_t k = 0; k < columns.size(); ++k) zw[static_cast<Eigen::Index>(k)] = z[columns[k]];
+  const double measure = debias(q, zw, bz, tol);
+  p.iterations = q.iterations;
+  z.setZero();
+  for (std::size_t k = 0; k < columns.size(); ++k) z[columns[k]] = zw[static_cast<Eigen::Index>(k)];
+  return measure;
+}
+
 }  // namespace
 
 Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
                               const SolveOptions& options, SolveReport* report,
-                              const Vector* weights, const Vector* x0) {
+                              const Vector* weights, const Vector* x0, const VolumeL1Options& l1) {
   const auto start = std::chrono::steady_clock::now();
   if (y.size() != a.measurements())
     throw ValueError("whole-volume nonneg L1: y has " + std::to_string(y.size()) +
@@ -180,6 +311,15 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
 
   const Eigen::Index groups = a.measurements() / std::max<Eigen::Index>(a.group_size(), 1);
   const double rho = options.epsilon * std::sqrt(static_cast<double>(groups));
+  if (!(l1.working_set_screen > 0.0 && l1.working_set_screen <= 1.0) || !(l1.stage_gap > 0.0) ||
+      !(l1.final_stage_gap > 0.0))
+    throw ValueError(
+        "whole-volume nonneg L1: working_set_screen must be in (0, 1], the stage gaps > 0");
+  std::optional<WorkingSet> ws;
+  if (l1.working_set) ws.emplace(WorkingSet{a, d, l1.working_set_screen});
+  auto stage = [&](double lam, Vector& zs, Vector& bzs, double tol) {
+    return ws ? working_set_stage(p, *ws, lam, zs, bzs, tol) : fista_stage(p, lam, zs, bzs, tol);
+  };
   std::string reason;
   double measure = 0.0, lambda = lambda_max;
   if (!(lambda_max > 0.0)) {  // x = 0 is optimal for every lambda
@@ -195,7 +335,7 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
     double upper = lambda_max, lower = 0.0;  // residual(lower) <= rho < residual(upper)
     for (;;) {
       lambda /= 4.0;
-      measure = fista_stage(p, lambda, z, bz, kStageGap);
+      measure = stage(lambda, z, bz, kStageGap);
       const double res = (bz - y).norm();
       if (res <= rho) {
         lower = lambda;
@@ -213,7 +353,7 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
         if ((bz_in - y).norm() >= 0.9 * rho) break;
         const double mid = std::sqrt(lambda_in * upper);
         Vector zm = z_in, bzm = bz_in;
-        const double gm = fista_stage(p, mid, zm, bzm, kStageGap);
+        const double gm = stage(mid, zm, bzm, kStageGap);
         if ((bzm - y).norm() <= rho) {
           z_in.swap(zm);
           bz_in.swap(bzm);
@@ -237,10 +377,11 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
     const double target = kNoiseFreeLambdaRatio * lambda_max;
     while (lambda > target && p.iterations < p.budget) {
       lambda = std::max(target, lambda / 4.0);
-      measure = fista_stage(p, lambda, z, bz, kStageGap);
+      measure = stage(lambda, z, bz, lambda > target ? l1.stage_gap : l1.final_stage_gap);
     }
     if (p.iterations < p.budget) {
-      measure = debias(p, z, bz, options.tolerance);
+      measure = ws ? working_set_debias(p, *ws, z, bz, options.tolerance)
+                   : debias(p, z, bz, options.tolerance);
       reason = measure <= options.tolerance
                    ? "noise-free: lambda = lambda_max / 256, debiased on the support to tolerance"
                    : "noise-free: lambda = lambda_max / 256, debiasing hit the iteration cap";
@@ -249,6 +390,9 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
     }
   }
 
+  if (ws)
+    reason += "; working sets: " + std::to_string(ws->checks) + " full KKT checks, largest " +
+              std::to_string(ws->largest) + " of " + std::to_string(a.voxels()) + " voxels";
   Vector x = z.cwiseProduct(d);
   if (report) {
     Vector ax;

@@ -42,10 +42,29 @@ namespace hcsl::recon {
 inline constexpr double kStageGap = 1e-3;
 inline constexpr double kNoiseFreeLambdaRatio = 1.0 / 256.0;
 
+// How the continuation is solved (the defaults are measured in docs/performance.md; the
+// `legacy()` settings are the solver before working sets, kept as the bench's baseline).
+struct VolumeL1Options {
+  // Working sets: each stage runs FISTA on W = supp(z) and the voxels whose gradient score
+  // (A^T r)_v / w_v exceeds working_set_screen * lambda (0 < screen <= 1), then one full adjoint
+  // checks every voxel outside W for its KKT condition (A^T r)_v <= lambda w_v; violators join W
+  // and the stage resumes. Products with A_W cost what its voxels' runs cost (recon/
+  // light_transport.hpp restricts its storage). The solution is that of the full problem.
+  bool working_set = true;
+  double working_set_screen = 1.0;
+  // Noise-free continuation: relative duality gap that ends each stage before the last
+  // (stage_gap) and the last, lambda_max / 256 (final_stage_gap): only its support matters, the
+  // debiasing then solves the least squares on it. Noisy (discrepancy) stages use kStageGap.
+  double stage_gap = 3e-2;
+  double final_stage_gap = 1e-2;
+  static VolumeL1Options legacy() { return {false, 1.0, kStageGap, kStageGap}; }
+};
+
 // Throws ValueError for mismatched sizes or non-finite data. x0: warm start (nx R), weights: w
 // (nx R, >= 0; empty = 1). Finite for every finite input (y = 0 gives x = 0).
 Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
                               const SolveOptions& options, SolveReport* report = nullptr,
-                              const Vector* weights = nullptr, const Vector* x0 = nullptr);
+                              const Vector* weights = nullptr, const Vector* x0 = nullptr,
+                              const VolumeL1Options& l1 = {});
 
 }  // namespace hcsl::recon
