@@ -15,10 +15,13 @@
 // The L1 options (recon/calibrated_reconstruction.hpp CalibratedL1Options): --legacy-l1 runs the
 // solver before working sets (no working sets, stage gaps 1e-3, codes unwhitened); --baseline
 // runs it after the chosen one on the same capture and prints the ratios.
+// --aligned-reference SCENE (with --irradiance-scale): the same volume in the aligned layout at
+// the same measurement SNR, reconstructed by the aligned default, and the error ratio.
 // --build-only skips the twin: both operators of the scene's rig, build time, memory and the
 // seconds of one apply + adjoint (the 256^3 scaling).
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -46,6 +49,7 @@ int main(int argc, char** argv) {
   recon::Solver solver = recon::Solver::kNonnegL1;
   recon::CalibratedL1Options l1;
   bool baseline = false;
+  std::string aligned_scene;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     if (arg == "--twin-samples" && a + 1 < argc)
@@ -74,6 +78,8 @@ int main(int argc, char** argv) {
     } else if (arg == "--legacy-l1")
       l1 = {recon::VolumeL1Options::legacy(), recon::CodeWhiteningMode::none,
             recon::CodeWhiteningMode::none};
+    else if (arg == "--aligned-reference" && a + 1 < argc)
+      aligned_scene = argv[++a];
     else if (arg == "--baseline")
       baseline = true;
     else if (arg == "--compare")
@@ -374,6 +380,59 @@ int main(int argc, char** argv) {
         "relative L2 error %.4g with the aligned (orthographic) operator, per-row nonneg L1, %.2f "
         "s\n",
         relative_error(grid.values), aligned_s);
+  }
+  if (!aligned_scene.empty() && irradiance_scale > 0) {
+    // The fair noisy reference: the same volume in the aligned layout (an aligned scene file
+    // with this scene's density), its irradiance scaled until its measurement SNR matches this
+    // capture's (secant steps on log irradiance), reconstructed by the aligned default (per-row
+    // nonneg L1 with the noise radius).
+    scene::Scene base = scene::load_scene(aligned_scene, overrides);
+    const auto& aligned_truth = base.volume.materials[0].density.values;
+    auto run_aligned = [&](double k, double* error) {
+      scene::Scene t = base;
+      t.projector.stripe_irradiance_photons_per_s_mm2 *= k;
+      const std::filesystem::path c = dir.string() + "-aligned-clean",
+                                  n = dir.string() + "-aligned";
+      twin::write_simulated_capture(t, twin::simulate_frames(t), c, true);
+      t.camera.noise = true;
+      twin::write_simulated_capture(t, twin::simulate_frames(t), n, true);
+      const Capture noisy = read_capture(n);
+      const std::string name = noisy.pattern_sets.at(0).name;
+      const recon::Matrix yn = recon::load_aligned_problem(noisy, name).y;
+      const recon::Matrix yc = recon::load_aligned_problem(read_capture(c), name).y;
+      const double snr = 20.0 * std::log10(yc.norm() / (yn - yc).norm());
+      if (error) {
+        recon::ReconstructOptions ao;
+        ao.attenuation_correction = false;
+        const recon::Reconstruction r = recon::reconstruct_capture(noisy, ao);
+        double diff = 0.0, norm = 0.0;
+        const auto& got = r.sets.at(0).density.values;
+        for (std::size_t v = 0; v < aligned_truth.size(); ++v) {
+          const double d = static_cast<double>(got[v]) - aligned_truth[v];
+          diff += d * d;
+          norm += static_cast<double>(aligned_truth[v]) * aligned_truth[v];
+        }
+        *error = std::sqrt(diff / norm);
+      }
+      std::filesystem::remove_all(c);
+      std::filesystem::remove_all(n);
+      return snr;
+    };
+    double k = 1.0, snr = run_aligned(k, nullptr), slope = 10.0;  // dB per decade (shot noise)
+    for (int step = 0; step < 6 && std::abs(snr - snr_db) > 0.05; ++step) {
+      const double k_next = k * std::pow(10.0, (snr_db - snr) / slope);
+      const double snr_next = run_aligned(k_next, nullptr);
+      if (std::abs(std::log10(k_next / k)) > 1e-6)
+        slope = std::clamp((snr_next - snr) / std::log10(k_next / k), 3.0, 30.0);
+      k = k_next;
+      snr = snr_next;
+    }
+    double aligned_error = 0.0;
+    snr = run_aligned(k, &aligned_error);
+    std::printf(
+        "aligned reference %s at irradiance x %.4g: measurement SNR %.2f dB, per-row nonneg L1 "
+        "error %.4g; ratio perspective / aligned %.3g\n",
+        base.name.c_str(), k, snr, aligned_error, main_run.error / aligned_error);
   }
   std::filesystem::remove_all(dir);
   rusage usage{};
