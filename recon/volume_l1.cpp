@@ -312,7 +312,7 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
   const Eigen::Index groups = a.measurements() / std::max<Eigen::Index>(a.group_size(), 1);
   const double rho = options.epsilon * std::sqrt(static_cast<double>(groups));
   if (!(l1.working_set_screen > 0.0 && l1.working_set_screen <= 1.0) || !(l1.stage_gap > 0.0) ||
-      !(l1.final_stage_gap > 0.0))
+      !(l1.final_stage_gap > 0.0) || !(l1.noisy_stage_gap > 0.0))
     throw ValueError(
         "whole-volume nonneg L1: working_set_screen must be in (0, 1], the stage gaps > 0");
   std::optional<WorkingSet> ws;
@@ -335,8 +335,14 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
     double upper = lambda_max, lower = 0.0;  // residual(lower) <= rho < residual(upper)
     for (;;) {
       lambda /= 4.0;
-      measure = stage(lambda, z, bz, kStageGap);
-      const double res = (bz - y).norm();
+      // A stage far outside the ball is only a warm start: it stops at the loose noisy gap,
+      // and is finished to kStageGap once its residual comes within kNoisyRefine rho.
+      measure = stage(lambda, z, bz, std::max(l1.noisy_stage_gap, kStageGap));
+      double res = (bz - y).norm();
+      if (l1.noisy_stage_gap > kStageGap && res <= kNoisyRefine * rho) {
+        measure = stage(lambda, z, bz, kStageGap);
+        res = (bz - y).norm();
+      }
       if (res <= rho) {
         lower = lambda;
         break;

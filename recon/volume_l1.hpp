@@ -27,6 +27,20 @@
 //  * Debiasing (noise-free only): least squares restricted to the support {z > 0} of the last
 //    stage by CGLS; voxels that turn negative leave the support (at most 4 rounds). When the
 //    eq. 11 optimum is unique and supported there, this is that optimum.
+//  * Working sets (VolumeL1Options::working_set, the default): every stage above runs on
+//    W = supp(z) and the voxels with (B^T r)_v > screen lambda c_v, through A restricted to W
+//    (MeasurementOperator::restricted: the light-transport operator keeps only those voxels'
+//    runs, so a product costs what they touch); one full adjoint then checks the KKT condition
+//    (B^T r)_v <= lambda c_v outside W, violators join W and the stage resumes. The debiasing
+//    runs on the support's restriction. The result is the full problem's (the stage's gap is
+//    the full gap); iterations count the restricted ones.
+//  * Noise-free stage gaps: the stages before the last stop at VolumeL1Options::stage_gap, the
+//    last at final_stage_gap (only the support it finds matters to the debiasing). Noisy
+//    stages whose residual stays above kNoisyRefine rho stop at noisy_stage_gap (warm starts);
+//    the stage that may end inside the ball and the bisection run to kStageGap.
+//    VolumeL1Options::legacy() is the solver before these (full volume, 1e-3 everywhere).
+//  * FISTA ends a stage early when two plain proximal steps in a row raise P (the point is
+//    optimal to rounding).
 // Stopping: report->stopping_measure is the final relative duality gap of P_lambda (noisy) or
 // the relative CGLS residual ||P_S A^T r|| / ||P_S A^T y|| of the debiasing (noise-free),
 // report->stop_reason says which rule ended the solve, report->lambda the final lambda (in the
@@ -41,6 +55,7 @@ namespace hcsl::recon {
 
 inline constexpr double kStageGap = 1e-3;
 inline constexpr double kNoiseFreeLambdaRatio = 1.0 / 256.0;
+inline constexpr double kNoisyRefine = 1.5;
 
 // How the continuation is solved (the defaults are measured in docs/performance.md; the
 // `legacy()` settings are the solver before working sets, kept as the bench's baseline).
@@ -57,7 +72,10 @@ struct VolumeL1Options {
   // debiasing then solves the least squares on it. Noisy (discrepancy) stages use kStageGap.
   double stage_gap = 3e-2;
   double final_stage_gap = 1e-2;
-  static VolumeL1Options legacy() { return {false, 1.0, kStageGap, kStageGap}; }
+  // Noisy continuation: a stage whose residual stays above kNoisyRefine rho is a warm start
+  // only and stops at noisy_stage_gap; the others (and the bisection) run to kStageGap.
+  double noisy_stage_gap = 3e-2;
+  static VolumeL1Options legacy() { return {false, 1.0, kStageGap, kStageGap, kStageGap}; }
 };
 
 // Throws ValueError for mismatched sizes or non-finite data. x0: warm start (nx R), weights: w
