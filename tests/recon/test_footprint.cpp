@@ -156,3 +156,31 @@ TEST_CASE("light transport: footprint model names round-trip and an unknown one 
                        doctest::Contains("'frustrum': expected 'frustum' or 'point-samples'"),
                        ValueError);
 }
+
+TEST_CASE(
+    "light transport: with radial distortion the frustum footprint stays the many-ray limit") {
+  // The frustum model takes a distorted superpixel as the frustum of its four corner rays (the
+  // rays are undistorted exactly, the edges between them straightened). Against point samples,
+  // which undistort every ray, the difference at S = 16 with strong barrel distortion (k1 = -8
+  // at the corners' r^2 ~ 0.011: a 9 % radial shift, superpixels there 25 % smaller) must stay
+  // at the undistorted rig's level: what remains is the samples' own 1 / S error.
+  geometry::Rig rig = hcsl::test::small_perspective_rig();
+  const Eigen::MatrixXd plain_exact = dense_b(rig, recon::FootprintModel::frustum, 1);
+  const Eigen::MatrixXd plain_16 = dense_b(rig, recon::FootprintModel::point_samples, 16);
+  const double plain = (plain_16 - plain_exact).norm() / plain_exact.norm();
+  rig.camera.radial_k1 = -8.0;
+  const Eigen::MatrixXd exact = dense_b(rig, recon::FootprintModel::frustum, 1);
+  const Eigen::MatrixXd s8 = dense_b(rig, recon::FootprintModel::point_samples, 8);
+  const Eigen::MatrixXd s16 = dense_b(rig, recon::FootprintModel::point_samples, 16);
+  const double d8 = (s8 - exact).norm() / exact.norm(), d16 = (s16 - exact).norm() / exact.norm();
+  const Eigen::VectorXd rows_exact = exact.rowwise().sum(), rows_16 = s16.rowwise().sum();
+  const double rows = (rows_16 - rows_exact).norm() / rows_exact.norm();
+  // The distortion moves the footprints: the operators differ from the undistorted ones.
+  const double moved = (exact - plain_exact).norm() / plain_exact.norm();
+  MESSAGE("distorted: S = 8 " << d8 << ", S = 16 " << d16 << " (undistorted S = 16 " << plain
+                              << "), row sums " << rows << ", moved by the distortion " << moved);
+  CHECK(moved >= 5.0 * d16);
+  CHECK(d16 <= d8 / 1.6);
+  CHECK(d16 <= 1.25 * plain);
+  CHECK(rows <= 2e-3);
+}
