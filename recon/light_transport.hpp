@@ -24,7 +24,10 @@
 //   B[(p, s), v] += V_P E_rel(c_P) / (A h)                     (orthographic; A in mm^2)
 // with V_P its volume and c_P its centroid (the integrand is smooth across a piece: the midpoint
 // error is O((piece / distance)^2), ~1e-5 here). Radial distortion: the footprint is taken as
-// the frustum of the four undistorted corner rays (exact without distortion).
+// the frustum of the four corner rays, each undistorted exactly, the edges between them
+// straightened (exact without distortion): at k1 = -8 (a 9 % radial shift at the corners of
+// the test rig) it differs from point samples at S = 16 by 1.23 % (1.14 % undistorted: the
+// samples' own error), row sums by 1.5e-3 (4e-4 undistorted; tests/recon/test_footprint.cpp).
 //
 // point_samples: S x S rays r spread evenly over the footprint (the twin's own sampler,
 // twin/ray_march.hpp) walked through the grid (geometry::walk_voxels); each voxel segment is

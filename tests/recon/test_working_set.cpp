@@ -4,10 +4,12 @@
 // solver (recon/volume_l1.hpp) against the full-volume solver before working sets on the same
 // problem, noise-free and noisy.
 #include <doctest/doctest.h>
+#include <tbb/global_control.h>
 
 #include <cmath>
 #include <random>
 #include <string>
+#include <utility>
 
 #include <Eigen/Eigenvalues>
 
@@ -156,4 +158,27 @@ TEST_CASE("volume solvers: working-set L1 reaches the full-volume solution on a 
       CHECK(fast.lambda == doctest::Approx(legacy.lambda).epsilon(1e-6));
     }
   }
+}
+
+TEST_CASE("volume solvers: the working-set L1 is bit-identical on 1 and 2 threads") {
+  std::mt19937 rng(17);
+  const auto codes = bernoulli(10, 16, rng);
+  const recon::LightTransportOperator a(recon::LightTransport::build(test::small_perspective_rig()),
+                                        codes);
+  Vector x_true = Vector::Zero(a.voxels());
+  for (int k = 0; k < 8; ++k)
+    for (int j = 0; j < 10; ++j) x_true[5 + 12 * (j + 10 * k)] = 0.05;
+  Vector y;
+  a.apply(x_true, y);
+  recon::SolveOptions o;
+  o.max_iterations = 3000;
+  auto run = [&](int threads) {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
+    recon::SolveReport r;
+    const Vector x = recon::solve_nonneg_l1_volume(a, y, o, &r);
+    return std::make_pair(x, r.iterations);
+  };
+  const auto one = run(1), two = run(2);
+  CHECK(one.second == two.second);
+  CHECK(one.first == two.first);
 }
