@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <optional>
 
 #include "core/errors.hpp"
@@ -24,6 +25,9 @@ class MaskedOperator final : public MeasurementOperator {
  public:
   MaskedOperator(const MeasurementOperator& a, const std::vector<std::uint8_t>& valid)
       : m_a(a), m_valid(valid) {}
+  // Owns its operator (a restriction of the masked one).
+  MaskedOperator(std::unique_ptr<MeasurementOperator> a, const std::vector<std::uint8_t>& valid)
+      : m_owned(std::move(a)), m_a(*m_owned), m_valid(valid) {}
   Eigen::Index measurements() const override { return m_a.measurements(); }
   Eigen::Index voxels() const override { return m_a.voxels(); }
   Eigen::Index group_size() const override { return m_a.group_size(); }
@@ -41,8 +45,13 @@ class MaskedOperator final : public MeasurementOperator {
   Vector gram_diagonal() const override { return m_a.gram_diagonal(); }  // an upper bound
   std::size_t memory_bytes() const override { return m_a.memory_bytes(); }
   bool nonnegative() const override { return m_a.nonnegative(); }
+  std::unique_ptr<MeasurementOperator> restricted(
+      const std::vector<std::uint32_t>& columns) const override {
+    return std::make_unique<MaskedOperator>(m_a.restricted(columns), m_valid);
+  }
 
  private:
+  std::unique_ptr<MeasurementOperator> m_owned;
   const MeasurementOperator& m_a;
   const std::vector<std::uint8_t>& m_valid;
 };
