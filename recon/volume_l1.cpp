@@ -222,7 +222,10 @@ double working_set_stage(Problem& p, WorkingSet& ws, double lambda, Vector& z, V
     for (Eigen::Index v = 0; v < z.size(); ++v)
       if (in[static_cast<std::size_t>(v)]) columns.push_back(static_cast<std::uint32_t>(v));
     ws.largest = std::max(ws.largest, columns.size());
-    if (columns.empty()) break;
+    if (columns.empty()) {  // z = 0 and every voxel satisfies its KKT condition
+      gap = gap_from_gradient(p, z, bz, g, lambda);
+      break;
+    }
     const Restricted r(ws.a, ws.d, p.c, columns);
     Problem q{*r.b,         p.y,      r.c,       std::min(p.lipschitz, power_lipschitz(*r.b)),
               p.iterations, p.budget, p.progress};
