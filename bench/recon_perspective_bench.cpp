@@ -11,7 +11,8 @@
 //     [--recon-samples S] [--compare] [--gap-table] [--iterations N] [--solver l1|nnls|ls]
 //     [--distance D] [--only-camera-perspective] [--irradiance-scale k] [--no-solve]
 //     [--build-only] [--whiten none|full|mean] [--noisy-whiten none|full|mean]
-//     [--no-working-set] [--screen s] [--stage-gaps G G_final] [--legacy-l1] [--baseline]
+//     [--no-working-set] [--screen s] [--stage-gaps G G_final] [--lambda-ratio r] [--legacy-l1]
+//     [--baseline]
 // The L1 options (recon/calibrated_reconstruction.hpp CalibratedL1Options): --legacy-l1 runs the
 // solver before working sets (no working sets, stage gaps 1e-3, codes unwhitened); --baseline
 // runs it after the chosen one on the same capture and prints the ratios.
@@ -68,6 +69,8 @@ int main(int argc, char** argv) {
       l1.noise_free_whitening = recon::code_whitening_mode_from_string(argv[++a]);
     else if (arg == "--noisy-whiten" && a + 1 < argc)
       l1.noisy_whitening = recon::code_whitening_mode_from_string(argv[++a]);
+    else if (arg == "--lambda-ratio" && a + 1 < argc)
+      l1.l1.noise_free_lambda_ratio = std::atof(argv[++a]);
     else if (arg == "--no-working-set")
       l1.l1.working_set = false;
     else if (arg == "--screen" && a + 1 < argc)

@@ -315,9 +315,11 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
   const Eigen::Index groups = a.measurements() / std::max<Eigen::Index>(a.group_size(), 1);
   const double rho = options.epsilon * std::sqrt(static_cast<double>(groups));
   if (!(l1.working_set_screen > 0.0 && l1.working_set_screen <= 1.0) || !(l1.stage_gap > 0.0) ||
-      !(l1.final_stage_gap > 0.0) || !(l1.noisy_stage_gap > 0.0))
+      !(l1.final_stage_gap > 0.0) || !(l1.noisy_stage_gap > 0.0) ||
+      !(l1.noise_free_lambda_ratio > 0.0 && l1.noise_free_lambda_ratio < 1.0))
     throw ValueError(
-        "whole-volume nonneg L1: working_set_screen must be in (0, 1], the stage gaps > 0");
+        "whole-volume nonneg L1: working_set_screen must be in (0, 1], the stage gaps > 0, "
+        "noise_free_lambda_ratio in (0, 1)");
   std::optional<WorkingSet> ws;
   if (l1.working_set) ws.emplace(WorkingSet{a, d, l1.working_set_screen});
   auto stage = [&](double lam, Vector& zs, Vector& bzs, double tol) {
@@ -383,7 +385,7 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
     }
   } else {
     // Noise-free: continuation to kNoiseFreeLambdaRatio lambda_max, then debiasing.
-    const double target = kNoiseFreeLambdaRatio * lambda_max;
+    const double target = l1.noise_free_lambda_ratio * lambda_max;
     while (lambda > target && p.iterations < p.budget) {
       lambda = std::max(target, lambda / 4.0);
       measure = stage(lambda, z, bz, lambda > target ? l1.stage_gap : l1.final_stage_gap);

@@ -75,7 +75,11 @@ struct VolumeL1Options {
   // Noisy continuation: a stage whose residual stays above kNoisyRefine rho is a warm start
   // only and stops at noisy_stage_gap; the others (and the bisection) run to kStageGap.
   double noisy_stage_gap = 3e-2;
-  static VolumeL1Options legacy() { return {false, 1.0, kStageGap, kStageGap, kStageGap}; }
+  // Noise-free: the last stage's lambda / lambda_max (stages of / 4 down to it).
+  double noise_free_lambda_ratio = kNoiseFreeLambdaRatio;
+  static VolumeL1Options legacy() {
+    return {false, 1.0, kStageGap, kStageGap, kStageGap, kNoiseFreeLambdaRatio};
+  }
 };
 
 // Throws ValueError for mismatched sizes or non-finite data. x0: warm start (nx R), weights: w
