@@ -393,9 +393,11 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
     if (p.iterations < p.budget) {
       measure = ws ? working_set_debias(p, *ws, z, bz, options.tolerance)
                    : debias(p, z, bz, options.tolerance);
-      reason = measure <= options.tolerance
-                   ? "noise-free: lambda = lambda_max / 256, debiased on the support to tolerance"
-                   : "noise-free: lambda = lambda_max / 256, debiasing hit the iteration cap";
+      const std::string which =
+          "noise-free: lambda = lambda_max / " +
+          std::to_string(static_cast<long>(std::lround(1.0 / l1.noise_free_lambda_ratio)));
+      reason = which + (measure <= options.tolerance ? ", debiased on the support to tolerance"
+                                                     : ", debiasing hit the iteration cap");
     } else {
       reason = "iteration cap during continuation";
     }
