@@ -10,11 +10,19 @@
 //   recon_perspective_bench [scene.json] [--twin-samples S] [--footprint frustum|point-samples]
 //     [--recon-samples S] [--compare] [--gap-table] [--iterations N] [--solver l1|nnls|ls]
 //     [--distance D] [--only-camera-perspective] [--irradiance-scale k] [--no-solve]
-//     [--build-only]
+//     [--build-only] [--whiten none|full|mean] [--noisy-whiten none|full|mean]
+//     [--no-working-set] [--screen s] [--stage-gaps G G_final] [--lambda-ratio r] [--legacy-l1]
+//     [--baseline]
+// The L1 options (recon/calibrated_reconstruction.hpp CalibratedL1Options): --legacy-l1 runs the
+// solver before working sets (no working sets, stage gaps 1e-3, codes unwhitened); --baseline
+// runs it after the chosen one on the same capture and prints the ratios.
+// --aligned-reference SCENE (with --irradiance-scale): the same volume in the aligned layout at
+// the same measurement SNR, reconstructed by the aligned default, and the error ratio.
 // --build-only skips the twin: both operators of the scene's rig, build time, memory and the
 // seconds of one apply + adjoint (the 256^3 scaling).
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -40,6 +48,9 @@ int main(int argc, char** argv) {
        build_only = false;
   recon::FootprintModel footprint = recon::FootprintModel::frustum;
   recon::Solver solver = recon::Solver::kNonnegL1;
+  recon::CalibratedL1Options l1;
+  bool baseline = false;
+  std::string aligned_scene;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     if (arg == "--twin-samples" && a + 1 < argc)
@@ -54,6 +65,26 @@ int main(int argc, char** argv) {
       distance_mm = std::atof(argv[++a]);
     else if (arg == "--footprint" && a + 1 < argc)
       footprint = recon::footprint_model_from_string(argv[++a]);
+    else if (arg == "--whiten" && a + 1 < argc)
+      l1.noise_free_whitening = recon::code_whitening_mode_from_string(argv[++a]);
+    else if (arg == "--noisy-whiten" && a + 1 < argc)
+      l1.noisy_whitening = recon::code_whitening_mode_from_string(argv[++a]);
+    else if (arg == "--lambda-ratio" && a + 1 < argc)
+      l1.l1.noise_free_lambda_ratio = std::atof(argv[++a]);
+    else if (arg == "--no-working-set")
+      l1.l1.working_set = false;
+    else if (arg == "--screen" && a + 1 < argc)
+      l1.l1.working_set_screen = std::atof(argv[++a]);
+    else if (arg == "--stage-gaps" && a + 2 < argc) {
+      l1.l1.stage_gap = std::atof(argv[++a]);
+      l1.l1.final_stage_gap = std::atof(argv[++a]);
+    } else if (arg == "--legacy-l1")
+      l1 = {recon::VolumeL1Options::legacy(), recon::CodeWhiteningMode::none,
+            recon::CodeWhiteningMode::none};
+    else if (arg == "--aligned-reference" && a + 1 < argc)
+      aligned_scene = argv[++a];
+    else if (arg == "--baseline")
+      baseline = true;
     else if (arg == "--compare")
       compare = true;
     else if (arg == "--gap-table")
@@ -253,10 +284,11 @@ int main(int argc, char** argv) {
     recon::LightTransportStats transport;
     recon::SolveReport solve;
   };
-  auto reconstruct = [&](const recon::LightTransportOptions& lt, double model_gap_value) {
+  auto reconstruct = [&](const recon::LightTransportOptions& lt, double model_gap_value,
+                         const recon::CalibratedL1Options& l1_options) {
     const auto t1 = std::chrono::steady_clock::now();
     const recon::CalibratedSetResult r =
-        recon::reconstruct_calibrated_set(capture, options, set, solve, lt);
+        recon::reconstruct_calibrated_set(capture, options, set, solve, lt, l1_options);
     Run out;
     out.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     out.error = relative_error(r.set.density.values);
@@ -285,14 +317,32 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     return out;
   };
-  const Run main_run = reconstruct(transport, gap);
+  const Run main_run = reconstruct(transport, gap, l1);
+  if (baseline && solver == recon::Solver::kNonnegL1) {
+    // The solver before working sets, relaxed stage gaps and code whitening, same operator.
+    std::printf(
+        "-- baseline: the legacy whole-volume L1 (no working sets, stage gaps 1e-3, "
+        "codes unwhitened)\n");
+    const recon::CalibratedL1Options legacy{recon::VolumeL1Options::legacy(),
+                                            recon::CodeWhiteningMode::none,
+                                            recon::CodeWhiteningMode::none};
+    const Run b = reconstruct(transport, gap, legacy);
+    std::printf(
+        "ratio new / legacy L1: iterations %.3g, solve seconds %.3g, s per iteration %.3g, "
+        "error %.3g\n",
+        static_cast<double>(main_run.solve.iterations) / std::max(1, b.solve.iterations),
+        main_run.solve.seconds / b.solve.seconds,
+        (main_run.solve.seconds / std::max(1, main_run.solve.iterations)) /
+            (b.solve.seconds / std::max(1, b.solve.iterations)),
+        main_run.error / b.error);
+  }
   if (compare) {
     recon::LightTransportOptions other = transport;
     other.footprint = transport.footprint == recon::FootprintModel::frustum
                           ? recon::FootprintModel::point_samples
                           : recon::FootprintModel::frustum;
     const double other_gap = irradiance_scale <= 0 ? model_gap(other, nullptr) : 0.0;
-    const Run o = reconstruct(other, other_gap);
+    const Run o = reconstruct(other, other_gap, l1);
     std::printf(
         "ratio %s / %s: error %.3g, model gap %.3g, build time %.3g, entries %.3g, memory %.3g, "
         "s per iteration %.3g, load + build + solve %.3g\n",
@@ -333,6 +383,59 @@ int main(int argc, char** argv) {
         "relative L2 error %.4g with the aligned (orthographic) operator, per-row nonneg L1, %.2f "
         "s\n",
         relative_error(grid.values), aligned_s);
+  }
+  if (!aligned_scene.empty() && irradiance_scale > 0) {
+    // The fair noisy reference: the same volume in the aligned layout (an aligned scene file
+    // with this scene's density), its irradiance scaled until its measurement SNR matches this
+    // capture's (secant steps on log irradiance), reconstructed by the aligned default (per-row
+    // nonneg L1 with the noise radius).
+    scene::Scene base = scene::load_scene(aligned_scene, overrides);
+    const auto& aligned_truth = base.volume.materials[0].density.values;
+    auto run_aligned = [&](double k, double* error) {
+      scene::Scene t = base;
+      t.projector.stripe_irradiance_photons_per_s_mm2 *= k;
+      const std::filesystem::path c = dir.string() + "-aligned-clean",
+                                  n = dir.string() + "-aligned";
+      twin::write_simulated_capture(t, twin::simulate_frames(t), c, true);
+      t.camera.noise = true;
+      twin::write_simulated_capture(t, twin::simulate_frames(t), n, true);
+      const Capture noisy = read_capture(n);
+      const std::string name = noisy.pattern_sets.at(0).name;
+      const recon::Matrix yn = recon::load_aligned_problem(noisy, name).y;
+      const recon::Matrix yc = recon::load_aligned_problem(read_capture(c), name).y;
+      const double snr = 20.0 * std::log10(yc.norm() / (yn - yc).norm());
+      if (error) {
+        recon::ReconstructOptions ao;
+        ao.attenuation_correction = false;
+        const recon::Reconstruction r = recon::reconstruct_capture(noisy, ao);
+        double diff = 0.0, norm = 0.0;
+        const auto& got = r.sets.at(0).density.values;
+        for (std::size_t v = 0; v < aligned_truth.size(); ++v) {
+          const double d = static_cast<double>(got[v]) - aligned_truth[v];
+          diff += d * d;
+          norm += static_cast<double>(aligned_truth[v]) * aligned_truth[v];
+        }
+        *error = std::sqrt(diff / norm);
+      }
+      std::filesystem::remove_all(c);
+      std::filesystem::remove_all(n);
+      return snr;
+    };
+    double k = 1.0, snr = run_aligned(k, nullptr), slope = 10.0;  // dB per decade (shot noise)
+    for (int step = 0; step < 6 && std::abs(snr - snr_db) > 0.05; ++step) {
+      const double k_next = k * std::pow(10.0, (snr_db - snr) / slope);
+      const double snr_next = run_aligned(k_next, nullptr);
+      if (std::abs(std::log10(k_next / k)) > 1e-6)
+        slope = std::clamp((snr_next - snr) / std::log10(k_next / k), 3.0, 30.0);
+      k = k_next;
+      snr = snr_next;
+    }
+    double aligned_error = 0.0;
+    snr = run_aligned(k, &aligned_error);
+    std::printf(
+        "aligned reference %s at irradiance x %.4g: measurement SNR %.2f dB, per-row nonneg L1 "
+        "error %.4g; ratio perspective / aligned %.3g\n",
+        base.name.c_str(), k, snr, aligned_error, main_run.error / aligned_error);
   }
   std::filesystem::remove_all(dir);
   rusage usage{};

@@ -1,13 +1,16 @@
 #include "recon/calibrated_reconstruction.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <optional>
 
 #include "core/errors.hpp"
 #include "core/log.hpp"
 #include "geometry/capture_rig.hpp"
+#include "recon/code_whitening.hpp"
 #include "recon/output.hpp"
 #include "recon/volume_l1.hpp"
 #include "recon/volume_solvers.hpp"
@@ -22,6 +25,9 @@ class MaskedOperator final : public MeasurementOperator {
  public:
   MaskedOperator(const MeasurementOperator& a, const std::vector<std::uint8_t>& valid)
       : m_a(a), m_valid(valid) {}
+  // Owns its operator (a restriction of the masked one).
+  MaskedOperator(std::unique_ptr<MeasurementOperator> a, const std::vector<std::uint8_t>& valid)
+      : m_owned(std::move(a)), m_a(*m_owned), m_valid(valid) {}
   Eigen::Index measurements() const override { return m_a.measurements(); }
   Eigen::Index voxels() const override { return m_a.voxels(); }
   Eigen::Index group_size() const override { return m_a.group_size(); }
@@ -39,8 +45,13 @@ class MaskedOperator final : public MeasurementOperator {
   Vector gram_diagonal() const override { return m_a.gram_diagonal(); }  // an upper bound
   std::size_t memory_bytes() const override { return m_a.memory_bytes(); }
   bool nonnegative() const override { return m_a.nonnegative(); }
+  std::unique_ptr<MeasurementOperator> restricted(
+      const std::vector<std::uint32_t>& columns) const override {
+    return std::make_unique<MaskedOperator>(m_a.restricted(columns), m_valid);
+  }
 
  private:
+  std::unique_ptr<MeasurementOperator> m_owned;
   const MeasurementOperator& m_a;
   const std::vector<std::uint8_t>& m_valid;
 };
@@ -64,7 +75,8 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
                                                const ReconstructOptions& options,
                                                const std::string& set_name,
                                                const SolveOptions& solve_in,
-                                               const LightTransportOptions& transport) {
+                                               const LightTransportOptions& transport,
+                                               const CalibratedL1Options& l1) {
   const auto start = std::chrono::steady_clock::now();
   const std::string file = (capture.directory / "capture.json").string();
   AlignedProblem problem = load_calibrated_measurements(capture, set_name, options.preprocess);
@@ -88,7 +100,7 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   } catch (const ValueError& e) {
     throw ValueError(file + ": pattern_sets[" + set_name + "]: " + e.what());
   }
-  const LightTransportOperator& a = *built;
+  LightTransportOperator& a = *built;
   const std::string footprint = transport.footprint == FootprintModel::frustum
                                     ? std::string("exact frustum footprints")
                                     : std::to_string(transport.subpixel_samples) + " x " +
@@ -127,8 +139,40 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
                              : solve_nnls_fista(scaled, y, o, rep);
         return z.cwiseProduct(d);
       }
-      case Solver::kNonnegL1:
-        return solve_nonneg_l1_volume(over, y, o, rep);
+      case Solver::kNonnegL1: {
+        const CodeWhiteningMode mode =
+            o.epsilon > 0.0 ? l1.noisy_whitening : l1.noise_free_whitening;
+        if (mode == CodeWhiteningMode::none || !problem.valid.empty())
+          return solve_nonneg_l1_volume(over, y, o, rep, nullptr, nullptr, l1.l1);
+        // W A x = W y: the operator's codes become W K for the solve, then are restored. `over`
+        // is `a` itself or a column scaling of it (the attenuation re-solves), so it sees W K.
+        const Matrix k = a.code_matrix();
+        const CodeWhitening wh = code_whitening(k, mode);
+        a.set_code_matrix(wh.w * k);
+        const Matrix yw = wh.w * problem.y;
+        SolveOptions sw = o;
+        sw.epsilon = o.epsilon * wh.noise_gain;
+        if (rep) {
+          std::snprintf(text, sizeof text,
+                        "set '%s': codes whitened (%s) for the L1 solve: K K^T condition %.3g, "
+                        "rank %d, noise radius x %.3g",
+                        set_name.c_str(), to_string(mode), wh.condition, wh.rank, wh.noise_gain);
+          log_info(text);
+        }
+        Vector x_l1 = solve_nonneg_l1_volume(over, Eigen::Map<const Vector>(yw.data(), yw.size()),
+                                             sw, rep, nullptr, nullptr, l1.l1);
+        a.set_code_matrix(k);
+        if (rep) {
+          Vector ax;  // the report's worst superpixel residual, on the unwhitened data
+          over.apply(x_l1, ax);
+          rep->max_residual = 0.0;
+          for (Eigen::Index g = 0; g < ax.size() / problem.patterns(); ++g)
+            rep->max_residual =
+                std::max(rep->max_residual,
+                         (ax - y).segment(g * problem.patterns(), problem.patterns()).norm());
+        }
+        return x_l1;
+      }
       case Solver::kTvRows:
       case Solver::kTv3d:
         // The rows are coupled by the geometry: both run the isotropic 3-D TV of the volume.

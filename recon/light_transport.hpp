@@ -24,7 +24,10 @@
 //   B[(p, s), v] += V_P E_rel(c_P) / (A h)                     (orthographic; A in mm^2)
 // with V_P its volume and c_P its centroid (the integrand is smooth across a piece: the midpoint
 // error is O((piece / distance)^2), ~1e-5 here). Radial distortion: the footprint is taken as
-// the frustum of the four undistorted corner rays (exact without distortion).
+// the frustum of the four corner rays, each undistorted exactly, the edges between them
+// straightened (exact without distortion): at k1 = -8 (a 9 % radial shift at the corners of
+// the test rig) it differs from point samples at S = 16 by 1.23 % (1.14 % undistorted: the
+// samples' own error), row sums by 1.5e-3 (4e-4 undistorted; tests/recon/test_footprint.cpp).
 //
 // point_samples: S x S rays r spread evenly over the footprint (the twin's own sampler,
 // twin/ray_march.hpp) walked through the grid (geometry::walk_voxels); each voxel segment is
@@ -110,8 +113,13 @@ class LightTransport {
   std::size_t memory_bytes() const;
   // The dense B as (pixel, stripe) x voxel, row p * N + s (small problems and tests only).
   Eigen::MatrixXd dense() const;
+  // B restricted to the voxels `columns` (increasing indices; column k of the result is voxel
+  // columns[k]); runs left empty are dropped. ValueError for an index out of range or out of
+  // order.
+  LightTransport restricted(const std::vector<std::uint32_t>& columns) const;
 
  private:
+  void build_transpose(std::size_t voxel_count);
   friend class LightTransportOperator;
   int m_stripes = 0;
   std::vector<std::uint64_t> m_pixel_runs;   // pixels + 1: runs of pixel p
@@ -131,6 +139,12 @@ class LightTransportOperator final : public MeasurementOperator {
   // mismatched sizes.
   LightTransportOperator(LightTransport b, const std::vector<std::vector<std::uint8_t>>& codes,
                          const std::vector<double>& stripe_irradiance_relative = {});
+  // A = K B for any real M x N code matrix K (e.g. W C diag(g), the whitened codes of
+  // recon/code_whitening.hpp). ValueError when K has N != B's stripes columns or a non-finite
+  // value.
+  LightTransportOperator(LightTransport b, const Matrix& code_matrix);
+  // Replaces K (any number of rows M'; the measurements become M' per superpixel).
+  void set_code_matrix(const Matrix& code_matrix);
   Eigen::Index measurements() const override { return m_patterns * m_b.pixels(); }
   Eigen::Index voxels() const override { return m_b.voxels(); }
   Eigen::Index group_size() const override { return m_patterns; }
@@ -138,13 +152,19 @@ class LightTransportOperator final : public MeasurementOperator {
   void adjoint(const Vector& y, Vector& x) const override;
   Vector gram_diagonal() const override;
   std::size_t memory_bytes() const override;
-  bool nonnegative() const override { return true; }  // weights > 0, C g >= 0
+  bool nonnegative() const override { return m_nonnegative; }  // weights > 0, K >= 0
   const LightTransport& transport() const { return m_b; }
+  Matrix code_matrix() const;  // K (M x N)
+  // A restricted to `columns`: the same codes over B.restricted(columns) (cost of a product
+  // proportional to the runs and entries those voxels touch).
+  std::unique_ptr<MeasurementOperator> restricted(
+      const std::vector<std::uint32_t>& columns) const override;
 
  private:
   LightTransport m_b;
   Eigen::Index m_patterns = 0;
-  std::vector<double> m_code_t;  // N x M: C[m][s] g_s at s * M + m
+  std::vector<double> m_code_t;  // N x M: K[m][s] = C[m][s] g_s at s * M + m
+  bool m_nonnegative = true;
 };
 
 }  // namespace hcsl::recon
