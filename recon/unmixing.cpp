@@ -216,7 +216,8 @@ UnmixingResult unmix_capture(const Capture& capture, const UnmixingOptions& opti
 
   // Attenuation (recon/attenuation.hpp): y_j = A_j diag(t_j) sum_k R_jk x_k with t_j from set j's
   // extinction sigma_t,j h = sum_k ext_jk h x_k: the aligned closed form on aligned captures, the
-  // rig's light and view transmittances otherwise. Every iteration re-solves (one t per set).
+  // rig's light and view transmittances otherwise. Every iteration re-solves (one t per set) unless
+  // the sets share one extinction row.
   const Matrix ext_depth = response->extinction_per_mm * h;  // J x K, optical depth per density
   std::vector<geometry::Rig> rigs;
   if (!is_aligned_capture(capture))
@@ -247,12 +248,42 @@ UnmixingResult unmix_capture(const Capture& capture, const UnmixingOptions& opti
   });
   log_info("unmixing: attenuation correction " + rep.attenuation_decision.text);
   const double y_norm_all = std::max(y_all.norm(), 1e-300);
+  // Every set with the same extinction row (grey extinction): t_j = t for all j, so y_j =
+  // A_j sum_k R_jk (t x_k) is the dilute problem in x'_k = t x_k, and the fixed point reuses x'
+  // (column scaling in x's layout, one weighted re-solve) instead of re-solving every iteration.
+  const double ext_scale = ext_depth.cwiseAbs().maxCoeff();
+  bool same_extinction = true;
+  for (Eigen::Index j = 1; j < ext_depth.rows(); ++j)
+    same_extinction =
+        same_extinction &&
+        (ext_depth.row(j) - ext_depth.row(0)).cwiseAbs().maxCoeff() <= 1e-12 * ext_scale;
+  const Eigen::Index sets = static_cast<Eigen::Index>(names.size());
+  // t in x's layout (K copies of set 0's volume) -> the set layout (J copies), and back.
+  auto to_sets = [&](const Vector& t_x) {
+    Vector t(sets * volume);
+    for (Eigen::Index j = 0; j < sets; ++j) t.segment(j * volume, volume) = t_x.head(volume);
+    return t;
+  };
   if (rep.attenuation_decision.correct) {
     AttenuatedModel model;
-    model.column_scaling = false;
-    model.factors = factors;
-    model.solve = [&](const Vector& t) { return solve_joint(&t, nullptr); };
-    model.relative_residual = [&](const Vector& estimate, const Vector& t) {
+    model.column_scaling = same_extinction;
+    if (same_extinction) {
+      model.factors = [&](const Vector& estimate, bool everywhere) {
+        const Vector t = factors(estimate, everywhere);
+        Vector t_x(k_count * volume);
+        for (Eigen::Index k = 0; k < k_count; ++k) t_x.segment(k * volume, volume) = t.head(volume);
+        return t_x;
+      };
+      model.solve = [&](const Vector& t_x) {
+        const Vector t = to_sets(t_x);
+        return solve_joint(&t, nullptr);
+      };
+    } else {
+      model.factors = factors;
+      model.solve = [&](const Vector& t) { return solve_joint(&t, nullptr); };
+    }
+    model.relative_residual = [&](const Vector& estimate, const Vector& t_model) {
+      const Vector t = same_extinction ? to_sets(t_model) : t_model;
       std::vector<Vector> t_sets;
       const auto joint = attenuated_operator(&t, t_sets);
       Vector predicted;
