@@ -17,6 +17,7 @@ add_library(hcsl_recon STATIC
   volume_l1.cpp
   volume_tv.cpp
   light_transport.cpp
+  pixel_footprint.cpp
   code_whitening.cpp
   calibrated_reconstruction.cpp
   reconstruct.cpp

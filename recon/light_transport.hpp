@@ -50,8 +50,9 @@
 // then x_v = sum over v's entries w u. Both run in parallel over pixels (voxels), each output
 // summed in a fixed order: bit-identical for any thread count.
 //
-// Not modelled: attenuation (T1, T2 = 1; the reconstruction's attenuation correction does not
-// apply to this operator) and the projector's defocus.
+// Not modelled here: attenuation (T1, T2 = 1: the dilute operator; the attenuation correction
+// scales its columns by per-voxel transmittances, recon/attenuation.hpp) and the projector's
+// defocus. The per-superpixel footprint pieces are computed in recon/pixel_footprint.hpp.
 #pragma once
 
 #include <cstdint>
