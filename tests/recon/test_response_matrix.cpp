@@ -18,6 +18,7 @@
 #include "recon/response_matrix.hpp"
 #include "recon/unmixing.hpp"
 #include "scene/scene_file.hpp"
+#include "tests/recon/set_noise.hpp"
 #include "tests/test_support.hpp"
 #include "twin/simulate.hpp"
 
@@ -117,19 +118,7 @@ TEST_CASE("response matrix: eight-band four-dye subsets, no error above 10x belo
   const scene::Scene s = scene::load_scene(
       fs::path(HCSL_SOURCE_DIR) / "scenes/spectral/eight-bands-four-dyes-32.json", o);
   twin::SimulatedFrames frames = twin::simulate_frames(s);
-  std::vector<double> sigma;
-  for (std::size_t j = 0; j < frames.capture.pattern_sets.size(); ++j) {
-    const std::string& name = frames.capture.pattern_sets[j].name;
-    double sum2 = 0.0, n = 0.0;
-    for (std::size_t f = 0; f < frames.frames.size(); ++f)
-      if (frames.capture.frames[f].set == name)
-        for (float v : frames.frames[f].data) sum2 += double{v} * v, n += 1.0;
-    sigma.push_back(std::sqrt(sum2 / n) * std::pow(10.0, -30.0 / 20.0));
-    Rng rng(5000, j);
-    for (std::size_t f = 0; f < frames.frames.size(); ++f)
-      if (frames.capture.frames[f].set == name)
-        for (float& v : frames.frames[f].data) v += static_cast<float>(sigma[j] * rng.normal());
-  }
+  const std::vector<double> sigma = test::add_set_noise(frames, 30.0, 5000);
   twin::write_simulated_capture(s, frames, tmp.path / "c", true);
   const Capture c = read_capture(tmp.path / "c");
   struct Outcome {

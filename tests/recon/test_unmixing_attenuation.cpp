@@ -23,6 +23,7 @@
 #include "recon/response_matrix.hpp"
 #include "recon/unmixing.hpp"
 #include "scene/scene_file.hpp"
+#include "tests/recon/set_noise.hpp"
 #include "tests/test_support.hpp"
 #include "twin/simulate.hpp"
 
@@ -49,29 +50,11 @@ Errors unmix_scene(const std::string& scene_file, bool attenuation, double snr_d
   o.attenuation = attenuation;
   const scene::Scene s = scene::load_scene(fs::path(HCSL_SOURCE_DIR) / scene_file, o);
   twin::SimulatedFrames frames = twin::simulate_frames(s);
-  std::vector<double> sigma(frames.capture.pattern_sets.size(), 0.0);
-  if (std::isfinite(snr_db))
-    for (std::size_t j = 0; j < frames.capture.pattern_sets.size(); ++j) {
-      const std::string& name = frames.capture.pattern_sets[j].name;
-      double sum2 = 0.0, n = 0.0;
-      for (std::size_t f = 0; f < frames.frames.size(); ++f)
-        if (frames.capture.frames[f].set == name)
-          for (float v : frames.frames[f].data) sum2 += double{v} * v, n += 1.0;
-      sigma[j] = std::sqrt(sum2 / n) * std::pow(10.0, -snr_db / 20.0);
-      Rng rng(1313, j);
-      for (std::size_t f = 0; f < frames.frames.size(); ++f)
-        if (frames.capture.frames[f].set == name)
-          for (float& v : frames.frames[f].data) v += static_cast<float>(sigma[j] * rng.normal());
-    }
+  const std::vector<double> sigma = test::add_set_noise(frames, snr_db, 1313);
   twin::write_simulated_capture(s, frames, dir, true);
   const Capture c = read_capture(dir);
-  double variance = 0.0;  // per voxel row: sum_j M_j (superpixel sigma in depth units)^2
-  for (std::size_t j = 0; j < c.pattern_sets.size(); ++j) {
-    const double d = sigma[j] / c.geometry.binning / c.pattern_sets[j].dn_per_unit_scattering_depth;
-    variance += static_cast<double>(c.pattern_sets[j].codes.size()) * d * d;
-  }
   recon::UnmixingOptions uo;
-  uo.epsilon = std::sqrt(variance);
+  uo.epsilon = test::unmixing_epsilon(c, sigma);
   uo.attenuation_correction = correct;
   const recon::UnmixingResult u = recon::unmix_capture(c, uo);
   Errors out;
