@@ -18,46 +18,6 @@
 
 namespace hcsl::recon {
 
-namespace {
-
-// D A with D zeroing the measurements that have no valid pixel (valid[m + M p] = 0).
-class MaskedOperator final : public MeasurementOperator {
- public:
-  MaskedOperator(const MeasurementOperator& a, const std::vector<std::uint8_t>& valid)
-      : m_a(a), m_valid(valid) {}
-  // Owns its operator (a restriction of the masked one).
-  MaskedOperator(std::unique_ptr<MeasurementOperator> a, const std::vector<std::uint8_t>& valid)
-      : m_owned(std::move(a)), m_a(*m_owned), m_valid(valid) {}
-  Eigen::Index measurements() const override { return m_a.measurements(); }
-  Eigen::Index voxels() const override { return m_a.voxels(); }
-  Eigen::Index group_size() const override { return m_a.group_size(); }
-  void apply(const Vector& x, Vector& y) const override {
-    m_a.apply(x, y);
-    for (Eigen::Index i = 0; i < y.size(); ++i)
-      if (!m_valid[static_cast<std::size_t>(i)]) y[i] = 0.0;
-  }
-  void adjoint(const Vector& y, Vector& x) const override {
-    Vector masked = y;
-    for (Eigen::Index i = 0; i < masked.size(); ++i)
-      if (!m_valid[static_cast<std::size_t>(i)]) masked[i] = 0.0;
-    m_a.adjoint(masked, x);
-  }
-  Vector gram_diagonal() const override { return m_a.gram_diagonal(); }  // an upper bound
-  std::size_t memory_bytes() const override { return m_a.memory_bytes(); }
-  bool nonnegative() const override { return m_a.nonnegative(); }
-  std::unique_ptr<MeasurementOperator> restricted(
-      const std::vector<std::uint32_t>& columns) const override {
-    return std::make_unique<MaskedOperator>(m_a.restricted(columns), m_valid);
-  }
-
- private:
-  std::unique_ptr<MeasurementOperator> m_owned;
-  const MeasurementOperator& m_a;
-  const std::vector<std::uint8_t>& m_valid;
-};
-
-}  // namespace
-
 double estimate_calibrated_memory_bytes(const Capture& capture, const std::string& set_name,
                                         const LightTransportOptions& transport) {
   const PatternSet& set = capture.pattern_set(set_name);

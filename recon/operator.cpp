@@ -97,6 +97,28 @@ std::unique_ptr<MeasurementOperator> MeasurementOperator::restricted(
   return std::make_unique<GatheredColumns>(*this, columns);
 }
 
+void MaskedOperator::mask(Vector& y) const {
+  if (m_valid.empty()) return;
+  for (Eigen::Index i = 0; i < y.size(); ++i)
+    if (!m_valid[static_cast<std::size_t>(i)]) y[i] = 0.0;
+}
+
+void MaskedOperator::apply(const Vector& x, Vector& y) const {
+  m_a.apply(x, y);
+  mask(y);
+}
+
+void MaskedOperator::adjoint(const Vector& y, Vector& x) const {
+  Vector masked = y;
+  mask(masked);
+  m_a.adjoint(masked, x);
+}
+
+std::unique_ptr<MeasurementOperator> MaskedOperator::restricted(
+    const std::vector<std::uint32_t>& columns) const {
+  return std::make_unique<MaskedOperator>(m_a.restricted(columns), m_valid);
+}
+
 ColumnScaledOperator::ColumnScaledOperator(const MeasurementOperator& a, const Vector& d)
     : m_a(a), m_d(d) {
   if (d.size() != a.voxels())

@@ -98,6 +98,33 @@ class SparseOperator final : public MeasurementOperator {
   bool m_nonnegative = false;
 };
 
+// D A with D zeroing the measurements that have no valid pixel (valid[i] = 0; an empty `valid`:
+// every measurement valid). Holds references to `a` (unless it owns it) and `valid`.
+class MaskedOperator final : public MeasurementOperator {
+ public:
+  MaskedOperator(const MeasurementOperator& a, const std::vector<std::uint8_t>& valid)
+      : m_a(a), m_valid(valid) {}
+  // Owns its operator (a restriction of the masked one).
+  MaskedOperator(std::unique_ptr<MeasurementOperator> a, const std::vector<std::uint8_t>& valid)
+      : m_owned(std::move(a)), m_a(*m_owned), m_valid(valid) {}
+  Eigen::Index measurements() const override { return m_a.measurements(); }
+  Eigen::Index voxels() const override { return m_a.voxels(); }
+  Eigen::Index group_size() const override { return m_a.group_size(); }
+  void apply(const Vector& x, Vector& y) const override;
+  void adjoint(const Vector& y, Vector& x) const override;
+  Vector gram_diagonal() const override { return m_a.gram_diagonal(); }  // an upper bound
+  std::size_t memory_bytes() const override { return m_a.memory_bytes(); }
+  bool nonnegative() const override { return m_a.nonnegative(); }
+  std::unique_ptr<MeasurementOperator> restricted(
+      const std::vector<std::uint32_t>& columns) const override;
+
+ private:
+  void mask(Vector& y) const;
+  std::unique_ptr<MeasurementOperator> m_owned;
+  const MeasurementOperator& m_a;
+  const std::vector<std::uint8_t>& m_valid;
+};
+
 // A D with D = diag(d) >= 0: the column (Jacobi) scaling of a whole-volume solve, x = D z
 // (z >= 0 iff x >= 0). Holds references: `a` and `d` must outlive it.
 class ColumnScaledOperator final : public MeasurementOperator {

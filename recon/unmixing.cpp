@@ -23,42 +23,6 @@ namespace hcsl::recon {
 
 namespace {
 
-// D A M: measurements without a valid pixel zeroed (valid[i] = 0), columns scaled by d (x = D z).
-class MaskedScaledOperator final : public MeasurementOperator {
- public:
-  MaskedScaledOperator(const MeasurementOperator& a, std::vector<std::uint8_t> valid, Vector d)
-      : m_a(a), m_valid(std::move(valid)), m_d(std::move(d)) {}
-  Eigen::Index measurements() const override { return m_a.measurements(); }
-  Eigen::Index voxels() const override { return m_a.voxels(); }
-  Eigen::Index group_size() const override { return m_a.group_size(); }
-  void apply(const Vector& z, Vector& y) const override {
-    m_a.apply(Vector(m_d.cwiseProduct(z)), y);
-    mask(y);
-  }
-  void adjoint(const Vector& y, Vector& z) const override {
-    Vector masked = y;
-    mask(masked);
-    m_a.adjoint(masked, z);
-    z = z.cwiseProduct(m_d);
-  }
-  Vector gram_diagonal() const override {  // an upper bound when measurements are masked
-    return m_a.gram_diagonal().cwiseProduct(m_d.cwiseAbs2());
-  }
-  std::size_t memory_bytes() const override {
-    return m_a.memory_bytes() + m_valid.size() + sizeof(double) * m_d.size();
-  }
-
- private:
-  void mask(Vector& y) const {
-    if (m_valid.empty()) return;
-    for (Eigen::Index i = 0; i < y.size(); ++i)
-      if (!m_valid[static_cast<std::size_t>(i)]) y[i] = 0.0;
-  }
-  const MeasurementOperator& m_a;
-  std::vector<std::uint8_t> m_valid;
-  Vector m_d;
-};
-
 std::vector<std::string> set_names(const Capture& c, const std::vector<std::string>& sets) {
   std::vector<std::string> names = sets;
   if (names.empty())
@@ -209,7 +173,8 @@ UnmixingResult unmix_capture(const Capture& capture, const UnmixingOptions& opti
     Vector d(gram.size());
     for (Eigen::Index i = 0; i < gram.size(); ++i)
       d[i] = gram[i] > 0.0 ? 1.0 / std::sqrt(gram[i]) : 0.0;
-    const MaskedScaledOperator scaled(*joint, valid, d);
+    const MaskedOperator masked(*joint, valid);
+    const ColumnScaledOperator scaled(masked, d);
     return solve_nnls_fista(scaled, y_all, solve, report).cwiseProduct(d);
   };
   Vector x = solve_joint(nullptr, &rep.solve);
