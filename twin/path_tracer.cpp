@@ -13,6 +13,7 @@
 #include "core/random.hpp"
 #include "geometry/voxel_grid.hpp"
 #include "twin/ray_march.hpp"
+#include "twin/surface_optics.hpp"
 #include "twin/voxel_coefficients.hpp"
 
 namespace hcsl::twin {
@@ -81,6 +82,18 @@ Vec3 sample_phase(PhaseFunction phase, double g, const Vec3& forward, double u1,
   return glm::normalize(s * std::cos(phi) * t1 + s * std::sin(phi) * t2 + c * n);
 }
 
+Vec3 sample_cosine_hemisphere(const Vec3& up, double u1, double u2) {
+  const double r = std::sqrt(u1), phi = 2.0 * std::numbers::pi * u2;
+  const double c = std::sqrt(std::max(0.0, 1.0 - u1));
+  const Vec3& n = up;
+  const double sign = std::copysign(1.0, n.z);
+  const double a = -1.0 / (sign + n.z);
+  const double b = n.x * n.y * a;
+  const Vec3 t1(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+  const Vec3 t2(b, sign + n.y * n.y * a, -n.y);
+  return glm::normalize(r * std::cos(phi) * t1 + r * std::sin(phi) * t2 + c * n);
+}
+
 void validate(const PathTracerOptions& o, const scene::Volume& volume) {
   if (o.samples_per_superpixel < 1)
     throw ValueError("path tracer: samples_per_superpixel must be at least 1, got " +
@@ -96,6 +109,26 @@ void validate(const PathTracerOptions& o, const scene::Volume& volume) {
     throw ValueError("path tracer: roulette_threshold must be in (0, 1]");
   if (!o.scattering_scale.empty() && o.scattering_scale.size() != volume.materials.size())
     throw ValueError("path tracer: scattering_scale needs one factor per material");
+  if (!o.surfaces) return;
+  for (std::size_t i = 0; i < o.surfaces->list.size(); ++i) {
+    const scene::Surface& surface = o.surfaces->list[i];
+    const scene::SurfaceMaterial& m = surface.material;
+    const std::string where = "path tracer: surface \"" + surface.name + "\" (surfaces[" +
+                              std::to_string(i) + "].material) ";
+    if (m.type == scene::SurfaceMaterialType::lambertian) {
+      if (!(m.albedo >= 0.0 && m.albedo <= 1.0))
+        throw ValueError(where + "needs an albedo in [0, 1], got " + std::to_string(m.albedo));
+    } else {
+      if (!(m.refractive_index >= 1.0 && std::isfinite(m.refractive_index)))
+        throw ValueError(where + "needs a refractive index of at least 1, got " +
+                         std::to_string(m.refractive_index));
+      if (!(m.thickness_mm >= 0.0 && std::isfinite(m.thickness_mm)))
+        throw ValueError(where + "needs a finite, non-negative thickness_mm, got " +
+                         std::to_string(m.thickness_mm));
+    }
+  }
+  if (!o.surfaces->empty() && !o.surfaces->scene)
+    throw ValueError("path tracer: the surfaces have no Embree scene (scene::make_surfaces)");
 }
 
 namespace {
@@ -151,6 +184,7 @@ Medium make_medium(const scene::Volume& volume, const PathTracerOptions& options
 
 struct Counters {
   std::uint64_t real = 0, null = 0, shadow_rays = 0, shadow_steps = 0, kills = 0;
+  std::uint64_t queries = 0, bounces = 0, crossings = 0;
 };
 
 // Delta tracking from t along the ray up to t_max: the next real collision's distance, or a
@@ -171,14 +205,14 @@ double free_flight(const Medium& m, const Ray& ray, double t, double t_max, Rng&
   }
 }
 
-// Forced collision: the next collision along the ray inside the box drawn exactly from the
-// density sigma_t T / (1 - T_box) by the voxel walk and the inverse of the optical depth
-// (piecewise constant per voxel); `weight` = 1 - T_box, the probability that there is one.
-// Negative when nothing along the ray attenuates.
-double forced_flight(const Medium& m, const Ray& ray, Rng& rng, std::size_t& voxel, double& weight,
-                     std::vector<geometry::VoxelSegment>& buffer, Counters& c) {
+// Forced collision: the next collision along the ray inside the box (up to t_max) drawn
+// exactly from the density sigma_t T / (1 - T_box) by the voxel walk and the inverse of the
+// optical depth (piecewise constant per voxel); `weight` = 1 - T_box, the probability that
+// there is one. Negative when nothing along the ray attenuates.
+double forced_flight(const Medium& m, const Ray& ray, double t_max, Rng& rng, std::size_t& voxel,
+                     double& weight, std::vector<geometry::VoxelSegment>& buffer, Counters& c) {
   buffer.clear();
-  geometry::walk_voxels(m.placement, &m.mask, ray, 0.0, HUGE_VAL, buffer);
+  geometry::walk_voxels(m.placement, &m.mask, ray, 0.0, t_max, buffer);
   c.null += buffer.size();
   double tau = 0.0;
   for (const auto& s : buffer) tau += m.extinction[m.index(s.i, s.j, s.k)] * (s.t1 - s.t0);
@@ -202,8 +236,9 @@ double forced_flight(const Medium& m, const Ray& ray, Rng& rng, std::size_t& vox
   return t;
 }
 
-// Transmittance from x along the unit direction to the box's exit (at most max_t): exact for
-// piecewise-constant voxels by the voxel walk, or the unbiased ratio-tracking estimate.
+// Transmittance from x along the unit direction to the box's exit (at most max_t; x may lie
+// outside the box): exact for piecewise-constant voxels by the voxel walk, or the unbiased
+// ratio-tracking estimate.
 double transmittance(const Medium& m, ShadowTransmittance method, const Vec3& x,
                      const Vec3& direction, double max_t, Rng& rng,
                      std::vector<geometry::VoxelSegment>& buffer, Counters& c) {
@@ -212,7 +247,7 @@ double transmittance(const Medium& m, ShadowTransmittance method, const Vec3& x,
     const auto span = m.box.intersect(Ray{x, direction}, 0.0);
     if (!span || !(m.majorant > 0.0)) return 1.0;
     const double t_end = std::min(span->second, max_t);
-    double t = 0.0, T = 1.0;
+    double t = span->first, T = 1.0;  // 0 from inside the box
     for (;;) {
       t -= std::log1p(-rng.uniform()) / m.majorant;
       if (!(t < t_end)) return T;
@@ -238,6 +273,20 @@ int order_cap(const PathTracerOptions& o) {
   return o.max_scattering_order ? *o.max_scattering_order : std::numeric_limits<int>::max();
 }
 
+// The light's transmittance along a traced light path (world pieces): the walls' factor times
+// the medium's transmittance along every piece.
+double light_path_transmittance(const Medium& m, const geometry::VolumePlacement& volume,
+                                ShadowTransmittance method, const LightPath& path, Rng& rng,
+                                std::vector<geometry::VoxelSegment>& buffer, Counters& c) {
+  double T = path.factor;
+  for (int q = 0; q < path.count && T > 0.0; ++q) {
+    const auto& piece = path.pieces[static_cast<std::size_t>(q)];
+    const Ray local = volume.to_local(piece.ray);
+    T *= transmittance(m, method, local.origin, local.direction, piece.length, rng, buffer, c);
+  }
+  return T;
+}
+
 }  // namespace
 
 PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geometry::Rig& rig,
@@ -254,12 +303,15 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
   const geometry::RigidTransform world_from_volume = rig.volume.pose;
   const geometry::Mat3 volume_from_world_rotation = glm::transpose(rig.volume.pose.rotation);
   const auto& projector = rig.projector;
+  const scene::Surfaces* surfaces =
+      options.surfaces && !options.surfaces->empty() ? options.surfaces : nullptr;
 
   PathTracedBasis out;
   out.all_lit_variance.assign(static_cast<std::size_t>(width) * height, 0.0);
   std::vector<std::vector<std::uint32_t>> ids(static_cast<std::size_t>(width) * height);
   std::vector<std::vector<double>> weights(ids.size());
   std::atomic<std::uint64_t> real{0}, null{0}, shadow_rays{0}, shadow_steps{0}, kills{0};
+  std::atomic<std::uint64_t> queries{0}, bounces{0}, crossings{0};
   std::array<std::atomic<std::uint64_t>, 16> orders{};
 
   struct Scratch {
@@ -281,26 +333,122 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
         const double u = b * (col + rng.uniform()), v = b * (row + rng.uniform());
         const Ray world = rig.camera.ray(u, v);
         Ray ray = rig.volume.to_local(world);
+        Ray wray = world;     // the same flight in world mm (with surfaces)
+        double t_near = 0.0;  // surface queries skip the surface the flight leaves
+        int walls = 0;        // glass walls crossed by the current straight flight
         double beta = 1.0, contribution = 0.0;
         int order = 0;
+        auto add = [&](double coordinate, double w) {
+          const auto st =
+              static_cast<std::size_t>(std::min(static_cast<int>(coordinate), stripes - 1));
+          if (s.per_stripe[st] == 0.0) s.touched.push_back(static_cast<int>(st));
+          s.per_stripe[st] += w;
+          contribution += w;
+        };
+        // Russian roulette: false when the path ends.
+        auto survives = [&]() {
+          if (beta < options.roulette_threshold) {
+            const double survive = beta / options.roulette_threshold;
+            if (rng.uniform() >= survive) {
+              ++c.kills;
+              return false;
+            }
+            beta /= survive;
+          }
+          return true;
+        };
         for (;;) {
+          // The nearest surface along the flight: the medium is sampled up to t_end (a glass
+          // wall's entry face, an opaque surface's hit).
+          const scene::Surface* met = nullptr;
+          geometry::TriangleScene::Hit hit;
+          PlateCrossing plate;
+          double t_end = HUGE_VAL;
+          if (surfaces) {
+            hit = surfaces->scene->intersect(wray, t_near, HUGE_VAL);
+            ++c.queries;
+            if (hit.hit()) {
+              met = &surfaces->list[static_cast<std::size_t>(hit.mesh)];
+              if (met->material.type == scene::SurfaceMaterialType::lambertian) {
+                t_end = hit.t;
+              } else {
+                plate =
+                    cross_thin_plate(wray.at(hit.t), wray.direction, hit.normal,
+                                     met->material.thickness_mm, met->material.refractive_index);
+                t_end = std::max(0.0, glm::dot(plate.entry - wray.origin, wray.direction));
+              }
+            }
+          }
           std::size_t vox = 0;
           double t = -1.0;
           if (options.free_flight == FreeFlight::forced_collision) {
-            double p = 0.0;
-            t = forced_flight(medium, ray, rng, vox, p, s.buffer, c);
-            beta *= p;
+            double collide = 0.0;  // 1 - T to t_end
+            t = forced_flight(medium, ray, t_end, rng, vox, collide, s.buffer, c);
+            if (!met) {
+              beta *= collide;
+            } else if (t >= 0.0) {
+              // Collide with probability q, else reach the surface (both unbiased).
+              const double q = std::max(collide, 0.5);
+              if (rng.uniform() < q) {
+                beta *= collide / q;
+              } else {
+                beta *= (1.0 - collide) / (1.0 - q);
+                t = -1.0;
+                --c.real;
+              }
+            }
           } else if (const auto span = medium.box.intersect(ray, 0.0)) {
-            t = free_flight(medium, ray, span->first, span->second, rng, vox, c);
+            t = free_flight(medium, ray, span->first, std::min(span->second, t_end), rng, vox, c);
           }
-          if (t < 0.0) break;
+          if (t < 0.0) {
+            if (!met) break;  // the path leaves: no light comes back from outside
+            if (met->material.type == scene::SurfaceMaterialType::thin_glass) {
+              ++c.crossings;
+              beta *= plate.transmittance;
+              if (!(beta > 0.0) || ++walls > kMaxSurfaceEvents) break;
+              wray.origin = plate.exit;
+              ray = rig.volume.to_local(wray);
+              t_near = kSurfaceEpsilonMm;  // past the wall just left
+              continue;
+            }
+            // An opaque Lambertian surface at x: next-event estimation, then a diffuse bounce.
+            const Vec3 x = wray.at(hit.t);
+            const double rho = met->material.albedo;
+            ++order;
+            ++c.bounces;
+            if (rho > 0.0) {
+              const LightPath path = trace_light_path(*surfaces, projector, x, kSurfaceEpsilonMm);
+              c.queries += static_cast<std::uint64_t>(path.count);
+              const double facing_path = glm::dot(hit.normal, wray.direction);
+              const double facing_light = glm::dot(hit.normal, path.light_direction);
+              if (path.factor > 0.0 && facing_path * facing_light > 0.0) {
+                const Vec3 seen = x + path.offset;
+                if (const auto stripe = projector.stripe_coordinate(seen)) {
+                  const double w = beta * 4.0 * rho * std::abs(facing_light) *
+                                   projector.relative_irradiance(seen) *
+                                   light_path_transmittance(medium, rig.volume, options.shadow,
+                                                            path, rng, s.buffer, c);
+                  if (w > 0.0) add(*stripe, w);
+                }
+              }
+            }
+            beta *= rho;
+            if (order >= cap || !(beta > 0.0)) break;
+            const Vec3 up = glm::dot(hit.normal, wray.direction) > 0.0 ? -hit.normal : hit.normal;
+            wray = Ray{x, sample_cosine_hemisphere(up, rng.uniform(), rng.uniform())};
+            ray = rig.volume.to_local(wray);
+            t_near = kSurfaceEpsilonMm;
+            walls = 0;
+            if (!survives()) break;
+            continue;
+          }
           const Vec3 x = ray.at(t);
           const double albedo =
               medium.scattering[vox] / static_cast<double>(medium.extinction[vox]);
           ++order;
           // Next-event estimation to the stripe that lights x.
           const Vec3 xw = world_from_volume.point(x);
-          if (albedo > 0.0)
+          if (albedo > 0.0 && !surfaces) {
             if (const auto stripe = projector.stripe_coordinate(xw)) {
               const Vec3 light = volume_from_world_rotation * projector.light_direction(xw);
               double max_t = 0.0;
@@ -311,27 +459,36 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
                                 glm::dot(light, -ray.direction)) *
                   projector.relative_irradiance(xw) *
                   transmittance(medium, options.shadow, x, -light, max_t, rng, s.buffer, c);
-              if (w > 0.0) {
-                const auto st =
-                    static_cast<std::size_t>(std::min(static_cast<int>(*stripe), stripes - 1));
-                if (s.per_stripe[st] == 0.0) s.touched.push_back(static_cast<int>(st));
-                s.per_stripe[st] += w;
-                contribution += w;
-              }
+              if (w > 0.0) add(*stripe, w);
             }
+          } else if (albedo > 0.0) {
+            // Through the surfaces: the ray-marcher's light path (walls, occluders, offset).
+            const LightPath path = trace_light_path(*surfaces, projector, xw, 0.0);
+            c.queries += static_cast<std::uint64_t>(path.count);
+            const Vec3 seen = xw + path.offset;
+            if (path.factor > 0.0)
+              if (const auto stripe = projector.stripe_coordinate(seen)) {
+                const Vec3 light = volume_from_world_rotation * path.light_direction;
+                const double w = beta * albedo * 4.0 * std::numbers::pi *
+                                 phase_density(options.phase, options.anisotropy_g,
+                                               glm::dot(light, -ray.direction)) *
+                                 projector.relative_irradiance(seen) *
+                                 light_path_transmittance(medium, rig.volume, options.shadow, path,
+                                                          rng, s.buffer, c);
+                if (w > 0.0) add(*stripe, w);
+              }
+          }
           beta *= albedo;
           if (order >= cap || !(beta > 0.0)) break;
           ray.origin = x;
           ray.direction = sample_phase(options.phase, options.anisotropy_g, ray.direction,
                                        rng.uniform(), rng.uniform());
-          if (beta < options.roulette_threshold) {
-            const double survive = beta / options.roulette_threshold;
-            if (rng.uniform() >= survive) {
-              ++c.kills;
-              break;
-            }
-            beta /= survive;
+          if (surfaces) {
+            wray = Ray{xw, world_from_volume.vector(ray.direction)};
+            t_near = 0.0;
+            walls = 0;
           }
+          if (!survives()) break;
         }
         ++local_orders[static_cast<std::size_t>(std::min(order, 15))];
         sum += contribution;
@@ -357,6 +514,9 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
     shadow_rays += c.shadow_rays;
     shadow_steps += c.shadow_steps;
     kills += c.kills;
+    queries += c.queries;
+    bounces += c.bounces;
+    crossings += c.crossings;
     for (std::size_t o = 0; o < 16; ++o) orders[o] += local_orders[o];
   });
 
@@ -384,6 +544,9 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
   out.stats.shadow_rays = shadow_rays;
   out.stats.shadow_steps = shadow_steps;
   out.stats.roulette_kills = kills;
+  out.stats.surface_queries = queries;
+  out.stats.surface_bounces = bounces;
+  out.stats.glass_crossings = crossings;
   for (std::size_t o = 0; o < 16; ++o) out.stats.scattering_orders[o] = orders[o];
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

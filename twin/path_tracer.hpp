@@ -29,9 +29,34 @@
 //   then beta *= sigma_s / sigma_t, a new direction from the phase function (importance sampled
 //     exactly, so the weight is 1), and Russian roulette once beta < roulette_threshold
 //     (survive with probability beta / roulette_threshold, beta /= that probability: unbiased).
-// The walk ends when the path leaves the volume's box (outside is vacuum: no surfaces, no
+// Without surfaces the walk ends when the path leaves the volume's box (outside is vacuum, no
 // background), at the scattering-order cap, or by roulette. Every estimate is unbiased; the
 // error of the mean is reported from the sample variance of the all-lit value per superpixel.
+//
+// Surfaces (PathTracerOptions::surfaces, scene/surfaces.hpp; the models of the ray-marcher,
+// twin/ray_march.hpp, one Embree scene shared by every call). A path is a chain of straight
+// flights in world mm; each flight asks Embree for the nearest surface and samples the medium
+// only up to it (delta tracking up to there; forced collision: the collision is forced with
+// probability q = max(1 - T, 1/2) and weight (1 - T) / q, else the flight reaches the surface
+// with weight T / (1 - q), T the medium's transmittance to the surface: unbiased, and at least
+// half the flights still sample the medium). At the surface:
+//   thin glass: beta *= the wall's Fresnel transmission T_wall and the flight goes on from the
+//     wall's far face, shifted sideways (twin/surface_optics.hpp cross_thin_plate; no
+//     reflection, as in the ray-marcher; at most kMaxSurfaceEvents walls per flight);
+//   opaque Lambertian of albedo rho (the set's band-effective value, scene::surfaces_for_set):
+//     a path vertex (it counts towards the scattering order). Next-event estimation adds
+//       beta 4 rho |N . l| E_rel(x') T1(x)          to stripe floor(s(x')),
+//     lit only when the light and the arriving path are on the same side of the surface (the
+//     ray-marcher's board term, 4 pi L with L = rho / pi E cos theta_i); then beta *= rho and
+//     the path goes on in a cosine-weighted direction on the side it came from (the BRDF
+//     rho / pi times cos over the density cos / pi), with Russian roulette as in the medium.
+// Every next-event estimate (medium or surface vertex) follows the ray-marcher's light path
+// (twin/surface_optics.hpp trace_light_path): T1 = the walls' product x the medium's
+// transmittance along each straight piece (voxel walk or ratio tracking), 0 behind an opaque
+// surface, and the projector sees x at x' = x + offset (its stripe and E_rel). Light reflected
+// by a board into the medium or onto another board (board -> medium -> camera, board -> board
+// -> camera), which the single-scattering integrators leave out, is in the estimate from order
+// 2 on. With no surfaces (null or empty) the walk is the one above, bit for bit.
 //
 // Phase functions: isotropic p = 1/(4 pi); Henyey-Greenstein
 //   p(cos theta) = (1 - g^2) / (4 pi (1 + g^2 - 2 g cos theta)^(3/2)),  <cos theta> = g.
@@ -49,6 +74,7 @@
 
 #include "geometry/pose.hpp"
 #include "geometry/rig.hpp"
+#include "scene/surfaces.hpp"
 #include "scene/volume.hpp"
 #include "twin/stripe_basis.hpp"
 
@@ -70,8 +96,9 @@ FreeFlight free_flight_from_string(const std::string& text);  // ValueError
 
 struct PathTracerOptions {
   int samples_per_superpixel = 64;  // N paths per superpixel, >= 1
-  // Cap on the number of real scattering events per path; empty = no cap (all orders).
-  // 1 = single scattering.
+  // Cap on the number of vertices per path (real scattering events in the medium and
+  // Lambertian reflections); empty = no cap (all orders). 1 = single scattering (the light
+  // of one medium scattering or one board reflection: the ray-marcher's model).
   std::optional<int> max_scattering_order;
   PhaseFunction phase = PhaseFunction::isotropic;
   double anisotropy_g = 0.0;  // Henyey-Greenstein g, in (-1, 1)
@@ -82,6 +109,8 @@ struct PathTracerOptions {
   // Per material (volume order): factor on its scattering coefficient (what is not scattered
   // is absorbed); empty = 1 for every material.
   std::vector<double> scattering_scale;
+  // Surfaces the paths meet (null or empty: none). trace_photons ignores them.
+  const scene::Surfaces* surfaces = nullptr;
 };
 
 struct PathTracerStats {
@@ -93,7 +122,11 @@ struct PathTracerStats {
   std::uint64_t shadow_rays = 0;   // next-event estimates
   std::uint64_t shadow_steps = 0;  // tentative collisions of the ratio tracking
   std::uint64_t roulette_kills = 0;
-  // Paths that scattered n times (n = 0 .. 15; the last bin counts 15 and more).
+  std::uint64_t surface_queries = 0;  // Embree ray queries (flights and light paths)
+  std::uint64_t surface_bounces = 0;  // Lambertian vertices
+  std::uint64_t glass_crossings = 0;  // thin glass walls crossed by the paths
+  // Paths with n vertices (medium collisions and Lambertian reflections; n = 0 .. 15; the
+  // last bin counts 15 and more). (n = 0 .. 15; the last bin counts 15 and more).
   std::array<std::uint64_t, 16> scattering_orders{};
 };
 
@@ -107,7 +140,9 @@ struct PathTracedBasis {
 };
 
 // Checks the options (ValueError naming the field): samples >= 1, order cap >= 1, |g| < 1,
-// roulette threshold in (0, 1], one scattering scale per material.
+// roulette threshold in (0, 1], one scattering scale per material; every surface's optics
+// (naming the surface): a Lambertian albedo in [0, 1], a glass index >= 1 and a finite,
+// non-negative thickness.
 void validate(const PathTracerOptions& options, const scene::Volume& volume);
 
 // The basis over the camera's superpixels of `rig` (check_rig of twin/ray_march.hpp applies).
@@ -138,5 +173,8 @@ PhotonEscape trace_photons(const scene::Volume& volume, const geometry::Vec3& or
 double phase_density(PhaseFunction phase, double g, double cos_theta);
 geometry::Vec3 sample_phase(PhaseFunction phase, double g, const geometry::Vec3& forward, double u1,
                             double u2);
+// A direction on the hemisphere around the unit normal `up` drawn with density cos(theta) / pi
+// (Malley's method: a uniform point of the unit disc lifted to the hemisphere).
+geometry::Vec3 sample_cosine_hemisphere(const geometry::Vec3& up, double u1, double u2);
 
 }  // namespace hcsl::twin

@@ -323,14 +323,20 @@ SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras&
     throw ValueError(scene.file.string() +
                      ": multiple scattering (the path tracer) needs grey materials: this scene "
                      "has a spectral material (scattering_spectrum)");
-  if (!scene.surfaces.empty() && extras.multiple_scattering)
-    throw ValueError(
-        "multiple scattering (the path tracer) does not model surfaces: this scene has " +
-        std::to_string(scene.surfaces.list.size()) + " surface(s)");
   // Spectral extinction (a set with band-effective extinction coefficients): light decays per
   // band, so every set gets its own bases (likewise a glass index that follows the band, and
-  // the surfaces' basis for spectral albedos). Otherwise one pass serves every set.
-  const std::vector<Pass> passes = basis_passes(scene, basis_scales.size());
+  // the surfaces' basis for spectral albedos). Otherwise one pass serves every set. The path
+  // tracer renders medium and surfaces together (light bounces between them): one basis, or
+  // one per set when the surfaces' albedo or index follows the band.
+  std::vector<Pass> passes = basis_passes(scene, basis_scales.size());
+  if (extras.multiple_scattering) {
+    passes = {{0, -1}};
+    if (scene::has_per_set_optics(scene.surfaces)) {
+      passes.clear();
+      for (std::size_t j = 0; j < scene.projector.pattern_sets.size(); ++j)
+        passes.push_back({0, static_cast<int>(j)});
+    }
+  }
   std::vector<std::vector<float>> superpixels;
   for (std::size_t pass = 0; pass < passes.size(); ++pass) {
     const std::size_t b = passes[pass].basis;
@@ -338,8 +344,13 @@ SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras&
     auto basis_start = std::chrono::steady_clock::now();
     StripeBasis basis;
     if (extras.multiple_scattering) {
-      PathTracedBasis traced =
-          build_path_traced_basis(scene.volume, scene.rig, *extras.multiple_scattering);
+      PathTracerOptions traced_options = *extras.multiple_scattering;
+      const scene::Surfaces set_surfaces =
+          set_only >= 0
+              ? scene::surfaces_for_set(scene.surfaces, static_cast<std::size_t>(set_only))
+              : scene::Surfaces{};
+      traced_options.surfaces = set_only >= 0 ? &set_surfaces : &scene.surfaces;
+      PathTracedBasis traced = build_path_traced_basis(scene.volume, scene.rig, traced_options);
       out.path_tracer = traced.stats;
       basis = std::move(traced.basis);
     } else {
