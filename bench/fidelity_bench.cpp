@@ -9,8 +9,17 @@
 //      than the all-lit image), and the error with the noise removed, sqrt(e^2 - n^2).
 //   2. Samples/s of the path tracer (paths per second, real collisions per second) per cell and
 //      on the 32^3 thesis scene (scenes/thesis/bw-two-planes-32.json) at order 1 and all orders.
+//   3. `fidelity_bench tank [samples=4] [reference_samples=64] [patterns=16]`: instead of 1-2,
+//      the tank scenes with surfaces (scenes/bench/milk-in-tank-64.json and -128.json, camera
+//      noise off): the path tracer's samples/s at every order (`samples` paths per superpixel,
+//      median of 3 runs), then on milk-in-tank-64 the relative L2 error of single scattering
+//      against the path tracer with every order at `reference_samples` (all-lit image and
+//      `patterns` random 0/1 codes): the ray-marcher at the ladder's reference (S = 8, shadow
+//      rays) and at the scene's own setting, and the path tracer capped at order 1 (the model
+//      error alone, free of the ray-marcher's sub-pixel error), each with the reference's own
+//      noise from a second seed and the error with the noise removed.
 // The path tracer uses forced collisions. Usage: fidelity_bench [samples_per_superpixel=1024]
-// [n=16] [patterns=16]
+// [n=16] [patterns=16], or fidelity_bench tank ...
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -18,10 +27,12 @@
 #include <string>
 #include <vector>
 
+#include "bench/median_seconds.hpp"
 #include "core/random.hpp"
 #include "scene/scene_file.hpp"
 #include "twin/aligned_integrator.hpp"
 #include "twin/path_tracer.hpp"
+#include "twin/ray_march.hpp"
 
 using namespace hcsl;
 
@@ -62,9 +73,113 @@ double relative_noise(const twin::PathTracedBasis& b) {
   return std::sqrt(var / norm);
 }
 
+// The all-lit images' relative L2 difference ||a - ref|| / ||ref||.
+double all_lit_error(const twin::StripeBasis& a, const twin::StripeBasis& ref) {
+  std::vector<double> ones(static_cast<std::size_t>(ref.stripes), 1.0), fa, fr;
+  a.render(ones, fa);
+  ref.render(ones, fr);
+  double num = 0.0, den = 0.0;
+  for (std::size_t p = 0; p < fa.size(); ++p) {
+    num += (fa[p] - fr[p]) * (fa[p] - fr[p]);
+    den += fr[p] * fr[p];
+  }
+  return std::sqrt(num / den);
+}
+
+double denoised(double e, double n) {
+  return std::sqrt(std::max(0.0, e * e - n * n));
+}
+
+int tank(int samples, int reference_samples, int patterns) {
+  scene::SceneOverrides ov;
+  ov.noise = false;
+  twin::PathTracerOptions o;
+  o.free_flight = twin::FreeFlight::forced_collision;
+  std::printf(
+      "path tracer on the tank scenes (every order, forced collisions, %d paths per "
+      "superpixel, median of 3)\n",
+      samples);
+  for (const char* name : {"milk-in-tank-64", "milk-in-tank-128"}) {
+    const scene::Scene s =
+        scene::load_scene(std::string(HCSL_SOURCE_DIR) + "/scenes/bench/" + name + ".json", ov);
+    o.samples_per_superpixel = samples;
+    o.surfaces = &s.surfaces;
+    twin::PathTracedBasis b;
+    const double seconds =
+        bench::median_seconds(3, [&] { b = twin::build_path_traced_basis(s.volume, s.rig, o); });
+    const auto& st = b.stats;
+    std::printf(
+        "%s: %llu paths in %.2f s = %.3g paths/s; per path %.2f medium collisions, %.2f board "
+        "vertices, %.2f glass crossings, %.2f Embree queries\n",
+        name, static_cast<unsigned long long>(st.paths), seconds,
+        static_cast<double>(st.paths) / seconds,
+        static_cast<double>(st.real_collisions) / static_cast<double>(st.paths),
+        static_cast<double>(st.surface_bounces) / static_cast<double>(st.paths),
+        static_cast<double>(st.glass_crossings) / static_cast<double>(st.paths),
+        static_cast<double>(st.surface_queries) / static_cast<double>(st.paths));
+    std::fflush(stdout);
+  }
+
+  const scene::Scene s =
+      scene::load_scene(std::string(HCSL_SOURCE_DIR) + "/scenes/bench/milk-in-tank-64.json", ov);
+  const auto codes = random_codes(patterns, s.rig.projector.stripes);
+  o.samples_per_superpixel = reference_samples;
+  o.surfaces = &s.surfaces;
+  o.seed = 7;
+  const twin::PathTracedBasis all = twin::build_path_traced_basis(s.volume, s.rig, o);
+  o.seed = 8;
+  const twin::PathTracedBasis again = twin::build_path_traced_basis(s.volume, s.rig, o);
+  o.seed = 9;
+  o.max_scattering_order = 1;
+  const twin::PathTracedBasis one = twin::build_path_traced_basis(s.volume, s.rig, o);
+  o.seed = 10;
+  const twin::PathTracedBasis one_again = twin::build_path_traced_basis(s.volume, s.rig, o);
+  std::printf(
+      "milk-in-tank-64, reference: every order at %d paths per superpixel (%.1f s per run); "
+      "orders 0/1/2/3/4+ of its paths: ",
+      reference_samples, all.seconds);
+  std::uint64_t rest = 0;
+  for (std::size_t k = 4; k < 16; ++k) rest += all.stats.scattering_orders[k];
+  for (std::size_t k = 0; k < 4; ++k)
+    std::printf("%.3f/", static_cast<double>(all.stats.scattering_orders[k]) /
+                             static_cast<double>(all.stats.paths));
+  std::printf("%.3f\n", static_cast<double>(rest) / static_cast<double>(all.stats.paths));
+  const double lit_noise = all_lit_error(again.basis, all.basis) / std::sqrt(2.0);
+  const double frame_noise = frames_error(again.basis, all.basis, codes) / std::sqrt(2.0);
+  std::printf(
+      "relative L2 error against it, all-lit image and %d random codes: measured e (reference "
+      "noise n, from a second seed) -> sqrt(e^2 - n^2)\n",
+      patterns);
+  // own_lit, own_frames: the compared basis' own noise (0 for the ray-marcher).
+  auto row = [&](const char* what, const twin::StripeBasis& b, double own_lit, double own_frames) {
+    const double el = all_lit_error(b, all.basis), ef = frames_error(b, all.basis, codes);
+    const double nl = std::hypot(lit_noise, own_lit), nf = std::hypot(frame_noise, own_frames);
+    std::printf("  %-52s all-lit %.3g (%.2g) -> %.3g   frames %.3g (%.2g) -> %.3g\n", what, el, nl,
+                denoised(el, nl), ef, nf, denoised(ef, nf));
+  };
+  twin::RayMarchOptions r;
+  r.surfaces = &s.surfaces;
+  r.light = scene::LightTransmittance::shadow_ray;
+  r.subpixel_samples = 8;
+  row("ray-march, S = 8, shadow rays (the ladder's R)",
+      twin::build_ray_march_basis(s.volume, s.rig, r), 0.0, 0.0);
+  r.light = s.simulation.light_transmittance;
+  r.subpixel_samples = s.simulation.subpixel_samples;
+  row("ray-march, the scene's own setting (S = 2, cached grid)",
+      twin::build_ray_march_basis(s.volume, s.rig, r), 0.0, 0.0);
+  // The order-1 path tracer's own noise from its second seed; n in brackets is the total.
+  row("path tracer capped at order 1 (same paths per superpixel)", one.basis,
+      all_lit_error(one_again.basis, one.basis) / std::sqrt(2.0),
+      frames_error(one_again.basis, one.basis, codes) / std::sqrt(2.0));
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "tank")
+    return tank(argc > 2 ? std::atoi(argv[2]) : 4, argc > 3 ? std::atoi(argv[3]) : 64,
+                argc > 4 ? std::atoi(argv[4]) : 16);
   const int samples = argc > 1 ? std::atoi(argv[1]) : 1024;
   const int n = argc > 2 ? std::atoi(argv[2]) : 16;
   const int patterns = argc > 3 ? std::atoi(argv[3]) : 16;

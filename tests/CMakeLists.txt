@@ -94,6 +94,7 @@ endif()
 
 # The multiple-scattering reference (issue 12): the Monte Carlo path tracer.
 target_sources(test_twin PRIVATE ${PROJECT_SOURCE_DIR}/tests/twin/test_path_tracer.cpp
+  ${PROJECT_SOURCE_DIR}/tests/twin/test_path_tracer_surfaces.cpp
   ${PROJECT_SOURCE_DIR}/tests/twin/test_tradeoff.cpp)
 # End-to-end design studies (study/): unit tests, the command line (shards, merge, resume, bad
 # input) and the regression suite against its shipped baseline (docs/studies.md).

@@ -291,6 +291,8 @@ SimulatedFrames simulate_frames(const scene::Scene& scene) {
 SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras& extras) {
   SimulatedFrames out;
   out.capture = capture_header(scene);
+  if (extras.multiple_scattering && out.capture.provenance)
+    out.capture.provenance->integrator = "path-tracer";  // also when set up by hand
   const bool noise = scene.camera.noise;
   // Every pattern of every set in one pass over the volume; each pattern carries its set's
   // scale (electrons, or DN for the ideal camera, per unit scattering depth).
