@@ -46,14 +46,17 @@ std::vector<std::vector<double>> random_codes(int patterns, int stripes) {
   return codes;
 }
 
+// Relative L2 difference of the frames over the superpixels in `mask` (null: all).
 double frames_error(const twin::StripeBasis& a, const twin::StripeBasis& ref,
-                    const std::vector<std::vector<double>>& codes) {
+                    const std::vector<std::vector<double>>& codes,
+                    const std::vector<char>* mask = nullptr) {
   double num = 0.0, den = 0.0;
   std::vector<double> fa, fr;
   for (const auto& c : codes) {
     a.render(c, fa);
     ref.render(c, fr);
     for (std::size_t p = 0; p < fa.size(); ++p) {
+      if (mask && !(*mask)[p]) continue;
       num += (fa[p] - fr[p]) * (fa[p] - fr[p]);
       den += fr[p] * fr[p];
     }
@@ -73,17 +76,11 @@ double relative_noise(const twin::PathTracedBasis& b) {
   return std::sqrt(var / norm);
 }
 
-// The all-lit images' relative L2 difference ||a - ref|| / ||ref||.
-double all_lit_error(const twin::StripeBasis& a, const twin::StripeBasis& ref) {
-  std::vector<double> ones(static_cast<std::size_t>(ref.stripes), 1.0), fa, fr;
-  a.render(ones, fa);
-  ref.render(ones, fr);
-  double num = 0.0, den = 0.0;
-  for (std::size_t p = 0; p < fa.size(); ++p) {
-    num += (fa[p] - fr[p]) * (fa[p] - fr[p]);
-    den += fr[p] * fr[p];
-  }
-  return std::sqrt(num / den);
+// The all-lit images' relative L2 difference ||a - ref|| / ||ref|| over `mask`.
+double all_lit_error(const twin::StripeBasis& a, const twin::StripeBasis& ref,
+                     const std::vector<char>* mask = nullptr) {
+  return frames_error(a, ref, {std::vector<double>(static_cast<std::size_t>(ref.stripes), 1.0)},
+                      mask);
 }
 
 double denoised(double e, double n) {
@@ -144,33 +141,54 @@ int tank(int samples, int reference_samples, int patterns) {
     std::printf("%.3f/", static_cast<double>(all.stats.scattering_orders[k]) /
                              static_cast<double>(all.stats.paths));
   std::printf("%.3f\n", static_cast<double>(rest) / static_cast<double>(all.stats.paths));
-  const double lit_noise = all_lit_error(again.basis, all.basis) / std::sqrt(2.0);
-  const double frame_noise = frames_error(again.basis, all.basis, codes) / std::sqrt(2.0);
-  std::printf(
-      "relative L2 error against it, all-lit image and %d random codes: measured e (reference "
-      "noise n, from a second seed) -> sqrt(e^2 - n^2)\n",
-      patterns);
-  // own_lit, own_frames: the compared basis' own noise (0 for the ray-marcher).
-  auto row = [&](const char* what, const twin::StripeBasis& b, double own_lit, double own_frames) {
-    const double el = all_lit_error(b, all.basis), ef = frames_error(b, all.basis, codes);
-    const double nl = std::hypot(lit_noise, own_lit), nf = std::hypot(frame_noise, own_frames);
-    std::printf("  %-52s all-lit %.3g (%.2g) -> %.3g   frames %.3g (%.2g) -> %.3g\n", what, el, nl,
-                denoised(el, nl), ef, nf, denoised(ef, nf));
-  };
+  // Superpixels whose camera rays see milk (the ray-marcher's medium-only basis, S = 2, is
+  // non-zero) and those that see only the table, the backdrop and the tank's walls.
   twin::RayMarchOptions r;
   r.surfaces = &s.surfaces;
+  r.surface_radiance = false;
+  r.subpixel_samples = 2;
+  const twin::StripeBasis medium_only = twin::build_ray_march_basis(s.volume, s.rig, r);
+  std::vector<char> milk(medium_only.pixels()), boards(medium_only.pixels());
+  for (std::size_t p = 0; p < milk.size(); ++p) {
+    milk[p] = medium_only.row_start[p + 1] > medium_only.row_start[p];
+    boards[p] = !milk[p];
+  }
+  std::printf(
+      "relative L2 error against it, all-lit image and %d random codes: measured e (reference "
+      "noise n, from a second seed) -> sqrt(e^2 - n^2); superpixels: all %zu, seeing milk %zu, "
+      "boards only %zu\n",
+      patterns, milk.size(), static_cast<std::size_t>(std::count(milk.begin(), milk.end(), 1)),
+      static_cast<std::size_t>(std::count(boards.begin(), boards.end(), 1)));
+  // own: the compared basis' second seed (null for the ray-marcher: no noise of its own).
+  auto row = [&](const char* what, const twin::StripeBasis& b, const twin::StripeBasis* own) {
+    std::printf("  %s\n", what);
+    const std::pair<const char*, const std::vector<char>*> classes[] = {
+        {"all", nullptr}, {"milk", &milk}, {"boards", &boards}};
+    for (const auto& [name, mask] : classes) {
+      const double el = all_lit_error(b, all.basis, mask);
+      const double ef = frames_error(b, all.basis, codes, mask);
+      double nl = all_lit_error(again.basis, all.basis, mask) / std::sqrt(2.0);
+      double nf = frames_error(again.basis, all.basis, codes, mask) / std::sqrt(2.0);
+      if (own) {
+        nl = std::hypot(nl, all_lit_error(*own, b, mask) / std::sqrt(2.0));
+        nf = std::hypot(nf, frames_error(*own, b, codes, mask) / std::sqrt(2.0));
+      }
+      std::printf("    %-7s all-lit %.3g (%.2g) -> %.3g   frames %.3g (%.2g) -> %.3g\n", name, el,
+                  nl, denoised(el, nl), ef, nf, denoised(ef, nf));
+    }
+    std::fflush(stdout);
+  };
+  r.surface_radiance = true;
   r.light = scene::LightTransmittance::shadow_ray;
   r.subpixel_samples = 8;
   row("ray-march, S = 8, shadow rays (the ladder's R)",
-      twin::build_ray_march_basis(s.volume, s.rig, r), 0.0, 0.0);
+      twin::build_ray_march_basis(s.volume, s.rig, r), nullptr);
   r.light = s.simulation.light_transmittance;
   r.subpixel_samples = s.simulation.subpixel_samples;
   row("ray-march, the scene's own setting (S = 2, cached grid)",
-      twin::build_ray_march_basis(s.volume, s.rig, r), 0.0, 0.0);
-  // The order-1 path tracer's own noise from its second seed; n in brackets is the total.
-  row("path tracer capped at order 1 (same paths per superpixel)", one.basis,
-      all_lit_error(one_again.basis, one.basis) / std::sqrt(2.0),
-      frames_error(one_again.basis, one.basis, codes) / std::sqrt(2.0));
+      twin::build_ray_march_basis(s.volume, s.rig, r), nullptr);
+  // The order-1 path tracer: the model error alone (n in brackets: both seeds' noise).
+  row("path tracer capped at order 1 (same paths per superpixel)", one.basis, &one_again.basis);
   return 0;
 }
 

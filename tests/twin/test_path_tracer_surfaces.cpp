@@ -420,10 +420,11 @@ TEST_CASE(
 TEST_CASE("path tracer surfaces: surfaces no path meets change nothing") {
   // Order 1 (no path goes on after its first vertex): a box behind the camera and off the
   // light's way is never met, and the basis equals the one without surfaces to rounding (the
-  // light path is traced from the world point instead of the volume frame's), stripe for
-  // stripe; an empty surface list gives the same bits.
+  // light path is traced from the world point instead of the volume frame's; the volume is
+  // turned so the two differ), stripe for stripe; an empty surface list gives the same bits.
   const scene::Volume v = ball(16);
   g::Rig rig = tank_rig(v);
+  rig.volume.pose.rotation = g::axis_angle_rotation(Vec3(1, 1, 0), 15.0);  // frames differ
   const scene::Surfaces far = scene::make_surfaces({surface(
       "far", scene::box_mesh(Vec3(5, 5, 5)), translation(Vec3(-200, 300, 400)), lambertian(0.9))});
   const scene::Surfaces none;
@@ -449,7 +450,8 @@ TEST_CASE("path tracer surfaces: surfaces no path meets change nothing") {
     for (std::size_t e = 0; e < reference.basis.weight.size(); ++e)
       worst = std::max(worst, std::abs(unseen.basis.weight[e] - reference.basis.weight[e]) /
                                   reference.basis.weight[e]);
-    CHECK(worst < 1e-6);  // float storage of the weights
+    MESSAGE("worst relative difference " << worst);
+    CHECK(worst < 1e-9);  // rounding of the frame changes (double)
     CHECK(reference.basis.nonzeros() > 0);
   }
 }
@@ -526,6 +528,20 @@ TEST_CASE("path tracer surfaces: the shipped tank scenes run, and bad surface op
   MESSAGE("tank 64, all orders at 1 path per superpixel: frames total "
           << total << ", single scattering " << single_total);
   CHECK(total > 0.95 * single_total);
+  // The 128^3 one, straight through the path tracer (1 path per superpixel of its 256 x 256).
+  {
+    const scene::Scene big = scene::load_scene(
+        std::string(HCSL_SOURCE_DIR) + "/scenes/bench/milk-in-tank-128.json", overrides);
+    twin::PathTracerOptions q = p;
+    q.surfaces = &big.surfaces;
+    const twin::PathTracedBasis b = twin::build_path_traced_basis(big.volume, big.rig, q);
+    CHECK(b.stats.paths == 256u * 256u);
+    CHECK(b.stats.surface_bounces > 0);
+    CHECK(b.basis.nonzeros() > 0);
+    bool ok = true;
+    for (double w : b.basis.weight) ok = ok && std::isfinite(w) && w > 0.0;
+    CHECK(ok);
+  }
 
   // Bad surface optics: the scene loader names the key (before the path tracer runs), the
   // path tracer names the surface for surfaces built by hand.
