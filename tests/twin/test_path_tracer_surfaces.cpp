@@ -4,8 +4,9 @@
 // backdrop; a board alone matches the Lambertian closed form rho / pi E cos(theta_i) pixel by
 // pixel (a 16 x 16 quadrature of the footprint); a Lambertian floor under a medium adds light
 // at higher orders, resolved by its error bar, whose Monte Carlo error falls as 1/sqrt(N);
-// surfaces no path meets change nothing; thread-count bit identity; the shipped tank scenes
-// run through simulate_frames; bad surface optics are named.
+// surfaces no path meets change nothing; an albedo spectrum gives each pattern set its own
+// band-effective board; thread-count bit identity; the shipped tank scenes run through
+// simulate_frames; bad surface optics are named.
 #include <doctest/doctest.h>
 
 #include <tbb/global_control.h>
@@ -16,6 +17,7 @@
 #include "core/errors.hpp"
 #include "scene/scene_file.hpp"
 #include "scene/surfaces.hpp"
+#include "tests/test_support.hpp"
 #include "tests/twin/twin_fixtures.hpp"
 #include "twin/path_tracer.hpp"
 #include "twin/ray_march.hpp"
@@ -580,4 +582,58 @@ TEST_CASE("path tracer surfaces: the shipped tank scenes run, and bad surface op
   bad = tank_surfaces();
   bad.list[0].material.refractive_index = 0.8;
   CHECK_THROWS_AS(twin::build_path_traced_basis(v, tank_rig(v), o), ValueError);
+}
+
+TEST_CASE("path tracer surfaces: an albedo spectrum gives each pattern set its own board") {
+  // A backdrop whose albedo steps at 590-600 nm, red (> 610 nm) and cyan (< 570 nm) sets under
+  // the thesis projector design (the scene of test_spectral_surfaces.cpp): simulate_frames
+  // runs the path tracer once per set with that set's band-effective albedo rho_j, so each
+  // set's frames are bit for bit those of the same scene with a grey board of albedo rho_j
+  // (the same seed draws the same paths).
+  const std::string design = std::string(HCSL_SOURCE_DIR) + "/scenes/optics/thesis-projector.json";
+  const std::string text = R"({ "version": 1, "name": "board",
+    "volume": { "voxels": [16, 16, 16], "voxel_size_mm": 2.0, "supersampling": 2,
+      "pose": { "centre_mm": [0, 0, 0] },
+      "materials": [ { "name": "target", "scattering_per_mm": 0.05, "absorption_per_mm": 0.01,
+        "density": { "shapes": [ { "type": "plane", "normal_axis": "x", "position_mm": 15.0,
+                                   "thickness_mm": 2.0, "size_mm": [12, 12] } ] } } ] },
+    "surfaces": [ { "name": "backdrop", "shape": "plane", "size_mm": [300, 300],
+      "pose": { "position_mm": [30, 0, 0], "rotation_axis": [0, 1, 0], "rotation_deg": 90 },
+      "material": { "type": "lambertian",
+                    "albedo_spectrum": [[200, 0.2], [590, 0.2], [600, 0.8], [3000, 0.8]] } } ],
+    "projector": { "stripes": 32, "design": ")" +
+                           design + R"(",
+      "geometry": { "model": "divergent", "throw_distance_mm": 300, "stripe_pitch_mm": 1.6,
+        "pose": { "position_mm": [-212.132, 0, -212.132], "look_at_mm": [0, 0, 0], "up": [0, 1, 0] } },
+      "pattern_sets": [
+        { "name": "red", "patterns": 3, "probability": 0.5, "seed": 3, "exposure_s": 0.05, "band": { "min_nm": 610 } },
+        { "name": "cyan", "patterns": 3, "probability": 0.5, "seed": 4, "exposure_s": 0.15, "band": { "max_nm": 570 } } ] },
+    "camera": { "model": "pinhole", "width_px": 32, "height_px": 32, "focal_length_mm": 25,
+      "pixel_pitch_um": 96, "f_number": 2,
+      "pose": { "position_mm": [-300, 0, 0], "look_at_mm": [0, 0, 0], "up": [0, 0, -1] },
+      "binning": 1, "noise": false },
+    "simulation": { "integrator": "ray-march", "attenuation": true, "seed": 1,
+                    "multiple_scattering": { "paths_per_superpixel": 16 } } })";
+  test::TempDir dir;
+  test::write_text(dir.path / "step.json", text);
+  const scene::Scene step = scene::load_scene(dir.path / "step.json");
+  const std::vector<double> rho = step.surfaces.list[0].material.albedo_per_set;
+  REQUIRE(rho.size() == 2);
+  CHECK(rho[0] > 3.0 * rho[1]);
+  const twin::SimulatedFrames spectral = twin::simulate_frames(step);
+  REQUIRE(spectral.frames.size() == 6);
+  for (std::size_t j = 0; j < 2; ++j) {
+    scene::Scene grey = step;
+    grey.surfaces.list[0].material.albedo = rho[j];
+    grey.surfaces.list[0].material.albedo_per_set.clear();
+    const twin::SimulatedFrames g_frames = twin::simulate_frames(grey);
+    std::size_t compared = 0;
+    for (std::size_t f = 0; f < spectral.frames.size(); ++f) {
+      if (spectral.capture.frames[f].set != step.projector.pattern_sets[j].name) continue;
+      CAPTURE(f);
+      CHECK(spectral.frames[f].data == g_frames.frames[f].data);
+      ++compared;
+    }
+    CHECK(compared == 3);
+  }
 }
