@@ -508,6 +508,7 @@ TEST_CASE("path tracer surfaces: the shipped tank scenes run, and bad surface op
   const twin::SimulatedFrames frames = twin::simulate_frames(s, extras);
   REQUIRE(frames.capture.provenance);
   CHECK(frames.capture.provenance->integrator == "path-tracer");
+  CHECK(frames.path_tracer.paths == 128u * 128u);  // one pass: the grey tank
   CHECK(frames.path_tracer.surface_bounces > 0);
   CHECK(frames.path_tracer.glass_crossings > 0);
   REQUIRE(!frames.frames.empty());
@@ -622,6 +623,7 @@ TEST_CASE("path tracer surfaces: an albedo spectrum gives each pattern set its o
   CHECK(rho[0] > 3.0 * rho[1]);
   const twin::SimulatedFrames spectral = twin::simulate_frames(step);
   REQUIRE(spectral.frames.size() == 6);
+  CHECK(spectral.path_tracer.paths == 2u * 32u * 32u * 16u);  // one pass per set
   for (std::size_t j = 0; j < 2; ++j) {
     scene::Scene grey = step;
     grey.surfaces.list[0].material.albedo = rho[j];
