@@ -289,6 +289,21 @@ double light_path_transmittance(const Medium& m, const geometry::VolumePlacement
 
 }  // namespace
 
+PathTracerStats& PathTracerStats::operator+=(const PathTracerStats& other) {
+  paths += other.paths;
+  real_collisions += other.real_collisions;
+  null_collisions += other.null_collisions;
+  shadow_rays += other.shadow_rays;
+  shadow_steps += other.shadow_steps;
+  roulette_kills += other.roulette_kills;
+  surface_queries += other.surface_queries;
+  surface_bounces += other.surface_bounces;
+  glass_crossings += other.glass_crossings;
+  for (std::size_t n = 0; n < scattering_orders.size(); ++n)
+    scattering_orders[n] += other.scattering_orders[n];
+  return *this;
+}
+
 PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geometry::Rig& rig,
                                         const PathTracerOptions& options) {
   const auto start = std::chrono::steady_clock::now();

@@ -126,8 +126,11 @@ struct PathTracerStats {
   std::uint64_t surface_bounces = 0;  // Lambertian vertices
   std::uint64_t glass_crossings = 0;  // thin glass walls crossed by the paths
   // Paths with n vertices (medium collisions and Lambertian reflections; n = 0 .. 15; the
-  // last bin counts 15 and more). (n = 0 .. 15; the last bin counts 15 and more).
+  // last bin counts 15 and more).
   std::array<std::uint64_t, 16> scattering_orders{};
+
+  // Every count summed (the passes of one simulation).
+  PathTracerStats& operator+=(const PathTracerStats& other);
 };
 
 struct PathTracedBasis {

@@ -353,19 +353,7 @@ SimulatedFrames simulate_frames(const scene::Scene& scene, const SimulateExtras&
               : scene::Surfaces{};
       traced_options.surfaces = set_only >= 0 ? &set_surfaces : &scene.surfaces;
       PathTracedBasis traced = build_path_traced_basis(scene.volume, scene.rig, traced_options);
-      PathTracerStats& total = out.path_tracer;  // summed over the passes
-      const PathTracerStats& t = traced.stats;
-      total.paths += t.paths;
-      total.real_collisions += t.real_collisions;
-      total.null_collisions += t.null_collisions;
-      total.shadow_rays += t.shadow_rays;
-      total.shadow_steps += t.shadow_steps;
-      total.roulette_kills += t.roulette_kills;
-      total.surface_queries += t.surface_queries;
-      total.surface_bounces += t.surface_bounces;
-      total.glass_crossings += t.glass_crossings;
-      for (std::size_t o = 0; o < t.scattering_orders.size(); ++o)
-        total.scattering_orders[o] += t.scattering_orders[o];
+      out.path_tracer += traced.stats;  // summed over the passes
       basis = std::move(traced.basis);
     } else {
       basis = build_basis(scene, basis_scales[b], !surface_basis || b + 1 == basis_scales.size(),
