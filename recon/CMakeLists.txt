@@ -16,6 +16,7 @@ add_library(hcsl_recon STATIC
   volume_solvers.cpp
   volume_l1.cpp
   volume_tv.cpp
+  volume_constrained_l1.cpp
   light_transport.cpp
   pixel_footprint.cpp
   code_whitening.cpp

@@ -12,6 +12,7 @@
 #include "geometry/capture_rig.hpp"
 #include "recon/code_whitening.hpp"
 #include "recon/output.hpp"
+#include "recon/volume_constrained_l1.hpp"
 #include "recon/volume_l1.hpp"
 #include "recon/volume_solvers.hpp"
 #include "recon/volume_tv.hpp"
@@ -84,6 +85,16 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   MaskedOperator masked(a, problem.valid);
   const MeasurementOperator& op =
       problem.valid.empty() ? static_cast<const MeasurementOperator&>(a) : masked;
+  const Eigen::Index m_count = problem.patterns();
+  Vector group_epsilon = Vector::Constant(problem.y.cols(), solve.epsilon);
+  if (!problem.valid.empty())
+    for (Eigen::Index g = 0; g < group_epsilon.size(); ++g) {
+      int valid = 0;
+      for (Eigen::Index m = 0; m < m_count; ++m)
+        valid += problem.valid[static_cast<std::size_t>(g * m_count + m)] ? 1 : 0;
+      group_epsilon[g] = solve.epsilon * std::sqrt(valid / static_cast<double>(m_count));
+    }
+  const Vector* constrained_start = nullptr;  // the attenuation re-solves start from the last x
   auto solve_over = [&](const MeasurementOperator& over, const SolveOptions& o,
                         SolveReport* rep) -> Vector {
     switch (options.solver) {
@@ -133,6 +144,14 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
         }
         return x_l1;
       }
+      case Solver::kConstrainedL1: {
+        // One ball per superpixel; a superpixel with M' of its M measurements valid gets
+        // epsilon sqrt(M' / M) (as the aligned rows re-solved on their valid measurements).
+        ConstrainedL1Options c;
+        c.x0 = constrained_start;
+        c.group_epsilon = &group_epsilon;
+        return solve_constrained_l1_volume(over, y, o, rep, c);
+      }
       case Solver::kTvRows:
       case Solver::kTv3d:
         // The rows are coupled by the geometry: both run the isotropic 3-D TV of the volume.
@@ -143,6 +162,8 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   };
   SolveReport report;
   Vector x = solve_over(op, solve, &report);
+  Vector last_solution = x;
+  if (options.solver == Solver::kConstrainedL1) constrained_start = &last_solution;
 
   // Attenuation (recon/attenuation.hpp): y = A diag(t(x)) x with t the light and view
   // transmittances of the rig, sigma_t h = ratio x.
@@ -150,7 +171,8 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   AttenuationOptions attenuation_options = options.attenuation;
   attenuation_options.extinction_per_scattering = ratio;
   // Only L1 depends on the weights 1/t (its objective); the others' x' = t x is reused.
-  const bool resolve = options.solver == Solver::kNonnegL1;
+  const bool resolve =
+      options.solver == Solver::kNonnegL1 || options.solver == Solver::kConstrainedL1;
   auto factors = [&](const Vector& estimate, bool everywhere) {
     std::vector<std::uint8_t> lit;
     if (!everywhere) {
@@ -177,7 +199,9 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
         const ColumnScaledOperator scaled(op, t);
         SolveOptions o = solve;
         o.progress = nullptr;
-        return solve_over(scaled, o, nullptr);
+        Vector solved = solve_over(scaled, o, nullptr);
+        last_solution = solved;
+        return solved;
       };
     const double y_norm = std::max(y.norm(), 1e-300);
     model.relative_residual = [&](const Vector& estimate, const Vector& t) {

@@ -196,9 +196,16 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
       continue;
     }
     AlignedProblem problem = load_aligned_problem(capture, name, options.preprocess);
+    // Aligned: the constrained form's balls are the voxel rows' (one superpixel sees one row),
+    // which the per-row eq. 11 solver solves exactly.
+    const Solver solver =
+        options.solver == Solver::kConstrainedL1 ? Solver::kNonnegL1 : options.solver;
+    if (solver != options.solver)
+      log_info("set '" + name + "': aligned capture: l1-constrained is eq. 11 per voxel row, " +
+               "solved by the per-row solver (recon/nonneg_l1.hpp)");
     const double ratio = extinction_ratio(capture, options, name);
     SolveOptions solve;
-    solve.tolerance = options.tolerance.value_or(default_tolerance(options.solver));
+    solve.tolerance = options.tolerance.value_or(default_tolerance(solver));
     solve.tv_weight = options.tv_weight.value_or(0.0);
     solve.max_iterations = options.max_iterations;
     solve.progress = options.progress;
@@ -239,7 +246,7 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
         y_r[static_cast<Eigen::Index>(k)] = problem.y(keep[k], r);
       }
     };
-    const bool coupled = options.solver == Solver::kTvRows || options.solver == Solver::kTv3d;
+    const bool coupled = solver == Solver::kTvRows || solver == Solver::kTv3d;
     Matrix y_fit = problem.y;
     if (coupled && !incomplete.empty())
       tbb::parallel_for(std::size_t{0}, incomplete.size(), [&](std::size_t k) {
@@ -255,7 +262,7 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
       });
     auto solve_rows = [&](const Matrix& phi, const Matrix& y, const SolveOptions& o,
                           SolveReport* rep, const Matrix* weights) -> Matrix {
-      switch (options.solver) {
+      switch (solver) {
         case Solver::kLeastSquares:
           return solve_least_squares(phi, y, rep);
         case Solver::kNnls:
@@ -265,6 +272,7 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
         case Solver::kTv3d:
           return solve_tv3d(phi, y, problem.ny, problem.nz, o, rep);
         case Solver::kNonnegL1:
+        case Solver::kConstrainedL1:  // mapped to kNonnegL1 above
           break;
       }
       return solve_nonneg_l1(phi, y, o, rep, weights);
@@ -272,7 +280,7 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
     auto run = [&](const Matrix* weights) -> Matrix {
       Matrix x = solve_rows(problem.phi, y_fit, solve, &report, weights);
       // Certified-unique rows do not depend on the weights: reuse them in the correction loop.
-      if (options.solver == Solver::kNonnegL1 && report.rows_certified_unique == report.rows &&
+      if (solver == Solver::kNonnegL1 && report.rows_certified_unique == report.rows &&
           incomplete.empty())
         weights_matter = false;
       if (coupled || incomplete.empty()) return x;
@@ -318,8 +326,8 @@ Reconstruction reconstruct_capture(const Capture& capture, const ReconstructOpti
       AttenuationOptions a = options.attenuation;
       a.extinction_per_scattering = ratio;
       // Only L1 uses the weights; the other solvers' x' does not depend on them.
-      x = correct_attenuation(
-          problem, x, run, options.solver == Solver::kNonnegL1 && weights_matter, a, &attenuation);
+      x = correct_attenuation(problem, x, run, solver == Solver::kNonnegL1 && weights_matter, a,
+                              &attenuation);
       if (attenuation.diverged) {
         const std::string line = "set '" + name + "': attenuation correction abandoned (" +
                                  attenuation.stop_reason +
