@@ -85,15 +85,35 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   MaskedOperator masked(a, problem.valid);
   const MeasurementOperator& op =
       problem.valid.empty() ? static_cast<const MeasurementOperator&>(a) : masked;
+  // l1-constrained's balls, one per superpixel: the noise model's radius at its own signal level
+  // (noise_ball_radii) unless --epsilon is given; then epsilon sqrt(M' / M) for a superpixel with
+  // M' of its M measurements valid (as the aligned rows re-solved on their valid measurements).
   const Eigen::Index m_count = problem.patterns();
-  Vector group_epsilon = Vector::Constant(problem.y.cols(), solve.epsilon);
-  if (!problem.valid.empty())
-    for (Eigen::Index g = 0; g < group_epsilon.size(); ++g) {
-      int valid = 0;
-      for (Eigen::Index m = 0; m < m_count; ++m)
-        valid += problem.valid[static_cast<std::size_t>(g * m_count + m)] ? 1 : 0;
-      group_epsilon[g] = solve.epsilon * std::sqrt(valid / static_cast<double>(m_count));
+  Vector group_epsilon;
+  if (options.solver == Solver::kConstrainedL1) {
+    if (!options.epsilon && problem.noise_sigma > 0.0) {
+      group_epsilon = noise_ball_radii(y, problem.valid, m_count, problem.noise_sigma,
+                                       problem.noise_variance_slope);
+    } else {
+      group_epsilon = Vector::Constant(problem.y.cols(), solve.epsilon);
+      if (!problem.valid.empty())
+        for (Eigen::Index g = 0; g < group_epsilon.size(); ++g) {
+          int valid = 0;
+          for (Eigen::Index m = 0; m < m_count; ++m)
+            valid += problem.valid[static_cast<std::size_t>(g * m_count + m)] ? 1 : 0;
+          group_epsilon[g] = solve.epsilon * std::sqrt(valid / static_cast<double>(m_count));
+        }
     }
+    if (group_epsilon.size() > 0) {
+      std::snprintf(text, sizeof text,
+                    "set '%s': l1-constrained: %lld superpixel balls, radius %.3g to %.3g "
+                    "(%s)",
+                    set_name.c_str(), static_cast<long long>(group_epsilon.size()),
+                    group_epsilon.minCoeff(), group_epsilon.maxCoeff(),
+                    options.epsilon ? "--epsilon" : "noise model, 3 sigma quantile");
+      log_info(text);
+    }
+  }
   const Vector* constrained_start = nullptr;  // the attenuation re-solves start from the last x
   auto solve_over = [&](const MeasurementOperator& over, const SolveOptions& o,
                         SolveReport* rep) -> Vector {

@@ -191,6 +191,7 @@ AlignedProblem load_problem(const Capture& c, const std::string& set_name,
     double var = pixel_var / (static_cast<double>(g.binning) * g.binning);
     if (dark_count > 0) var += (pixel_var - k * signal_dn) / (dark_count * g.binning * g.binning);
     problem.noise_sigma = std::sqrt(var) * to_depth;
+    problem.noise_variance_slope = k * to_depth / (static_cast<double>(g.binning) * g.binning);
   }
 
   if (problem.saturated_pixels) {

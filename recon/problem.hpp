@@ -37,6 +37,10 @@ struct AlignedProblem {
   // Standard deviation of one measurement in scattering-depth units, from the camera model
   // (shot + read + quantisation noise at the mean signal level); 0 for an ideal camera.
   double noise_sigma = 0.0;
+  // The shot noise's share: the variance of a measurement of value y is about
+  // noise_sigma^2 + noise_variance_slope (y - mean(y)) (scattering-depth units; 0 for an ideal
+  // camera). The per-superpixel balls of l1-constrained use it (recon/volume_constrained_l1.hpp).
+  double noise_variance_slope = 0.0;
   // valid[m + M r] = 0: measurement (m, r) has no valid pixel (recon/pixel_mask.hpp) and is
   // excluded from the fit (y is 0 there). Empty when every measurement is valid.
   std::vector<std::uint8_t> valid;

@@ -122,6 +122,36 @@ double dual_distance(const Setup& s, const Vector& dq) {
 
 }  // namespace
 
+Vector noise_ball_radii(const Vector& y, const std::vector<std::uint8_t>& valid,
+                        Eigen::Index group_size, double sigma, double slope, double z) {
+  const Eigen::Index m = std::max<Eigen::Index>(group_size, 1);
+  if (!valid.empty() && static_cast<Eigen::Index>(valid.size()) != y.size())
+    throw ValueError("noise_ball_radii: the mask has " + std::to_string(valid.size()) +
+                     " entries, y " + std::to_string(y.size()));
+  if (!(sigma >= 0.0) || !std::isfinite(sigma) || !std::isfinite(slope) || !(z >= 0.0))
+    throw ValueError("noise_ball_radii: sigma and z must be finite and >= 0");
+  double sum = 0.0;
+  Eigen::Index count = 0;
+  for (Eigen::Index i = 0; i < y.size(); ++i)
+    if (valid.empty() || valid[static_cast<std::size_t>(i)]) {
+      sum += y[i];
+      ++count;
+    }
+  const double mean = count > 0 ? sum / static_cast<double>(count) : 0.0;
+  Vector eps = Vector::Zero(y.size() / m);
+  for (Eigen::Index g = 0; g < eps.size(); ++g) {
+    double s1 = 0.0, s2 = 0.0;
+    for (Eigen::Index i = g * m; i < (g + 1) * m; ++i) {
+      if (!valid.empty() && !valid[static_cast<std::size_t>(i)]) continue;
+      const double v = std::max(sigma * sigma + slope * (y[i] - mean), 0.0);
+      s1 += v;
+      s2 += v * v;
+    }
+    eps[g] = std::sqrt(s1 + z * std::sqrt(2.0 * s2));
+  }
+  return eps;
+}
+
 Vector solve_constrained_l1_volume(const MeasurementOperator& a, const Vector& y,
                                    const SolveOptions& options, SolveReport* report,
                                    const ConstrainedL1Options& constrained,

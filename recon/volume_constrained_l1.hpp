@@ -74,6 +74,19 @@ struct ConstrainedL1Stats {
   double dual_bound = 0.0;      // c (INFINITY: hard balls)
 };
 
+// The ball radii of the noise model: measurement i of group g has variance
+// v_i = max(sigma^2 + slope (y_i - mean(y)), 0) (shot noise grows with the signal:
+// AlignedProblem::noise_variance_slope), so ||n_g||^2 has mean S_g = sum_i v_i and variance
+// 2 sum_i v_i^2 over the valid measurements; epsilon_g^2 = S_g + z sqrt(2 sum_i v_i^2) puts the
+// truth inside its ball with the probability of z standard deviations (z = kBallQuantileSigmas
+// by default: about 0.1-0.2 % of the balls miss it at M = 24; at z = 0 half of them would, and
+// on an overdetermined operator those balls cannot all be met). valid: as MaskedOperator (empty:
+// every measurement).
+inline constexpr double kBallQuantileSigmas = 3.0;
+Vector noise_ball_radii(const Vector& y, const std::vector<std::uint8_t>& valid,
+                        Eigen::Index group_size, double sigma, double slope,
+                        double z = kBallQuantileSigmas);
+
 // Throws ValueError for mismatched sizes, negative or non-finite radii or weights, non-finite
 // data. Finite for every finite input (y = 0 gives x = 0).
 Vector solve_constrained_l1_volume(const MeasurementOperator& a, const Vector& y,

@@ -17,12 +17,14 @@
 
 #include "core/capture.hpp"
 #include "core/errors.hpp"
+#include "geometry/capture_rig.hpp"
 #include "optics/stripe_codes.hpp"
 #include "recon/calibrated_reconstruction.hpp"
 #include "recon/exact_lp.hpp"
 #include "recon/light_transport.hpp"
 #include "recon/nonneg_l1.hpp"
 #include "recon/operator.hpp"
+#include "recon/problem.hpp"
 #include "recon/solver.hpp"
 #include "recon/volume_constrained_l1.hpp"
 #include "recon/volume_l1.hpp"
@@ -279,7 +281,7 @@ TEST_CASE("constrained l1: a noisy perspective capture meets every superpixel ba
   doc["volume"]["voxel_size_mm"] = 2.0;
   doc["camera"]["binning"] = 2;
   doc["projector"]["stripe_irradiance_photons_per_s_mm2"] =
-      0.01 * doc["projector"]["stripe_irradiance_photons_per_s_mm2"].get<double>();
+      0.003 * doc["projector"]["stripe_irradiance_photons_per_s_mm2"].get<double>();
   scene::SceneOverrides overrides;
   overrides.noise = true;
   overrides.attenuation = false;
@@ -287,7 +289,7 @@ TEST_CASE("constrained l1: a noisy perspective capture meets every superpixel ba
   overrides.document_label = "16^3";
   scene::Scene s = scene::load_scene(
       std::string(HCSL_SOURCE_DIR) + "/scenes/bench/perspective-two-planes-32.json", overrides);
-  s.simulation.subpixel_samples = 8;
+  s.simulation.subpixel_samples = 32;
   test::TempDir dir("hcsl-constrained");
   twin::write_simulated_capture(s, twin::simulate_frames(s), dir.path / "capture", false);
   const Capture capture = read_capture(dir.path / "capture");
@@ -315,20 +317,89 @@ TEST_CASE("constrained l1: a noisy perspective capture meets every superpixel ba
   solve.tolerance = recon::default_tolerance(options.solver);
   const recon::CalibratedSetResult constrained =
       recon::reconstruct_calibrated_set(capture, options, set, solve);
-  const double eps = constrained.report.epsilon;
+  // Every ball, checked independently: recon's operator rebuilt from the capture, the radii of
+  // the noise model from the loaded measurements.
+  const recon::AlignedProblem p = recon::load_calibrated_measurements(capture, set);
+  const auto& ps = capture.pattern_sets.at(0);
+  const recon::LightTransportOperator a(
+      recon::LightTransport::build(geometry::rig_from_capture(capture.geometry, ps.stripes)),
+      ps.codes, ps.stripe_irradiance_relative);
+  const Vector y = flat(p.y);
+  const Eigen::Index M = p.patterns();
+  Vector reach;
+  a.apply(Vector::Ones(a.voxels()), reach);
+  // Balls missed by x (excess over the radius above 1e-4), over the superpixels that see voxels.
+  auto missed = [&](const Vector& x, const Vector& radii, double& worst) {
+    Vector ax;
+    a.apply(x, ax);
+    worst = -1.0;
+    int outside = 0;
+    for (Eigen::Index g = 0; g < radii.size(); ++g) {
+      if (reach.segment(g * M, M).maxCoeff() <= 0.0) continue;
+      const double e = (ax - y).segment(g * M, M).norm() / radii[g] - 1.0;
+      worst = std::max(worst, e);
+      outside += e > 1e-4;
+    }
+    return outside;
+  };
+  auto depth = [&](const recon::CalibratedSetResult& r) {
+    Vector x(a.voxels());
+    for (Eigen::Index v = 0; v < x.size(); ++v)
+      x[v] = r.set.scattering_depth.values[static_cast<std::size_t>(v)];
+    return x;
+  };
+  Vector x_truth(a.voxels());
+  const double to_depth = s.volume.materials[0].material.scattering_per_mm * s.volume.voxel_size_mm;
+  for (Eigen::Index v = 0; v < x_truth.size(); ++v)
+    x_truth[v] = truth[static_cast<std::size_t>(v)] * to_depth;
+
+  // 1. The noise model's radii (the default): the truth itself lies outside some of them (the
+  // model's sigma is an estimate, and the twin's footprints are not recon's), so a few balls
+  // cannot be met; the solver reports them as elastic and meets every other ball.
+  const Vector radii =
+      recon::noise_ball_radii(y, p.valid, M, p.noise_sigma, p.noise_variance_slope);
+  double w_truth = 0.0, w_c = 0.0, w_p = 0.0;
+  const int out_truth = missed(x_truth, radii, w_truth);
+  const int out_c = missed(depth(constrained), radii, w_c);
+  const int out_p = missed(depth(penalised), radii, w_p);
   const auto& rc = constrained.report.solve;
   const auto& rp = penalised.report.solve;
-  MESSAGE("epsilon " << eps << "; penalised L1: error " << error(penalised) << ", " << rp.iterations
-                     << " iterations, " << rp.seconds << " s, worst superpixel residual "
-                     << rp.max_residual << " (" << rp.stop_reason << "); constrained: error "
-                     << error(constrained) << ", " << rc.iterations << " iterations, " << rc.seconds
-                     << " s, worst superpixel residual " << rc.max_residual << " ("
-                     << rc.stop_reason << ")");
+  MESSAGE("noise-model radii " << radii.minCoeff() << " to " << radii.maxCoeff()
+                               << " (sigma sqrt(M) = " << p.noise_sigma * std::sqrt(24.0)
+                               << "); the truth misses " << out_truth << " of " << radii.size()
+                               << " balls (worst excess " << w_truth << ")");
+  MESSAGE("penalised L1: error " << error(penalised) << ", " << rp.iterations << " iterations, "
+                                 << rp.seconds << " s, misses " << out_p << " balls (worst " << w_p
+                                 << "; " << rp.stop_reason << ")");
+  MESSAGE("constrained L1: error " << error(constrained) << ", " << rc.iterations << " iterations, "
+                                   << rc.seconds << " s, misses " << out_c << " balls (worst "
+                                   << w_c << "; " << rc.stop_reason << ")");
   CHECK(rc.solver == "nonneg-l1-constrained-pdhg");
   CHECK(rc.stopping_measure <= solve.tolerance);
-  CHECK(rc.max_residual <= eps * (1.0 + solve.tolerance));
-  CHECK(rc.rows_converged == rc.rows);
-  // The penalised form's single ball leaves superpixels outside their own.
-  CHECK(rp.max_residual > eps);
-  CHECK(error(constrained) < 0.5);
+  CHECK(out_c < out_p);
+  CHECK(out_c <= out_truth);
+  int unseen = 0;  // superpixels that see no voxel: no ball to enforce
+  for (Eigen::Index g = 0; g < radii.size(); ++g)
+    unseen += reach.segment(g * M, M).maxCoeff() <= 0.0;
+  CHECK(rc.rows_converged == rc.rows - out_c - unseen);
+  CHECK(error(constrained) < 4.0 * error(penalised));
+
+  // 2. Balls that hold the truth: one radius, 1.5 x the largest noise-model radius. Every ball
+  // is met.
+  const double eps = 1.5 * radii.maxCoeff();
+  const Vector uniform = Vector::Constant(radii.size(), eps);
+  double w_truth2 = 0.0, w_c2 = 0.0;
+  REQUIRE(missed(x_truth, uniform, w_truth2) == 0);
+  options.epsilon = eps;
+  const recon::CalibratedSetResult wide =
+      recon::reconstruct_calibrated_set(capture, options, set, solve);
+  const int out_wide = missed(depth(wide), uniform, w_c2);
+  MESSAGE("epsilon " << eps << " (truth's worst excess " << w_truth2 << "): constrained error "
+                     << error(wide) << ", " << wide.report.solve.iterations
+                     << " iterations, worst excess " << w_c2 << " ("
+                     << wide.report.solve.stop_reason << ")");
+  CHECK(out_wide == 0);
+  CHECK(w_c2 <= 1e-4);
+  CHECK(wide.report.solve.stopping_measure <= solve.tolerance);
+  CHECK(wide.report.solve.stop_reason.find("cannot meet") == std::string::npos);
 }
