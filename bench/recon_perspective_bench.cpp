@@ -8,14 +8,16 @@
 // --gap-table prints the model gap of point-samples S = 1, 2, 4, 8, 16 and of frustum on the
 // same frames (build time, entries, memory) before the reconstruction.
 //   recon_perspective_bench [scene.json] [--twin-samples S] [--footprint frustum|point-samples]
-//     [--recon-samples S] [--compare] [--gap-table] [--iterations N] [--solver l1|nnls|ls]
+//     [--recon-samples S] [--compare] [--gap-table] [--iterations N]
+//     [--solver l1|nnls|ls|tv3d|l1-constrained]
 //     [--distance D] [--only-camera-perspective] [--irradiance-scale k] [--no-solve]
 //     [--build-only] [--whiten none|full|mean] [--noisy-whiten none|full|mean]
 //     [--no-working-set] [--screen s] [--stage-gaps G G_final] [--lambda-ratio r] [--legacy-l1]
 //     [--baseline]
 // The L1 options (recon/calibrated_reconstruction.hpp CalibratedL1Options): --legacy-l1 runs the
 // solver before working sets (no working sets, stage gaps 1e-3, codes unwhitened); --baseline
-// runs it after the chosen one on the same capture and prints the ratios.
+// runs it after the chosen one on the same capture and prints the ratios; with --solver
+// l1-constrained, --baseline runs the penalised l1 after it instead.
 // --aligned-reference SCENE (with --irradiance-scale): the same volume in the aligned layout at
 // the same measurement SNR, reconstructed by the aligned default, and the error ratio.
 // --build-only skips the twin: both operators of the scene's rig, build time, memory and the
@@ -329,6 +331,23 @@ int main(int argc, char** argv) {
     const Run b = reconstruct(transport, gap, legacy);
     std::printf(
         "ratio new / legacy L1: iterations %.3g, solve seconds %.3g, s per iteration %.3g, "
+        "error %.3g\n",
+        static_cast<double>(main_run.solve.iterations) / std::max(1, b.solve.iterations),
+        main_run.solve.seconds / b.solve.seconds,
+        (main_run.solve.seconds / std::max(1, main_run.solve.iterations)) /
+            (b.solve.seconds / std::max(1, b.solve.iterations)),
+        main_run.error / b.error);
+  }
+  if (baseline && solver == recon::Solver::kConstrainedL1) {
+    // The penalised whole-volume L1 (one ball for the whole capture) on the same capture.
+    std::printf("-- baseline: the penalised whole-volume L1 (l1)\n");
+    options.solver = recon::Solver::kNonnegL1;
+    solve.tolerance = recon::default_tolerance(options.solver);
+    const Run b = reconstruct(transport, gap, l1);
+    options.solver = solver;
+    solve.tolerance = recon::default_tolerance(solver);
+    std::printf(
+        "ratio l1-constrained / l1: iterations %.3g, solve seconds %.3g, s per iteration %.3g, "
         "error %.3g\n",
         static_cast<double>(main_run.solve.iterations) / std::max(1, b.solve.iterations),
         main_run.solve.seconds / b.solve.seconds,

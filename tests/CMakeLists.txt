@@ -75,7 +75,8 @@ target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp
   ${PROJECT_SOURCE_DIR}/tests/recon/test_volume_solvers.cpp
   ${PROJECT_SOURCE_DIR}/tests/recon/test_working_set.cpp
-  ${PROJECT_SOURCE_DIR}/tests/recon/test_constrained_l1.cpp)
+  ${PROJECT_SOURCE_DIR}/tests/recon/test_constrained_l1.cpp
+  ${PROJECT_SOURCE_DIR}/tests/recon/test_masked_volume.cpp)
 
 # The Python module (python/, docs/python.md): pytest from the build tree, one entry per file,
 # and the module imported from a `cmake --install` prefix.

@@ -7,13 +7,9 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
-#include <fstream>
 #include <random>
-#include <sstream>
 #include <string>
 #include <utility>
-
-#include <nlohmann/json.hpp>
 
 #include "core/capture.hpp"
 #include "core/errors.hpp"
@@ -29,6 +25,7 @@
 #include "recon/volume_constrained_l1.hpp"
 #include "recon/volume_l1.hpp"
 #include "scene/scene_file.hpp"
+#include "tests/recon/small_perspective_capture.hpp"
 #include "tests/recon/small_perspective_rig.hpp"
 #include "tests/test_support.hpp"
 #include "twin/simulate.hpp"
@@ -269,29 +266,10 @@ TEST_CASE("constrained l1: bit-identical on 1 and 2 threads") {
 }
 
 TEST_CASE("constrained l1: a noisy perspective capture meets every superpixel ball") {
-  // perspective-two-planes-32 at 16^3 voxels of 2 mm (the same 32 mm cube and rig, camera
-  // binned 2 x 2: 32 x 32 superpixels, M = 24), the EMVA camera at 1 % of the scene's
-  // irradiance. The twin ray-marches 8 x 8 rays per superpixel; recon's operator integrates the
-  // exact frustum footprints (the fidelity gap: no inverse crime).
-  std::ifstream in(std::string(HCSL_SOURCE_DIR) + "/scenes/bench/perspective-two-planes-32.json");
-  std::stringstream text;
-  text << in.rdbuf();
-  nlohmann::json doc = nlohmann::json::parse(text.str(), nullptr, true, true);
-  doc["volume"]["voxels"] = {16, 16, 16};
-  doc["volume"]["voxel_size_mm"] = 2.0;
-  doc["camera"]["binning"] = 2;
-  doc["projector"]["stripe_irradiance_photons_per_s_mm2"] =
-      0.003 * doc["projector"]["stripe_irradiance_photons_per_s_mm2"].get<double>();
-  scene::SceneOverrides overrides;
-  overrides.noise = true;
-  overrides.attenuation = false;
-  overrides.document = doc;
-  overrides.document_label = "16^3";
-  scene::Scene s = scene::load_scene(
-      std::string(HCSL_SOURCE_DIR) + "/scenes/bench/perspective-two-planes-32.json", overrides);
-  s.simulation.subpixel_samples = 32;
+  // The 16^3 perspective capture (tests/recon/small_perspective_capture.hpp) at 0.3 % of the
+  // scene's irradiance, twin at 32 x 32 rays per superpixel, recon's frustum operator.
   test::TempDir dir("hcsl-constrained");
-  twin::write_simulated_capture(s, twin::simulate_frames(s), dir.path / "capture", false);
+  const scene::Scene s = test::simulate_small_perspective(dir.path / "capture", 0.003, true, 32);
   const Capture capture = read_capture(dir.path / "capture");
   const std::string set = capture.pattern_sets.at(0).name;
   const auto& truth = s.volume.materials[0].density.values;
