@@ -19,6 +19,13 @@
 // sigma per group keeps the dual prox a Euclidean ball projection); otherwise
 // tau = 0.99 / (omega ||A||), sigma = 0.99 omega / ||A||. Voxels no measurement sees stay 0;
 // groups no voxel reaches (A_g = 0) have no enforceable ball and are counted, not constrained.
+// Elastic balls (ConstrainedL1Options::elastic_bound): the multipliers are bounded,
+// ||q_g|| <= c (the prox above, then scaled back to norm c), which replaces group g's ball
+// indicator by c dist(A_g x, B(y_g, epsilon_g)): an exact penalty, the solution of (C) whenever
+// c exceeds its multipliers, and a finite answer where a ball cannot be met (noise beyond the
+// radius that no x >= 0 can follow: (C) would be infeasible and the dual grow without bound).
+// Groups whose multiplier ends at c are counted (ConstrainedL1Stats::elastic_groups) and named
+// in the stop reason.
 // The primal weight omega starts at ||T^1/2 w|| / ||S^1/2 y|| (T, S the unit-omega steps) and
 // is updated at every restart to the geometric mean of itself and ||dq||_S / ||dx||_T (the moves
 // since the last restart); restarts (Applegate et al., PDLP, 2021, on the KKT error):
@@ -28,14 +35,16 @@
 // 0.36 of all iterations without one.
 // Stopping rule, every 64 iterations (and at max_iterations), three relative measures:
 //   ball     max_g (||A_g x - y_g|| - epsilon_g)+ / s_g,  s_g = epsilon_g (or, where
-//            epsilon_g = 0, the rms group norm ||y|| / sqrt(groups))
+//            epsilon_g = 0, the rms group norm ||y|| / sqrt(groups)), over the groups that
+//            are not elastic
 //   dual     ||min(w + A^T q, 0)|| / ||w||   (the reduced costs of x >= 0)
-//   gap      |P - D| / (|P| + |D|),  P = w^T x,  D = -q^T y - sum_g epsilon_g ||q_g||
+//   gap      |P - D| / (|P| + |D|),  P = w^T x (plus c sum_g dist(A_g x, B_g) when a group
+//            is elastic),  D = -q^T y - sum_g epsilon_g ||q_g||
 // stop when max(ball, dual, gap) <= options.tolerance. report->stopping_measure is that max,
-// report->stop_reason the rule with the three values, report->objective P, report->max_residual
+// report->stop_reason the rule with the three values, report->objective w^T x, report->max_residual
 // max_g ||A_g x - y_g||, report->rows the groups, report->rows_converged those whose ball holds
 // to the tolerance; ConstrainedL1Stats the details. A run that hits the iteration cap returns its
-// last iterate and says so (the balls may then be jointly infeasible: the dual grows).
+// last iterate and says so.
 // Warm start (ConstrainedL1Options::x0, e.g. the penalised solution): x = max(x0, 0) and
 // q = (A x0 - y) / lambda0, lambda0 = max_v (A^T (y - A x0))_v / w_v (dual feasible: the KKT
 // multiplier of P_lambda0 at x0); q = 0 when x0 fits y to 1e-12.

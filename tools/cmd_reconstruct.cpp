@@ -147,8 +147,10 @@ void add_reconstruct_command(CLI::App& app, const GlobalOptions& global) {
       ->required();
   cmd->add_option("-o,--output", args->out, "output directory")->required();
   with_range(cmd->add_option("--solver", args->solver,
-                             "l1 (non-negative L1, thesis eq. 11), ls, nnls, tv (per row), tv3d"),
-             one_of({"l1", "ls", "nnls", "tv", "tv3d"}))
+                             "l1 (non-negative L1, thesis eq. 11), ls, nnls, tv (per row), tv3d, "
+                             "l1-constrained (eq. 11 with one ball per superpixel over the whole "
+                             "volume, calibrated captures)"),
+             one_of({"l1", "ls", "nnls", "tv", "tv3d", "l1-constrained"}))
       ->capture_default_str();
   with_range(cmd->add_option("--epsilon", args->epsilon,
                              "data-fit radius per row in scattering depth, or auto (from the "
@@ -163,7 +165,8 @@ void add_reconstruct_command(CLI::App& app, const GlobalOptions& global) {
                              "capture's ground truth, else 1)"),
              number_at_least(1.0));
   with_range(cmd->add_option("--tolerance", args->tolerance,
-                             "relative solver tolerance (default: 1e-6, or 1e-4 for tv and tv3d)"),
+                             "relative solver tolerance (default: 1e-6, or 1e-4 for tv, tv3d and "
+                             "l1-constrained)"),
              number_above(0.0));
   with_range(cmd->add_option("--tv-weight", args->tv_weight, "TV lambda (0: from the noise level)"),
              number_at_least(0.0));
