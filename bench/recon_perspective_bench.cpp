@@ -13,11 +13,12 @@
 //     [--distance D] [--only-camera-perspective] [--irradiance-scale k] [--no-solve]
 //     [--build-only] [--whiten none|full|mean] [--noisy-whiten none|full|mean]
 //     [--no-working-set] [--screen s] [--stage-gaps G G_final] [--lambda-ratio r] [--legacy-l1]
-//     [--baseline]
+//     [--baseline] [--ball-sigmas z] [--cold-start]
 // The L1 options (recon/calibrated_reconstruction.hpp CalibratedL1Options): --legacy-l1 runs the
 // solver before working sets (no working sets, stage gaps 1e-3, codes unwhitened); --baseline
 // runs it after the chosen one on the same capture and prints the ratios; with --solver
-// l1-constrained, --baseline runs the penalised l1 after it instead.
+// l1-constrained, --baseline runs the penalised l1 after it instead; --ball-sigmas sets its
+// balls' noise quantile (default 3), --cold-start starts it from 0 instead of the l1 solution.
 // --aligned-reference SCENE (with --irradiance-scale): the same volume in the aligned layout at
 // the same measurement SNR, reconstructed by the aligned default, and the error ratio.
 // --build-only skips the twin: both operators of the scene's rig, build time, memory and the
@@ -73,6 +74,10 @@ int main(int argc, char** argv) {
       l1.noisy_whitening = recon::code_whitening_mode_from_string(argv[++a]);
     else if (arg == "--lambda-ratio" && a + 1 < argc)
       l1.l1.noise_free_lambda_ratio = std::atof(argv[++a]);
+    else if (arg == "--ball-sigmas" && a + 1 < argc)
+      l1.ball_quantile_sigmas = std::atof(argv[++a]);
+    else if (arg == "--cold-start")
+      l1.constrained_warm_start = false;
     else if (arg == "--no-working-set")
       l1.l1.working_set = false;
     else if (arg == "--screen" && a + 1 < argc)

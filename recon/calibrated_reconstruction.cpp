@@ -93,7 +93,7 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   if (options.solver == Solver::kConstrainedL1) {
     if (!options.epsilon && problem.noise_sigma > 0.0) {
       group_epsilon = noise_ball_radii(y, problem.valid, m_count, problem.noise_sigma,
-                                       problem.noise_variance_slope);
+                                       problem.noise_variance_slope, l1.ball_quantile_sigmas);
     } else {
       group_epsilon = Vector::Constant(problem.y.cols(), solve.epsilon);
       if (!problem.valid.empty())
@@ -110,7 +110,7 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
                     "(%s)",
                     set_name.c_str(), static_cast<long long>(group_epsilon.size()),
                     group_epsilon.minCoeff(), group_epsilon.maxCoeff(),
-                    options.epsilon ? "--epsilon" : "noise model, 3 sigma quantile");
+                    options.epsilon ? "--epsilon" : "noise model quantile");
       log_info(text);
     }
   }
@@ -170,6 +170,21 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
         ConstrainedL1Options c;
         c.x0 = constrained_start;
         c.group_epsilon = &group_epsilon;
+        Vector penalised;
+        if (!c.x0 && l1.constrained_warm_start) {
+          // The penalised solution (one ball for the whole capture) as the start point.
+          SolveOptions po = o;
+          po.progress = nullptr;
+          po.tolerance = default_tolerance(Solver::kNonnegL1);
+          SolveReport pr;
+          penalised = solve_nonneg_l1_volume(over, y, po, &pr, nullptr, nullptr, l1.l1);
+          c.x0 = &penalised;
+          std::snprintf(text, sizeof text,
+                        "set '%s': l1-constrained starts from the penalised L1 (%d iterations, "
+                        "%.2f s)",
+                        set_name.c_str(), pr.iterations, pr.seconds);
+          log_info(text);
+        }
         return solve_constrained_l1_volume(over, y, o, rep, c);
       }
       case Solver::kTvRows:

@@ -9,6 +9,9 @@
 //   ls        CGLS (minimum-norm least squares), Jacobi-scaled "cgls"
 //   tv, tv3d  isotropic 3-D TV by Chambolle-Pock (recon/volume_tv.hpp) "tv3d-iso-pdhg": the
 //             geometry couples the rows, so per-row TV does not apply
+//   l1-constrained  eq. 11 with one ball per superpixel by PDHG (recon/volume_constrained_l1.hpp)
+//             "nonneg-l1-constrained-pdhg", started from the penalised l1 solution; radii from
+//             the noise model per superpixel (noise_ball_radii) unless --epsilon is given
 // Measurements without a valid pixel are excluded (their rows of A are zeroed). Attenuation:
 // the light-transport operator is dilute; the correction (decide_attenuation: requested, else
 // the provenance, else the estimated optical depth) runs the generic fixed point of
@@ -25,6 +28,7 @@
 #include "recon/code_whitening.hpp"
 #include "recon/light_transport.hpp"
 #include "recon/reconstruct.hpp"
+#include "recon/volume_constrained_l1.hpp"
 #include "recon/volume_l1.hpp"
 
 namespace hcsl::recon {
@@ -51,6 +55,11 @@ struct CalibratedL1Options {
   // change their weighting (full whitening amplifies the noise in the codes' weak directions).
   CodeWhiteningMode noise_free_whitening = CodeWhiteningMode::full;
   CodeWhiteningMode noisy_whitening = CodeWhiteningMode::none;
+  // l1-constrained (recon/volume_constrained_l1.hpp): its balls' noise quantile z (radii from
+  // noise_ball_radii unless --epsilon is given) and whether it starts from the penalised L1's
+  // solution (the attenuation re-solves start from the last x either way).
+  double ball_quantile_sigmas = kBallQuantileSigmas;
+  bool constrained_warm_start = true;
 };
 
 // `solve`: tolerance, iteration cap and progress resolved by the caller (epsilon is set here).
