@@ -66,7 +66,7 @@ struct ConstrainedL1Options {
   // indicator replaced by c dist(A_g x, B_g) (an exact penalty: the solution of (C) whenever
   // c exceeds its multipliers; a ball the data cannot meet costs c per unit of excess instead
   // of making (C) infeasible). INFINITY: hard balls.
-  double elastic_bound = 1e4;
+  double elastic_bound = 1e3;  // 1e4: the same answers in 1.1-1.8x the iterations (tests)
 };
 
 struct ConstrainedL1Stats {
