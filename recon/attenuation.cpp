@@ -169,9 +169,11 @@ Vector rig_attenuation_factors(const geometry::Rig& rig, const Vector& optical_d
   auto want = [&](std::size_t v) { return !wanted || (*wanted)[v] != 0; };
   std::atomic<std::uint64_t> rays{0}, steps{0};
   const std::vector<double> light = geometry::voxel_transmittance_grid(
-      rig.volume, mask, extinction, geometry::towards_light(rig.projector), want, rays, steps);
+      rig.volume, mask, extinction, geometry::towards_light(rig.projector), want, rays, steps,
+      geometry::InVoxelDecay::box_average);
   const std::vector<double> view = geometry::voxel_transmittance_grid(
-      rig.volume, mask, extinction, geometry::towards_camera(rig.camera), want, rays, steps);
+      rig.volume, mask, extinction, geometry::towards_camera(rig.camera), want, rays, steps,
+      geometry::InVoxelDecay::box_average);
   Vector t(static_cast<Eigen::Index>(count));
   for (std::size_t v = 0; v < count; ++v)
     t[static_cast<Eigen::Index>(v)] = want(v) ? std::max(1e-12, light[v] * view[v]) : 1.0;

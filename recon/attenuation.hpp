@@ -15,24 +15,27 @@
 // Any geometry (calibrated v2 captures, joint unmixing): the attenuated forward model is
 //   y = A diag(t(x)) x,   t(v) = T_light(v) T_view(v)                              (per voxel)
 // with T_light the transmittance from the projector to voxel v and T_view from v to the camera,
-// each exp(-tau outside v) E(sigma_t,v chord_v) along the ray from v's centre towards the
+// each exp(-tau outside v) E_box(sigma_t,v, d) along the ray from v's centre towards the
 // projector's source and the camera's centre of projection (geometry/voxel_transmittance.hpp;
-// rig_attenuation_factors below). Approximation (second order): one view transmittance per voxel,
-// along the ray from its centre to the camera, for every pixel that sees the voxel; the exact
-// model has one per (pixel ray, voxel) pair, which differ across the voxel's footprint by the
-// optical-depth gradient times the ray spread inside the volume (a pinhole camera's rays through
-// one voxel diverge by voxel size / camera distance: a few mrad on the bench rigs). The
-// ray-march twin is exact per ray (tests/recon/test_attenuation.cpp tests against it). On the
-// aligned rig rig_attenuation_factors equals attenuation_factors (both rays along volume axes).
-// The fixed point (correct_attenuation over an AttenuatedModel): reconstruct, t from the
-// estimate, re-solve over A diag(t) (a ColumnScaledOperator; the L1 objective of x then weighs
-// x' = t x by 1/t as the aligned path does), and, when t is a column scaling of one operator,
-// reuse x' = t x for the remaining iterations (x = x' / t(x)). Before that re-solve a probe runs
-// the fixed point on the first solution alone: when it diverges, the correction stops there
-// without paying for the re-solve (a 64^3 capture whose re-solve took 85 s to diverge after).
-// When every set has its own t_j (joint unmixing: y_j = A_j diag(t_j) sum_k R_jk x_k,
-// sigma_t,j = sum_k ext_jk x_k) it re-solves each iteration. The same divergence tests and
-// report as the aligned loop.
+// rig_attenuation_factors below), E_box the exact average over the voxel of the in-voxel decay
+// along the ray's direction d (InVoxelDecay::box_average; the central chord's E(sigma_t chord)
+// overstated the decay of oblique light: at 45 deg in a face plane 0.71 h against the mean
+// 0.47 h, and the fixed point against the twin's shadow rays diverged, docs/reconstruction.md).
+// Approximation (second order): one view transmittance per voxel, along the ray from its centre to
+// the camera, for every pixel that sees the voxel; the exact model has one per (pixel ray, voxel)
+// pair, which differ across the voxel's footprint by the optical-depth gradient times the ray
+// spread inside the volume (a pinhole camera's rays through one voxel diverge by voxel size /
+// camera distance: a few mrad on the bench rigs). The ray-march twin is exact per ray
+// (tests/recon/test_attenuation.cpp tests against it). On the aligned rig rig_attenuation_factors
+// equals attenuation_factors (both rays along volume axes). The fixed point (correct_attenuation
+// over an AttenuatedModel): reconstruct, t from the estimate, re-solve over A diag(t) (a
+// ColumnScaledOperator; the L1 objective of x then weighs x' = t x by 1/t as the aligned path
+// does), and, when t is a column scaling of one operator, reuse x' = t x for the remaining
+// iterations (x = x' / t(x)). Before that re-solve a probe runs the fixed point on the first
+// solution alone: when it diverges, the correction stops there without paying for the re-solve (a
+// 64^3 capture whose re-solve took 85 s to diverge after). When every set has its own t_j (joint
+// unmixing: y_j = A_j diag(t_j) sum_k R_jk x_k, sigma_t,j = sum_k ext_jk x_k) it re-solves each
+// iteration. The same divergence tests and report as the aligned loop.
 #pragma once
 
 #include <functional>

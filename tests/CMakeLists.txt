@@ -64,7 +64,7 @@ target_sources(test_optics PRIVATE ${PROJECT_SOURCE_DIR}/tests/optics/test_patte
 target_link_libraries(test_optics PRIVATE fmt::fmt)
 set_tests_properties(cli.usage PROPERTIES TIMEOUT 900)
 hcsl_add_test_exe(test_geometry
-  SOURCES geometry/test_geometry.cpp
+  SOURCES geometry/test_geometry.cpp geometry/test_voxel_transmittance.cpp
   LIBS hcsl_geometry hcsl_optics)
 
 # Capture format version 2 (calibrated geometry, per-stripe spectra), and recon's refusal of it.

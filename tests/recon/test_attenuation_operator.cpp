@@ -51,7 +51,9 @@ struct DenseCapture {
   Capture capture;
 };
 
-DenseCapture simulate_dense_perspective(const fs::path& dir, double scale) {
+DenseCapture simulate_dense_perspective(
+    const fs::path& dir, double scale,
+    scene::LightTransmittance light = scene::LightTransmittance::cached_grid) {
   const fs::path file = fs::path(HCSL_SOURCE_DIR) / "scenes/bench/perspective-two-planes-32.json";
   scene::SceneOverrides o;
   o.noise = false;
@@ -62,6 +64,7 @@ DenseCapture simulate_dense_perspective(const fs::path& dir, double scale) {
     m.material.absorption_per_mm *= scale;
   }
   out.scene.simulation.subpixel_samples = 2;
+  out.scene.simulation.light_transmittance = light;
   twin::write_simulated_capture(out.scene, twin::simulate_frames(out.scene), dir, false);
   out.capture = read_capture(dir);
   return out;
@@ -175,4 +178,31 @@ TEST_CASE(
   for (const auto& line : w.warnings)
     warned = warned || line.find("attenuation correction abandoned") != std::string::npos;
   CHECK(warned);
+}
+
+TEST_CASE(
+    "attenuation: against the twin's shadow-ray light model the fixed point converges with the "
+    "box-average in-voxel decay") {
+  // The dense perspective capture with the twin's light transmittance traced per camera-ray
+  // piece (a shadow ray from each piece's midpoint: exact there) instead of its cached grid
+  // (recon's old model, the central chord). With the central chord's in-voxel decay recon's
+  // fixed point diverged here after ~17 iterations (docs/reconstruction.md); with the voxel's
+  // exact average (geometry::InVoxelDecay::box_average) it converges.
+  test::TempDir dir("hcsl-test-atten-shadow");
+  const DenseCapture d =
+      simulate_dense_perspective(dir.path / "cap", 5.0, scene::LightTransmittance::shadow_ray);
+  recon::ReconstructOptions o;
+  o.progress = [](double) {};
+  const recon::Reconstruction corrected = recon::reconstruct_capture(d.capture, o);
+  o.attenuation_correction = false;
+  const recon::Reconstruction uncorrected = recon::reconstruct_capture(d.capture, o);
+  const auto& truth = d.scene.volume.materials[0].density.values;
+  const double e_on = relative_l2(corrected.sets.at(0).density.values, truth);
+  const double e_off = relative_l2(uncorrected.sets.at(0).density.values, truth);
+  const auto& r = corrected.report.sets.at(0);
+  MESSAGE(r.attenuation.stop_reason << " after " << r.attenuation.iterations << " iterations; "
+                                    << "error corrected " << e_on << ", uncorrected " << e_off);
+  CHECK(r.attenuation.converged);
+  CHECK_FALSE(r.attenuation.diverged);
+  CHECK(e_on < 0.6 * e_off);
 }
