@@ -12,6 +12,7 @@
 #include "geometry/capture_rig.hpp"
 #include "recon/code_whitening.hpp"
 #include "recon/output.hpp"
+#include "recon/volume_constrained_l1.hpp"
 #include "recon/volume_l1.hpp"
 #include "recon/volume_solvers.hpp"
 #include "recon/volume_tv.hpp"
@@ -84,6 +85,36 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   MaskedOperator masked(a, problem.valid);
   const MeasurementOperator& op =
       problem.valid.empty() ? static_cast<const MeasurementOperator&>(a) : masked;
+  // l1-constrained's balls, one per superpixel: the noise model's radius at its own signal level
+  // (noise_ball_radii) unless --epsilon is given; then epsilon sqrt(M' / M) for a superpixel with
+  // M' of its M measurements valid (as the aligned rows re-solved on their valid measurements).
+  const Eigen::Index m_count = problem.patterns();
+  Vector group_epsilon;
+  if (options.solver == Solver::kConstrainedL1) {
+    if (!options.epsilon && problem.noise_sigma > 0.0) {
+      group_epsilon = noise_ball_radii(y, problem.valid, m_count, problem.noise_sigma,
+                                       problem.noise_variance_slope, l1.ball_quantile_sigmas);
+    } else {
+      group_epsilon = Vector::Constant(problem.y.cols(), solve.epsilon);
+      if (!problem.valid.empty())
+        for (Eigen::Index g = 0; g < group_epsilon.size(); ++g) {
+          int valid = 0;
+          for (Eigen::Index m = 0; m < m_count; ++m)
+            valid += problem.valid[static_cast<std::size_t>(g * m_count + m)] ? 1 : 0;
+          group_epsilon[g] = solve.epsilon * std::sqrt(valid / static_cast<double>(m_count));
+        }
+    }
+    if (group_epsilon.size() > 0) {
+      std::snprintf(text, sizeof text,
+                    "set '%s': l1-constrained: %lld superpixel balls, radius %.3g to %.3g "
+                    "(%s)",
+                    set_name.c_str(), static_cast<long long>(group_epsilon.size()),
+                    group_epsilon.minCoeff(), group_epsilon.maxCoeff(),
+                    options.epsilon ? "--epsilon" : "noise model quantile");
+      log_info(text);
+    }
+  }
+  const Vector* constrained_start = nullptr;  // the attenuation re-solves start from the last x
   auto solve_over = [&](const MeasurementOperator& over, const SolveOptions& o,
                         SolveReport* rep) -> Vector {
     switch (options.solver) {
@@ -133,6 +164,29 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
         }
         return x_l1;
       }
+      case Solver::kConstrainedL1: {
+        // One ball per superpixel; a superpixel with M' of its M measurements valid gets
+        // epsilon sqrt(M' / M) (as the aligned rows re-solved on their valid measurements).
+        ConstrainedL1Options c;
+        c.x0 = constrained_start;
+        c.group_epsilon = &group_epsilon;
+        Vector penalised;
+        if (!c.x0 && l1.constrained_warm_start) {
+          // The penalised solution (one ball for the whole capture) as the start point.
+          SolveOptions po = o;
+          po.progress = nullptr;
+          po.tolerance = default_tolerance(Solver::kNonnegL1);
+          SolveReport pr;
+          penalised = solve_nonneg_l1_volume(over, y, po, &pr, nullptr, nullptr, l1.l1);
+          c.x0 = &penalised;
+          std::snprintf(text, sizeof text,
+                        "set '%s': l1-constrained starts from the penalised L1 (%d iterations, "
+                        "%.2f s)",
+                        set_name.c_str(), pr.iterations, pr.seconds);
+          log_info(text);
+        }
+        return solve_constrained_l1_volume(over, y, o, rep, c);
+      }
       case Solver::kTvRows:
       case Solver::kTv3d:
         // The rows are coupled by the geometry: both run the isotropic 3-D TV of the volume.
@@ -143,6 +197,8 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   };
   SolveReport report;
   Vector x = solve_over(op, solve, &report);
+  Vector last_solution = x;
+  if (options.solver == Solver::kConstrainedL1) constrained_start = &last_solution;
 
   // Attenuation (recon/attenuation.hpp): y = A diag(t(x)) x with t the light and view
   // transmittances of the rig, sigma_t h = ratio x.
@@ -150,7 +206,8 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
   AttenuationOptions attenuation_options = options.attenuation;
   attenuation_options.extinction_per_scattering = ratio;
   // Only L1 depends on the weights 1/t (its objective); the others' x' = t x is reused.
-  const bool resolve = options.solver == Solver::kNonnegL1;
+  const bool resolve =
+      options.solver == Solver::kNonnegL1 || options.solver == Solver::kConstrainedL1;
   auto factors = [&](const Vector& estimate, bool everywhere) {
     std::vector<std::uint8_t> lit;
     if (!everywhere) {
@@ -177,7 +234,9 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
         const ColumnScaledOperator scaled(op, t);
         SolveOptions o = solve;
         o.progress = nullptr;
-        return solve_over(scaled, o, nullptr);
+        Vector solved = solve_over(scaled, o, nullptr);
+        last_solution = solved;
+        return solved;
       };
     const double y_norm = std::max(y.norm(), 1e-300);
     model.relative_residual = [&](const Vector& estimate, const Vector& t) {

@@ -64,7 +64,7 @@ target_sources(test_optics PRIVATE ${PROJECT_SOURCE_DIR}/tests/optics/test_patte
 target_link_libraries(test_optics PRIVATE fmt::fmt)
 set_tests_properties(cli.usage PROPERTIES TIMEOUT 900)
 hcsl_add_test_exe(test_geometry
-  SOURCES geometry/test_geometry.cpp
+  SOURCES geometry/test_geometry.cpp geometry/test_voxel_transmittance.cpp
   LIBS hcsl_geometry hcsl_optics)
 
 # Capture format version 2 (calibrated geometry, per-stripe spectra), and recon's refusal of it.
@@ -74,7 +74,9 @@ target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_
 # The light-transport operator of calibrated (v2) rigs (issue 11).
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp
   ${PROJECT_SOURCE_DIR}/tests/recon/test_volume_solvers.cpp
-  ${PROJECT_SOURCE_DIR}/tests/recon/test_working_set.cpp)
+  ${PROJECT_SOURCE_DIR}/tests/recon/test_working_set.cpp
+  ${PROJECT_SOURCE_DIR}/tests/recon/test_constrained_l1.cpp
+  ${PROJECT_SOURCE_DIR}/tests/recon/test_masked_volume.cpp)
 
 # The Python module (python/, docs/python.md): pytest from the build tree, one entry per file,
 # and the module imported from a `cmake --install` prefix.
