@@ -12,7 +12,7 @@
 //     [--distance D] [--only-camera-perspective] [--irradiance-scale k] [--no-solve]
 //     [--build-only] [--whiten none|full|mean] [--noisy-whiten none|full|mean]
 //     [--no-working-set] [--screen s] [--stage-gaps G G_final] [--lambda-ratio r] [--legacy-l1]
-//     [--baseline]
+//     [--power-every-working-set] [--baseline]
 // The L1 options (recon/calibrated_reconstruction.hpp CalibratedL1Options): --legacy-l1 runs the
 // solver before working sets (no working sets, stage gaps 1e-3, codes unwhitened); --baseline
 // runs it after the chosen one on the same capture and prints the ratios.
@@ -71,6 +71,8 @@ int main(int argc, char** argv) {
       l1.noisy_whitening = recon::code_whitening_mode_from_string(argv[++a]);
     else if (arg == "--lambda-ratio" && a + 1 < argc)
       l1.l1.noise_free_lambda_ratio = std::atof(argv[++a]);
+    else if (arg == "--power-every-working-set")
+      l1.l1.power_every_working_set = true;
     else if (arg == "--no-working-set")
       l1.l1.working_set = false;
     else if (arg == "--screen" && a + 1 < argc)
@@ -395,11 +397,11 @@ int main(int argc, char** argv) {
       scene::Scene t = base;
       t.projector.stripe_irradiance_photons_per_s_mm2 *= k;
       const std::filesystem::path c = dir.string() + "-aligned-clean",
-                                  n = dir.string() + "-aligned";
+                                  noisy_dir = dir.string() + "-aligned";
       twin::write_simulated_capture(t, twin::simulate_frames(t), c, true);
       t.camera.noise = true;
-      twin::write_simulated_capture(t, twin::simulate_frames(t), n, true);
-      const Capture noisy = read_capture(n);
+      twin::write_simulated_capture(t, twin::simulate_frames(t), noisy_dir, true);
+      const Capture noisy = read_capture(noisy_dir);
       const std::string name = noisy.pattern_sets.at(0).name;
       const recon::Matrix yn = recon::load_aligned_problem(noisy, name).y;
       const recon::Matrix yc = recon::load_aligned_problem(read_capture(c), name).y;
@@ -418,7 +420,7 @@ int main(int argc, char** argv) {
         *error = std::sqrt(diff / norm);
       }
       std::filesystem::remove_all(c);
-      std::filesystem::remove_all(n);
+      std::filesystem::remove_all(noisy_dir);
       return snr;
     };
     double k = 1.0, snr = run_aligned(k, nullptr), slope = 10.0;  // dB per decade (shot noise)

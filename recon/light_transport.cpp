@@ -371,7 +371,14 @@ void LightTransportOperator::adjoint(const Vector& y, Vector& x) const {
     throw ValueError("LightTransportOperator::adjoint: y has the wrong size");
   const Eigen::Index M = m_patterns;
   const LightTransport& b = m_b;
-  std::vector<double> u(b.runs());
+  // Per-run code sums (every entry is written below), in the operator's buffer unless another
+  // call holds it: a fresh vector of runs doubles per product is mapped and zeroed by the
+  // kernel each time (23 MB at 128^3).
+  std::vector<double> local;
+  const bool own = !m_run_sums.busy.exchange(true, std::memory_order_acquire);
+  std::vector<double>& sums = own ? m_run_sums.values : local;
+  if (sums.size() < b.runs()) sums.resize(b.runs());
+  double* u = sums.data();
   parallel_items(b.pixels(), [&](std::int64_t p) {
     const double* in = y.data() + M * p;
     for (std::uint64_t r = b.m_pixel_runs[p]; r < b.m_pixel_runs[p + 1]; ++r) {
@@ -388,6 +395,7 @@ void LightTransportOperator::adjoint(const Vector& y, Vector& x) const {
       sum += static_cast<double>(b.m_t_weight[e]) * u[b.m_t_run[e]];
     x[v] = sum;
   });
+  if (own) m_run_sums.busy.store(false, std::memory_order_release);
 }
 
 Vector LightTransportOperator::gram_diagonal() const {

@@ -55,6 +55,7 @@
 // defocus. The per-superpixel footprint pieces are computed in recon/pixel_footprint.hpp.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -166,6 +167,15 @@ class LightTransportOperator final : public MeasurementOperator {
   Eigen::Index m_patterns = 0;
   std::vector<double> m_code_t;  // N x M: K[m][s] = C[m][s] g_s at s * M + m
   bool m_nonnegative = true;
+  // The adjoint's per-run sums, reused across calls (a copy starts with its own, empty).
+  struct RunSums {
+    std::vector<double> values;
+    std::atomic<bool> busy{false};
+    RunSums() = default;
+    RunSums(const RunSums&) {}
+    RunSums& operator=(const RunSums&) { return *this; }
+  };
+  mutable RunSums m_run_sums;
 };
 
 }  // namespace hcsl::recon

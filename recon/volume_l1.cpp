@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <optional>
 #include <string>
@@ -46,22 +47,24 @@ double relative_gap(const Problem& p, const Vector& z, const Vector& bz, double 
 // FISTA on P_lambda from z (bz = B z) until the relative gap is <= gap_tol or the budget ends.
 // Returns the gap reached.
 double fista_stage(Problem& p, double lambda, Vector& z, Vector& bz, double gap_tol) {
-  Vector x = z, bx = bz, v = z, bv = bz, g, xn, bxn;
+  // Every buffer lives across the iterations: a measurement-sized vector at 128^3 is 33 MB,
+  // which glibc maps afresh (and the kernel zeroes) on every allocation.
+  Vector x = z, bx = bz, v = z, bv = bz, g, xn, bxn, rv(bz.size()), d(z.size());
   double t = 1.0, obj = objective(p, x, bx, lambda), gap = INFINITY;
   int since_check = 0;
   bool restarted = false;  // the last step was a restart from x
   while (p.iterations < p.budget) {
-    const Vector rv = bv - p.y;
+    rv.noalias() = bv - p.y;
     p.b.adjoint(rv, g);
-    g += lambda * p.c;
     const double fv = 0.5 * rv.squaredNorm();
     double fn = 0.0;
-    for (;;) {  // backtracking on L
-      xn = (v - g / p.lipschitz).cwiseMax(0.0);
+    for (;;) {  // backtracking on L (g: the smooth part's gradient)
+      xn.noalias() = (v - (g + lambda * p.c) / p.lipschitz).cwiseMax(0.0);
       p.b.apply(xn, bxn);
-      fn = 0.5 * (bxn - p.y).squaredNorm();
-      const Vector d = xn - v;
-      const double bound = fv + (g - lambda * p.c).dot(d) + 0.5 * p.lipschitz * d.squaredNorm();
+      rv.noalias() = bxn - p.y;
+      fn = 0.5 * rv.squaredNorm();
+      d.noalias() = xn - v;
+      const double bound = fv + g.dot(d) + 0.5 * p.lipschitz * d.squaredNorm();
       if (fn <= bound + 1e-12 * std::max(fv, 1e-300)) break;
       p.lipschitz *= 2.0;
     }
@@ -177,6 +180,8 @@ struct WorkingSet {
   const MeasurementOperator& a;
   const Vector& d;
   double screen = 1.0;
+  bool power_every_round = false;  // VolumeL1Options::power_every_working_set
+  double lipschitz = 0.0;          // the last restricted FISTA's L (0: none yet)
   int full_products = 0, checks = 0;
   std::size_t largest = 0;
 };
@@ -227,13 +232,18 @@ double working_set_stage(Problem& p, WorkingSet& ws, double lambda, Vector& z, V
       break;
     }
     const Restricted r(ws.a, ws.d, p.c, columns);
-    Problem q{*r.b,         p.y,      r.c,       std::min(p.lipschitz, power_lipschitz(*r.b)),
-              p.iterations, p.budget, p.progress};
+    // L of B_W: 10 power iterations on the first working set; later ones start from the last
+    // restricted L (backtracking doubles it where W grew; an overestimate only shortens steps).
+    const double l_w = ws.lipschitz > 0.0 && !ws.power_every_round
+                           ? ws.lipschitz
+                           : std::min(p.lipschitz, power_lipschitz(*r.b));
+    Problem q{*r.b, p.y, r.c, l_w, p.iterations, p.budget, p.progress};
     Vector zw(static_cast<Eigen::Index>(columns.size()));
     for (std::size_t k = 0; k < columns.size(); ++k)
       zw[static_cast<Eigen::Index>(k)] = z[columns[k]];
     fista_stage(q, lambda, zw, bz, gap_tol);
     p.iterations = q.iterations;
+    ws.lipschitz = q.lipschitz;
     z.setZero();
     for (std::size_t k = 0; k < columns.size(); ++k)
       z[columns[k]] = zw[static_cast<Eigen::Index>(k)];
@@ -321,7 +331,8 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
         "whole-volume nonneg L1: working_set_screen must be in (0, 1], the stage gaps > 0, "
         "noise_free_lambda_ratio in (0, 1)");
   std::optional<WorkingSet> ws;
-  if (l1.working_set) ws.emplace(WorkingSet{a, d, l1.working_set_screen});
+  if (l1.working_set)
+    ws.emplace(WorkingSet{a, d, l1.working_set_screen, l1.power_every_working_set});
   auto stage = [&](double lam, Vector& zs, Vector& bzs, double tol) {
     return ws ? working_set_stage(p, *ws, lam, zs, bzs, tol) : fista_stage(p, lam, zs, bzs, tol);
   };
@@ -398,6 +409,11 @@ Vector solve_nonneg_l1_volume(const MeasurementOperator& a, const Vector& y,
           std::to_string(static_cast<long>(std::lround(1.0 / l1.noise_free_lambda_ratio)));
       reason = which + (measure <= options.tolerance ? ", debiased on the support to tolerance"
                                                      : ", debiasing hit the iteration cap");
+      char text[96];
+      std::snprintf(text, sizeof text, " (residual ||A x - y|| / ||y|| = %.3g, support %ld)",
+                    (bz - y).norm() / std::max(y.norm(), 1e-300),
+                    static_cast<long>((z.array() > 0.0).count()));
+      reason += text;
     } else {
       reason = "iteration cap during continuation";
     }

@@ -39,6 +39,8 @@
 //    stages whose residual stays above kNoisyRefine rho stop at noisy_stage_gap (warm starts);
 //    the stage that may end inside the ball and the bisection run to kStageGap.
 //    VolumeL1Options::legacy() is the solver before these (full volume, 1e-3 everywhere).
+//  * The restricted operators' L: power iterations on the first working set only, each later
+//    one starting from the last restricted L (backtracking corrects a low one).
 //  * FISTA ends a stage early when two plain proximal steps in a row raise P (the point is
 //    optimal to rounding).
 // Stopping: report->stopping_measure is the final relative duality gap of P_lambda (noisy) or
@@ -77,8 +79,12 @@ struct VolumeL1Options {
   double noisy_stage_gap = 3e-2;
   // Noise-free: the last stage's lambda / lambda_max (stages of / 4 down to it).
   double noise_free_lambda_ratio = kNoiseFreeLambdaRatio;
+  // Working sets: 10 power iterations for the Lipschitz constant of every restricted operator
+  // (true: 20 products per working set, the solver before 2026-12-21 evening) or only of the
+  // first, later ones starting from the last restricted L (false, the default).
+  bool power_every_working_set = false;
   static VolumeL1Options legacy() {
-    return {false, 1.0, kStageGap, kStageGap, kStageGap, kNoiseFreeLambdaRatio};
+    return {false, 1.0, kStageGap, kStageGap, kStageGap, kNoiseFreeLambdaRatio, true};
   }
 };
 

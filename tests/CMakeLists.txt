@@ -75,6 +75,16 @@ target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/core/test_capture_
 target_sources(test_recon PRIVATE ${PROJECT_SOURCE_DIR}/tests/recon/test_light_transport.cpp
   ${PROJECT_SOURCE_DIR}/tests/recon/test_volume_solvers.cpp
   ${PROJECT_SOURCE_DIR}/tests/recon/test_working_set.cpp)
+# The 128^3 perspective must-show case (issue 11): its own executable and one ctest entry
+# (minutes on 2 cores), outside test_recon so that its quick cases stay quick.
+add_executable(test_perspective_128 ${PROJECT_SOURCE_DIR}/tests/doctest_main.cpp
+  ${PROJECT_SOURCE_DIR}/tests/recon/test_perspective_128.cpp)
+target_link_libraries(test_perspective_128 PRIVATE hcsl_recon hcsl_twin TBB::tbb doctest::doctest
+  hcsl_warnings)
+target_compile_definitions(test_perspective_128 PRIVATE HCSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HCSL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_test(NAME recon.perspective_128 COMMAND test_perspective_128)
+set_tests_properties(recon.perspective_128 PROPERTIES TIMEOUT 600)
 
 # The Python module (python/, docs/python.md): pytest from the build tree, one entry per file,
 # and the module imported from a `cmake --install` prefix.
