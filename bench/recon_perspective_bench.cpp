@@ -29,6 +29,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "bench/median_seconds.hpp"
 #include "core/capture.hpp"
 #include "geometry/capture_rig.hpp"
 #include "recon/calibrated_reconstruction.hpp"
@@ -156,16 +157,17 @@ int main(int argc, char** argv) {
       const recon::LightTransportOperator a(recon::LightTransport::build(s.rig, lt, &st), codes);
       const recon::Vector x = recon::Vector::Ones(a.voxels());
       recon::Vector y, z;
-      const auto tp = std::chrono::steady_clock::now();
       a.apply(x, y);
-      a.adjoint(y, z);
-      product[model] = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+      const double apply_s = bench::median_seconds(7, [&] { a.apply(x, y); });
+      const double adjoint_s = bench::median_seconds(7, [&] { a.adjoint(y, z); });
+      product[model] = apply_s + adjoint_s;
+      std::printf("  medians of 7: apply %.4f s, adjoint %.4f s\n", apply_s, adjoint_s);
       seconds[model] = st.build_seconds;
       rusage usage{};
       getrusage(RUSAGE_SELF, &usage);
       std::printf(
           "%s: build %.2f s, %llu entries, %llu runs, %.1f MiB held (estimate %.1f MiB), apply + "
-          "adjoint %.3f s, peak resident so far %.1f MiB\n",
+          "adjoint %.4f s (medians), peak resident so far %.1f MiB\n",
           model == 0 ? "frustum" : ("point-samples S = " + std::to_string(recon_samples)).c_str(),
           st.build_seconds, static_cast<unsigned long long>(st.entries),
           static_cast<unsigned long long>(st.runs),

@@ -383,9 +383,8 @@ void LightTransportOperator::adjoint(const Vector& y, Vector& x) const {
     const double* in = y.data() + M * p;
     for (std::uint64_t r = b.m_pixel_runs[p]; r < b.m_pixel_runs[p + 1]; ++r) {
       const double* c = m_code_t.data() + static_cast<std::size_t>(b.m_run_stripe[r]) * M;
-      double sum = 0.0;
-      for (Eigen::Index m = 0; m < M; ++m) sum += c[m] * in[m];
-      u[r] = sum;
+      // Eigen's dot: packet partial sums (a scalar chain of M dependent adds is latency-bound).
+      u[r] = Eigen::Map<const Eigen::VectorXd>(c, M).dot(Eigen::Map<const Eigen::VectorXd>(in, M));
     }
   });
   x.resize(voxels());
