@@ -12,12 +12,13 @@
 //     [--distance D] [--only-camera-perspective] [--irradiance-scale k] [--no-solve]
 //     [--build-only] [--whiten none|full|mean] [--noisy-whiten none|full|mean]
 //     [--no-working-set] [--screen s] [--stage-gaps G G_final] [--lambda-ratio r] [--legacy-l1]
-//     [--power-every-working-set] [--baseline]
+//     [--power-every-working-set] [--baseline] [--aligned-reference SCENE] [--reference-only]
 // The L1 options (recon/calibrated_reconstruction.hpp CalibratedL1Options): --legacy-l1 runs the
 // solver before working sets (no working sets, stage gaps 1e-3, codes unwhitened); --baseline
 // runs it after the chosen one on the same capture and prints the ratios.
 // --aligned-reference SCENE (with --irradiance-scale): the same volume in the aligned layout at
-// the same measurement SNR, reconstructed by the aligned default, and the error ratio.
+// the same measurement SNR, reconstructed by the aligned default, and the error ratio;
+// --reference-only skips the perspective solve (only the aligned reference at its SNR).
 // --build-only skips the twin: both operators of the scene's rig, build time, memory and the
 // seconds of one apply + adjoint (the 256^3 scaling).
 #include <sys/resource.h>
@@ -50,7 +51,7 @@ int main(int argc, char** argv) {
   recon::FootprintModel footprint = recon::FootprintModel::frustum;
   recon::Solver solver = recon::Solver::kNonnegL1;
   recon::CalibratedL1Options l1;
-  bool baseline = false;
+  bool baseline = false, reference_only = false;
   std::string aligned_scene;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -86,6 +87,8 @@ int main(int argc, char** argv) {
             recon::CodeWhiteningMode::none};
     else if (arg == "--aligned-reference" && a + 1 < argc)
       aligned_scene = argv[++a];
+    else if (arg == "--reference-only")
+      reference_only = true;
     else if (arg == "--baseline")
       baseline = true;
     else if (arg == "--compare")
@@ -321,7 +324,8 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     return out;
   };
-  const Run main_run = reconstruct(transport, gap, l1);
+  // --reference-only: no perspective solve (main_run stays empty), only the aligned reference.
+  const Run main_run = reference_only ? Run{} : reconstruct(transport, gap, l1);
   if (baseline && solver == recon::Solver::kNonnegL1) {
     // The solver before working sets, relaxed stage gaps and code whitening, same operator.
     std::printf(
@@ -364,7 +368,7 @@ int main(int argc, char** argv) {
   // bin to the volume's ny x nz: per-row nonneg L1 with I (x) Phi, as for a v1 capture.
   const auto& g = capture.geometry;
   const auto n = g.volume_voxels;
-  if (g.frame_width_px % n[1] == 0 && g.frame_height_px % n[2] == 0 &&
+  if (!reference_only && g.frame_width_px % n[1] == 0 && g.frame_height_px % n[2] == 0 &&
       g.frame_width_px / n[1] == g.frame_height_px / n[2]) {
     const auto t2 = std::chrono::steady_clock::now();
     Capture ortho = capture;
@@ -425,9 +429,12 @@ int main(int argc, char** argv) {
       std::filesystem::remove_all(noisy_dir);
       return snr;
     };
-    double k = 1.0, snr = run_aligned(k, nullptr), slope = 10.0;  // dB per decade (shot noise)
-    for (int step = 0; step < 6 && std::abs(snr - snr_db) > 0.05; ++step) {
-      const double k_next = k * std::pow(10.0, (snr_db - snr) / slope);
+    // From the perspective capture's own factor, at most a decade per step (a first guess that
+    // saturates the aligned camera - k = 1 at 128^3 - misleads the secant).
+    double k = irradiance_scale, snr = run_aligned(k, nullptr);
+    double slope = 10.0;  // dB per decade (shot noise)
+    for (int step = 0; step < 8 && std::abs(snr - snr_db) > 0.05; ++step) {
+      const double k_next = k * std::pow(10.0, std::clamp((snr_db - snr) / slope, -1.0, 1.0));
       const double snr_next = run_aligned(k_next, nullptr);
       if (std::abs(std::log10(k_next / k)) > 1e-6)
         slope = std::clamp((snr_next - snr) / std::log10(k_next / k), 3.0, 30.0);
@@ -439,7 +446,8 @@ int main(int argc, char** argv) {
     std::printf(
         "aligned reference %s at irradiance x %.4g: measurement SNR %.2f dB, per-row nonneg L1 "
         "error %.4g; ratio perspective / aligned %.3g\n",
-        base.name.c_str(), k, snr, aligned_error, main_run.error / aligned_error);
+        base.name.c_str(), k, snr, aligned_error,
+        reference_only ? NAN : main_run.error / aligned_error);
   }
   std::filesystem::remove_all(dir);
   rusage usage{};

@@ -19,16 +19,17 @@ using namespace hcsl;
 TEST_CASE(
     "perspective 128: fine-pitch two-plane capture by nonneg L1 within 1e-2, orthographic "
     "operator far worse") {
-  // No inverse crime: the twin renders 16 x 16 point rays per superpixel (its sampler,
-  // twin/ray_march.hpp), recon integrates each footprint exactly (frustum). The fidelity gap in
-  // data space, ||A x_true - y|| / ||y|| of recon's operator on the twin's frames, is the twin's
-  // own sampling error: 9.1e-4 at twin S = 8, 2.1e-4 at S = 16 (bench/recon_perspective_bench
+  // No inverse crime: the twin renders at its finest setting here, 32 x 32 point rays per
+  // superpixel (its sampler, twin/ray_march.hpp; dilute, noise-free), recon integrates each
+  // footprint exactly (frustum). The fidelity gap in data space, ||A x_true - y|| / ||y|| of
+  // recon's operator on the twin's frames, is the twin's own sampling error: 9.1e-4 at twin
+  // S = 8, 2.1e-4 at 16, 4.1e-5 at 32 (bench/recon_perspective_bench
   // scenes/bench/perspective-two-planes-128-fine-pitch.json --twin-samples S); the L1 error
-  // measured there is 1.7e-3 (S = 8) and 3.5e-4 (S = 16).
+  // measured there is 1.7e-3, 3.5e-4 and 5.7e-5.
   const test::PerspectiveResult r =
-      test::reconstruct_perspective("scenes/bench/perspective-two-planes-128-fine-pitch.json", 16,
+      test::reconstruct_perspective("scenes/bench/perspective-two-planes-128-fine-pitch.json", 32,
                                     1, recon::Solver::kNonnegL1, recon::FootprintModel::frustum);
-  MESSAGE("perspective 128^3 fine pitch, twin S = 16 vs recon frustum: light-transport L1 error "
+  MESSAGE("perspective 128^3 fine pitch, twin S = 32 vs recon frustum: light-transport L1 error "
           << r.error << " (" << r.report.solve.iterations << " iterations, "
           << r.report.solve.stop_reason << "); orthographic operator " << r.aligned_error);
   CHECK(r.report.solve.solver == "nonneg-l1-fista");
