@@ -17,8 +17,8 @@
 using namespace hcsl;
 
 TEST_CASE(
-    "perspective 128: fine-pitch two-plane capture by nonneg L1 within 1e-2, orthographic "
-    "operator far worse") {
+    "light transport: perspective 128^3 fine-pitch two-plane capture by nonneg L1 within 1e-2, "
+    "orthographic operator far worse") {
   // No inverse crime: the twin renders at its finest setting here, 32 x 32 point rays per
   // superpixel (its sampler, twin/ray_march.hpp; dilute, noise-free), recon integrates each
   // footprint exactly (frustum). The fidelity gap in data space, ||A x_true - y|| / ||y|| of
