@@ -13,14 +13,16 @@
 //     [--distance D] [--only-camera-perspective] [--irradiance-scale k] [--no-solve]
 //     [--build-only] [--whiten none|full|mean] [--noisy-whiten none|full|mean]
 //     [--no-working-set] [--screen s] [--stage-gaps G G_final] [--lambda-ratio r] [--legacy-l1]
-//     [--baseline] [--ball-sigmas z] [--cold-start]
+//     [--power-every-working-set] [--baseline] [--aligned-reference SCENE] [--reference-only]
+//     [--ball-sigmas z] [--cold-start]
 // The L1 options (recon/calibrated_reconstruction.hpp CalibratedL1Options): --legacy-l1 runs the
 // solver before working sets (no working sets, stage gaps 1e-3, codes unwhitened); --baseline
 // runs it after the chosen one on the same capture and prints the ratios; with --solver
 // l1-constrained, --baseline runs the penalised l1 after it instead; --ball-sigmas sets its
 // balls' noise quantile (default 3), --cold-start starts it from 0 instead of the l1 solution.
 // --aligned-reference SCENE (with --irradiance-scale): the same volume in the aligned layout at
-// the same measurement SNR, reconstructed by the aligned default, and the error ratio.
+// the same measurement SNR, reconstructed by the aligned default, and the error ratio;
+// --reference-only skips the perspective solve (only the aligned reference at its SNR).
 // --build-only skips the twin: both operators of the scene's rig, build time, memory and the
 // seconds of one apply + adjoint (the 256^3 scaling).
 #include <sys/resource.h>
@@ -32,6 +34,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "bench/median_seconds.hpp"
 #include "core/capture.hpp"
 #include "geometry/capture_rig.hpp"
 #include "recon/calibrated_reconstruction.hpp"
@@ -52,7 +55,7 @@ int main(int argc, char** argv) {
   recon::FootprintModel footprint = recon::FootprintModel::frustum;
   recon::Solver solver = recon::Solver::kNonnegL1;
   recon::CalibratedL1Options l1;
-  bool baseline = false;
+  bool baseline = false, reference_only = false;
   std::string aligned_scene;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -78,6 +81,8 @@ int main(int argc, char** argv) {
       l1.ball_quantile_sigmas = std::atof(argv[++a]);
     else if (arg == "--cold-start")
       l1.constrained_warm_start = false;
+    else if (arg == "--power-every-working-set")
+      l1.l1.power_every_working_set = true;
     else if (arg == "--no-working-set")
       l1.l1.working_set = false;
     else if (arg == "--screen" && a + 1 < argc)
@@ -90,6 +95,8 @@ int main(int argc, char** argv) {
             recon::CodeWhiteningMode::none};
     else if (arg == "--aligned-reference" && a + 1 < argc)
       aligned_scene = argv[++a];
+    else if (arg == "--reference-only")
+      reference_only = true;
     else if (arg == "--baseline")
       baseline = true;
     else if (arg == "--compare")
@@ -161,16 +168,17 @@ int main(int argc, char** argv) {
       const recon::LightTransportOperator a(recon::LightTransport::build(s.rig, lt, &st), codes);
       const recon::Vector x = recon::Vector::Ones(a.voxels());
       recon::Vector y, z;
-      const auto tp = std::chrono::steady_clock::now();
       a.apply(x, y);
-      a.adjoint(y, z);
-      product[model] = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+      const double apply_s = bench::median_seconds(7, [&] { a.apply(x, y); });
+      const double adjoint_s = bench::median_seconds(7, [&] { a.adjoint(y, z); });
+      product[model] = apply_s + adjoint_s;
+      std::printf("  medians of 7: apply %.4f s, adjoint %.4f s\n", apply_s, adjoint_s);
       seconds[model] = st.build_seconds;
       rusage usage{};
       getrusage(RUSAGE_SELF, &usage);
       std::printf(
           "%s: build %.2f s, %llu entries, %llu runs, %.1f MiB held (estimate %.1f MiB), apply + "
-          "adjoint %.3f s, peak resident so far %.1f MiB\n",
+          "adjoint %.4f s (medians), peak resident so far %.1f MiB\n",
           model == 0 ? "frustum" : ("point-samples S = " + std::to_string(recon_samples)).c_str(),
           st.build_seconds, static_cast<unsigned long long>(st.entries),
           static_cast<unsigned long long>(st.runs),
@@ -324,7 +332,8 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     return out;
   };
-  const Run main_run = reconstruct(transport, gap, l1);
+  // --reference-only: no perspective solve (main_run stays empty), only the aligned reference.
+  const Run main_run = reference_only ? Run{} : reconstruct(transport, gap, l1);
   if (baseline && solver == recon::Solver::kNonnegL1) {
     // The solver before working sets, relaxed stage gaps and code whitening, same operator.
     std::printf(
@@ -384,7 +393,7 @@ int main(int argc, char** argv) {
   // bin to the volume's ny x nz: per-row nonneg L1 with I (x) Phi, as for a v1 capture.
   const auto& g = capture.geometry;
   const auto n = g.volume_voxels;
-  if (g.frame_width_px % n[1] == 0 && g.frame_height_px % n[2] == 0 &&
+  if (!reference_only && g.frame_width_px % n[1] == 0 && g.frame_height_px % n[2] == 0 &&
       g.frame_width_px / n[1] == g.frame_height_px / n[2]) {
     const auto t2 = std::chrono::steady_clock::now();
     Capture ortho = capture;
@@ -419,11 +428,11 @@ int main(int argc, char** argv) {
       scene::Scene t = base;
       t.projector.stripe_irradiance_photons_per_s_mm2 *= k;
       const std::filesystem::path c = dir.string() + "-aligned-clean",
-                                  n = dir.string() + "-aligned";
+                                  noisy_dir = dir.string() + "-aligned";
       twin::write_simulated_capture(t, twin::simulate_frames(t), c, true);
       t.camera.noise = true;
-      twin::write_simulated_capture(t, twin::simulate_frames(t), n, true);
-      const Capture noisy = read_capture(n);
+      twin::write_simulated_capture(t, twin::simulate_frames(t), noisy_dir, true);
+      const Capture noisy = read_capture(noisy_dir);
       const std::string name = noisy.pattern_sets.at(0).name;
       const recon::Matrix yn = recon::load_aligned_problem(noisy, name).y;
       const recon::Matrix yc = recon::load_aligned_problem(read_capture(c), name).y;
@@ -442,12 +451,15 @@ int main(int argc, char** argv) {
         *error = std::sqrt(diff / norm);
       }
       std::filesystem::remove_all(c);
-      std::filesystem::remove_all(n);
+      std::filesystem::remove_all(noisy_dir);
       return snr;
     };
-    double k = 1.0, snr = run_aligned(k, nullptr), slope = 10.0;  // dB per decade (shot noise)
-    for (int step = 0; step < 6 && std::abs(snr - snr_db) > 0.05; ++step) {
-      const double k_next = k * std::pow(10.0, (snr_db - snr) / slope);
+    // From the perspective capture's own factor, at most a decade per step (a first guess that
+    // saturates the aligned camera - k = 1 at 128^3 - misleads the secant).
+    double k = irradiance_scale, snr = run_aligned(k, nullptr);
+    double slope = 10.0;  // dB per decade (shot noise)
+    for (int step = 0; step < 8 && std::abs(snr - snr_db) > 0.05; ++step) {
+      const double k_next = k * std::pow(10.0, std::clamp((snr_db - snr) / slope, -1.0, 1.0));
       const double snr_next = run_aligned(k_next, nullptr);
       if (std::abs(std::log10(k_next / k)) > 1e-6)
         slope = std::clamp((snr_next - snr) / std::log10(k_next / k), 3.0, 30.0);
@@ -459,7 +471,8 @@ int main(int argc, char** argv) {
     std::printf(
         "aligned reference %s at irradiance x %.4g: measurement SNR %.2f dB, per-row nonneg L1 "
         "error %.4g; ratio perspective / aligned %.3g\n",
-        base.name.c_str(), k, snr, aligned_error, main_run.error / aligned_error);
+        base.name.c_str(), k, snr, aligned_error,
+        reference_only ? NAN : main_run.error / aligned_error);
   }
   std::filesystem::remove_all(dir);
   rusage usage{};
