@@ -355,6 +355,8 @@ Scene load_scene(const fs::path& path, const SceneOverrides& overrides) {
         sim->integer_in("subpixel_samples", 1, 64, scene.simulation.subpixel_samples));
     scene.simulation.light_transmittance = light_transmittance_from_string(
         sim->choice("light_transmittance", {"cached-grid", "shadow-ray"}, "cached-grid"));
+    scene.simulation.stripe_filter =
+        stripe_filter_from_string(sim->choice("stripe_filter", {"point", "box"}, "point"));
     scene.simulation.attenuation = sim->boolean("attenuation", true);
     scene.simulation.seed = static_cast<std::uint64_t>(sim->integer_in("seed", 0, INT64_MAX, 1));
     scene.simulation.dark_frames = static_cast<int>(sim->integer_in("dark_frames", 0, 1000, 1));

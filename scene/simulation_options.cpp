@@ -24,4 +24,14 @@ LightTransmittance light_transmittance_from_string(const std::string& text) {
   throw ValueError("light transmittance '" + text + "': expected 'cached-grid' or 'shadow-ray'");
 }
 
+const char* to_string(StripeFilter f) {
+  return f == StripeFilter::box ? "box" : "point";
+}
+
+StripeFilter stripe_filter_from_string(const std::string& text) {
+  if (text == "point") return StripeFilter::point;
+  if (text == "box") return StripeFilter::box;
+  throw ValueError("stripe filter '" + text + "': expected 'point' or 'box'");
+}
+
 }  // namespace hcsl::scene

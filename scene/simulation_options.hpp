@@ -18,6 +18,13 @@ enum class LightTransmittance { cached_grid, shadow_ray };
 const char* to_string(LightTransmittance t);
 LightTransmittance light_transmittance_from_string(const std::string& text);  // ValueError
 
+// How the ray-marcher finds the stripe lighting an opaque surface over a sub-pixel ray's share
+// of the footprint (twin/ray_march.hpp, twin/stripe_filter.hpp): point = the stripe at the hit
+// point; box = each stripe's exact share of the square, the stripe coordinate linearised.
+enum class StripeFilter { point, box };
+const char* to_string(StripeFilter f);
+StripeFilter stripe_filter_from_string(const std::string& text);  // ValueError
+
 // Every scattering order by the Monte Carlo path tracer (twin/path_tracer.hpp) instead of the
 // single-scattering integrators: "simulation": { "multiple_scattering": { ... } }. A reference
 // for small grey scenes (no spectral materials, no surfaces): minutes where the integrators take
@@ -41,6 +48,9 @@ struct SimulationOptions {
   // within 0.7 % of S = 8 at 1.5x the cost of S = 1 (2.3 %); docs/ray-march.md.
   int subpixel_samples = 2;
   LightTransmittance light_transmittance = LightTransmittance::cached_grid;
+  // Point: every existing scene's frames bit for bit; box: milk-in-tank-64 at S = 1 within
+  // ... of box S = 8 (docs/fidelity.md). Only opaque surfaces are filtered.
+  StripeFilter stripe_filter = StripeFilter::point;
   std::optional<MultipleScatteringOptions> multiple_scattering;  // set: the path tracer
 };
 

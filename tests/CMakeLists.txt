@@ -27,7 +27,7 @@ hcsl_add_test_exe(test_scene
   LIBS hcsl_scene)
 hcsl_add_test_exe(test_twin
   SOURCES twin/test_aligned.cpp twin/test_full_projector.cpp twin/test_ray_march.cpp
-          twin/test_surfaces.cpp twin/test_spectral_surfaces.cpp
+          twin/test_surfaces.cpp twin/test_spectral_surfaces.cpp twin/test_stripe_filter.cpp
           twin/test_volume_render_check.cpp
   LIBS hcsl_twin TBB::tbb OpenVDB::openvdb)
 

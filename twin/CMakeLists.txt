@@ -2,6 +2,7 @@ add_library(hcsl_twin STATIC
   stripe_basis.cpp
   aligned_integrator.cpp
   ray_march.cpp
+  stripe_filter.cpp
   voxel_coefficients.cpp
   surface_optics.cpp
   simulate.cpp

@@ -235,6 +235,7 @@ scene::Scene with_reference_fidelity(const scene::Scene& scene, SimulateExtras* 
   s.simulation.integrator = ray_march ? scene::Integrator::ray_march : scene::Integrator::aligned;
   s.simulation.light_transmittance = scene::LightTransmittance::shadow_ray;
   s.simulation.subpixel_samples = 8;
+  s.simulation.stripe_filter = scene::StripeFilter::box;
   if (extras) extras->double_accumulation = true;
   return s;
 }

@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <optional>
 
 #include "core/errors.hpp"
 #include "geometry/voxel_transmittance.hpp"
+#include "twin/stripe_filter.hpp"
 #include "twin/surface_optics.hpp"
 #include "twin/voxel_coefficients.hpp"
 
@@ -210,6 +212,9 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
   const bool cached = options.light == scene::LightTransmittance::cached_grid;
   const scene::Surfaces* surfaces =
       options.surfaces && !options.surfaces->empty() ? options.surfaces : nullptr;
+  const bool box_filter = options.stripe_filter == scene::StripeFilter::box;
+  // The part of v across the unit direction d.
+  auto sideways = [](const Vec3& v, const Vec3& d) { return v - glm::dot(v, d) * d; };
 
   std::atomic<std::uint64_t> shadow_rays{0}, shadow_steps{0}, voxel_steps{0}, hits{0}, queries{0};
   std::vector<float> t1_grid;
@@ -226,6 +231,7 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
     std::vector<geometry::StripePiece> pieces;
     std::vector<double> per_stripe;
     std::vector<int> touched;
+    std::vector<StripeShare> shares;
   };
   tbb::enumerable_thread_specific<Scratch> scratch;
   tbb::parallel_for(0, height, [&](int row) {
@@ -296,8 +302,55 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
       }
       return true;
     };
-    // An opaque Lambertian surface hit at x (unit normal n) by a camera ray of direction d.
-    auto reflect = [&](const Vec3& x, const Vec3& d, const Vec3& n, double albedo, double t2) {
+    // The change of the stripe coordinate across a sub-pixel ray's square of the footprint on
+    // the tangent plane of a surface hit at x (normal n): the rays through the square's side
+    // midpoints (u +- side/2, v +- side/2), shifted sideways as the central ray was by the glass
+    // walls it crossed (`shift`: thin plates keep a ray's direction), meet the plane at x';
+    // the projector sees them at x' + offset (the central point's light path). Where a side's
+    // point is unlit the derivative is taken closer in (1e-3 of the side), one-sided if need
+    // be; 0 where nothing near is lit.
+    auto stripe_slopes = [&](double u, double v, const Vec3& shift, const Vec3& x, const Vec3& n,
+                             const Vec3& offset, double& s0, double& a, double& b_out) {
+      const double side = b / S;
+      auto coordinate = [&](double du, double dv) -> std::optional<double> {
+        const Ray r = rig.camera.ray(u + du, v + dv);
+        const double dn = glm::dot(r.direction, n);
+        if (!(std::abs(dn) > 1e-12)) return std::nullopt;
+        const Vec3 origin = r.origin + shift;
+        const double t = glm::dot(x - origin, n) / dn;
+        if (!std::isfinite(t)) return std::nullopt;
+        return rig.projector.stripe_coordinate(origin + t * r.direction + offset);
+      };
+      const double centre = s0;
+      double mean_shift = 0.0;
+      auto slope = [&](double ex, double ey) {
+        const auto plus = coordinate(0.5 * side * ex, 0.5 * side * ey);
+        const auto minus = coordinate(-0.5 * side * ex, -0.5 * side * ey);
+        if (plus && minus) {
+          // s = s0 + a x + c x^2 along this side: plus + minus - 2 s0 = c / 2, and the
+          // square's mean of c x^2 is c / 12.
+          mean_shift += (*plus + *minus - 2.0 * centre) / 6.0;
+          return *plus - *minus;
+        }
+        const double near = 1e-3 * side;
+        const auto p = coordinate(near * ex, near * ey), m = coordinate(-near * ex, -near * ey);
+        if (p && m) return (*p - *m) * side / (2.0 * near);
+        if (p) return (*p - centre) * side / near;
+        if (m) return (centre - *m) * side / near;
+        return 0.0;
+      };
+      a = slope(1.0, 0.0);
+      b_out = slope(0.0, 1.0);
+      if (!std::isfinite(a) || !std::isfinite(b_out) || !std::isfinite(mean_shift)) {
+        a = b_out = 0.0;
+        return;
+      }
+      s0 = centre + mean_shift;
+    };
+    // An opaque Lambertian surface hit at x (unit normal n) by a camera ray of direction d;
+    // (u, v) the sub-pixel ray's pixel coordinates and `shift` its sideways shift by glass.
+    auto reflect = [&](const Vec3& x, const Vec3& d, const Vec3& n, double albedo, double t2,
+                       double u, double v, const Vec3& shift) {
       if (!(albedo > 0.0) || !(t2 > 0.0)) return;
       const LightPath path = trace_light_path(*surfaces, rig.projector, x, kSurfaceEpsilonMm);
       local_queries += static_cast<std::uint64_t>(path.count);
@@ -313,7 +366,16 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
       const double w = 4.0 * albedo * std::abs(facing_light) *
                        rig.projector.relative_irradiance(seen) * t1 * t2 / (S * S);
       if (!(w > 0.0)) return;
-      add(std::min(stripes - 1, static_cast<int>(std::floor(*coordinate))), w);
+      if (!box_filter) {
+        add(std::min(stripes - 1, static_cast<int>(std::floor(*coordinate))), w);
+        return;
+      }
+      double a = 0.0, bb = 0.0;
+      double mean = *coordinate;
+      stripe_slopes(u, v, shift, x, n, path.offset, mean, a, bb);
+      s.shares.clear();
+      box_filtered_stripes(mean, a, bb, stripes, s.shares);
+      for (const StripeShare& share : s.shares) add(share.stripe, w * share.weight);
     };
     for (int col = 0; col < width; ++col) {
       for (int sy = 0; sy < S; ++sy)
@@ -341,7 +403,8 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
             const scene::Surface& surface = surfaces->list[static_cast<std::size_t>(hit.mesh)];
             if (surface.material.type == scene::SurfaceMaterialType::lambertian) {
               if (march(piece, hit.t, t2) && options.surface_radiance)
-                reflect(piece.at(hit.t), piece.direction, hit.normal, surface.material.albedo, t2);
+                reflect(piece.at(hit.t), piece.direction, hit.normal, surface.material.albedo, t2,
+                        u, v, sideways(piece.origin - ray.origin, ray.direction));
               break;
             }
             const PlateCrossing c =

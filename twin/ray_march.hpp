@@ -43,6 +43,22 @@
 // shadow-ray traces the bent path per piece. Surfaces themselves are not in the medium (a wall
 // crossing a scattering voxel is an error of the scene, not detected), glass walls reflect
 // nothing into the camera, and no light bounces off a board into the medium.
+//
+// Stripe filter on opaque surfaces (RayMarchOptions::stripe_filter). point: the board's term
+// goes to the stripe floor(s(x')) of the hit alone. box: the sub-pixel ray stands for its
+// square of the superpixel, (x, y) in [-1/2, 1/2]^2 of side b / S pixels, and the stripe
+// coordinate is linearised over it on the hit's tangent plane,
+//   s(x, y) ~ s0 + a x + b y,   a = s(+x side) - s(-x side),  b likewise in y,
+// where s(side) is the stripe coordinate (seen through the central ray's light offset) of the
+// point where the ray through that side's midpoint, shifted sideways as the central ray was
+// by the glass walls, meets the tangent plane; s0 = s(x') + (sum over both sides of
+// s(+) + s(-) - 2 s(x')) / 6, the square's mean of s to second order. The term is then shared
+// among the stripes by their exact coverage of the square (twin/stripe_filter.hpp):
+//   w_k = F(k + 1 - s0) - F(k - s0),  F the piecewise-quadratic CDF of the trapezoid (the
+//   convolution of U[-|a|/2, |a|/2] and U[-|b|/2, |b|/2]),  sum_k w_k = 1 (inside [0, N)).
+// Only the stripe index is filtered (albedo, cos, E_rel, T1, T2 are the central ray's); the
+// medium's pieces keep the exact per-ray stripe coverage above. Without surfaces box = point,
+// bit for bit. Measured: docs/ray-march.md ("Stripe filter"), docs/fidelity.md.
 #pragma once
 
 #include <cstdint>
@@ -61,6 +77,9 @@ struct RayMarchOptions {
   bool attenuation = true;
   int subpixel_samples = 1;  // S: S x S rays per superpixel
   scene::LightTransmittance light = scene::LightTransmittance::cached_grid;
+  // The stripe lighting an opaque surface: at the hit point (point), or each stripe's exact
+  // share of the sub-pixel ray's square (box; the filter above). No effect without surfaces.
+  scene::StripeFilter stripe_filter = scene::StripeFilter::point;
   // Per material (volume order): factor on its scattering coefficient; empty = 1 each.
   std::vector<double> scattering_scale;
   // Per material (volume order): the extinction sigma_t at unit density (1/mm) this basis's

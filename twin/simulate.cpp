@@ -243,6 +243,7 @@ StripeBasis build_basis(const scene::Scene& scene, const std::vector<double>& sc
   options.attenuation = scene.simulation.attenuation;
   options.subpixel_samples = scene.simulation.subpixel_samples;
   options.light = scene.simulation.light_transmittance;
+  options.stripe_filter = scene.simulation.stripe_filter;
   options.scattering_scale = scattering_scale;
   options.extinction_per_mm = extinction_per_mm;
   options.surfaces = set_surfaces.empty() ? &scene.surfaces : &set_surfaces;

@@ -28,18 +28,20 @@ const char* to_string(Knob k) {
       return "spectral-bins";
     case Knob::surfaces:
       return "surfaces";
+    case Knob::stripe_filter:
+      return "stripe-filter";
   }
   return "?";
 }
 
 Knob knob_from_string(const std::string& text) {
-  for (Knob k :
-       {Knob::integrator, Knob::attenuation, Knob::light_transmittance, Knob::subpixel_samples,
-        Knob::accumulation, Knob::scattering_order, Knob::spectral_bins, Knob::surfaces})
+  for (Knob k : {Knob::integrator, Knob::attenuation, Knob::light_transmittance,
+                 Knob::subpixel_samples, Knob::accumulation, Knob::scattering_order,
+                 Knob::spectral_bins, Knob::surfaces, Knob::stripe_filter})
     if (text == to_string(k)) return k;
   throw ValueError("unknown knob \"" + text +
                    "\" (expected integrator, attenuation, light-transmittance, subpixel-samples, "
-                   "accumulation, scattering-order, spectral-bins or surfaces)");
+                   "accumulation, scattering-order, spectral-bins, surfaces or stripe-filter)");
 }
 
 double relative_frame_error(const std::vector<Image>& a, const std::vector<Image>& b) {
@@ -85,6 +87,7 @@ struct Setting {
   bool multiple_scattering = false;
   double spectral_step_nm = 0.0;  // > 0: the scene reloaded at this wavelength step
   bool surfaces = true;
+  scene::StripeFilter stripe_filter = scene::StripeFilter::box;
 };
 
 struct Measured {
@@ -195,6 +198,11 @@ TradeoffReport measure_tradeoff(const scene::Scene& input, const TradeoffOptions
     Setting off = R;
     off.surfaces = false;
     knobs.push_back({Knob::surfaces, {{"off", off}, {"on", R}}});
+    if (!aligned_only) {
+      Setting point = R;
+      point.stripe_filter = scene::StripeFilter::point;
+      knobs.push_back({Knob::stripe_filter, {{"point", point}, {"box", R}}});
+    }
   } else {
     report.notes.push_back("surfaces: left out (the scene has none)");
   }
@@ -219,7 +227,7 @@ TradeoffReport measure_tradeoff(const scene::Scene& input, const TradeoffOptions
       "integrator {}, attenuation on, light-transmittance shadow-ray, subpixel-samples 8, "
       "accumulation double, scattering-order 1{}{}",
       scene::to_string(R.integrator), full_projector ? ", spectral-bins design" : "",
-      scene.surfaces.empty() ? "" : ", surfaces on");
+      scene.surfaces.empty() ? "" : ", surfaces on, stripe-filter box");
 
   int total = 0;
   for (const auto& k : knobs) total += static_cast<int>(k.values.size());
@@ -231,6 +239,7 @@ TradeoffReport measure_tradeoff(const scene::Scene& input, const TradeoffOptions
       sc.simulation.attenuation = s.attenuation;
       sc.simulation.light_transmittance = s.light;
       sc.simulation.subpixel_samples = s.subpixel;
+      sc.simulation.stripe_filter = s.stripe_filter;
     };
     configure();
     // The spectral-bins knob: the scene reloaded at that wavelength step (timed with the run).
@@ -289,7 +298,8 @@ TradeoffReport measure_tradeoff(const scene::Scene& input, const TradeoffOptions
                                 v.setting.attenuation == R.attenuation &&
                                 v.setting.light == R.light && v.setting.subpixel == R.subpixel &&
                                 v.setting.double_accumulation == R.double_accumulation &&
-                                v.setting.spectral_step_nm == 0.0 && v.setting.surfaces;
+                                v.setting.spectral_step_nm == 0.0 && v.setting.surfaces &&
+                                v.setting.stripe_filter == R.stripe_filter;
       if (is_reference && reference) {
         measured.push_back(*reference);
         continue;

@@ -16,6 +16,9 @@
 //                        rows' seconds are load_scene + simulate_frames, the band integrals
 //                        being computed while loading)
 //   surfaces             off (the scene's surfaces removed), on (scenes with surfaces only)
+//   stripe-filter        point (the stripe at each sub-pixel ray's hit), box (each stripe's
+//                        exact share of the ray's square of the footprint, twin/stripe_filter.hpp)
+//                        on opaque surfaces (ray-march scenes with surfaces only)
 // The reference setting R is the finest value of every knob except the scattering order, held
 // at 1 (single scattering is the twin's model; the path tracer is the reference for that knob
 // only). For knob k and value v, with F(.) the frames of every pattern of every set (camera
@@ -50,7 +53,8 @@ enum class Knob {
   accumulation,
   scattering_order,
   spectral_bins,
-  surfaces
+  surfaces,
+  stripe_filter
 };
 const char* to_string(Knob k);
 Knob knob_from_string(const std::string& text);  // ValueError
