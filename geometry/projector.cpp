@@ -27,6 +27,12 @@ Vec3 ProjectorGeometry::image_coordinates(const Vec3& world) const {
 }
 
 std::optional<double> ProjectorGeometry::stripe_coordinate(const Vec3& world) const {
+  const auto s = unbounded_stripe_coordinate(world);
+  if (!s || !(*s >= 0.0 && *s < stripes)) return std::nullopt;
+  return s;
+}
+
+std::optional<double> ProjectorGeometry::unbounded_stripe_coordinate(const Vec3& world) const {
   const Vec3 q = image_coordinates(world);
   double x = q.x, y = q.y;
   if (model == StripeModel::divergent) {
@@ -35,9 +41,7 @@ std::optional<double> ProjectorGeometry::stripe_coordinate(const Vec3& world) co
     y *= throw_distance_mm / q.z;
   }
   if (stripe_length_mm && std::abs(y) > 0.5 * *stripe_length_mm) return std::nullopt;
-  const double s = x / stripe_pitch_mm + 0.5 * stripes;
-  if (!(s >= 0.0 && s < stripes)) return std::nullopt;
-  return s;
+  return x / stripe_pitch_mm + 0.5 * stripes;
 }
 
 Vec3 ProjectorGeometry::light_direction(const Vec3& world) const {

@@ -50,6 +50,9 @@ struct ProjectorGeometry {
   // Fractional stripe coordinate of a world point; nothing where no light arrives (behind a
   // divergent projector, beyond the stripe length). Unlit also when outside [0, N).
   std::optional<double> stripe_coordinate(const Vec3& world) const;
+  // The same without the [0, N) range (the stripes' line continued beyond the pattern): for
+  // filters that share a footprint among stripes, twin/stripe_filter.hpp.
+  std::optional<double> unbounded_stripe_coordinate(const Vec3& world) const;
   // Unit direction the light travels at a world point.
   Vec3 light_direction(const Vec3& world) const;
   double relative_irradiance(const Vec3& world) const;

@@ -143,6 +143,42 @@ SurfaceLightGrid surface_light_grid(const Medium& medium, const geometry::Rig& r
   return grid;
 }
 
+// What a camera ray meets among the surfaces, as a hash: the surfaces it crosses up to the
+// first opaque one and, there, the light's path (how many walls it crosses, blocked or not,
+// lit on the side seen). Two rays with different signatures see a surface outline, a shadow's
+// edge or a wall's edge between them: the linearised stripe filter does not hold across that.
+std::uint64_t surface_signature(const scene::Surfaces& surfaces,
+                                const geometry::ProjectorGeometry& projector, Ray piece) {
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a over small integers
+  auto mix = [&](std::int64_t x) {
+    h ^= static_cast<std::uint64_t>(x);
+    h *= 1099511628211ull;
+  };
+  for (int event = 0; event <= kMaxSurfaceEvents; ++event) {
+    const auto hit =
+        surfaces.scene->intersect(piece, event == 0 ? 0.0 : kSurfaceEpsilonMm, HUGE_VAL);
+    if (!hit.hit()) {
+      mix(-1);
+      return h;
+    }
+    mix(hit.mesh);
+    const scene::Surface& surface = surfaces.list[static_cast<std::size_t>(hit.mesh)];
+    if (surface.material.type == scene::SurfaceMaterialType::lambertian) {
+      const LightPath path =
+          trace_light_path(surfaces, projector, piece.at(hit.t), kSurfaceEpsilonMm);
+      mix(path.count);
+      mix(path.factor > 0.0);
+      mix(glm::dot(hit.normal, piece.direction) * glm::dot(hit.normal, path.light_direction) > 0.0);
+      return h;
+    }
+    const PlateCrossing c =
+        cross_thin_plate(piece.at(hit.t), piece.direction, hit.normal,
+                         surface.material.thickness_mm, surface.material.refractive_index);
+    piece.origin = c.exit;
+  }
+  return h;
+}
+
 struct PixelEntries {
   std::vector<std::uint32_t> stripe;
   std::vector<double> weight;
@@ -225,6 +261,21 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
   else if (attenuation && cached)
     t1_grid = light_transmittance_grid(medium, rig, shadow_rays, shadow_steps);
 
+  // Box filter with surfaces: the signatures of the superpixels' corners; a superpixel whose
+  // corners and centre disagree holds an outline or a shadow edge and gets kEdgeSamples^2 rays.
+  const bool refine = box_filter && surfaces && S < kEdgeSamples;
+  std::vector<std::uint64_t> corners;
+  if (refine) {
+    corners.resize(static_cast<std::size_t>(width + 1) * (height + 1));
+    tbb::parallel_for(0, height + 1, [&](int row) {
+      for (int col = 0; col <= width; ++col)
+        corners[static_cast<std::size_t>(row) * (width + 1) + col] =
+            surface_signature(*surfaces, rig.projector, rig.camera.ray(b * col, b * row));
+    });
+    queries += static_cast<std::uint64_t>(corners.size());
+  }
+  std::atomic<std::uint64_t> camera_rays{0};
+
   std::vector<PixelEntries> pixels(static_cast<std::size_t>(width) * height);
   struct Scratch {
     std::vector<geometry::VoxelSegment> segments, shadow;
@@ -238,7 +289,8 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
     Scratch& s = scratch.local();
     s.per_stripe.resize(static_cast<std::size_t>(stripes), 0.0);
     std::uint64_t local_steps = 0, local_shadow_steps = 0, local_shadow_rays = 0, local_hits = 0,
-                  local_queries = 0;
+                  local_queries = 0, local_rays = 0;
+    int sp = S;  // this superpixel's rays per side
     auto add = [&](int stripe, double w) {
       const auto st = static_cast<std::size_t>(stripe);
       if (s.per_stripe[st] == 0.0) s.touched.push_back(stripe);
@@ -290,7 +342,7 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
                                                      : l;
             const double e_rel = surfaces ? rig.projector.relative_irradiance(mid + offset)
                                           : rig.projector.relative_irradiance(mid);
-            const double w = sigma_s * t2 * camera_side * t1 * e_rel / (S * S);
+            const double w = sigma_s * t2 * camera_side * t1 * e_rel / (sp * sp);
             if (!(w > 0.0)) continue;
             add(piece.stripe, w);
           }
@@ -311,7 +363,7 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
     // be; 0 where nothing near is lit.
     auto stripe_slopes = [&](double u, double v, const Vec3& shift, const Vec3& x, const Vec3& n,
                              const Vec3& offset, double& s0, double& a, double& b_out) {
-      const double side = b / S;
+      const double side = b / sp;
       auto coordinate = [&](double du, double dv) -> std::optional<double> {
         const Ray r = rig.camera.ray(u + du, v + dv);
         const double dn = glm::dot(r.direction, n);
@@ -319,7 +371,7 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
         const Vec3 origin = r.origin + shift;
         const double t = glm::dot(x - origin, n) / dn;
         if (!std::isfinite(t)) return std::nullopt;
-        return rig.projector.stripe_coordinate(origin + t * r.direction + offset);
+        return rig.projector.unbounded_stripe_coordinate(origin + t * r.direction + offset);
       };
       const double centre = s0;
       double mean_shift = 0.0;
@@ -358,31 +410,47 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
       const double facing_camera = glm::dot(n, d), facing_light = glm::dot(n, path.light_direction);
       if (!(facing_camera * facing_light > 0.0)) return;  // lit from the side the camera sees
       const Vec3 seen = x + path.offset;
-      const auto coordinate = rig.projector.stripe_coordinate(seen);
+      // box: the stripes' line continued past the pattern (a square may overlap its edge).
+      const auto coordinate = box_filter ? rig.projector.unbounded_stripe_coordinate(seen)
+                                         : rig.projector.stripe_coordinate(seen);
       if (!coordinate) return;
+      double mean = *coordinate, a = 0.0, bb = 0.0;
+      if (box_filter) {
+        stripe_slopes(u, v, shift, x, n, path.offset, mean, a, bb);
+        const double half = 0.5 * (std::abs(a) + std::abs(bb));
+        if (!(mean + half > 0.0 && mean - half < stripes)) return;  // the square lies off it
+      }
       ++local_shadow_rays;
       const double t1 =
           path_transmittance(medium, rig.volume, path, attenuation, s.shadow, local_shadow_steps);
       const double w = 4.0 * albedo * std::abs(facing_light) *
-                       rig.projector.relative_irradiance(seen) * t1 * t2 / (S * S);
+                       rig.projector.relative_irradiance(seen) * t1 * t2 / (sp * sp);
       if (!(w > 0.0)) return;
       if (!box_filter) {
         add(std::min(stripes - 1, static_cast<int>(std::floor(*coordinate))), w);
         return;
       }
-      double a = 0.0, bb = 0.0;
-      double mean = *coordinate;
-      stripe_slopes(u, v, shift, x, n, path.offset, mean, a, bb);
       s.shares.clear();
       box_filtered_stripes(mean, a, bb, stripes, s.shares);
       for (const StripeShare& share : s.shares) add(share.stripe, w * share.weight);
     };
     for (int col = 0; col < width; ++col) {
-      for (int sy = 0; sy < S; ++sy)
-        for (int sx = 0; sx < S; ++sx) {
-          const double u = b * (col + (sx + 0.5) / S), v = b * (row + (sy + 0.5) / S);
+      sp = S;
+      if (refine) {
+        const std::size_t c = static_cast<std::size_t>(row) * (width + 1) + col;
+        const std::uint64_t centre = surface_signature(
+            *surfaces, rig.projector, rig.camera.ray(b * (col + 0.5), b * (row + 0.5)));
+        ++local_queries;
+        if (corners[c] != centre || corners[c + 1] != centre || corners[c + width + 1] != centre ||
+            corners[c + width + 2] != centre)
+          sp = kEdgeSamples;
+      }
+      local_rays += static_cast<std::uint64_t>(sp) * sp;
+      for (int sy = 0; sy < sp; ++sy)
+        for (int sx = 0; sx < sp; ++sx) {
+          const double u = b * (col + (sx + 0.5) / sp), v = b * (row + (sy + 0.5) / sp);
           const Ray ray = rig.camera.ray(u, v);
-          if (sx == S / 2 && sy == S / 2 &&
+          if (sx == sp / 2 && sy == sp / 2 &&
               rig.volume.local_box_mm().intersect(rig.volume.to_local(ray)))
             ++local_hits;
           double t2 = 1.0;  // transmittance from the segment's entry back to the camera
@@ -434,6 +502,7 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
     shadow_rays += local_shadow_rays;
     hits += local_hits;
     queries += local_queries;
+    camera_rays += local_rays;
   });
   if (hits.load() == 0)
     throw ValueError("the camera sees none of the volume: check camera.pose and the volume's pose");
@@ -458,7 +527,7 @@ StripeBasis build_ray_march_basis(const scene::Volume& volume, const geometry::R
     p = PixelEntries();
   }
   if (stats) {
-    stats->camera_rays = static_cast<std::uint64_t>(width) * height * S * S;
+    stats->camera_rays = camera_rays;
     stats->voxel_steps = voxel_steps;
     stats->shadow_rays = shadow_rays;
     stats->shadow_steps = shadow_steps;

@@ -73,6 +73,10 @@
 
 namespace hcsl::twin {
 
+// Box stripe filter with surfaces: rays per side of a superpixel that holds an edge the filter
+// does not linearise (its corners' and centre's surface signatures differ).
+inline constexpr int kEdgeSamples = 8;
+
 struct RayMarchOptions {
   bool attenuation = true;
   int subpixel_samples = 1;  // S: S x S rays per superpixel

@@ -50,14 +50,15 @@ std::map<int, double> shares(double s0, double a, double b, int stripes) {
   return m;
 }
 
-scene::Surface board_surface(const Vec3& centre, const Vec3& normal, double albedo) {
+scene::Surface board_surface(const Vec3& centre, const Vec3& normal, double albedo,
+                             double size_mm = 200.0) {
   scene::Surface s;
   s.name = "board";
   s.shape = "test";
   s.material.type = scene::SurfaceMaterialType::lambertian;
   s.material.albedo = albedo;
   const Vec3 helper = std::abs(normal.z) < 0.9 ? Vec3(0, 0, 1) : Vec3(1, 0, 0);
-  s.mesh = scene::transformed(scene::rectangle_mesh(200, 200),
+  s.mesh = scene::transformed(scene::rectangle_mesh(size_mm, size_mm),
                               g::look_at(centre, centre + normal, helper));
   return s;
 }
@@ -69,7 +70,7 @@ struct BoardBench {
   scene::Volume volume = test::make_volume({4, 32, 32}, 0.5, 0.2, 0.0);
   g::Rig rig;
   scene::Surfaces surfaces;
-  BoardBench() {
+  explicit BoardBench(double board_mm = 200.0) {
     rig = g::aligned_rig(volume.voxels, 0.5, 128, 2, 1e-3);
     rig.camera.projection = g::CameraProjection::pinhole;
     rig.camera.width_px = 48;
@@ -86,7 +87,7 @@ struct BoardBench {
         g::look_at(centre + 300.0 * glm::normalize(Vec3(-1.0, 0.0, -1.0)), centre, Vec3(0, 1, 0));
     const double turn = 30.0 * M_PI / 180.0;
     surfaces = scene::make_surfaces(
-        {board_surface(centre, Vec3(-std::cos(turn), std::sin(turn), 0.0), 0.8)});
+        {board_surface(centre, Vec3(-std::cos(turn), std::sin(turn), 0.0), 0.8, board_mm)});
   }
   twin::StripeBasis basis(scene::StripeFilter filter, int S) const {
     twin::RayMarchOptions o;
@@ -191,6 +192,31 @@ TEST_CASE("stripe filter: a board seen by a pinhole camera, box S = 1 against po
   CHECK(point_64 < point_8);
   CHECK(point_8 < point_1);
   CHECK(basis_difference(box1, point64) < 1e-3);
+}
+
+TEST_CASE("stripe filter: superpixels on a board's outline get the edge rays, bit for bit") {
+  // A 6 mm board (the view is ~11 mm wide): its outline crosses superpixels, whose corners see
+  // the board and the void. Box S = 1 gives those kEdgeSamples^2 rays: the same values as box
+  // S = 8 there, bit for bit; elsewhere the filter's own 2.5e-4 (above).
+  const BoardBench bench(6.0);
+  const auto one = bench.basis(scene::StripeFilter::box, 1);
+  const auto eight = bench.basis(scene::StripeFilter::box, twin::kEdgeSamples);
+  int identical = 0, partial = 0;
+  for (std::size_t p = 0; p < one.pixels(); ++p) {
+    double a = 0.0, b = 0.0;
+    for (std::uint32_t e = one.row_start[p]; e < one.row_start[p + 1]; ++e) a += one.weight[e];
+    for (std::uint32_t e = eight.row_start[p]; e < eight.row_start[p + 1]; ++e)
+      b += eight.weight[e];
+    const bool outline = b > 0.0 && b < 0.99 * 4.0 * 0.8 * 0.5;  // part of it on the board
+    partial += outline;
+    if (a == b && b > 0.0 &&
+        one.row_start[p + 1] - one.row_start[p] == eight.row_start[p + 1] - eight.row_start[p])
+      identical += outline;
+  }
+  MESSAGE(partial << " superpixels on the outline, " << identical << " identical to S = 8");
+  CHECK(partial > 20);
+  CHECK(identical == partial);
+  CHECK(basis_difference(one, eight) < 5e-4);
 }
 
 TEST_CASE("stripe filter: box equals point where a footprint holds no stripe edge") {
