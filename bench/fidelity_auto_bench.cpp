@@ -125,9 +125,10 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
       if (sweep && reference.simulation.integrator == scene::Integrator::ray_march) {
         std::string line = fmt::format(
-            "|   sweep {}: footprint {:.3g} mm = {:.3g} voxels, {:.3g} stripes; tau bound {:.3g}",
+            "|   sweep {}: footprint {:.3g} mm = {:.3g} voxels, {:.3g} stripes; tau bound {:.3g}; "
+            "light jump rms {:.3g}",
             scene.name, choice.footprint_mm, choice.footprint_voxels, choice.footprint_stripes,
-            choice.optical_depth_bound);
+            choice.optical_depth_bound, choice.light_jump_rms);
         for (auto light :
              {scene::LightTransmittance::shadow_ray, scene::LightTransmittance::cached_grid})
           for (int S : {1, 2, 4, 8}) {

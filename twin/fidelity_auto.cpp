@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include <array>
+
 #include "core/errors.hpp"
 #include "twin/voxel_coefficients.hpp"
 
@@ -55,6 +57,41 @@ bool rig_light_along_axis(const scene::Scene& scene) {
   const auto box = rig.volume.local_box_mm();
   const geometry::Vec3 centre = rig.volume.to_world(0.5 * (box.lo + box.hi));
   return along_volume_axis(rig.volume.pose, rig.projector.light_direction(centre));
+}
+
+// The sigma_s-weighted RMS over scattering voxels of the largest optical-depth jump to a face
+// neighbour, |sigma_t(v') - sigma_t(v)| h: how much the upstream light path of points across
+// one voxel can differ (the cached grid keeps one value per voxel).
+double light_jump_rms(const VoxelCoefficients& c, const std::array<int, 3>& n, double h,
+                      double extinction_scale_factor) {
+  double num = 0.0, den = 0.0;
+  const auto index = [&](int i, int j, int k) {
+    return static_cast<std::size_t>(i) +
+           static_cast<std::size_t>(n[0]) *
+               (static_cast<std::size_t>(j) + static_cast<std::size_t>(n[1]) * k);
+  };
+  for (int k = 0; k < n[2]; ++k)
+    for (int j = 0; j < n[1]; ++j)
+      for (int i = 0; i < n[0]; ++i) {
+        const std::size_t v = index(i, j, k);
+        const double w = c.scattering_per_mm[v];
+        if (!(w > 0.0)) continue;
+        const double e = c.extinction_per_mm[v];
+        double jump = 0.0;
+        const int p[3] = {i, j, k};
+        for (int a = 0; a < 3; ++a)
+          for (int d : {-1, 1}) {
+            int q[3] = {p[0], p[1], p[2]};
+            q[a] += d;
+            const double neighbour =
+                q[a] < 0 || q[a] >= n[a] ? 0.0 : c.extinction_per_mm[index(q[0], q[1], q[2])];
+            jump = std::max(jump, std::abs(neighbour - e));
+          }
+        jump *= h * extinction_scale_factor;
+        num += w * jump * jump;
+        den += w;
+      }
+  return den > 0.0 ? std::sqrt(num / den) : 0.0;
 }
 
 bool near_integer(double x) {
@@ -154,7 +191,16 @@ FidelityChoice choose_fidelity(const scene::Scene& scene, double tolerance) {
     // aligned integrator's T1 E(a), twin/ray_march.hpp); surfaces' shadow edges would cut voxels.
     const bool axis_light =
         rig_light_along_axis(scene) && scene.surfaces.empty() && c.simulation.attenuation;
-    const bool cached = !c.simulation.attenuation || tau <= tolerance || axis_light;
+    c.light_jump_rms = light_jump_rms(coefficients, n, h, extinction_scale(scene));
+    const double cached_error = kCachedGridErrorPerJump * c.light_jump_rms;
+    // Exact enough by the old rules (no transmittance, tau <= TOL, axis light), else by the
+    // predicted error of the cached grid, which then leaves TOL - its error to the sub-pixels.
+    const bool exact_cached = !c.simulation.attenuation || tau <= tolerance || axis_light;
+    const bool jump_ok = cached_error <= tolerance;
+    const bool cached = exact_cached || jump_ok;
+    const double budget =
+        tolerance - (exact_cached ? (c.simulation.attenuation && !axis_light ? tau : 0.0)
+                                  : (cached ? cached_error : 0.0));
     c.simulation.light_transmittance =
         cached ? scene::LightTransmittance::cached_grid : scene::LightTransmittance::shadow_ray;
     c.decisions.push_back(
@@ -168,29 +214,51 @@ FidelityChoice choose_fidelity(const scene::Scene& scene, double tolerance) {
                     : (axis_light ? "collimated light along a volume axis and no surfaces: the "
                                     "cached grid's per-voxel decay is exact (3.1e-6 from R on "
                                     "dove-45-32)"
-                                  : fmt::format("tau = {:.3g} > {:.3g} and the light is not "
-                                                "along a volume axis: shadow rays (exact)",
-                                                tau, tolerance)))});
+                                  : fmt::format("the optical-depth jump across a voxel (RMS over "
+                                                "the scattering voxels) is {:.3g}: predicted "
+                                                "cached-grid error {:.3g} x {:.3g} = {:.3g} {} "
+                                                "TOL",
+                                                c.light_jump_rms, kCachedGridErrorPerJump,
+                                                c.light_jump_rms, cached_error,
+                                                jump_ok ? "<=" : ">")))});
     // Sub-pixel rays: they differ only where a footprint holds an edge (a voxel face, a
     // stripe edge, a surface's outline). None does when every superpixel sees one voxel column
     // with the stripe coordinate constant across it, and the light's decay is the same for
-    // every ray through a voxel (the cached grid): then S = 1 is exact.
+    // every ray through a voxel (the cached grid): then S = 1 is exact. Otherwise the
+    // predicted error k (footprint in voxels + in stripes) / S (boards' stripes filtered, their
+    // outlines at kEdgeSamples): the smallest S in 1, 2, 4 within the budget, else R's 8.
     const bool one_column =
         fp.on_voxel_grid && fp.stripes < 1e-9 && scene.surfaces.empty() &&
         c.simulation.light_transmittance == scene::LightTransmittance::cached_grid;
-    c.simulation.subpixel_samples = one_column ? 1 : 8;
+    const double per_s = kSubpixelErrorPerFootprint * (fp.voxels + fp.stripes);
+    int S = 8;
+    if (one_column) {
+      S = 1;
+    } else {
+      for (int candidate : {4, 2, 1})
+        if (per_s / candidate <= budget) S = candidate;
+    }
+    c.simulation.subpixel_samples = S;
     c.decisions.push_back(
-        {Knob::subpixel_samples, one_column ? "1" : "8",
+        {Knob::subpixel_samples, std::to_string(S),
          one_column
              ? "every superpixel sees one voxel column (orthographic camera along a volume axis, "
                "superpixels on the voxel grid), the stripe coordinate is constant across it and "
                "the light's decay is per voxel: every sub-pixel ray sees the same (3.1e-6 from R "
                "on dove-45-32)"
              : fmt::format(
-                   "the reference: a footprint of {:.3g} voxels and {:.3g} stripes holds edges, "
-                   "and the sub-pixel error falls only as ~1/S (S = 4: 1.5 % from S = 8 on "
-                   "perspective-two-planes-32, 14 % on milk-in-tank-64)",
-                   fp.voxels, fp.stripes)});
+                   "a footprint of {:.3g} voxels and {:.3g} stripes: predicted sub-pixel error "
+                   "{:.3g} x ({:.3g} + {:.3g}) / S = {:.3g} / S against a budget of {:.3g}{}",
+                   fp.voxels, fp.stripes, kSubpixelErrorPerFootprint, fp.voxels, fp.stripes, per_s,
+                   budget, S == 8 ? " (S = 8: the reference)" : "")});
+    if (!scene.surfaces.empty()) {
+      c.simulation.stripe_filter = scene::StripeFilter::box;
+      c.decisions.push_back(
+          {Knob::stripe_filter, "box",
+           "opaque surfaces: each stripe's exact share of a sub-pixel ray's square (the "
+           "reference's; point sampling the boards' stripes erred by 5.1 % at S = 8 on "
+           "milk-in-tank-64)"});
+    }
   }
   c.extras.double_accumulation = tolerance < 1e-5;
   c.decisions.push_back(

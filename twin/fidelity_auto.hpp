@@ -42,6 +42,11 @@
 namespace hcsl::twin {
 
 inline constexpr double kDefaultFidelityTolerance = 1e-3;
+// Calibrations of the predicted errors (docs/fidelity.md, measured on the shipped scenes):
+// cached-grid frame error per unit RMS optical-depth jump across a voxel, and sub-pixel error
+// per (footprint voxels + footprint stripes) at S = 1.
+inline constexpr double kCachedGridErrorPerJump = 0.12;
+inline constexpr double kSubpixelErrorPerFootprint = 0.1;
 
 struct FidelityDecision {
   Knob knob = Knob::integrator;
@@ -59,6 +64,9 @@ struct FidelityChoice {
   double footprint_mm = 0.0;
   double footprint_voxels = 0.0;
   double footprint_stripes = 0.0;
+  // RMS over the scattering voxels (sigma_s weighted) of the largest optical-depth jump to a
+  // face neighbour, max |sigma_t(v') - sigma_t(v)| h.
+  double light_jump_rms = 0.0;
   scene::SimulationOptions simulation;  // the scene's, with the chosen knobs
   SimulateExtras extras;                // double accumulation when chosen
   std::vector<FidelityDecision> decisions;
