@@ -211,16 +211,16 @@ FidelityChoice choose_fidelity(const scene::Scene& scene, double tolerance) {
                     ? fmt::format("tau = {:.3g} <= {:.3g}: any transmittance in [exp(-tau), "
                                   "1] errs by <= tau",
                                   tau, tolerance)
-                    : (axis_light ? "collimated light along a volume axis and no surfaces: the "
-                                    "cached grid's per-voxel decay is exact (3.1e-6 from R on "
-                                    "dove-45-32)"
-                                  : fmt::format("the optical-depth jump across a voxel (RMS over "
-                                                "the scattering voxels) is {:.3g}: predicted "
-                                                "cached-grid error {:.3g} x {:.3g} = {:.3g} {} "
-                                                "TOL",
-                                                c.light_jump_rms, kCachedGridErrorPerJump,
-                                                c.light_jump_rms, cached_error,
-                                                jump_ok ? "<=" : ">")))});
+                    : (axis_light
+                           ? "collimated light along a volume axis and no surfaces: the "
+                             "cached grid's per-voxel decay is exact (3.1e-6 from R on "
+                             "dove-45-32)"
+                           : fmt::format("the optical-depth jump across a voxel (RMS over "
+                                         "the scattering voxels) is {:.3g}: predicted "
+                                         "cached-grid error {:.3g} x {:.3g} = {:.3g} {} "
+                                         "TOL",
+                                         c.light_jump_rms, kCachedGridErrorPerJump,
+                                         c.light_jump_rms, cached_error, jump_ok ? "<=" : ">")))});
     // Sub-pixel rays: they differ only where a footprint holds an edge (a voxel face, a
     // stripe edge, a surface's outline). None does when every superpixel sees one voxel column
     // with the stripe coordinate constant across it, and the light's decay is the same for

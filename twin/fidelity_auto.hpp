@@ -45,7 +45,7 @@ inline constexpr double kDefaultFidelityTolerance = 1e-3;
 // Calibrations of the predicted errors (docs/fidelity.md, measured on the shipped scenes):
 // cached-grid frame error per unit RMS optical-depth jump across a voxel, and sub-pixel error
 // per (footprint voxels + footprint stripes) at S = 1.
-inline constexpr double kCachedGridErrorPerJump = 0.12;
+inline constexpr double kCachedGridErrorPerJump = 0.2;
 inline constexpr double kSubpixelErrorPerFootprint = 0.1;
 
 struct FidelityDecision {

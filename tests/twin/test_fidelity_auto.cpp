@@ -5,6 +5,7 @@
 // aligned integrator); bad tolerances are refused.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -126,4 +127,44 @@ TEST_CASE("fidelity auto: parsing and refusals") {
   // TOL below 1e-5: double accumulation.
   CHECK(
       twin::choose_fidelity(load("thesis/bw-two-planes-32.json"), 1e-6).extras.double_accumulation);
+}
+
+TEST_CASE("fidelity auto: the cached grid's statistic is the optical-depth jump across a voxel") {
+  // perspective-two-planes-32 with one full plane one voxel thick (density 1 at i = 16): every
+  // scattering voxel has an empty face neighbour, so the RMS jump is sigma_t h = 0.07 exactly,
+  // predicted error 0.2 x 0.07 = 1.4e-2 > 1e-3: shadow rays. The measured cached-grid error of
+  // the shipped two planes is 7.2e-3 at jump 0.069 (docs/fidelity.md).
+  scene::Scene p = load("bench/perspective-two-planes-32.json");
+  auto& d = p.volume.materials[0].density;
+  std::fill(d.values.begin(), d.values.end(), 0.0f);
+  for (int k = 0; k < 32; ++k)
+    for (int j = 0; j < 32; ++j) d.at(16, j, k) = 1.0f;
+  const twin::FidelityChoice thin = twin::choose_fidelity(p, 1e-3);
+  const double sigma_t = p.volume.materials[0].material.extinction_per_mm();
+  CHECK(thin.light_jump_rms == doctest::Approx(sigma_t * p.volume.voxel_size_mm).epsilon(1e-6));
+  CHECK(value_of(thin, twin::Knob::light_transmittance) == "shadow-ray");
+  // 100x more dilute: jump 7e-4, predicted 1.4e-4 <= TOL: the cached grid, and TOL - 1.4e-4
+  // left to the sub-pixel rays (still S = 8 for this footprint).
+  for (auto& m : p.volume.materials) {
+    m.material.scattering_per_mm *= 1e-2;
+    m.material.absorption_per_mm *= 1e-2;
+  }
+  const twin::FidelityChoice dilute = twin::choose_fidelity(p, 1e-3);
+  CHECK(dilute.light_jump_rms == doctest::Approx(1e-2 * sigma_t).epsilon(1e-5));
+  CHECK(value_of(dilute, twin::Knob::light_transmittance) == "cached-grid");
+  CHECK(value_of(dilute, twin::Knob::subpixel_samples) == "8");
+  // A looser TOL lets the predicted k (voxels + stripes) / S pick fewer sub-pixel rays: at 0.05
+  // tau = 0.039 <= TOL leaves 0.011 (S = 8 still); at 0.1 attenuation goes (2 tau = 0.078),
+  // all of TOL is left and 0.1 x (0.576 + 0.255) / 1 = 0.083 fits: S = 1.
+  CHECK(value_of(twin::choose_fidelity(p, 0.05), twin::Knob::subpixel_samples) == "8");
+  const twin::FidelityChoice loose = twin::choose_fidelity(p, 0.1);
+  CHECK(value_of(loose, twin::Knob::attenuation) == "off");
+  CHECK(value_of(loose, twin::Knob::subpixel_samples) == "1");
+}
+
+TEST_CASE("fidelity auto: scenes with surfaces take the box stripe filter") {
+  const twin::FidelityChoice c = twin::choose_fidelity(load("bench/milk-in-tank-64.json"), 1e-3);
+  CHECK(value_of(c, twin::Knob::stripe_filter) == "box");
+  CHECK(c.simulation.stripe_filter == scene::StripeFilter::box);
+  CHECK(value_of(c, twin::Knob::light_transmittance) == "shadow-ray");  // predicted 3.1e-3
 }
