@@ -140,7 +140,8 @@ void add_tradeoff_command(CLI::App& app, const GlobalOptions& global) {
       "tradeoff", "measure the error and cost of every model choice of the twin on a scene");
   cmd->footer(
       "For each knob in turn (integrator, attenuation, light-transmittance, subpixel-samples,\n"
-      "accumulation, scattering-order, spectral-bins, surfaces; each where it applies), the\n"
+      "accumulation, scattering-order, spectral-bins, surfaces, stripe-filter; each where it\n"
+      "applies), the\n"
       "others at the reference, the relative error of the frames against the knob's finest\n"
       "value and the wall time (camera noise off).\n"
       "Writes OUT: tradeoff.csv, tradeoff.json, tradeoff.png (needs python3-matplotlib).\n"
