@@ -13,8 +13,9 @@
 //   the basis, the same work for equal integrator settings).
 //   --sweep adds, per ray-march scene, the evidence behind the sub-pixel and light rules: the
 //   footprint statistics auto reads (a superpixel's footprint at the volume's centre in voxels
-//   and in stripes, and J, the RMS optical-depth jump across a voxel) and the frame error against R of S = 1, 2, 4 (shadow rays) and of the cached
-//   light grid at S = 1, 2, 4, 8, with their times.
+//   and in stripes, and J, the RMS optical-depth jump across a voxel) and the frame error
+//   against R of S = 1, 2, 4 (shadow rays) and of the cached light grid at S = 1, 2, 4, 8,
+//   with their times.
 //   --skip-on leaves the "on" setting out (it differs from R by float accumulation only; for
 //   the heavy scenes).
 // Usage: fidelity_auto_bench [--tol TOL] [--repeats N] [--sweep] [--skip-on] [SCENE.json ...]
