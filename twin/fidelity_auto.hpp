@@ -1,30 +1,38 @@
 // `hcsl simulate --fidelity auto[:TOL]`: the cheapest setting of the twin's knobs
 // (twin/tradeoff.hpp) predicted, from cheap scene statistics, to keep the frames within TOL
 // (relative L2 over every pixel of every frame, default 1e-3) of the reference setting R
-// (ray-march, attenuation on, shadow rays, S = 8, double accumulation, single scattering; the
-// aligned closed form where the ray-marcher does not apply, e.g. spectral extinction).
+// (ray-march, attenuation on, shadow rays, S = 8, double accumulation, single scattering, the
+// box stripe filter; the aligned closed form where the ray-marcher does not apply, e.g.
+// spectral extinction).
 //
 // Statistics: tau = sigma_t,max L, with sigma_t,max the largest voxel extinction (1/mm) and L
 // the volume's diagonal (mm), bounds the optical depth of any straight light or view path
-// through the volume. The rules, with the measurements behind them (docs/fidelity.md):
+// through the volume; J = the sigma_s-weighted RMS over scattering voxels of the largest
+// optical-depth jump to a face neighbour, max |sigma_t(v') - sigma_t(v)| h; f_v, f_s = a
+// superpixel's footprint at the volume's centre in voxels and in stripes. The rules, with the
+// measurements behind them (docs/fidelity.md):
 //   integrator          aligned when the rig is the aligned layout and there are no surfaces
 //                       (the closed form is exact there: 3.2e-6 from ray-march S = 8 on the
 //                       thesis target, ~12x faster), else ray-march
 //   attenuation         off when 2 tau <= TOL (dropping exp(-tau_light - tau_view) changes a
 //                       frame by at most 1 - exp(-2 tau) <= 2 tau), else on
 //   light-transmittance ray-march: cached-grid when attenuation is off or tau <= TOL (any
-//                       approximation of a transmittance in [exp(-tau), 1] errs by <= tau), or
-//                       when the light is collimated along a volume axis and there are no
-//                       surfaces (the cached grid's per-voxel decay is exact there); else
-//                       shadow-ray (exact)
+//                       approximation of a transmittance in [exp(-tau), 1] errs by <= tau), when
+//                       the light is collimated along a volume axis and there are no surfaces
+//                       (the cached grid's per-voxel decay is exact there), or when its
+//                       predicted error kCachedGridErrorPerJump x J <= TOL (the grid
+//                       interpolates T1 inside voxels with sharp density; measured error / J
+//                       0.04 to 0.197 on four scenes); else shadow-ray (exact)
 //   subpixel-samples    ray-march: 1 when every superpixel sees exactly one voxel column (an
 //                       orthographic camera along a volume axis, superpixels one voxel wide with
 //                       their edges on voxel faces), the stripe coordinate is constant across the
 //                       footprint, there are no surfaces and the light is the cached grid: every
-//                       sub-pixel ray then sees the same voxels, stripes and light. Else 8, the
-//                       reference: the footprint holds edges (voxel faces, stripe edges on a
-//                       board, outlines) and the error falls only as ~1/S (S = 4: 1.5 % from
-//                       S = 8 on perspective-two-planes-32, 14 % on milk-in-tank-64)
+//                       sub-pixel ray then sees the same voxels, stripes and light. Else the
+//                       smallest S in 1, 2, 4 with kSubpixelErrorPerFootprint (f_v + f_s) / S
+//                       within TOL less the light's predicted error (measured e(S) S / (f_v +
+//                       f_s) <= 0.092 on three pinhole scenes), else 8, the reference
+//   stripe-filter       box when the scene has surfaces (R's: point sampling the boards'
+//                       stripes erred by 5.1 % at S = 8 on milk-in-tank-64)
 //   surfaces            on when the scene has any (a board's light is part of the frames)
 //   spectral-bins       the design file's wavelength step (it costs load time only)
 //   accumulation        float when TOL >= 1e-5 (float rounding: 6.1e-8 measured), else double
