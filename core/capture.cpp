@@ -136,6 +136,7 @@ nlohmann::json to_json(const Capture& c) {
                        {"scene_fnv1a64", p.scene_fnv1a64}, {"seed", p.seed},
                        {"integrator", p.integrator},       {"attenuation", p.attenuation}};
     if (!p.fidelity.empty()) j["provenance"]["fidelity"] = p.fidelity;
+    if (!p.stripe_filter.empty()) j["provenance"]["stripe_filter"] = p.stripe_filter;
   }
   return j;
 }
@@ -525,6 +526,7 @@ Capture read_capture(const fs::path& directory) {
     prov.integrator = p->string("integrator", "");
     prov.attenuation = p->boolean("attenuation", true);
     prov.fidelity = p->string("fidelity", "");
+    prov.stripe_filter = p->choice("stripe_filter", {"point", "box"}, "");
     c.provenance = prov;
   }
   root.reject_unknown_keys();

@@ -123,6 +123,9 @@ struct CaptureProvenance {
   // `hcsl simulate --fidelity auto[:TOL]`: "auto:TOL" and one "knob=value" per choice, e.g.
   // "auto:0.001 integrator=aligned attenuation=on accumulation=float"; empty: none.
   std::string fidelity;
+  // Ray-march with surfaces: the stripe filter on the boards, "point" or "box"
+  // (scene/simulation_options.hpp); empty: none applied.
+  std::string stripe_filter;
 };
 
 struct Capture {

@@ -154,6 +154,9 @@ Capture capture_header(const scene::Scene& scene) {
                         ? "path-tracer"
                         : scene::to_string(scene.simulation.integrator);
   prov.attenuation = scene.simulation.attenuation;
+  if (!scene.simulation.multiple_scattering &&
+      scene.simulation.integrator == scene::Integrator::ray_march && !scene.surfaces.empty())
+    prov.stripe_filter = scene::to_string(scene.simulation.stripe_filter);
   c.provenance = prov;
   return c;
 }
