@@ -1,18 +1,23 @@
 // Footprint-filtered stripes (twin/stripe_filter.hpp, the ray-marcher's "box" stripe filter):
 // the shares against dense sampling of the square, conservation, the point limit, and on a
 // board seen by a pinhole camera the filtered S = 1 basis against densely point-sampled ones;
-// bit identity where it must not change anything, and thread-count determinism.
+// outlines at S = 8 bit for bit; bit identity where it must not change anything, thread-count
+// determinism, the unbounded stripe coordinate and the filter in a capture's provenance.
 #include <doctest/doctest.h>
 
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <random>
 
+#include "core/capture.hpp"
+#include "scene/scene_file.hpp"
 #include "scene/surfaces.hpp"
 #include "tests/twin/twin_fixtures.hpp"
 #include "twin/ray_march.hpp"
+#include "twin/simulate.hpp"
 #include "twin/stripe_filter.hpp"
 
 using namespace hcsl;
@@ -272,4 +277,41 @@ TEST_CASE("stripe filter: the box-filtered board basis is the same for 1 and 2 t
   CHECK(one.row_start == two.row_start);
   CHECK(one.stripe == two.stripe);
   CHECK(one.weight == two.weight);
+}
+
+TEST_CASE("stripe filter: the unbounded stripe coordinate continues the stripes past the pattern") {
+  // Collimated, 16 stripes of 1 mm along x: s = x + 8 inside [0, 16) and beyond it.
+  g::ProjectorGeometry p;
+  p.stripes = 16;
+  p.stripe_pitch_mm = 1.0;
+  for (double x : {-7.5, 0.0, 7.25}) {
+    REQUIRE(p.stripe_coordinate(Vec3(x, 0.0, 5.0)));
+    CHECK(*p.unbounded_stripe_coordinate(Vec3(x, 0.0, 5.0)) ==
+          *p.stripe_coordinate(Vec3(x, 0.0, 5.0)));
+  }
+  CHECK_FALSE(p.stripe_coordinate(Vec3(9.0, 0.0, 5.0)));
+  CHECK(*p.unbounded_stripe_coordinate(Vec3(9.0, 0.0, 5.0)) == doctest::Approx(17.0));
+  CHECK(*p.unbounded_stripe_coordinate(Vec3(-10.5, 0.0, 5.0)) == doctest::Approx(-2.5));
+}
+
+TEST_CASE("stripe filter: a capture with surfaces records its filter in the provenance") {
+  scene::SceneOverrides o;
+  o.noise = false;
+  scene::Scene s =
+      scene::load_scene(std::string(HCSL_SOURCE_DIR) + "/scenes/bench/milk-in-tank-64.json", o);
+  s.simulation.subpixel_samples = 1;
+  const auto dir = std::filesystem::temp_directory_path() / "hcsl-test-stripe-filter-provenance";
+  std::filesystem::remove_all(dir);
+  for (auto filter : {scene::StripeFilter::point, scene::StripeFilter::box}) {
+    s.simulation.stripe_filter = filter;
+    const twin::SimulatedFrames sim = twin::simulate_frames(s);
+    REQUIRE(sim.capture.provenance);
+    CHECK(sim.capture.provenance->stripe_filter == scene::to_string(filter));
+    twin::write_simulated_capture(s, sim, dir, true);
+    CHECK(read_capture(dir).provenance->stripe_filter == scene::to_string(filter));
+  }
+  std::filesystem::remove_all(dir);
+  // Without surfaces nothing is filtered and nothing is recorded.
+  s.surfaces = scene::Surfaces{};
+  CHECK(twin::simulate_frames(s).capture.provenance->stripe_filter.empty());
 }
