@@ -263,7 +263,7 @@ TEST_CASE("stripe filter: box without surfaces is point bit for bit") {
 }
 
 TEST_CASE("stripe filter: the box-filtered board basis is the same for 1 and 2 threads") {
-  const BoardBench bench;
+  const BoardBench bench(6.0);  // with its outline in view: the refined superpixels too
   twin::StripeBasis one, two;
   {
     tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
