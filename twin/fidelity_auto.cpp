@@ -256,7 +256,7 @@ FidelityChoice choose_fidelity(const scene::Scene& scene, double tolerance) {
       c.decisions.push_back(
           {Knob::stripe_filter, "box",
            "opaque surfaces: each stripe's exact share of a sub-pixel ray's square (the "
-           "reference's; point sampling the boards' stripes erred by 5.1 % at S = 8 on "
+           "reference's; point sampling the boards' stripes erred by 5.3 % at S = 8 on "
            "milk-in-tank-64)"});
     }
   }

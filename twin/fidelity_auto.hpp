@@ -32,7 +32,7 @@
 //                       within TOL less the light's predicted error (measured e(S) S / (f_v +
 //                       f_s) <= 0.092 on three pinhole scenes), else 8, the reference
 //   stripe-filter       box when the scene has surfaces (R's: point sampling the boards'
-//                       stripes erred by 5.1 % at S = 8 on milk-in-tank-64)
+//                       stripes erred by 5.3 % at S = 8 on milk-in-tank-64)
 //   surfaces            on when the scene has any (a board's light is part of the frames)
 //   spectral-bins       the design file's wavelength step (it costs load time only)
 //   accumulation        float when TOL >= 1e-5 (float rounding: 6.1e-8 measured), else double
