@@ -154,6 +154,9 @@ Capture capture_header(const scene::Scene& scene) {
                         ? "path-tracer"
                         : scene::to_string(scene.simulation.integrator);
   prov.attenuation = scene.simulation.attenuation;
+  if (!scene.simulation.multiple_scattering &&
+      scene.simulation.integrator == scene::Integrator::ray_march && !scene.surfaces.empty())
+    prov.stripe_filter = scene::to_string(scene.simulation.stripe_filter);
   c.provenance = prov;
   return c;
 }
@@ -243,6 +246,7 @@ StripeBasis build_basis(const scene::Scene& scene, const std::vector<double>& sc
   options.attenuation = scene.simulation.attenuation;
   options.subpixel_samples = scene.simulation.subpixel_samples;
   options.light = scene.simulation.light_transmittance;
+  options.stripe_filter = scene.simulation.stripe_filter;
   options.scattering_scale = scattering_scale;
   options.extinction_per_mm = extinction_per_mm;
   options.surfaces = set_surfaces.empty() ? &scene.surfaces : &set_surfaces;
