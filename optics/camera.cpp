@@ -59,7 +59,12 @@ Image expose(const CameraModel& camera, Image mean_electrons, double exposure_s,
           electrons = static_cast<double>(shot(rng));
         }
       } else {
-        electrons = mean + std::sqrt(mean) * std::normal_distribution<double>(0.0, 1.0)(rng);
+        const double z = std::normal_distribution<double>(0.0, 1.0)(rng);
+        // A mean beyond 4 full wells (an infinite one too: a float irradiance that overflowed)
+        // saturates whatever the draw; inf + inf z would be NaN. The draw is still made, so
+        // the row's later pixels keep their noise.
+        electrons = mean > 4.0 * camera.full_well_electrons ? camera.full_well_electrons
+                                                            : mean + std::sqrt(mean) * z;
       }
       electrons = std::min(electrons, camera.full_well_electrons);
       if (camera.read_noise_electrons > 0.0) electrons += read_noise(rng);

@@ -152,9 +152,10 @@ void bind_recon(py::module_& m) {
         "reconstruct(source, frames=None, *, solver='l1', ...) -> Reconstruction\n\n"
         "source: a capture directory, a Capture or a Simulation; frames: optional arrays "
         "(count, height, width) replacing the capture's frames. The options are hcsl "
-        "reconstruct's (solver l1|ls|nnls|tv|tv3d, epsilon/tolerance/tv_weight None = auto, "
-        "attenuation_correction auto|on|off, ...). An in-memory capture is written to a "
-        "private temporary directory first (recon/ reads capture directories). Releases the GIL.");
+        "reconstruct's (solver l1|ls|nnls|tv|tv3d|l1-constrained, epsilon/tolerance/tv_weight "
+        "None = auto, attenuation_correction auto|on|off, ...). An in-memory capture is written "
+        "to a private temporary directory first (recon/ reads capture directories). Releases the "
+        "GIL.");
   m.def(
       "evaluate",
       [](const py::handle& volume, const py::handle& truth, std::optional<double> threshold) {

@@ -27,8 +27,8 @@ StripeFilter stripe_filter_from_string(const std::string& text);  // ValueError
 
 // Every scattering order by the Monte Carlo path tracer (twin/path_tracer.hpp) instead of the
 // single-scattering integrators: "simulation": { "multiple_scattering": { ... } }. A reference
-// for small grey scenes (no spectral materials, no surfaces): minutes where the integrators take
-// seconds (docs/fidelity.md). The names are twin/path_tracer.hpp's to_string values.
+// for small grey scenes (no spectral materials; surfaces included): minutes where the integrators
+// take seconds (docs/fidelity.md). The names are twin/path_tracer.hpp's to_string values.
 struct MultipleScatteringOptions {
   int paths_per_superpixel = 256;
   std::optional<int> max_scattering_order;       // empty: every order

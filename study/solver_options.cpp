@@ -10,8 +10,8 @@ recon::ReconstructOptions parse_solver_options(const nlohmann::json& solver,
   ConfigNode root = ConfigNode::parse(solver.dump(2), source_name);
   if (!root.is_object()) root.fail("expected an object of solver options");
   recon::ReconstructOptions o;
-  o.solver =
-      recon::solver_from_string(root.choice("name", {"l1", "ls", "nnls", "tv", "tv3d"}, "l1"));
+  o.solver = recon::solver_from_string(
+      root.choice("name", {"l1", "ls", "nnls", "tv", "tv3d", "l1-constrained"}, "l1"));
   if (root.has("epsilon")) {
     ConfigNode e = root.child("epsilon");
     if (e.is_string()) {

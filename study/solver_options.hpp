@@ -1,6 +1,7 @@
 // A study's reconstruction options: the "solver" object of a study file, after its point's
 // solver.K changes, as recon::ReconstructOptions. Keys (all optional; docs/studies.md):
-//   name                    "l1" (default), "ls", "nnls", "tv", "tv3d" (recon/solver.hpp)
+//   name                    "l1" (default), "ls", "nnls", "tv", "tv3d", "l1-constrained"
+//                           (recon/solver.hpp)
 //   epsilon                 data-fit radius per row (scattering depth, >= 0) or "auto"
 //   tolerance               relative solver tolerance (> 0; default recon::default_tolerance)
 //   tv_weight               TV lambda (> 0; default from the noise level)

@@ -209,8 +209,6 @@ TradeoffReport measure_tradeoff(const scene::Scene& input, const TradeoffOptions
   if (spectral) {
     report.notes.push_back(
         "scattering-order: left out (spectral materials: the path tracer needs grey ones)");
-  } else if (!scene.surfaces.empty()) {
-    report.notes.push_back("scattering-order: left out (the path tracer does not model surfaces)");
   } else if (aligned_only) {
     report.notes.push_back(
         "scattering-order: left out (spectral extinction: the path tracer needs grey extinction)");

@@ -25,6 +25,15 @@ echo "$ev" | grep -q "plane 2" || fail "evaluate table lacks the planes: $ev"
 ls_out=$("$hcsl" -q reconstruct "$work/cap" -o "$work/rec-ls" --solver ls) || fail "reconstruct --solver ls"
 echo "$ls_out" | grep -Eq "relative L2 +0\.[3-9]" || fail "least squares should fail (error > 0.3): $ls_out"
 
+# A calibrated (v2) capture through the constrained whole-volume L1 (eq. 11 by PDHG, one ball per
+# superpixel; noise-free: the balls have radius 0, started from the penalised solution).
+"$hcsl" -q simulate "$src/scenes/bench/dove-45-32.json" -o "$work/cap-dove" --no-noise \
+  >/dev/null || fail "simulate dove-45-32"
+con_out=$("$hcsl" -q reconstruct "$work/cap-dove" -o "$work/rec-dove" --solver l1-constrained) ||
+  fail "reconstruct --solver l1-constrained"
+echo "$con_out" | grep -Eq "relative L2 +[0-9.]+e-0[4-9]" ||
+  fail "l1-constrained on the noise-free Dove-45 capture: error not below 1e-3: $con_out"
+
 # expect_error NAME CAPTURE_DIR REGEX
 expect_error() {
   local name=$1 cap=$2 pattern=$3

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -252,7 +253,9 @@ TEST_CASE("camera: a huge mean saturates at exactly 2^bits - 1") {
   c.bits = 12;
   c.gain_dn_per_electron = 1.0;
   c.full_well_electrons = 1e5;  // K x full well = 1e5 DN, far beyond the 4095 DN ADC range
-  for (float mu : {1e6f, 1e9f, 1e20f}) {  // Poisson and Normal branches of the sampler
+  // Poisson and Normal branches of the sampler, and an overflowed (infinite) mean.
+  for (float mu : {1e6f, 1e9f, 1e20f, std::numeric_limits<float>::max(),
+                   std::numeric_limits<float>::infinity()}) {
     CAPTURE(mu);
     Image dn = expose(c, Image(64, 64, mu), 0.01, 11, 0);
     bool all_saturated = true;

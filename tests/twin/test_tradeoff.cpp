@@ -152,10 +152,12 @@ TEST_CASE("tradeoff: the surfaces knob on a small crop of the milk-in-tank bench
   CHECK(row(r, twin::Knob::surfaces, "on").frame_error == 0.0);
   // The table and the backdrop show the stripes: without them most of the light is gone.
   CHECK(row(r, twin::Knob::surfaces, "off").frame_error > 0.3);
-  // Neither the aligned integrator nor the path tracer models surfaces.
+  // The aligned integrator does not model surfaces; the path tracer does, and the light the
+  // boards throw onto each other and onto the milk is what single scattering misses (about 47 %
+  // of the full-size scene's light, docs/twin.md; its Monte Carlo noise here is a few per cent).
   for (const auto& x : r.rows) {
     CHECK(x.value != "aligned");
-    CHECK(x.knob != twin::Knob::scattering_order);
     CHECK(x.knob != twin::Knob::spectral_bins);
   }
+  CHECK(row(r, twin::Knob::scattering_order, "1").frame_error > 0.1);
 }
