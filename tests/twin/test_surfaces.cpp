@@ -13,6 +13,7 @@
 #include "core/errors.hpp"
 #include "scene/scene_file.hpp"
 #include "scene/surfaces.hpp"
+#include "tests/twin/surface_fixtures.hpp"
 #include "tests/twin/twin_fixtures.hpp"
 #include "twin/ray_march.hpp"
 #include "twin/simulate.hpp"
@@ -23,46 +24,14 @@ namespace g = hcsl::geometry;
 using g::Vec3;
 
 using hcsl::test::all_lit;
+using hcsl::test::at;
+using hcsl::test::glass;
+using hcsl::test::lambertian;
 using hcsl::test::make_volume;
+using hcsl::test::surface;
+using hcsl::test::translation;
 
 namespace {
-
-scene::Surface surface(const std::string& name, g::TriangleMesh local,
-                       const g::RigidTransform& pose, scene::SurfaceMaterial material) {
-  scene::Surface s;
-  s.name = name;
-  s.shape = "test";
-  s.material = material;
-  s.mesh = scene::transformed(local, pose);
-  return s;
-}
-
-scene::SurfaceMaterial lambertian(double albedo) {
-  scene::SurfaceMaterial m;
-  m.type = scene::SurfaceMaterialType::lambertian;
-  m.albedo = albedo;
-  return m;
-}
-
-scene::SurfaceMaterial glass(double thickness_mm, double index) {
-  scene::SurfaceMaterial m;
-  m.type = scene::SurfaceMaterialType::thin_glass;
-  m.thickness_mm = thickness_mm;
-  m.refractive_index = index;
-  return m;
-}
-
-g::RigidTransform at(const Vec3& position, const Vec3& normal) {
-  // A pose whose local z is `normal`.
-  const Vec3 helper = std::abs(normal.z) < 0.9 ? Vec3(0, 0, 1) : Vec3(1, 0, 0);
-  return g::look_at(position, position + normal, helper);
-}
-
-g::RigidTransform translation(const Vec3& position) {
-  g::RigidTransform pose;
-  pose.translation = position;
-  return pose;
-}
 
 // Fresnel power reflectances in the sine/tangent form (Born & Wolf 1.5.3), independent of
 // optics/glass.cpp's cosine form.
