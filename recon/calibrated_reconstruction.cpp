@@ -133,7 +133,18 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
       case Solver::kNonnegL1: {
         const CodeWhiteningMode mode =
             o.epsilon > 0.0 ? l1.noisy_whitening : l1.noise_free_whitening;
-        if (mode == CodeWhiteningMode::none || !problem.valid.empty())
+        if (!problem.valid.empty()) {
+          // rho = epsilon sqrt(groups) would count every measurement; the masked ones are zero
+          // rows that carry no noise, so rho = sigma sqrt(valid measurements): epsilon scaled
+          // by sqrt(valid / all).
+          const auto valid = static_cast<double>(std::count_if(
+              problem.valid.begin(), problem.valid.end(), [](std::uint8_t v) { return v != 0; }));
+          SolveOptions masked_options = o;
+          masked_options.epsilon =
+              o.epsilon * std::sqrt(valid / static_cast<double>(problem.valid.size()));
+          return solve_nonneg_l1_volume(over, y, masked_options, rep, nullptr, nullptr, l1.l1);
+        }
+        if (mode == CodeWhiteningMode::none)
           return solve_nonneg_l1_volume(over, y, o, rep, nullptr, nullptr, l1.l1);
         // W A x = W y: the operator's codes become W K for the solve, then are restored. `over`
         // is `a` itself or a column scaling of it (the attenuation re-solves), so it sees W K.

@@ -181,10 +181,21 @@ AlignedProblem load_problem(const Capture& c, const std::string& set_name,
   if (std::all_of(problem.valid.begin(), problem.valid.end(), [](auto v) { return v != 0; }))
     problem.valid.clear();
 
-  // Noise of one superpixel measurement (EMVA 1288 at the mean signal), in depth units.
+  // Noise of one superpixel measurement (EMVA 1288 at the mean signal of the valid
+  // measurements: the excluded ones are zeros that would lower it), in depth units.
   if (cam.noise) {
     const double k = cam.gain_dn_per_electron;
-    const double signal_dn = std::max(0.0, problem.y.mean() / to_depth);
+    double valid_sum = 0.0;
+    std::size_t valid_count = 0;
+    for (std::size_t i = 0; i < problem.valid.size(); ++i)
+      if (problem.valid[i]) {
+        valid_sum += problem.y.data()[i];
+        ++valid_count;
+      }
+    const double mean_y = problem.valid.empty() ? problem.y.mean()
+                          : valid_count > 0     ? valid_sum / static_cast<double>(valid_count)
+                                                : 0.0;
+    const double signal_dn = std::max(0.0, mean_y / to_depth);
     const double dark_e = cam.dark_current_electrons_per_s * set.exposure_s;
     double pixel_var = k * k * (cam.read_noise_electrons * cam.read_noise_electrons + dark_e) +
                        1.0 / 12.0 + k * signal_dn;

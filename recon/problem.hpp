@@ -35,7 +35,8 @@ struct AlignedProblem {
   Matrix phi;  // M x nx: stripe codes times the stripe coverage of each voxel (0/1 for N = nx)
   Matrix y;    // M x R, scattering-depth units
   // Standard deviation of one measurement in scattering-depth units, from the camera model
-  // (shot + read + quantisation noise at the mean signal level); 0 for an ideal camera.
+  // (shot + read + quantisation noise at the mean signal of the valid measurements); 0 for an
+  // ideal camera.
   double noise_sigma = 0.0;
   // The shot noise's share: the variance of a measurement of value y is about
   // noise_sigma^2 + noise_variance_slope (y - mean(y)) (scattering-depth units; 0 for an ideal

@@ -1,7 +1,8 @@
 // Masked measurements (dead pixels) on the whole-volume L1's working-set path: the operator
 // restricted to a working set keeps the mask (MaskedOperator::restricted against the masked full
 // operator's columns), the working-set solve equals the full-volume solve on a calibrated
-// capture with a dead-pixel mask, and the masked pixels' values do not enter the fit.
+// capture with a dead-pixel mask, the masked pixels' values do not enter the fit, and the
+// discrepancy radius of a masked noisy capture counts its valid measurements only.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -10,6 +11,7 @@
 
 #include "core/capture.hpp"
 #include "core/image.hpp"
+#include "geometry/capture_rig.hpp"
 #include "recon/calibrated_reconstruction.hpp"
 #include "recon/light_transport.hpp"
 #include "recon/operator.hpp"
@@ -123,4 +125,60 @@ TEST_CASE("volume solvers: on a masked capture the working-set L1 equals the ful
     CHECK(recon::from_grid(a2.set.scattering_depth).reshaped() == xa);
     (void)s;
   }
+}
+
+TEST_CASE(
+    "volume solvers: on a masked noisy capture the discrepancy radius counts the valid "
+    "measurements only") {
+  // Half the superpixels wholly dead (every other superpixel column): their measurements are
+  // zero rows that carry no noise, so the penalised L1's residual must reach
+  // rho = sigma sqrt(valid measurements), not sigma sqrt(all) (1.41x that here). Checked
+  // independently: recon's operator rebuilt from the capture, the residual over the valid
+  // measurements of the reconstruction.
+  test::TempDir dir("hcsl-masked-radius");
+  test::simulate_small_perspective(dir.path / "capture", 0.01, true, 16);
+  Capture c = read_capture(dir.path / "capture");
+  const int w = c.geometry.frame_width_px, h = c.geometry.frame_height_px;
+  Image mask(w, h, 0.0f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      if ((x / 2) % 2 == 1) mask.data[static_cast<std::size_t>(y * w + x)] = 1.0f;
+  write_png(c.directory / "dead.png", mask, 8);
+  c.dead_pixel_mask = "dead.png";
+  write_capture_json(c.directory, c);
+  c = read_capture(c.directory);
+  const std::string set = c.pattern_sets.at(0).name;
+  recon::ReconstructOptions options;
+  options.attenuation_correction = false;
+  options.progress = [](double) {};
+  recon::SolveOptions solve;
+  solve.max_iterations = 20000;
+  const recon::CalibratedSetResult r = recon::reconstruct_calibrated_set(c, options, set, solve);
+
+  const recon::AlignedProblem p = recon::load_calibrated_measurements(c, set);
+  REQUIRE(!p.valid.empty());
+  const auto& ps = c.pattern_sets.at(0);
+  const recon::LightTransportOperator a(
+      recon::LightTransport::build(geometry::rig_from_capture(c.geometry, ps.stripes)), ps.codes,
+      ps.stripe_irradiance_relative);
+  const Vector x = recon::from_grid(r.set.scattering_depth).reshaped();
+  Vector ax;
+  a.apply(x, ax);
+  const Eigen::Map<const Vector> y(p.y.data(), p.y.size());
+  double residual2 = 0.0;
+  std::size_t valid = 0;
+  for (std::size_t i = 0; i < p.valid.size(); ++i)
+    if (p.valid[i]) {
+      const double e = ax[static_cast<Eigen::Index>(i)] - y[static_cast<Eigen::Index>(i)];
+      residual2 += e * e;
+      ++valid;
+    }
+  const double rho = p.noise_sigma * std::sqrt(static_cast<double>(valid));
+  MESSAGE("valid " << valid << " of " << p.valid.size() << " measurements, residual "
+                   << std::sqrt(residual2) << ", rho " << rho << " (" << r.report.solve.stop_reason
+                   << ")");
+  CHECK(valid < 0.6 * static_cast<double>(p.valid.size()));
+  // The discrepancy principle ends in [0.9 rho, rho] (recon/volume_l1.hpp).
+  CHECK(std::sqrt(residual2) <= 1.01 * rho);
+  CHECK(std::sqrt(residual2) >= 0.85 * rho);
 }
