@@ -14,14 +14,6 @@ namespace hcsl::study {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-bool power_of_two(std::int64_t n) {
-  return n > 0 && (n & (n - 1)) == 0;
-}
-
-}  // namespace
-
 SpcSetup parse_spc_setup(const ConfigNode& root, const fs::path& base, std::uint64_t seed) {
   if (!root.is_object()) root.fail("expected an object with image, patterns, detector, solver");
   SpcSetup s;
