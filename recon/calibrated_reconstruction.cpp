@@ -114,6 +114,15 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
       log_info(text);
     }
   }
+  // The whole-volume L1's radius rho = epsilon sqrt(groups) would count every measurement; the
+  // masked ones are zero rows that carry no noise, so rho = sigma sqrt(valid measurements):
+  // epsilon scaled by sqrt(valid / all) (1 when every measurement is valid).
+  const double valid_radius_scale =
+      problem.valid.empty()
+          ? 1.0
+          : std::sqrt(static_cast<double>(std::count_if(problem.valid.begin(), problem.valid.end(),
+                                                        [](std::uint8_t v) { return v != 0; })) /
+                      static_cast<double>(problem.valid.size()));
   const Vector* constrained_start = nullptr;  // the attenuation re-solves start from the last x
   auto solve_over = [&](const MeasurementOperator& over, const SolveOptions& o,
                         SolveReport* rep) -> Vector {
@@ -134,14 +143,8 @@ CalibratedSetResult reconstruct_calibrated_set(const Capture& capture,
         const CodeWhiteningMode mode =
             o.epsilon > 0.0 ? l1.noisy_whitening : l1.noise_free_whitening;
         if (!problem.valid.empty()) {
-          // rho = epsilon sqrt(groups) would count every measurement; the masked ones are zero
-          // rows that carry no noise, so rho = sigma sqrt(valid measurements): epsilon scaled
-          // by sqrt(valid / all).
-          const auto valid = static_cast<double>(std::count_if(
-              problem.valid.begin(), problem.valid.end(), [](std::uint8_t v) { return v != 0; }));
           SolveOptions masked_options = o;
-          masked_options.epsilon =
-              o.epsilon * std::sqrt(valid / static_cast<double>(problem.valid.size()));
+          masked_options.epsilon = o.epsilon * valid_radius_scale;
           return solve_nonneg_l1_volume(over, y, masked_options, rep, nullptr, nullptr, l1.l1);
         }
         if (mode == CodeWhiteningMode::none)

@@ -61,6 +61,21 @@ double phase_density(PhaseFunction phase, double g, double cos_theta) {
   return kInv4Pi * (1.0 - g * g) / (denom * std::sqrt(denom));
 }
 
+namespace {
+
+// The unit vector with components (x, y, z) in an orthonormal frame whose third axis is the
+// unit vector n (Duff et al. 2017, branchless ONB).
+Vec3 in_frame(const Vec3& n, double x, double y, double z) {
+  const double sign = std::copysign(1.0, n.z);
+  const double a = -1.0 / (sign + n.z);
+  const double b = n.x * n.y * a;
+  const Vec3 t1(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+  const Vec3 t2(b, sign + n.y * n.y * a, -n.y);
+  return glm::normalize(x * t1 + y * t2 + z * n);
+}
+
+}  // namespace
+
 Vec3 sample_phase(PhaseFunction phase, double g, const Vec3& forward, double u1, double u2) {
   double c;
   if (phase == PhaseFunction::isotropic || std::abs(g) < 1e-6) {
@@ -72,26 +87,13 @@ Vec3 sample_phase(PhaseFunction phase, double g, const Vec3& forward, double u1,
   c = std::clamp(c, -1.0, 1.0);
   const double s = std::sqrt(std::max(0.0, 1.0 - c * c));
   const double phi = 2.0 * std::numbers::pi * u2;
-  // An orthonormal frame around forward (Duff et al. 2017, branchless ONB).
-  const Vec3& n = forward;
-  const double sign = std::copysign(1.0, n.z);
-  const double a = -1.0 / (sign + n.z);
-  const double b = n.x * n.y * a;
-  const Vec3 t1(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
-  const Vec3 t2(b, sign + n.y * n.y * a, -n.y);
-  return glm::normalize(s * std::cos(phi) * t1 + s * std::sin(phi) * t2 + c * n);
+  return in_frame(forward, s * std::cos(phi), s * std::sin(phi), c);
 }
 
 Vec3 sample_cosine_hemisphere(const Vec3& up, double u1, double u2) {
   const double r = std::sqrt(u1), phi = 2.0 * std::numbers::pi * u2;
   const double c = std::sqrt(std::max(0.0, 1.0 - u1));
-  const Vec3& n = up;
-  const double sign = std::copysign(1.0, n.z);
-  const double a = -1.0 / (sign + n.z);
-  const double b = n.x * n.y * a;
-  const Vec3 t1(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
-  const Vec3 t2(b, sign + n.y * n.y * a, -n.y);
-  return glm::normalize(r * std::cos(phi) * t1 + r * std::sin(phi) * t2 + c * n);
+  return in_frame(up, r * std::cos(phi), r * std::sin(phi), c);
 }
 
 void validate(const PathTracerOptions& o, const scene::Volume& volume) {

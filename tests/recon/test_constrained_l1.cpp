@@ -27,6 +27,7 @@
 #include "scene/scene_file.hpp"
 #include "tests/recon/small_perspective_capture.hpp"
 #include "tests/recon/small_perspective_rig.hpp"
+#include "tests/recon/volume_fixtures.hpp"
 #include "tests/test_support.hpp"
 #include "twin/simulate.hpp"
 
@@ -34,20 +35,11 @@ using namespace hcsl;
 using recon::Matrix;
 using recon::Vector;
 
+using hcsl::test::bernoulli_codes;
+using hcsl::test::flat;
+using hcsl::test::sparse_rows;
+
 namespace {
-
-Matrix sparse_rows(int nx, int rows, int k, std::mt19937& rng) {
-  Matrix x = Matrix::Zero(nx, rows);
-  std::uniform_int_distribution<int> at(0, nx - 1);
-  std::uniform_real_distribution<double> value(0.5, 1.5);
-  for (int r = 0; r < rows; ++r)
-    for (int j = 0; j < k; ++j) x(at(rng), r) = value(rng);
-  return x;
-}
-
-Vector flat(const Matrix& m) {
-  return Eigen::Map<const Vector>(m.data(), m.size());
-}
 
 // max_g ||A_g x - y_g|| / eps - 1 (< 0: every ball holds).
 double worst_ball_excess(const recon::MeasurementOperator& a, const Vector& x, const Vector& y,
@@ -59,14 +51,6 @@ double worst_ball_excess(const recon::MeasurementOperator& a, const Vector& x, c
   for (Eigen::Index g = 0; g < y.size() / m; ++g)
     worst = std::max(worst, (ax - y).segment(g * m, m).norm() / eps - 1.0);
   return worst;
-}
-
-std::vector<std::vector<std::uint8_t>> bernoulli(int m, int n, std::mt19937& rng) {
-  std::bernoulli_distribution bit(0.5);
-  std::vector<std::vector<std::uint8_t>> codes(m, std::vector<std::uint8_t>(n));
-  for (auto& c : codes)
-    for (auto& b : c) b = bit(rng);
-  return codes;
 }
 
 }  // namespace
@@ -241,7 +225,7 @@ TEST_CASE("constrained l1: zero data, unreachable groups and bad input") {
 
 TEST_CASE("constrained l1: bit-identical on 1 and 2 threads") {
   std::mt19937 rng(53);
-  const auto codes = bernoulli(10, 16, rng);
+  const auto codes = bernoulli_codes(10, 16, rng);
   const recon::LightTransportOperator a(recon::LightTransport::build(test::small_perspective_rig()),
                                         codes);
   Vector x_true = Vector::Zero(a.voxels());

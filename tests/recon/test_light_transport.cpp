@@ -21,21 +21,16 @@
 #include "scene/scene_file.hpp"
 #include "tests/recon/perspective_case.hpp"
 #include "tests/recon/small_perspective_rig.hpp"
+#include "tests/recon/volume_fixtures.hpp"
 #include "tests/test_support.hpp"
 #include "twin/simulate.hpp"
 
 using namespace hcsl;
 using recon::Vector;
 
-namespace {
+using hcsl::test::bernoulli_codes;
 
-std::vector<std::vector<std::uint8_t>> random_codes(int m, int n, std::mt19937& rng) {
-  std::bernoulli_distribution bit(0.5);
-  std::vector<std::vector<std::uint8_t>> codes(m, std::vector<std::uint8_t>(n));
-  for (auto& c : codes)
-    for (auto& b : c) b = bit(rng);
-  return codes;
-}
+namespace {
 
 Vector random_vector(Eigen::Index n, std::mt19937& rng) {
   std::normal_distribution<double> g;
@@ -66,7 +61,7 @@ TEST_CASE("light transport: adjoint dot-product test and diag(A^T A) on a perspe
     std::vector<double> g(16);
     std::uniform_real_distribution<double> u(0.5, 1.5);
     for (double& v : g) v = u(rng);
-    const auto codes = random_codes(7, 16, rng);
+    const auto codes = bernoulli_codes(7, 16, rng);
     const Eigen::MatrixXd dense_b = b.dense();
     recon::LightTransportOperator a(std::move(b), codes, g);
     // The dense reference A[(m, p), v] = sum_s C[m][s] g_s B[(p, s), v].
@@ -106,7 +101,7 @@ TEST_CASE(
     recon::LightTransportOptions o;
     o.footprint = S == 0 ? recon::FootprintModel::frustum : recon::FootprintModel::point_samples;
     o.subpixel_samples = std::max(S, 1);
-    const auto codes = random_codes(5, n[0], rng);
+    const auto codes = bernoulli_codes(5, n[0], rng);
     recon::LightTransportOperator a(recon::LightTransport::build(rig, o), codes);
     const recon::AlignedOperator reference(recon::measurement_matrix(codes, n[0]), n[1] * n[2]);
     REQUIRE(a.measurements() == reference.measurements());
@@ -127,7 +122,7 @@ TEST_CASE(
 TEST_CASE("light transport: build, apply and adjoint are bit-identical on 1 and 2 threads") {
   std::mt19937 rng(13);
   const geometry::Rig rig = hcsl::test::small_perspective_rig();
-  const auto codes = random_codes(9, 16, rng);
+  const auto codes = bernoulli_codes(9, 16, rng);
   for (const auto model : {recon::FootprintModel::point_samples, recon::FootprintModel::frustum}) {
     const std::string model_name = recon::to_string(model);
     CAPTURE(model_name);

@@ -25,6 +25,26 @@
 using namespace hcsl;
 using recon::Vector;
 
+namespace {
+
+// The capture with `mask` (nonzero: dead) as its dead-pixel mask dead.png, read back.
+Capture with_dead_pixel_mask(Capture c, const Image& mask) {
+  write_png(c.directory / "dead.png", mask, 8);
+  c.dead_pixel_mask = "dead.png";
+  write_capture_json(c.directory, c);
+  return read_capture(c.directory);
+}
+
+// No attenuation correction, no progress line.
+recon::ReconstructOptions quiet_options() {
+  recon::ReconstructOptions options;
+  options.attenuation_correction = false;
+  options.progress = [](double) {};
+  return options;
+}
+
+}  // namespace
+
 TEST_CASE("volume solvers: the restricted masked operator keeps the mask") {
   std::mt19937 rng(61);
   std::bernoulli_distribution bit(0.5), dead(0.1), keep(0.3);
@@ -81,14 +101,9 @@ TEST_CASE("volume solvers: on a masked capture the working-set L1 equals the ful
             if (whole || pixel(rng))
               mask.data[static_cast<std::size_t>((2 * sy + dy) * w + 2 * sx + dx)] = 1.0f;
       }
-    write_png(c.directory / "dead.png", mask, 8);
-    c.dead_pixel_mask = "dead.png";
-    write_capture_json(c.directory, c);
-    c = read_capture(c.directory);
+    c = with_dead_pixel_mask(c, mask);
     const std::string set = c.pattern_sets.at(0).name;
-    recon::ReconstructOptions options;
-    options.attenuation_correction = false;
-    options.progress = [](double) {};
+    const recon::ReconstructOptions options = quiet_options();
     recon::SolveOptions solve;
     solve.max_iterations = 20000;
     recon::CalibratedL1Options working, full;
@@ -143,14 +158,9 @@ TEST_CASE(
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       if ((x / 2) % 2 == 1) mask.data[static_cast<std::size_t>(y * w + x)] = 1.0f;
-  write_png(c.directory / "dead.png", mask, 8);
-  c.dead_pixel_mask = "dead.png";
-  write_capture_json(c.directory, c);
-  c = read_capture(c.directory);
+  c = with_dead_pixel_mask(c, mask);
   const std::string set = c.pattern_sets.at(0).name;
-  recon::ReconstructOptions options;
-  options.attenuation_correction = false;
-  options.progress = [](double) {};
+  const recon::ReconstructOptions options = quiet_options();
   recon::SolveOptions solve;
   solve.max_iterations = 20000;
   const recon::CalibratedSetResult r = recon::reconstruct_calibrated_set(c, options, set, solve);

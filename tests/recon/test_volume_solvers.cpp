@@ -15,28 +15,14 @@
 #include "recon/tv.hpp"
 #include "recon/volume_l1.hpp"
 #include "recon/volume_tv.hpp"
+#include "tests/recon/volume_fixtures.hpp"
 
 using namespace hcsl;
 using recon::Matrix;
 using recon::Vector;
 
-namespace {
-
-// Sparse non-negative rows: `k` non-zeros of value in [0.5, 1.5] per row.
-Matrix sparse_rows(int nx, int rows, int k, std::mt19937& rng) {
-  Matrix x = Matrix::Zero(nx, rows);
-  std::uniform_int_distribution<int> at(0, nx - 1);
-  std::uniform_real_distribution<double> value(0.5, 1.5);
-  for (int r = 0; r < rows; ++r)
-    for (int j = 0; j < k; ++j) x(at(rng), r) = value(rng);
-  return x;
-}
-
-Vector flat(const Matrix& m) {
-  return Eigen::Map<const Vector>(m.data(), m.size());
-}
-
-}  // namespace
+using hcsl::test::flat;
+using hcsl::test::sparse_rows;
 
 TEST_CASE("volume solvers: noise-free whole-volume L1 agrees with the per-row LP solver") {
   std::mt19937 rng(41);

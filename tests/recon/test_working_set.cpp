@@ -18,20 +18,15 @@
 #include "recon/light_transport.hpp"
 #include "recon/volume_l1.hpp"
 #include "tests/recon/small_perspective_rig.hpp"
+#include "tests/recon/volume_fixtures.hpp"
 
 using namespace hcsl;
 using recon::Matrix;
 using recon::Vector;
 
-namespace {
+using hcsl::test::bernoulli_codes;
 
-std::vector<std::vector<std::uint8_t>> bernoulli(int m, int n, std::mt19937& rng) {
-  std::bernoulli_distribution bit(0.5);
-  std::vector<std::vector<std::uint8_t>> codes(m, std::vector<std::uint8_t>(n));
-  for (auto& c : codes)
-    for (auto& b : c) b = bit(rng);
-  return codes;
-}
+namespace {
 
 Matrix as_matrix(const std::vector<std::vector<std::uint8_t>>& codes) {
   Matrix k(static_cast<Eigen::Index>(codes.size()), static_cast<Eigen::Index>(codes[0].size()));
@@ -44,7 +39,7 @@ Matrix as_matrix(const std::vector<std::vector<std::uint8_t>>& codes) {
 
 TEST_CASE("light transport: the restricted operator is the full operator on those columns") {
   std::mt19937 rng(21);
-  const auto codes = bernoulli(9, 16, rng);
+  const auto codes = bernoulli_codes(9, 16, rng);
   const recon::LightTransportOperator a(recon::LightTransport::build(test::small_perspective_rig()),
                                         codes);
   std::vector<std::uint32_t> columns;
@@ -83,7 +78,7 @@ TEST_CASE("light transport: the restricted operator is the full operator on thos
 
 TEST_CASE("code whitening: whitened codes have unit gain on the row space of the codes") {
   std::mt19937 rng(5);
-  const Matrix k = as_matrix(bernoulli(12, 20, rng));
+  const Matrix k = as_matrix(bernoulli_codes(12, 20, rng));
   const recon::CodeWhitening full = recon::code_whitening(k, recon::CodeWhiteningMode::full);
   CHECK(full.rank == 12);
   // (W K)(W K)^T = I: the closed form of W = (K K^T)^(-1/2).
@@ -116,7 +111,7 @@ TEST_CASE("volume solvers: working-set L1 reaches the full-volume solution on a 
   // white noise: the working-set solver with its relaxed noise-free stage gaps against the
   // full-volume solver before working sets (stage gaps 1e-3) on the same data.
   std::mt19937 rng(9);
-  const auto codes = bernoulli(12, 16, rng);
+  const auto codes = bernoulli_codes(12, 16, rng);
   const recon::LightTransportOperator a(recon::LightTransport::build(test::small_perspective_rig()),
                                         codes);
   Vector x_true = Vector::Zero(a.voxels());
@@ -162,7 +157,7 @@ TEST_CASE("volume solvers: working-set L1 reaches the full-volume solution on a 
 
 TEST_CASE("volume solvers: the working-set L1 is bit-identical on 1 and 2 threads") {
   std::mt19937 rng(17);
-  const auto codes = bernoulli(10, 16, rng);
+  const auto codes = bernoulli_codes(10, 16, rng);
   const recon::LightTransportOperator a(recon::LightTransport::build(test::small_perspective_rig()),
                                         codes);
   Vector x_true = Vector::Zero(a.voxels());
