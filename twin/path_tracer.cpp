@@ -4,7 +4,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -184,15 +183,10 @@ Medium make_medium(const scene::Volume& volume, const PathTracerOptions& options
   return m;
 }
 
-struct Counters {
-  std::uint64_t real = 0, null = 0, shadow_rays = 0, shadow_steps = 0, kills = 0;
-  std::uint64_t queries = 0, bounces = 0, crossings = 0;
-};
-
 // Delta tracking from t along the ray up to t_max: the next real collision's distance, or a
 // negative value when the ray reaches t_max first.
 double free_flight(const Medium& m, const Ray& ray, double t, double t_max, Rng& rng,
-                   std::size_t& voxel, Counters& c) {
+                   std::size_t& voxel, PathTracerStats& c) {
   if (!(m.majorant > 0.0)) return -1.0;
   for (;;) {
     t -= std::log1p(-rng.uniform()) / m.majorant;
@@ -200,10 +194,10 @@ double free_flight(const Medium& m, const Ray& ray, double t, double t_max, Rng&
     const std::size_t v = m.voxel_at(ray.at(t));
     if (rng.uniform() * m.majorant < m.extinction[v]) {
       voxel = v;
-      ++c.real;
+      ++c.real_collisions;
       return t;
     }
-    ++c.null;
+    ++c.null_collisions;
   }
 }
 
@@ -212,10 +206,11 @@ double free_flight(const Medium& m, const Ray& ray, double t, double t_max, Rng&
 // optical depth (piecewise constant per voxel); `weight` = 1 - T_box, the probability that
 // there is one. Negative when nothing along the ray attenuates.
 double forced_flight(const Medium& m, const Ray& ray, double t_max, Rng& rng, std::size_t& voxel,
-                     double& weight, std::vector<geometry::VoxelSegment>& buffer, Counters& c) {
+                     double& weight, std::vector<geometry::VoxelSegment>& buffer,
+                     PathTracerStats& c) {
   buffer.clear();
   geometry::walk_voxels(m.placement, &m.mask, ray, 0.0, t_max, buffer);
-  c.null += buffer.size();
+  c.null_collisions += buffer.size();
   double tau = 0.0;
   for (const auto& s : buffer) tau += m.extinction[m.index(s.i, s.j, s.k)] * (s.t1 - s.t0);
   if (!(tau > 0.0)) return -1.0;
@@ -234,7 +229,7 @@ double forced_flight(const Medium& m, const Ray& ray, double t_max, Rng& rng, st
     }
     cum += a;
   }
-  ++c.real;
+  ++c.real_collisions;
   return t;
 }
 
@@ -243,7 +238,7 @@ double forced_flight(const Medium& m, const Ray& ray, double t_max, Rng& rng, st
 // ratio-tracking estimate.
 double transmittance(const Medium& m, ShadowTransmittance method, const Vec3& x,
                      const Vec3& direction, double max_t, Rng& rng,
-                     std::vector<geometry::VoxelSegment>& buffer, Counters& c) {
+                     std::vector<geometry::VoxelSegment>& buffer, PathTracerStats& c) {
   ++c.shadow_rays;
   if (method == ShadowTransmittance::ratio_tracking) {
     const auto span = m.box.intersect(Ray{x, direction}, 0.0);
@@ -279,7 +274,7 @@ int order_cap(const PathTracerOptions& o) {
 // the medium's transmittance along every piece.
 double light_path_transmittance(const Medium& m, const geometry::VolumePlacement& volume,
                                 ShadowTransmittance method, const LightPath& path, Rng& rng,
-                                std::vector<geometry::VoxelSegment>& buffer, Counters& c) {
+                                std::vector<geometry::VoxelSegment>& buffer, PathTracerStats& c) {
   double T = path.factor;
   for (int q = 0; q < path.count && T > 0.0; ++q) {
     const auto& piece = path.pieces[static_cast<std::size_t>(q)];
@@ -327,21 +322,18 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
   out.all_lit_variance.assign(static_cast<std::size_t>(width) * height, 0.0);
   std::vector<std::vector<std::uint32_t>> ids(static_cast<std::size_t>(width) * height);
   std::vector<std::vector<double>> weights(ids.size());
-  std::atomic<std::uint64_t> real{0}, null{0}, shadow_rays{0}, shadow_steps{0}, kills{0};
-  std::atomic<std::uint64_t> queries{0}, bounces{0}, crossings{0};
-  std::array<std::atomic<std::uint64_t>, 16> orders{};
 
   struct Scratch {
     std::vector<double> per_stripe;
     std::vector<int> touched;
     std::vector<geometry::VoxelSegment> buffer;
+    PathTracerStats stats;  // the thread's counts (integers: any summation order is exact)
   };
   tbb::enumerable_thread_specific<Scratch> scratch;
   tbb::parallel_for(0, height, [&](int row) {
     Scratch& s = scratch.local();
     s.per_stripe.assign(static_cast<std::size_t>(stripes), 0.0);
-    Counters c;
-    std::array<std::uint64_t, 16> local_orders{};
+    PathTracerStats c;  // this row's counts
     for (int col = 0; col < width; ++col) {
       const std::size_t p = static_cast<std::size_t>(row) * width + col;
       Rng rng(options.seed, p, kPathStream);
@@ -367,7 +359,7 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
           if (beta < options.roulette_threshold) {
             const double survive = beta / options.roulette_threshold;
             if (rng.uniform() >= survive) {
-              ++c.kills;
+              ++c.roulette_kills;
               return false;
             }
             beta /= survive;
@@ -383,7 +375,7 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
           double t_end = HUGE_VAL;
           if (surfaces) {
             hit = surfaces->scene->intersect(wray, t_near, HUGE_VAL);
-            ++c.queries;
+            ++c.surface_queries;
             if (hit.hit()) {
               met = &surfaces->list[static_cast<std::size_t>(hit.mesh)];
               if (met->material.type == scene::SurfaceMaterialType::lambertian) {
@@ -411,7 +403,7 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
               } else {
                 beta *= (1.0 - collide) / (1.0 - q);
                 t = -1.0;
-                --c.real;
+                --c.real_collisions;
               }
             }
           } else if (const auto span = medium.box.intersect(ray, 0.0)) {
@@ -420,7 +412,7 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
           if (t < 0.0) {
             if (!met) break;  // the path leaves: no light comes back from outside
             if (met->material.type == scene::SurfaceMaterialType::thin_glass) {
-              ++c.crossings;
+              ++c.glass_crossings;
               beta *= plate.transmittance;
               if (!(beta > 0.0) || ++walls > kMaxSurfaceEvents) break;
               wray.origin = plate.exit;
@@ -432,10 +424,10 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
             const Vec3 x = wray.at(hit.t);
             const double rho = met->material.albedo;
             ++order;
-            ++c.bounces;
+            ++c.surface_bounces;
             if (rho > 0.0) {
               const LightPath path = trace_light_path(*surfaces, projector, x, kSurfaceEpsilonMm);
-              c.queries += static_cast<std::uint64_t>(path.count);
+              c.surface_queries += static_cast<std::uint64_t>(path.count);
               const double facing_path = glm::dot(hit.normal, wray.direction);
               const double facing_light = glm::dot(hit.normal, path.light_direction);
               if (path.factor > 0.0 && facing_path * facing_light > 0.0) {
@@ -481,7 +473,7 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
           } else if (albedo > 0.0) {
             // Through the surfaces: the ray-marcher's light path (walls, occluders, offset).
             const LightPath path = trace_light_path(*surfaces, projector, xw, 0.0);
-            c.queries += static_cast<std::uint64_t>(path.count);
+            c.surface_queries += static_cast<std::uint64_t>(path.count);
             const Vec3 seen = xw + path.offset;
             if (path.factor > 0.0)
               if (const auto stripe = projector.stripe_coordinate(seen)) {
@@ -507,7 +499,7 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
           }
           if (!survives()) break;
         }
-        ++local_orders[static_cast<std::size_t>(std::min(order, 15))];
+        ++c.scattering_orders[static_cast<std::size_t>(std::min(order, 15))];
         sum += contribution;
         sum_sq += contribution * contribution;
       }
@@ -526,15 +518,7 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
           N > 1 ? std::max(0.0, (sum_sq - N * mean * mean) / (static_cast<double>(N) * (N - 1)))
                 : 0.0;
     }
-    real += c.real;
-    null += c.null;
-    shadow_rays += c.shadow_rays;
-    shadow_steps += c.shadow_steps;
-    kills += c.kills;
-    queries += c.queries;
-    bounces += c.bounces;
-    crossings += c.crossings;
-    for (std::size_t o = 0; o < 16; ++o) orders[o] += local_orders[o];
+    s.stats += c;
   });
 
   StripeBasis& basis = out.basis;
@@ -556,15 +540,7 @@ PathTracedBasis build_path_traced_basis(const scene::Volume& volume, const geome
     basis.weight.insert(basis.weight.end(), weights[p].begin(), weights[p].end());
   }
   out.stats.paths = static_cast<std::uint64_t>(width) * height * N;
-  out.stats.real_collisions = real;
-  out.stats.null_collisions = null;
-  out.stats.shadow_rays = shadow_rays;
-  out.stats.shadow_steps = shadow_steps;
-  out.stats.roulette_kills = kills;
-  out.stats.surface_queries = queries;
-  out.stats.surface_bounces = bounces;
-  out.stats.glass_crossings = crossings;
-  for (std::size_t o = 0; o < 16; ++o) out.stats.scattering_orders[o] = orders[o];
+  for (const Scratch& thread : scratch) out.stats += thread.stats;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
@@ -607,7 +583,7 @@ PhotonEscape trace_photons(const scene::Volume& volume, const Vec3& origin_mm,
   std::vector<Tally> tallies(blocks);
   tbb::parallel_for(std::uint64_t{0}, blocks, [&](std::uint64_t block) {
     Tally& tally = tallies[block];
-    Counters c;
+    PathTracerStats c;
     const std::uint64_t end = std::min(photons, (block + 1) * kBlock);
     for (std::uint64_t i = block * kBlock; i < end; ++i) {
       Rng rng(options.seed, i, kPhotonStream);
@@ -648,7 +624,7 @@ PhotonEscape trace_photons(const scene::Volume& volume, const Vec3& origin_mm,
         }
       }
     }
-    tally.real = c.real;
+    tally.real = c.real_collisions;
   });
   Tally total;
   for (const Tally& t : tallies) {
