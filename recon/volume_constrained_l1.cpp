@@ -200,10 +200,10 @@ Vector solve_constrained_l1_volume(const MeasurementOperator& a, const Vector& y
   s.sigma0.resize(s.groups);
   s.reachable.assign(static_cast<std::size_t>(s.groups), 0);
   {
-    Vector row, col;
-    a.apply(Vector::Ones(n), row);
-    a.adjoint(Vector::Ones(nm), col);
     if (a.nonnegative()) {
+      Vector row, col;  // A 1 and A^T 1 (only non-negative operators use them)
+      a.apply(Vector::Ones(n), row);
+      a.adjoint(Vector::Ones(nm), col);
       for (Eigen::Index v = 0; v < n; ++v) s.tau0[v] = col[v] > 0.0 ? 1.0 / col[v] : 0.0;
       for (Eigen::Index g = 0; g < s.groups; ++g) {
         const double worst = row.segment(g * m, m).maxCoeff();
